@@ -1,0 +1,10 @@
+# remesh_core: mesh I/O, geometry, quality report and the remeshing methods.
+# No HTTP, no threads, no JSON library in its public interface.
+file(GLOB_RECURSE CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+add_library(remesh_core STATIC ${CORE_SOURCES})
+target_include_directories(remesh_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(remesh_core PUBLIC _USE_MATH_DEFINES)
+target_link_libraries(remesh_core
+  PUBLIC OpenMeshCore Eigen3::Eigen
+  PRIVATE draco::draco nlohmann_json::nlohmann_json)
+set_target_properties(remesh_core PROPERTIES POSITION_INDEPENDENT_CODE ON)

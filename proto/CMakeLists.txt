@@ -1,0 +1,1 @@
+# JSON <-> core structs (added with the report).
