@@ -37,20 +37,27 @@ class AabbTree {
 
  private:
   struct Node {
-    Vec3 lo, hi;          // box
-    uint32_t first = 0;   // leaf: first triangle; inner: index of the right child
-    uint32_t count = 0;   // leaf: number of triangles; inner: 0 (left child is next)
+    Vec3 lo, hi;         // box
+    uint32_t first = 0;  // leaf: first triangle; inner: index of the right child
+    uint32_t count = 0;  // leaf: number of triangles; inner: 0 (left child is next)
   };
   struct Tri {
     Vec3 a, b, c;
     uint32_t id;
+    bool is_degenerate;  // (numerically) zero area: measured against its edges instead
   };
+  uint32_t build(std::vector<uint32_t>& order, const std::vector<Vec3>& centroids, uint32_t begin,
+                 uint32_t end);
+
   std::vector<Tri> triangles_;
   std::vector<Node> nodes_;
 };
 
 // Closest point on triangle (a, b, c) to p (Ericson, Real-Time Collision
-// Detection, 5.1.5); also returns its barycentric coordinates.
+// Detection, 5.1.5); also returns its barycentric coordinates (weights of a, b, c).
+// Zero-area triangles (repeated vertices, collinear corners, or a height below
+// ~1.5e-8 of the longest edge) are measured as the union of their three edges:
+// the result is finite and exact up to that height.
 Vec3 closest_point_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c,
                                Vec3* barycentric = nullptr);
 

@@ -9,17 +9,17 @@
 namespace nonobtuse {
 
 enum class InputErrorCode {
-  kUnreadable,        // file cannot be opened or read
-  kUnknownFormat,     // extension / magic not recognised
-  kTruncated,         // data ends before a declared size
-  kBadMagic,          // wrong file signature
-  kMalformed,         // syntax error (JSON, OBJ line, PLY header, ...)
-  kOutOfRange,        // offsets, sizes or indices outside their container
-  kUnsupported,       // valid file using something we do not handle
-  kNonFinite,         // NaN or Inf coordinate
-  kEmpty,             // no triangles at all (e.g. only points or lines)
-  kDracoDecodeFailed, // Draco bitstream rejected by the decoder
-  kTooLarge,          // declared sizes above the configured limits
+  kUnreadable,         // file cannot be opened or read
+  kUnknownFormat,      // extension / magic not recognised
+  kTruncated,          // data ends before a declared size
+  kBadMagic,           // wrong file signature
+  kMalformed,          // syntax error (JSON, OBJ line, PLY header, ...)
+  kOutOfRange,         // offsets, sizes or indices outside their container
+  kUnsupported,        // valid file using something we do not handle
+  kNonFinite,          // NaN or Inf coordinate
+  kEmpty,              // no triangles at all (e.g. only points or lines)
+  kDracoDecodeFailed,  // Draco bitstream rejected by the decoder
+  kTooLarge,           // declared sizes above the configured limits
 };
 
 // Stable machine-readable name, e.g. "out_of_range"; used in JSON errors.

@@ -20,4 +20,14 @@ struct TriangleMesh {
   bool empty() const { return triangles.empty(); }
 };
 
+// Appends `from` to `to` as a separate part (its indices offset).
+inline void append(TriangleMesh& to, const TriangleMesh& from) {
+  const uint32_t offset = static_cast<uint32_t>(to.positions.size());
+  to.positions.insert(to.positions.end(), from.positions.begin(), from.positions.end());
+  to.triangles.reserve(to.triangles.size() + from.triangles.size());
+  for (const Triangle& t : from.triangles) {
+    to.triangles.push_back({t[0] + offset, t[1] + offset, t[2] + offset});
+  }
+}
+
 }  // namespace nonobtuse

@@ -1,0 +1,60 @@
+// What core/io reads: one or more remeshing units (the triangle primitives of
+// a glTF file, or the single mesh of an OBJ/PLY/OFF/STL/DRC file) and, for
+// glTF, the document around them so that the writer can keep scenes, nodes,
+// materials, names and extras.
+#pragma once
+
+#include "mesh/triangle_mesh.h"
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace nonobtuse {
+
+enum class MeshFormat { kUnknown, kGlb, kGltf, kDraco, kObj, kPly, kOff, kStl };
+
+const char* to_string(MeshFormat format);
+// From a file name's extension (case-insensitive); kUnknown otherwise.
+MeshFormat format_from_path(const std::string& path);
+// From the first bytes (magic numbers, JSON, text headers); kUnknown otherwise.
+MeshFormat sniff_format(std::string_view bytes);
+
+struct MeshUnit {
+  std::string name;    // e.g. "mesh 0 'Bunny' primitive 0"
+  int gltf_mesh = -1;  // glTF mesh and primitive index, -1 for other formats
+  int gltf_primitive = -1;
+  TriangleMesh mesh;          // welded by position, in the primitive's local space
+  size_t input_vertices = 0;  // vertex count before welding
+};
+
+class GltfSource;  // the parsed glTF document and its buffers (opaque)
+
+struct MeshDocument {
+  MeshFormat format = MeshFormat::kUnknown;
+  std::vector<MeshUnit> units;
+  std::vector<std::string> warnings;       // e.g. attributes that will not be carried over
+  std::shared_ptr<const GltfSource> gltf;  // null unless format is glb/gltf
+
+  // All units as one mesh (vertex indices offset), for whole-file reports.
+  TriangleMesh combined() const;
+  size_t triangle_count() const;
+};
+
+struct ReadOptions {
+  // Resolve a .gltf's relative buffer URIs against the file's directory. Off
+  // for uploads: a document from the network must not read local files.
+  bool allow_external_files = true;
+  uint64_t max_triangles = 50'000'000;  // refuse larger inputs before decoding them
+  uint64_t max_buffer_bytes = 2ull << 30;
+};
+
+// Reads a mesh file. Format from the extension, else sniffed. Throws InputError.
+MeshDocument read_mesh_file(const std::string& path, const ReadOptions& options = {});
+// Reads bytes (e.g. an upload). `format` kUnknown = sniff; `name` names it in errors.
+MeshDocument read_mesh_bytes(std::string_view bytes, const std::string& name,
+                             MeshFormat format = MeshFormat::kUnknown,
+                             const ReadOptions& options = {});
+
+}  // namespace nonobtuse

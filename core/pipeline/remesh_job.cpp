@@ -1,0 +1,129 @@
+#include "pipeline/remesh_job.h"
+
+#include <algorithm>
+#include <chrono>
+
+namespace nonobtuse {
+
+namespace {
+
+class Stopwatch {
+ public:
+  double lap_ms() {
+    const auto now = std::chrono::steady_clock::now();
+    const double ms = std::chrono::duration<double, std::milli>(now - last_).count();
+    last_ = now;
+    return ms;
+  }
+
+ private:
+  std::chrono::steady_clock::time_point last_ = std::chrono::steady_clock::now();
+};
+
+// Largest vertex move between the remesher's result and what was written;
+// valid because the writers keep the vertex order unless Draco is used.
+double max_shift(const TriangleMesh& a, const TriangleMesh& b) {
+  if (a.positions.size() != b.positions.size()) return -1;
+  double d = 0;
+  for (size_t i = 0; i < a.positions.size(); ++i)
+    d = std::max(d, (a.positions[i] - b.positions[i]).norm());
+  return d;
+}
+
+}  // namespace
+
+JobResult run_remesh_job(const std::function<MeshDocument()>& read, const JobOptions& options,
+                         const ProgressFn& progress) {
+  validate(options.remesh);
+  const QualityOptions bounds{.min_angle_deg = options.remesh.min_angle_deg,
+                              .max_angle_deg = options.remesh.max_angle_deg};
+  JobResult result;
+  RunReport& report = result.report;
+  report.options = options.remesh;
+  Stopwatch total, clock;
+
+  const MeshDocument doc = read();
+  report.timings_ms.emplace_back("read", clock.lap_ms());
+  report.warnings = doc.warnings;
+
+  // Progress of the remeshing stage is scaled into [0.05, 0.85] by face share.
+  const double faces_total = std::max<double>(1, static_cast<double>(doc.triangle_count()));
+  double faces_done = 0;
+  std::vector<TriangleMesh> outputs;
+  outputs.reserve(doc.units.size());
+  for (const MeshUnit& unit : doc.units) {
+    report.units.push_back(unit.name);
+    RemeshOptions unit_options = options.remesh;
+    if (options.remesh.target_faces > 0) {  // the face target is for the whole document
+      unit_options.target_faces =
+          std::max<uint64_t>(1, static_cast<uint64_t>(options.remesh.target_faces *
+                                                      unit.mesh.triangles.size() / faces_total));
+    }
+    const double share = unit.mesh.triangles.size() / faces_total;
+    ProgressFn unit_progress;
+    if (progress) {
+      unit_progress = [&, share](double f, std::string_view stage) {
+        return progress(0.05 + 0.8 * (faces_done / faces_total + f * share), stage);
+      };
+    }
+    MethodReport method_report;
+    outputs.push_back(remesh(unit.mesh, unit_options, unit_progress, &method_report));
+    for (const std::string& w : method_report.warnings)
+      report.warnings.push_back(unit.name + ": " + w);
+    for (const auto& [k, v] : method_report.stats) report.method_stats[k] += v;
+    faces_done += unit.mesh.triangles.size();
+  }
+  report.timings_ms.emplace_back("remesh", clock.lap_ms());
+  if (progress && !progress(0.85, "report")) throw Cancelled();
+
+  const TriangleMesh input = doc.combined();
+  report.input = measure_quality(input, bounds);
+  double report_ms = clock.lap_ms();
+
+  WriteOptions write = options.write;
+  WriteResult written = write_mesh(doc, outputs, write);
+  double write_ms = clock.lap_ms();
+
+  TriangleMesh before_encoding;
+  for (const TriangleMesh& mesh : outputs) append(before_encoding, mesh);
+  const MeshQuality before = measure_quality(before_encoding, bounds);
+  report.output = measure_quality(written.decoded, bounds);
+  report.bound_met = report.output.bound_met();
+  report.encoding.draco =
+      write.draco && (write.format == MeshFormat::kGlb || write.format == MeshFormat::kGltf);
+  report.encoding.position_bits = report.encoding.draco ? write.draco_position_bits : 0;
+  report.encoding.min_angle_before_deg = before.min_angle_deg;
+  report.encoding.max_angle_before_deg = before.max_angle_deg;
+  report.encoding.obtuse_before = before.obtuse_triangles;
+  report.encoding.below_min_before = before.triangles_below_min_angle;
+  report.encoding.max_position_shift = max_shift(before_encoding, written.decoded);
+  if (before.bound_met() && !report.bound_met) {
+    report.warnings.push_back(
+        "storing positions (" +
+        std::string(report.encoding.draco ? "Draco quantisation" : "float32") +
+        ") moved angles outside the bound: " +
+        std::to_string(report.output.triangles_outside_bound) + " triangles");
+  }
+  if (options.measure_distance) {
+    report.error = surface_distance(written.decoded, input);
+  }
+  for (const std::string& w : written.warnings) report.warnings.push_back(w);
+  report_ms += clock.lap_ms();
+
+  if (options.embed_report) {
+    // The embedded copy cannot contain its own write time: it is produced before the final write.
+    RunReport draft = report;
+    draft.timings_ms.emplace_back("report", report_ms);
+    write.report_json = options.embed_report(draft);
+    written = write_mesh(doc, outputs, write);
+    write_ms += clock.lap_ms();
+  }
+  result.bytes = std::move(written.bytes);
+  report.timings_ms.emplace_back("report", report_ms);
+  report.timings_ms.emplace_back("write", write_ms);
+  report.timings_ms.emplace_back("total", total.lap_ms());
+  if (progress) progress(1.0, "done");
+  return result;
+}
+
+}  // namespace nonobtuse

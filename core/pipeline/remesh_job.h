@@ -1,0 +1,58 @@
+// One remeshing run from bytes to bytes: read, remesh every unit, measure,
+// write. The CLI and the server both call this, so their reports agree.
+#pragma once
+
+#include "io/mesh_document.h"
+#include "io/mesh_writer.h"
+#include "quality/mesh_quality.h"
+#include "quality/surface_distance.h"
+#include "remesh/remesh.h"
+
+#include <functional>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace nonobtuse {
+
+struct EncodingEffect {
+  bool draco = false;
+  int position_bits = 0;  // Draco position quantisation (0 without Draco)
+  double min_angle_before_deg = 0, max_angle_before_deg = 0;  // remesher's double-precision result
+  size_t obtuse_before = 0, below_min_before = 0;
+  double max_position_shift = 0;  // largest vertex move caused by float32/Draco storage
+};
+
+struct RunReport {
+  MeshQuality input;
+  MeshQuality output;                    // measured on the geometry as written (after encoding)
+  std::optional<SurfaceDistance> error;  // output vs input
+  RemeshOptions options;
+  bool bound_met = false;  // every output angle inside [θmin, θmax]
+  EncodingEffect encoding;
+  std::vector<std::pair<std::string, double>> timings_ms;  // read, remesh, report, write, total
+  std::vector<std::string> warnings;
+  std::map<std::string, double> method_stats;
+  std::vector<std::string> units;  // names of the remeshed units
+};
+
+struct JobOptions {
+  RemeshOptions remesh;
+  WriteOptions write;
+  bool measure_distance = true;
+  // Serialises the report for embedding into the glTF asset extras (empty: not embedded).
+  std::function<std::string(const RunReport&)> embed_report;
+};
+
+struct JobResult {
+  std::string bytes;
+  RunReport report;
+};
+
+// `read` produces the input document (and may throw InputError). Throws
+// Cancelled when `progress` returns false, std::invalid_argument for bad options.
+JobResult run_remesh_job(const std::function<MeshDocument()>& read, const JobOptions& options,
+                         const ProgressFn& progress = {});
+
+}  // namespace nonobtuse

@@ -1,0 +1,23 @@
+// JSON forms of the core's reports and options, as described by
+// proto/schemas/*.schema.json.
+#pragma once
+
+#include "pipeline/remesh_job.h"
+#include "quality/mesh_quality.h"
+#include "quality/surface_distance.h"
+
+#include <nlohmann/json.hpp>
+
+namespace nonobtuse {
+
+nlohmann::json to_json(const MeshQuality& quality);
+nlohmann::json to_json(const SurfaceDistance& distance);
+nlohmann::json to_json(const RemeshOptions& options);
+nlohmann::json to_json(const RunReport& report);
+
+// The `nonobtuse report` document: {"mesh": quality, "error": distance?, ...}.
+nlohmann::json mesh_report_json(const std::string& file, const MeshQuality& quality,
+                                const SurfaceDistance* error,
+                                const std::vector<std::string>& warnings);
+
+}  // namespace nonobtuse
