@@ -285,13 +285,13 @@ int run_report(Args& args) {
     throw UsageError("--max-angle must be in [60, 180]");
   const MeshDocument doc = read_mesh_file(mesh);
   const TriangleMesh combined = doc.combined();
-  nlohmann::json j =
+  nlohmann::ordered_json j =
       mesh_report_json(mesh, measure_quality(combined, bounds), nullptr, doc.warnings);
   if (!ref.empty()) {
     const TriangleMesh reference = read_mesh_file(ref).combined();
     const SurfaceDistance d = surface_distance(combined, reference);
     j["reference"] = ref;
-    const nlohmann::json distance = to_json(d);  // named: items() would outlive a temporary
+    const nlohmann::ordered_json distance = to_json(d);  // named: items() would outlive a temporary
     for (auto& [k, v] : distance.items()) j[k] = v;
   }
   std::cout << j.dump(2) << "\n";

@@ -12,3 +12,14 @@ target_compile_definitions(core_tests PRIVATE
   NONOBTUSE_SHARED_MESHES="${NONOBTUSE_SHARED_MESHES}"
   NONOBTUSE_TEST_TOOLS="${NONOBTUSE_TEST_TOOLS}")
 gtest_discover_tests(core_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+
+# End-to-end tests of the CLI, driven by node's test runner (one ctest entry per file).
+find_program(NODE_EXECUTABLE node REQUIRED)
+foreach(suite report remesh errors)
+  add_test(NAME cli_${suite} COMMAND ${NODE_EXECUTABLE} --test ${CMAKE_CURRENT_SOURCE_DIR}/cli/${suite}.test.mjs)
+  set_tests_properties(cli_${suite} PROPERTIES TIMEOUT 600 ENVIRONMENT
+    "NONOBTUSE_BIN=$<TARGET_FILE:nonobtuse>;NONOBTUSE_SHARED_MESHES=${NONOBTUSE_SHARED_MESHES}")
+endforeach()
+
+# The JSON Schemas of proto/ compile, and the examples validate against them.
+add_test(NAME proto_schemas COMMAND ${NODE_EXECUTABLE} --test ${CMAKE_CURRENT_SOURCE_DIR}/proto/schemas.test.mjs)

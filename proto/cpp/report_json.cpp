@@ -4,7 +4,7 @@
 
 namespace nonobtuse {
 
-using nlohmann::json;
+using json = nlohmann::ordered_json;
 
 namespace {
 

@@ -10,14 +10,14 @@
 
 namespace nonobtuse {
 
-nlohmann::json to_json(const MeshQuality& quality);
-nlohmann::json to_json(const SurfaceDistance& distance);
-nlohmann::json to_json(const RemeshOptions& options);
-nlohmann::json to_json(const RunReport& report);
+nlohmann::ordered_json to_json(const MeshQuality& quality);
+nlohmann::ordered_json to_json(const SurfaceDistance& distance);
+nlohmann::ordered_json to_json(const RemeshOptions& options);
+nlohmann::ordered_json to_json(const RunReport& report);
 
 // The `nonobtuse report` document: {"mesh": quality, "error": distance?, ...}.
-nlohmann::json mesh_report_json(const std::string& file, const MeshQuality& quality,
-                                const SurfaceDistance* error,
-                                const std::vector<std::string>& warnings);
+nlohmann::ordered_json mesh_report_json(const std::string& file, const MeshQuality& quality,
+                                        const SurfaceDistance* error,
+                                        const std::vector<std::string>& warnings);
 
 }  // namespace nonobtuse

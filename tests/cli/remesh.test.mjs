@@ -1,0 +1,84 @@
+// `nonobtuse remesh` end to end: files the Khronos validator accepts, reports
+// that follow the schema, the geometry kept where the method keeps it.
+import assert from 'node:assert/strict';
+import { readFileSync } from 'node:fs';
+import path from 'node:path';
+import { test } from 'node:test';
+import { makeValidator } from '../tools/validate_json.mjs';
+import { mesh, models, run, tempDir, validateGltf } from './helpers.mjs';
+
+const validate = makeValidator();
+
+test('remesh --method none on every shared Draco GLB: valid glTF, same triangles', (t) => {
+  const dir = tempDir(t);
+  const outputs = [];
+  for (const model of models) {
+    for (const [ext, extra] of [['glb', []], ['gltf', []], ['draco.glb', ['--draco']]]) {
+      const out = path.join(dir, `${model}.${ext}`);
+      const rep = path.join(dir, `${model}.${ext}.json`);
+      const r = run('remesh', '--method', 'none', mesh(`${model}.draco.glb`), '-o', out, '--report', rep, '-q', ...extra);
+      assert.equal(r.code, 0, r.stderr);
+      const report = JSON.parse(readFileSync(rep, 'utf8'));
+      assert.deepEqual(validate('run_report', report), [], `${model}.${ext}`);
+      assert.equal(report.output.faces, report.input.faces);
+      assert.equal(report.method, 'none');
+      for (const stage of ['read', 'remesh', 'report', 'write', 'total']) assert.ok(stage in report.timings_ms);
+      const back = JSON.parse(run('report', out).stdout);
+      assert.equal(back.faces, report.input.faces, `${model}.${ext}: faces read back`);
+      assert.equal(back.obtuse_triangles, report.output.obtuse_triangles, `${model}.${ext}: report describes the file`);
+      if (ext === 'draco.glb') {
+        assert.equal(report.encoding.draco, true);
+        assert.equal(report.encoding.position_bits, 16);
+        assert.ok(report.error.hausdorff_percent_bbox < 1e-2);
+      } else {
+        assert.equal(report.encoding.max_position_shift, 0, `${model}.${ext}: method none keeps every position`);
+        assert.ok(report.error.hausdorff_percent_bbox < 1e-12, `${model}.${ext}`);
+      }
+      outputs.push(out);
+    }
+  }
+  const results = validateGltf(outputs);
+  for (const out of outputs) {
+    assert.ok(results[out], `validator ran on ${out}`);
+    assert.equal(results[out].errors, 0, `${out}: ${results[out].messages.join('; ')}`);
+  }
+});
+
+test('remesh writes the simple formats, and they read back the same', (t) => {
+  const dir = tempDir(t);
+  const ref = JSON.parse(run('report', mesh('spot.obj')).stdout);
+  for (const ext of ['obj', 'ply', 'off', 'stl']) {
+    const out = path.join(dir, `spot.${ext}`);
+    const r = run('remesh', '--method', 'none', mesh('spot.obj'), '-o', out, '-q');
+    assert.equal(r.code, 0, r.stderr);
+    const back = JSON.parse(run('report', out).stdout);
+    assert.equal(back.faces, ref.faces, ext);
+    assert.equal(back.vertices, ref.vertices, ext);
+    assert.equal(back.obtuse_triangles, ref.obtuse_triangles, ext);
+  }
+});
+
+test('remesh output is deterministic', (t) => {
+  const dir = tempDir(t);
+  const a = path.join(dir, 'a.glb');
+  const b = path.join(dir, 'b.glb');
+  assert.equal(run('remesh', '--method', 'none', mesh('homer.draco.glb'), '-o', a, '-q', '--draco').code, 0);
+  assert.equal(run('remesh', '--method', 'none', mesh('homer.draco.glb'), '-o', b, '-q', '--draco').code, 0);
+  assert.ok(readFileSync(a).equals(readFileSync(b)));
+});
+
+test('--draco-bits trades size for accuracy, and the report says what it did to the angles', (t) => {
+  const dir = tempDir(t);
+  const reports = {};
+  for (const bits of ['8', '16']) {
+    const out = path.join(dir, `f${bits}.glb`);
+    const rep = path.join(dir, `f${bits}.json`);
+    assert.equal(run('remesh', '--method', 'none', mesh('fandisk.obj'), '-o', out, '--draco', '--draco-bits', bits, '--report', rep, '-q').code, 0);
+    reports[bits] = JSON.parse(readFileSync(rep, 'utf8'));
+  }
+  assert.ok(reports['8'].error.hausdorff > reports['16'].error.hausdorff);
+  assert.equal(reports['8'].encoding.position_bits, 8);
+  // 8 bits moves vertices far enough to change the angles; the report shows before and after.
+  assert.notEqual(reports['8'].output.max_angle_deg, reports['8'].encoding.before.max_angle_deg);
+  assert.equal(reports['8'].encoding.before.obtuse_triangles, 2831);
+});
