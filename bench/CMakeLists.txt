@@ -1,1 +1,6 @@
 find_package(benchmark REQUIRED)
+
+add_executable(bench_surface_distance bench_surface_distance.cpp)
+target_link_libraries(bench_surface_distance PRIVATE remesh_core benchmark::benchmark_main)
+set_target_properties(bench_surface_distance PROPERTIES
+  RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)

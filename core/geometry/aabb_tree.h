@@ -28,29 +28,47 @@ class AabbTree {
   bool empty() const { return triangles_.empty(); }
   size_t size() const { return triangles_.size(); }
 
-  // Exact closest point on the whole surface. \pre !empty().
+  // Exact closest point on the whole surface; sqr_distance = infinity if empty().
+  // Known slow case: long needles crossing the model diagonally (e.g. a fan of
+  // thousands around one vertex) have large overlapping boxes, so queries among
+  // them test most of those triangles.
+  // Queries are const and allocate nothing: any number of threads may share a tree.
+  // O(log F) for a query near the surface, about 1 µs on 100k faces.
   ClosestPoint closest_point(const Vec3& query) const;
   // Same, but only triangles closer than sqrt(max_sqr_distance) are considered;
-  // returns sqr_distance = infinity when there is none. A good bound (e.g. the
-  // previous query's distance plus the step) makes coherent queries much faster.
+  // returns sqr_distance = infinity when there is none. A good bound makes
+  // coherent queries much faster: e.g. the previous query's distance plus the
+  // step, or (tighter) the distance to the previous answer's triangle, slightly
+  // widened (x (1 + 1e-12)) so that rounding cannot exclude the answer itself.
   ClosestPoint closest_point(const Vec3& query, double max_sqr_distance) const;
 
  private:
-  struct Node {
-    Vec3 lo, hi;         // box
-    uint32_t first = 0;  // leaf: first triangle; inner: index of the right child
-    uint32_t count = 0;  // leaf: number of triangles; inner: 0 (left child is next)
+  // An inner node holds the boxes of both children, so that one cache line
+  // decides which to visit. Boxes are floats relative to origin_, rounded outwards.
+  struct alignas(64) Node {
+    float lo[3][2], hi[3][2];  // [axis][child]
+    uint32_t child[2];         // inner child: node index; leaf child: first triangle
+    uint8_t count[2];          // 0 for an inner child, else the leaf's triangle count
   };
+  // A triangle with everything that does not depend on the query precomputed.
   struct Tri {
     Vec3 a, b, c;
-    uint32_t id;
-    bool is_degenerate;  // (numerically) zero area: measured against its edges instead
+    Vec3 n;                          // (b - a) x (c - a)
+    double ab2, ac2, ab_ac, inv_n2;  // |ab|^2, |ac|^2, ab . ac, 1 / |n|^2
+    uint32_t id;                     // index in the mesh
+    bool is_degenerate;              // (numerically) zero area: measured by its edges
   };
-  uint32_t build(std::vector<uint32_t>& order, const std::vector<Vec3>& centroids, uint32_t begin,
-                 uint32_t end);
+  struct Range {
+    uint32_t index;  // node index, or first triangle of a leaf
+    uint32_t count;  // 0 for a node
+  };
+  struct Builder;
 
   std::vector<Tri> triangles_;
   std::vector<Node> nodes_;
+  Range root_{0, 0};
+  Vec3 origin_{0, 0, 0};                      // centre of the root box
+  Vec3 root_lo_{0, 0, 0}, root_hi_{0, 0, 0};  // root box, relative to origin_
 };
 
 // Closest point on triangle (a, b, c) to p (Ericson, Real-Time Collision

@@ -1,0 +1,350 @@
+// Sampled two-sided surface distance in the manner of Metro (Cignoni, Rocchini
+// & Scopigno, "Metro: measuring error on simplified surfaces", CGF 1998):
+// vertices, edge midpoints and area-proportional face samples on each side,
+// each measured exactly against the other surface (see geometry/aabb_tree.cpp,
+// after Ericson, Real-Time Collision Detection, 5.1.5).
+#include "quality/surface_distance.h"
+
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+#include <iomanip>
+#include <limits>
+#include <ostream>
+#include <sstream>
+#include <stdexcept>
+#include <utility>
+#include <vector>
+
+namespace nonobtuse {
+namespace {
+
+// With the automatic sample count every face gets about six samples in all
+// (vertices and edge midpoints alone give about two), and a small mesh still
+// gets enough that its in-face maximum is found to a fraction of an edge.
+constexpr size_t kSamplesPerFace = 6;
+constexpr size_t kMinSamples = 100000;
+
+// The bound handed to a query is the distance to the previous answer's
+// triangle, widened so that rounding cannot push that triangle itself out...
+constexpr double kBoundRelativeSlack = 1e-12;
+// ...and by an absolute amount relative to the coordinates, for a sample lying on
+// that triangle (distance 0, which no relative widening turns into a usable bound).
+constexpr double kBoundAbsoluteSlack = 1e-13;
+
+uint64_t splitmix64(uint64_t& state) {
+  uint64_t z = (state += 0x9e3779b97f4a7c15ull);
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+  return z ^ (z >> 31);
+}
+
+double uniform01(uint64_t& state) {
+  return static_cast<double>(splitmix64(state) >> 11) * 0x1.0p-53;
+}
+
+uint64_t spread_bits_21(uint64_t x) {
+  x &= 0x1fffff;
+  x = (x | x << 32) & 0x1f00000000ffffull;
+  x = (x | x << 16) & 0x1f0000ff0000ffull;
+  x = (x | x << 8) & 0x100f00f00f00f00full;
+  x = (x | x << 4) & 0x10c30c30c30c30c3ull;
+  x = (x | x << 2) & 0x1249249249249249ull;
+  return x;
+}
+
+struct SideStats {
+  double max = 0;
+  double sum_w = 0, sum_wd = 0, sum_wd2 = 0;  // area-weighted
+  double sum_d = 0, sum_d2 = 0;               // unweighted, for a side of zero area
+  size_t samples = 0;
+  double bbox_diagonal = 0;  // of the sampled side
+
+  // Clamped to the maximum: the sums can round a constant distance to one ulp
+  // above it, and a report whose RMS exceeds its Hausdorff distance reads as a bug.
+  double rms() const {
+    double r = 0;
+    if (sum_w > 0) {
+      r = std::sqrt(sum_wd2 / sum_w);
+    } else if (samples) {
+      r = std::sqrt(sum_d2 / static_cast<double>(samples));
+    }
+    return std::min(r, max);
+  }
+};
+
+// Measures a stream of samples against `tree`. Consecutive samples are close, so
+// the distance to the previous sample's closest triangle is a tight upper bound
+// on the next answer (never looser than the triangle-inequality bound
+// previous distance + step); it prunes most of the tree and the answer stays exact.
+class SampleMeasurer {
+ public:
+  SampleMeasurer(const TriangleMesh& mesh, const AabbTree& tree, double sqr_slack)
+      : mesh_(mesh), tree_(tree), sqr_slack_(sqr_slack) {}
+
+  void add(const Vec3& q, double weight) {
+    ClosestPoint cp;
+    if (has_prev_) {
+      const Triangle& t = mesh_.triangles[prev_triangle_];
+      const Vec3 p = closest_point_on_triangle(q, mesh_.positions[t[0]], mesh_.positions[t[1]],
+                                               mesh_.positions[t[2]]);
+      cp = tree_.closest_point(q, (q - p).sqrnorm() * (1 + kBoundRelativeSlack) + sqr_slack_);
+    }
+    if (!(cp.sqr_distance < std::numeric_limits<double>::infinity())) cp = tree_.closest_point(q);
+    const double d = std::sqrt(cp.sqr_distance);
+    stats_.max = std::max(stats_.max, d);
+    stats_.sum_w += weight;
+    stats_.sum_wd += weight * d;
+    stats_.sum_wd2 += weight * d * d;
+    stats_.sum_d += d;
+    stats_.sum_d2 += d * d;
+    ++stats_.samples;
+    prev_triangle_ = cp.triangle;
+    has_prev_ = true;
+  }
+
+  SideStats& stats() { return stats_; }
+
+ private:
+  const TriangleMesh& mesh_;  // the mesh `tree_` was built from
+  const AabbTree& tree_;
+  double sqr_slack_;
+  SideStats stats_;
+  uint32_t prev_triangle_ = 0;
+  bool has_prev_ = false;
+};
+
+// Samples `from` and measures every sample against `to` (a tree of the other surface).
+SideStats measure_side(const TriangleMesh& from, const TriangleMesh& to, const AabbTree& to_tree,
+                       size_t samples_per_side, uint64_t seed) {
+  const auto& pos = from.positions;
+  const auto& tris = from.triangles;
+  const size_t nf = tris.size();
+  const size_t nv = pos.size();
+
+  std::vector<uint8_t> referenced(nv, 0);
+  for (const Triangle& t : tris) {
+    for (uint32_t v : t) {
+      assert(v < nv);
+      referenced[v] = 1;
+    }
+  }
+  Vec3 lo(std::numeric_limits<double>::infinity()), hi(-std::numeric_limits<double>::infinity());
+  size_t referenced_count = 0;
+  for (size_t v = 0; v < nv; ++v) {
+    if (!referenced[v]) continue;
+    ++referenced_count;
+    lo.minimize(pos[v]);
+    hi.maximize(pos[v]);
+  }
+
+  // Visit faces along a Morton curve of their centroids, so that consecutive
+  // samples are close whatever order the faces come in.
+  std::vector<double> area(nf);
+  std::vector<std::pair<uint64_t, uint32_t>> keyed(nf);
+  const Vec3 extent = hi - lo;
+  const double max_extent = std::max({extent[0], extent[1], extent[2]});
+  const double cell = max_extent > 0 ? static_cast<double>((1u << 21) - 1) / max_extent : 0.0;
+  for (size_t f = 0; f < nf; ++f) {
+    const Vec3& a = pos[tris[f][0]];
+    const Vec3& b = pos[tris[f][1]];
+    const Vec3& c = pos[tris[f][2]];
+    area[f] = 0.5 * ((b - a) % (c - a)).norm();
+    const Vec3 g = ((a + b + c) / 3.0 - lo) * cell;
+    uint64_t key = 0;
+    for (int k = 0; k < 3; ++k) {
+      // Written so that a NaN lands in cell 0 instead of in an undefined conversion.
+      const double x = g[k] > 0 ? std::min(g[k], static_cast<double>((1u << 21) - 1)) : 0.0;
+      key |= spread_bits_21(static_cast<uint64_t>(x)) << k;
+    }
+    keyed[f] = {key, static_cast<uint32_t>(f)};
+  }
+  std::sort(keyed.begin(), keyed.end());
+  std::vector<uint32_t> rank(nf);
+  for (size_t i = 0; i < nf; ++i) rank[keyed[i].second] = static_cast<uint32_t>(i);
+
+  // Faces around each vertex (CSR), to find each edge's faces without hashing.
+  std::vector<uint32_t> first(nv + 1, 0);
+  for (const Triangle& t : tris) {
+    for (uint32_t v : t) ++first[v + 1];
+  }
+  for (size_t v = 0; v < nv; ++v) first[v + 1] += first[v];
+  std::vector<uint32_t> incident(first[nv]);
+  {
+    std::vector<uint32_t> fill(first.begin(), first.end() - 1);
+    for (size_t f = 0; f < nf; ++f) {
+      for (uint32_t v : tris[f]) incident[fill[v]++] = static_cast<uint32_t>(f);
+    }
+  }
+  auto contains = [&](uint32_t f, uint32_t v) {
+    return tris[f][0] == v || tris[f][1] == v || tris[f][2] == v;
+  };
+  // The faces of edge (u, v) are found among those of its endpoint with fewer,
+  // so that a fan around one vertex of high valence costs O(F), not O(F^2).
+  auto fewer_faces = [&](uint32_t& u, uint32_t& v) {
+    if (first[v + 1] - first[v] < first[u + 1] - first[u]) std::swap(u, v);
+  };
+  // An edge's midpoint is taken once, by the first face along the curve that has it.
+  std::vector<uint8_t> owned_edges(nf, 0);
+  size_t edge_count = 0;
+  for (size_t f = 0; f < nf; ++f) {
+    for (int j = 0; j < 3; ++j) {
+      uint32_t u = tris[f][j], v = tris[f][(j + 1) % 3];
+      if (u == v) continue;  // a repeated index is a zero-length edge, not an edge
+      fewer_faces(u, v);
+      bool is_owner = true;
+      for (uint32_t i = first[u]; i < first[u + 1] && is_owner; ++i) {
+        const uint32_t g = incident[i];
+        if (g != f && rank[g] < rank[f] && contains(g, v)) is_owner = false;
+      }
+      // A face with a repeated index (u v u) lists one edge twice; take it once.
+      for (int i = 0; i < j && is_owner; ++i) {
+        const uint32_t x = tris[f][i], y = tris[f][(i + 1) % 3];
+        if ((x == u && y == v) || (x == v && y == u)) is_owner = false;
+      }
+      if (is_owner) {
+        owned_edges[f] |= static_cast<uint8_t>(1u << j);
+        ++edge_count;
+      }
+    }
+  }
+
+  const size_t target =
+      samples_per_side ? samples_per_side : std::max(kSamplesPerFace * nf, kMinSamples);
+  const size_t fixed = referenced_count + edge_count;
+  const size_t in_face = target > fixed ? target - fixed : 0;
+
+  // In-face sample counts by error diffusion along the curve: proportional to
+  // area, summing to `in_face`, and spread evenly instead of clumped by rounding.
+  double total_area = 0;
+  for (double a : area) total_area += a;
+  std::vector<uint32_t> face_samples(nf, 0);
+  {
+    double cumulative = 0;
+    uint64_t assigned = 0;
+    for (size_t i = 0; i < nf; ++i) {
+      const uint32_t f = keyed[i].second;
+      cumulative += total_area > 0 ? static_cast<double>(in_face) * area[f] / total_area
+                                   : static_cast<double>(in_face) / static_cast<double>(nf);
+      const uint64_t upto = static_cast<uint64_t>(std::llround(cumulative));
+      if (upto > assigned) {
+        face_samples[f] = static_cast<uint32_t>(upto - assigned);
+        assigned = upto;
+      }
+    }
+  }
+  // Each face's area is shared equally by its in-face samples and its three edge
+  // midpoints: the midpoint rule alone is exact for quadratics (d^2 between
+  // parallel planes), the in-face samples catch what varies inside the face.
+  auto share = [&](uint32_t f) { return area[f] / (3.0 + face_samples[f]); };
+
+  const double coordinate_scale = std::max({lo.max_abs(), hi.max_abs(), max_extent});
+  const double sqr_slack = std::pow(kBoundAbsoluteSlack * coordinate_scale, 2);
+  SampleMeasurer measurer(to, to_tree, sqr_slack);
+  std::vector<uint8_t> vertex_done(nv, 0);
+  uint64_t rng = seed;
+  for (size_t i = 0; i < nf; ++i) {
+    const uint32_t f = keyed[i].second;
+    const Triangle& t = tris[f];
+    // Vertices feed the maxima only: the edge and face samples already carry the area.
+    for (uint32_t v : t) {
+      if (vertex_done[v]) continue;
+      vertex_done[v] = 1;
+      measurer.add(pos[v], 0.0);
+    }
+    for (int j = 0; j < 3; ++j) {
+      if (!(owned_edges[f] & (1u << j))) continue;
+      uint32_t u = t[j], v = t[(j + 1) % 3];
+      const Vec3 midpoint = 0.5 * (pos[u] + pos[v]);
+      fewer_faces(u, v);
+      double weight = 0;
+      for (uint32_t k = first[u]; k < first[u + 1]; ++k) {
+        const uint32_t g = incident[k];
+        // A face with a repeated index is listed twice under it; count it once.
+        if (k > first[u] && incident[k - 1] == g) continue;
+        if (contains(g, v)) weight += share(g);
+      }
+      measurer.add(midpoint, weight);
+    }
+    const uint32_t k = face_samples[f];
+    if (k == 0) continue;
+    const Vec3& a = pos[t[0]];
+    const Vec3 ab = pos[t[1]] - a, ac = pos[t[2]] - a;
+    const double weight = share(f);
+    // Stratified in the distance from corner a, uniform along it: with the
+    // sqrt warp below each stratum holds the same area.
+    const double offset = uniform01(rng);
+    for (uint32_t s = 0; s < k; ++s) {
+      const double r1 = (s + uniform01(rng)) / k;
+      double r2 = offset + 0.6180339887498949 * s;
+      r2 -= std::floor(r2);
+      const double sr1 = std::sqrt(r1);
+      measurer.add(a + sr1 * ((1 - r2) * ab + r2 * ac), weight);
+    }
+  }
+  SideStats stats = measurer.stats();
+  stats.bbox_diagonal = referenced_count ? (hi - lo).norm() : 0.0;
+  return stats;
+}
+
+}  // namespace
+
+SurfaceDistance surface_distance(const TriangleMesh& a, const TriangleMesh& b,
+                                 const DistanceOptions& options) {
+  if (a.empty() && b.empty()) return {};
+  if (a.empty() || b.empty())
+    throw std::invalid_argument("surface_distance: exactly one of the two meshes is empty");
+  const AabbTree tree_b(b);
+  return surface_distance(a, b, tree_b, options);
+}
+
+SurfaceDistance surface_distance(const TriangleMesh& a, const TriangleMesh& b,
+                                 const AabbTree& tree_b, const DistanceOptions& options) {
+  if (a.empty() && b.empty()) return {};
+  if (a.empty() || b.empty())
+    throw std::invalid_argument("surface_distance: exactly one of the two meshes is empty");
+  assert(tree_b.size() == b.triangles.size());
+  const AabbTree tree_a(a);
+  // Different streams per side, so a and b = a do not sample the same points.
+  uint64_t seed_a = options.seed, seed_b = options.seed ^ 0x5851f42d4c957f2dull;
+  seed_a = splitmix64(seed_a);
+  seed_b = splitmix64(seed_b);
+  const SideStats ab = measure_side(a, b, tree_b, options.samples_per_side, seed_a);
+  const SideStats ba = measure_side(b, a, tree_a, options.samples_per_side, seed_b);
+
+  SurfaceDistance d;
+  d.hausdorff_a_to_b = ab.max;
+  d.hausdorff_b_to_a = ba.max;
+  d.hausdorff = std::max(ab.max, ba.max);
+  d.rms_a_to_b = ab.rms();
+  d.rms_b_to_a = ba.rms();
+  d.rms = std::max(d.rms_a_to_b, d.rms_b_to_a);
+  if (ab.sum_w + ba.sum_w > 0) {
+    d.mean = (ab.sum_wd + ba.sum_wd) / (ab.sum_w + ba.sum_w);
+  } else {
+    d.mean = (ab.sum_d + ba.sum_d) / static_cast<double>(ab.samples + ba.samples);
+  }
+  d.mean = std::min(d.mean, d.hausdorff);
+  d.bbox_diagonal = ba.bbox_diagonal;
+  if (d.bbox_diagonal > 0) {
+    d.hausdorff_percent_bbox = 100 * d.hausdorff / d.bbox_diagonal;
+    d.rms_percent_bbox = 100 * d.rms / d.bbox_diagonal;
+  }
+  d.samples_a = ab.samples;
+  d.samples_b = ba.samples;
+  return d;
+}
+
+std::ostream& operator<<(std::ostream& os, const SurfaceDistance& d) {
+  // Formatted on the side so the caller's stream flags stay untouched.
+  std::ostringstream s;
+  s << std::setprecision(6);
+  s << "SurfaceDistance{hausdorff=" << d.hausdorff << " (a->b " << d.hausdorff_a_to_b << ", b->a "
+    << d.hausdorff_b_to_a << ", " << d.hausdorff_percent_bbox << "% of bbox), rms=" << d.rms
+    << " (a->b " << d.rms_a_to_b << ", b->a " << d.rms_b_to_a << ", " << d.rms_percent_bbox
+    << "% of bbox), mean=" << d.mean << ", bbox diagonal=" << d.bbox_diagonal
+    << ", samples=" << d.samples_a << "/" << d.samples_b << "}";
+  return os << s.str();
+}
+
+}  // namespace nonobtuse

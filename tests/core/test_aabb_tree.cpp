@@ -1,0 +1,314 @@
+// AabbTree and closest_point_on_triangle: known answers per Voronoi region,
+// degenerate triangles, and the tree against brute force on real meshes.
+#include "geometry/aabb_tree.h"
+
+#include "test_paths.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <random>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <utility>
+#include <vector>
+
+namespace nonobtuse {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// Just enough OBJ for the shared meshes: "v x y z" and polygonal "f" lines with
+// optional /vt/vn parts and negative indices, fan-triangulated.
+bool read_obj(const std::string& path, TriangleMesh& mesh) {
+  std::ifstream in(path);
+  if (!in) return false;
+  std::string line;
+  while (std::getline(in, line)) {
+    std::istringstream s(line);
+    std::string tag;
+    s >> tag;
+    if (tag == "v") {
+      Vec3 p;
+      s >> p[0] >> p[1] >> p[2];
+      mesh.positions.push_back(p);
+    } else if (tag == "f") {
+      std::vector<uint32_t> poly;
+      std::string token;
+      while (s >> token) {
+        const long i = std::stol(token.substr(0, token.find('/')));
+        poly.push_back(
+            static_cast<uint32_t>(i < 0 ? static_cast<long>(mesh.positions.size()) + i : i - 1));
+      }
+      for (size_t k = 2; k < poly.size(); ++k)
+        mesh.triangles.push_back({poly[0], poly[k - 1], poly[k]});
+    }
+  }
+  return !mesh.triangles.empty();
+}
+
+TriangleMesh icosphere(int levels) {
+  const double t = (1 + std::sqrt(5.0)) / 2;
+  TriangleMesh m;
+  m.positions = {{-1, t, 0},  {1, t, 0},  {-1, -t, 0}, {1, -t, 0}, {0, -1, t},  {0, 1, t},
+                 {0, -1, -t}, {0, 1, -t}, {t, 0, -1},  {t, 0, 1},  {-t, 0, -1}, {-t, 0, 1}};
+  m.triangles = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11},
+                 {1, 5, 9},  {5, 11, 4}, {11, 10, 2}, {10, 7, 6}, {7, 1, 8},
+                 {3, 9, 4},  {3, 4, 2},  {3, 2, 6},   {3, 6, 8},  {3, 8, 9},
+                 {4, 9, 5},  {2, 4, 11}, {6, 2, 10},  {8, 6, 7},  {9, 8, 1}};
+  for (int l = 0; l < levels; ++l) {
+    std::map<std::pair<uint32_t, uint32_t>, uint32_t> mid;
+    auto midpoint = [&](uint32_t a, uint32_t b) {
+      const auto key = std::minmax(a, b);
+      auto [it, inserted] = mid.try_emplace(key, static_cast<uint32_t>(m.positions.size()));
+      if (inserted) m.positions.push_back(0.5 * (m.positions[a] + m.positions[b]));
+      return it->second;
+    };
+    std::vector<Triangle> next;
+    for (const Triangle& f : m.triangles) {
+      const uint32_t ab = midpoint(f[0], f[1]), bc = midpoint(f[1], f[2]),
+                     ca = midpoint(f[2], f[0]);
+      next.insert(next.end(), {{f[0], ab, ca}, {f[1], bc, ab}, {f[2], ca, bc}, {ab, bc, ca}});
+    }
+    m.triangles = std::move(next);
+  }
+  for (Vec3& p : m.positions) p.normalize();
+  return m;
+}
+
+// Brute force over every triangle with the free function.
+ClosestPoint brute_force(const TriangleMesh& m, const Vec3& q) {
+  ClosestPoint best;
+  for (size_t i = 0; i < m.triangles.size(); ++i) {
+    const Triangle& t = m.triangles[i];
+    Vec3 bary;
+    const Vec3 p = closest_point_on_triangle(q, m.positions[t[0]], m.positions[t[1]],
+                                             m.positions[t[2]], &bary);
+    const double d2 = (q - p).sqrnorm();
+    if (d2 < best.sqr_distance) best = {p, static_cast<uint32_t>(i), d2, bary};
+  }
+  return best;
+}
+
+Vec3 segment_closest(const Vec3& p, const Vec3& a, const Vec3& b) {
+  const Vec3 ab = b - a;
+  const double len2 = ab.sqrnorm();
+  const double t = len2 > 0 ? std::clamp(((p - a) | ab) / len2, 0.0, 1.0) : 0.0;
+  return a + t * ab;
+}
+
+void expect_barycentric_consistent(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c,
+                                   const Vec3& bary, double tol) {
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_GE(bary[k], -1e-12);
+    EXPECT_LE(bary[k], 1 + 1e-12);
+  }
+  EXPECT_NEAR(bary[0] + bary[1] + bary[2], 1.0, 1e-12);
+  EXPECT_LE((bary[0] * a + bary[1] * b + bary[2] * c - p).norm(), tol);
+}
+
+TEST(AabbTreeTriangle, EachVoronoiRegion) {
+  const Vec3 a(0, 0, 0), b(2, 0, 0), c(0, 2, 0);
+  struct Case {
+    Vec3 p, expected, bary;
+  };
+  const Case cases[] = {
+      {{-1, -1, 3}, a, {1, 0, 0}},                        // corner a
+      {{3, -1, -2}, b, {0, 1, 0}},                        // corner b
+      {{-1, 3, 1}, c, {0, 0, 1}},                         // corner c
+      {{1, -1, 0.5}, {1, 0, 0}, {0.5, 0.5, 0}},           // edge ab
+      {{-2, 1.5, 0}, {0, 1.5, 0}, {0.25, 0, 0.75}},       // edge ca
+      {{2, 2, -1}, {1, 1, 0}, {0, 0.5, 0.5}},             // edge bc
+      {{0.5, 0.5, 4}, {0.5, 0.5, 0}, {0.5, 0.25, 0.25}},  // face
+  };
+  for (const Case& k : cases) {
+    Vec3 bary;
+    const Vec3 q = closest_point_on_triangle(k.p, a, b, c, &bary);
+    EXPECT_LE((q - k.expected).norm(), 1e-15) << k.p;
+    EXPECT_LE((bary - k.bary).norm(), 1e-15) << k.p;
+  }
+}
+
+TEST(AabbTreeTriangle, DegenerateTrianglesGiveFiniteExactAnswers) {
+  const Vec3 o(0.3, -0.2, 0.1), u(1, 0.5, -0.25);
+  const std::vector<std::array<Vec3, 3>> degenerate = {
+      {o, o, o},                        // a point
+      {o, o, o + u},                    // a == b
+      {o, o + u, o},                    // a == c
+      {o + u, o, o},                    // b == c
+      {o, o + u, o + 2 * u},            // collinear, c beyond b
+      {o + u, o, o + 2 * u},            // collinear, a in the middle
+      {o, o + 2 * u, o + u},            // collinear, c in the middle
+      {o, o + u, o + u * (1 + 1e-12)},  // collinear up to rounding
+  };
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> coord(-3, 3);
+  for (const auto& tri : degenerate) {
+    for (int i = 0; i < 200; ++i) {
+      const Vec3 p(coord(rng), coord(rng), coord(rng));
+      Vec3 bary;
+      const Vec3 q = closest_point_on_triangle(p, tri[0], tri[1], tri[2], &bary);
+      ASSERT_TRUE(std::isfinite(q[0]) && std::isfinite(q[1]) && std::isfinite(q[2]));
+      double expected = kInf;
+      for (int e = 0; e < 3; ++e)
+        expected = std::min(expected, (p - segment_closest(p, tri[e], tri[(e + 1) % 3])).norm());
+      EXPECT_NEAR((p - q).norm(), expected, 1e-12);
+      expect_barycentric_consistent(q, tri[0], tri[1], tri[2], bary, 1e-12);
+    }
+  }
+}
+
+TEST(AabbTreeTriangle, ThinTriangleStaysExact) {
+  // A needle of height 1e-6 over a length of 1: far from degenerate for the
+  // threshold, so a point straight above its middle must get the plane distance.
+  const Vec3 a(0, 0, 0), b(1, 0, 0), c(0.5, 1e-6, 0);
+  const Vec3 p(0.5, 0.5e-6, 0.25);
+  const Vec3 q = closest_point_on_triangle(p, a, b, c);
+  EXPECT_NEAR((p - q).norm(), 0.25, 1e-15);
+  EXPECT_NEAR(q[2], 0.0, 1e-15);
+}
+
+TEST(AabbTree, EmptyTree) {
+  const AabbTree empty;
+  EXPECT_TRUE(empty.empty());
+  EXPECT_EQ(empty.size(), 0u);
+  const AabbTree from_empty{TriangleMesh{}};
+  EXPECT_TRUE(from_empty.empty());
+  EXPECT_EQ(from_empty.closest_point(Vec3(0, 0, 0), 1.0).sqr_distance, kInf);
+}
+
+TEST(AabbTree, SingleTriangle) {
+  TriangleMesh m;
+  m.positions = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
+  m.triangles = {{0, 1, 2}};
+  const AabbTree tree(m);
+  EXPECT_EQ(tree.size(), 1u);
+  const ClosestPoint cp = tree.closest_point(Vec3(0.25, 0.25, 2));
+  EXPECT_DOUBLE_EQ(cp.sqr_distance, 4.0);
+  EXPECT_EQ(cp.triangle, 0u);
+  EXPECT_LE((cp.point - Vec3(0.25, 0.25, 0)).norm(), 1e-15);
+  EXPECT_LE((cp.barycentric - Vec3(0.5, 0.25, 0.25)).norm(), 1e-15);
+}
+
+void expect_matches_brute_force(const TriangleMesh& mesh, int queries, uint64_t seed) {
+  const AabbTree tree(mesh);
+  ASSERT_EQ(tree.size(), mesh.triangles.size());
+  Vec3 lo = mesh.positions[0], hi = lo;
+  for (const Vec3& p : mesh.positions) {
+    lo.minimize(p);
+    hi.maximize(p);
+  }
+  const double diag = (hi - lo).norm();
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> unit(0, 1);
+  std::normal_distribution<double> noise(0, 0.01 * diag);
+  for (int i = 0; i < queries; ++i) {
+    Vec3 q;
+    if (i % 2 == 0) {
+      // Anywhere in a box 40% larger than the mesh's.
+      for (int k = 0; k < 3; ++k)
+        q[k] = lo[k] - 0.2 * (hi[k] - lo[k]) + 1.4 * (hi[k] - lo[k]) * unit(rng);
+    } else {
+      // Near the surface, where many triangles compete.
+      const Vec3& v = mesh.positions[mesh.triangles[rng() % mesh.triangles.size()][rng() % 3]];
+      q = v + Vec3(noise(rng), noise(rng), noise(rng));
+    }
+    const ClosestPoint expected = brute_force(mesh, q);
+    const ClosestPoint got = tree.closest_point(q);
+    ASSERT_LE(std::abs(got.sqr_distance - expected.sqr_distance),
+              1e-12 * (expected.sqr_distance + diag * diag * 1e-12))
+        << "query " << i << " at " << q;
+    ASSERT_LT(got.triangle, mesh.triangles.size());
+    const Triangle& t = mesh.triangles[got.triangle];
+    const Vec3 &a = mesh.positions[t[0]], &b = mesh.positions[t[1]], &c = mesh.positions[t[2]];
+    EXPECT_NEAR((q - got.point).sqrnorm(), got.sqr_distance, 1e-12 * (got.sqr_distance + 1e-20));
+    expect_barycentric_consistent(got.point, a, b, c, got.barycentric, 1e-9 * diag);
+    // A bound just above the answer finds it too; one just below finds nothing.
+    const ClosestPoint above = tree.closest_point(q, expected.sqr_distance * (1 + 1e-9) + 1e-300);
+    EXPECT_NEAR(above.sqr_distance, got.sqr_distance, 1e-12 * (got.sqr_distance + 1e-20));
+    if (expected.sqr_distance > 0) {
+      EXPECT_EQ(tree.closest_point(q, expected.sqr_distance * (1 - 1e-9)).sqr_distance, kInf);
+    }
+  }
+}
+
+TEST(AabbTree, MatchesBruteForceOnSharedMeshes) {
+  int tested = 0;
+  for (const char* name : {"spot", "fandisk", "rocker-arm"}) {
+    TriangleMesh mesh;
+    if (!read_obj(test::shared_mesh(std::string(name) + ".obj"), mesh)) continue;
+    SCOPED_TRACE(name);
+    expect_matches_brute_force(mesh, 400, 42);
+    ++tested;
+  }
+  if (tested == 0) GTEST_SKIP() << "no shared meshes at " << test::shared_mesh("");
+}
+
+TEST(AabbTree, MatchesBruteForceOnIcosphere) {
+  expect_matches_brute_force(icosphere(4), 1000, 3);
+}
+
+TEST(AabbTree, CoincidentAndDegenerateTriangles) {
+  // Many copies of the same triangles (identical centroids) plus zero-area ones:
+  // the median split must still terminate and queries must stay exact.
+  TriangleMesh m;
+  m.positions = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {2, 2, 2}, {3, 3, 3}, {4, 4, 4}};
+  for (int i = 0; i < 500; ++i) {
+    m.triangles.push_back({0, 1, 2});
+    m.triangles.push_back({3, 4, 5});  // collinear
+    m.triangles.push_back({3, 3, 3});  // a point
+  }
+  expect_matches_brute_force(m, 300, 11);
+}
+
+TEST(AabbTree, BoundedQueryReturnsInfinityWhenNothingIsWithinTheBound) {
+  const TriangleMesh sphere = icosphere(3);
+  const AabbTree tree(sphere);
+  const Vec3 q(3, 0, 0);  // about 2 from the unit sphere
+  const ClosestPoint unbounded = tree.closest_point(q);
+  EXPECT_NEAR(std::sqrt(unbounded.sqr_distance), 2.0, 1e-2);
+  const ClosestPoint none = tree.closest_point(q, 1.0);
+  EXPECT_EQ(none.sqr_distance, kInf);
+  EXPECT_EQ(tree.closest_point(q, 0.0).sqr_distance, kInf);
+  const ClosestPoint found = tree.closest_point(q, 4.5);
+  EXPECT_EQ(found.sqr_distance, unbounded.sqr_distance);
+  EXPECT_EQ(found.triangle, unbounded.triangle);
+}
+
+TEST(AabbTree, ConstQueriesFromSeveralThreads) {
+  const TriangleMesh sphere = icosphere(4);
+  const AabbTree tree(sphere);
+  std::vector<Vec3> queries;
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> coord(-1.5, 1.5);
+  for (int i = 0; i < 4000; ++i) queries.emplace_back(coord(rng), coord(rng), coord(rng));
+  std::vector<double> serial;
+  for (const Vec3& q : queries) serial.push_back(tree.closest_point(q).sqr_distance);
+  std::vector<std::vector<double>> parallel(4);
+  std::vector<std::thread> threads;
+  for (auto& out : parallel) {
+    threads.emplace_back([&tree, &queries, &out] {
+      for (const Vec3& q : queries) out.push_back(tree.closest_point(q).sqr_distance);
+    });
+  }
+  for (auto& t : threads) t.join();
+  for (const auto& out : parallel) EXPECT_EQ(out, serial);
+}
+
+TEST(AabbTree, TreeOutlivesItsMesh) {
+  AabbTree tree;
+  {
+    const TriangleMesh sphere = icosphere(2);
+    tree = AabbTree(sphere);
+  }
+  EXPECT_EQ(tree.size(), 320u);
+  EXPECT_NEAR(std::sqrt(tree.closest_point(Vec3(0, 0, 0)).sqr_distance), 1.0, 0.05);
+}
+
+}  // namespace
+}  // namespace nonobtuse
