@@ -153,13 +153,14 @@ template <class T>
   return axpy3(p, -dot3(ap, t.n) * t.inv_n2, t.n);
 }
 
+// Always one float step outwards instead of comparing the rounded value with x:
+// g++ 12.2's SLP vectorizer can fold a double->float->double round trip away,
+// which would make the comparison lie and the box too small.
 float round_down(double x) {
-  const float f = static_cast<float>(x);
-  return static_cast<double>(f) > x ? std::nextafter(f, -HUGE_VALF) : f;
+  return std::nextafter(static_cast<float>(x), -HUGE_VALF);
 }
 float round_up(double x) {
-  const float f = static_cast<float>(x);
-  return static_cast<double>(f) < x ? std::nextafter(f, HUGE_VALF) : f;
+  return std::nextafter(static_cast<float>(x), HUGE_VALF);
 }
 
 // Both children's squared box distances at once, branch-free. This is most of

@@ -258,6 +258,62 @@ class GltfParser {
     return info;
   }
 
+  struct DenseRange {
+    const uint8_t* base = nullptr;  // first element
+    uint64_t stride = 0;
+  };
+
+  // Where the elements of an accessor with a bufferView lie, checked to be inside the view.
+  DenseRange dense_range(uint64_t index, const AccessorInfo& info) {
+    const json& a = src_.json["accessors"][index];
+    const std::string where = accessor_where(static_cast<int64_t>(index));
+    const size_t element_size = info.component_size * static_cast<size_t>(info.components);
+    uint64_t stride = 0;
+    const std::string_view view = buffer_view(f_.integer(a, "bufferView", where), &stride);
+    if (stride == 0) stride = element_size;
+    if (stride < element_size) {
+      fail(InputErrorCode::kMalformed,
+           f_.name() + ": " + where + " byteStride " + std::to_string(stride) +
+               " is smaller than its element (" + std::to_string(element_size) + " bytes)");
+    }
+    const uint64_t offset = f_.integer(a, "byteOffset", where, 0);
+    // Every element must lie inside the view: check with the declared count before allocating.
+    if (info.count == 0 || offset > view.size() ||
+        (info.count - 1) > (view.size() - offset) / stride ||
+        offset + (info.count - 1) * stride + element_size > view.size()) {
+      fail(InputErrorCode::kOutOfRange,
+           f_.name() + ": " + where + " (count " + std::to_string(info.count) + ", byteOffset " +
+               std::to_string(offset) + ", stride " + std::to_string(stride) +
+               ") reaches past its bufferView of " + std::to_string(view.size()) + " bytes");
+    }
+    return {reinterpret_cast<const uint8_t*>(view.data()) + offset, stride};
+  }
+
+  // Every bufferView inside its buffer and every accessor with a bufferView inside its view,
+  // decoded or not: the writer copies what it does not decode (points and lines, images,
+  // animations) into the output, which must stay valid.
+  void check_views_and_accessors() {
+    const json& views = f_.array(src_.json, "bufferViews");
+    for (uint64_t i = 0; i < views.size(); ++i) buffer_view(i);
+    const json& accessors = f_.array(src_.json, "accessors");
+    for (uint64_t i = 0; i < accessors.size(); ++i) {
+      const AccessorInfo info = accessor_info(i);
+      if (accessors[i].contains("bufferView")) dense_range(i, info);
+    }
+  }
+
+  // The accessors a pass-through (points, lines) primitive names must exist.
+  void check_pass_through(const json& prim, const std::string& where) {
+    auto attributes = prim.find("attributes");
+    if (attributes == prim.end() || !attributes->is_object()) {
+      fail(InputErrorCode::kMalformed, f_.name() + ": " + where + " has no attributes object");
+    }
+    for (auto& [key, value] : attributes->items()) {
+      accessor_info(f_.integer(*attributes, key.c_str(), where + ".attributes"));
+    }
+    if (prim.contains("indices")) accessor_info(f_.integer(prim, "indices", where));
+  }
+
   // All values of an accessor as doubles (count × components), sparse applied.
   std::vector<double> read_accessor(uint64_t index, int expected_components) {
     const AccessorInfo info = accessor_info(index);
@@ -268,32 +324,13 @@ class GltfParser {
                " components, expected " + std::to_string(expected_components));
     }
     const json& a = src_.json["accessors"][index];
-    const size_t element_size = info.component_size * static_cast<size_t>(info.components);
     std::vector<double> values;
     auto view_it = a.find("bufferView");
     if (view_it != a.end()) {
-      uint64_t stride = 0;
-      const std::string_view view = buffer_view(f_.integer(a, "bufferView", where), &stride);
-      if (stride == 0) stride = element_size;
-      if (stride < element_size) {
-        fail(InputErrorCode::kMalformed,
-             f_.name() + ": " + where + " byteStride " + std::to_string(stride) +
-                 " is smaller than its element (" + std::to_string(element_size) + " bytes)");
-      }
-      const uint64_t offset = f_.integer(a, "byteOffset", where, 0);
-      // Every element must lie inside the view: check with the declared count before allocating.
-      if (info.count == 0 || offset > view.size() ||
-          (info.count - 1) > (view.size() - offset) / stride ||
-          offset + (info.count - 1) * stride + element_size > view.size()) {
-        fail(InputErrorCode::kOutOfRange,
-             f_.name() + ": " + where + " (count " + std::to_string(info.count) + ", byteOffset " +
-                 std::to_string(offset) + ", stride " + std::to_string(stride) +
-                 ") reaches past its bufferView of " + std::to_string(view.size()) + " bytes");
-      }
+      const DenseRange range = dense_range(index, info);
       values.resize(info.count * static_cast<size_t>(info.components));
-      const uint8_t* base = reinterpret_cast<const uint8_t*>(view.data()) + offset;
       for (uint64_t i = 0; i < info.count; ++i) {
-        const uint8_t* e = base + i * stride;
+        const uint8_t* e = range.base + i * range.stride;
         for (int c = 0; c < info.components; ++c) {
           values[i * info.components + c] =
               read_component(e + c * info.component_size, info.component_type, info.normalized);
@@ -304,9 +341,15 @@ class GltfParser {
         fail(InputErrorCode::kMalformed,
              f_.name() + ": " + where + " has neither bufferView nor sparse data");
       }
-      if (info.count > options_.max_triangles * 3) {
+      // Nothing in the file backs these elements, so a few bytes could declare hundreds of
+      // millions of them within the triangle budget: allow no more than the buffers hold bytes.
+      uint64_t buffer_bytes = 0;
+      for (const std::string& b : src_.buffers) buffer_bytes += b.size();
+      if (info.count > options_.max_triangles * 3 || info.count > buffer_bytes) {
         fail(InputErrorCode::kTooLarge,
-             f_.name() + ": " + where + ".count " + std::to_string(info.count) + " is too large");
+             f_.name() + ": " + where + ".count " + std::to_string(info.count) +
+                 " is too large for an accessor without bufferView (the buffers hold " +
+                 std::to_string(buffer_bytes) + " bytes)");
       }
       values.assign(info.count * static_cast<size_t>(info.components), 0.0);
     }
@@ -385,6 +428,7 @@ class GltfParser {
           fail(InputErrorCode::kMalformed,
                f_.name() + ": " + where + ".mode " + std::to_string(mode) + " is invalid");
         if (mode < 4) {
+          check_pass_through(prim, where);
           ++other_primitives;  // points and lines pass through untouched
           continue;
         }
@@ -670,6 +714,7 @@ MeshDocument parse_document(std::shared_ptr<GltfSource> source, std::string_view
   doc.format = format;
   GltfParser parser(*source, name, options);
   parser.load_buffers(bin_chunk, has_bin, dir);
+  parser.check_views_and_accessors();
   parser.read_meshes(doc);
   doc.gltf = std::move(source);
   return doc;

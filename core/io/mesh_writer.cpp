@@ -8,6 +8,7 @@
 #include "io/draco_codec.h"
 #include "io/gltf_source.h"
 #include "io/simple_formats.h"
+#include "mesh/weld.h"
 
 #include <cassert>
 #include <cmath>
@@ -320,6 +321,7 @@ WriteResult write_gltf(const MeshDocument& source, const std::vector<TriangleMes
           {"bufferView", add_view(enc.bytes, 0)},
           {"attributes", {{"POSITION", enc.position_id}, {"NORMAL", enc.normal_id}}}};
       any_draco = true;
+      result.max_position_shift = -1;
     } else {
       const std::vector<float> xyz = to_floats(mesh.positions);
       const std::vector<float> nxyz = to_floats(normals);
@@ -348,11 +350,14 @@ WriteResult write_gltf(const MeshDocument& source, const std::vector<TriangleMes
       decoded.positions.resize(mesh.positions.size());
       for (size_t i = 0; i < mesh.positions.size(); ++i) {
         decoded.positions[i] = Vec3(xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]);
+        result.max_position_shift =
+            std::max(result.max_position_shift, (decoded.positions[i] - mesh.positions[i]).norm());
       }
       decoded.triangles = mesh.triangles;
     }
     prim = std::move(fresh);
-    append(result.decoded, decoded);
+    // A reader welds equal positions (float32 rounding or quantisation can merge vertices).
+    append(result.decoded, weld_by_position(decoded));
   }
 
   // Skins and morph weights of meshes whose every primitive lost the attributes they need.
@@ -489,7 +494,12 @@ WriteResult write_mesh(const MeshDocument& source, const std::vector<TriangleMes
     case MeshFormat::kStl:
       result.bytes = write_stl(result.decoded);
       for (Vec3& p : result.decoded.positions) {
-        p = Vec3(static_cast<float>(p[0]), static_cast<float>(p[1]), static_cast<float>(p[2]));
+        // Through a volatile: g++ 12.2's SLP vectorizer folds a plain (double)(float) round
+        // trip of adjacent coordinates into a no-op (-O2 and up), leaving p unrounded.
+        for (int c = 0; c < 3; ++c) {
+          volatile float f = static_cast<float>(p[c]);
+          p[c] = f;
+        }
       }
       break;
     default:

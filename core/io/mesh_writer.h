@@ -14,7 +14,8 @@ struct WriteOptions {
   MeshFormat format = MeshFormat::kGlb;  // glb, gltf, obj, ply, off or stl
   bool draco = false;                    // glTF only: KHR_draco_mesh_compression primitives
   int draco_position_bits = 16;          // position quantisation, 1..30 bits
-  std::string report_json;  // glTF only: stored as asset.extras.nonobtuse_report when non-empty
+  std::string report_json =
+      {};  // glTF only: stored as asset.extras.nonobtuse_report when non-empty
 };
 
 struct WriteResult {
@@ -23,6 +24,9 @@ struct WriteResult {
   // The geometry a reader of `bytes` gets back, all units combined: differs from
   // the input only where Draco quantised positions (or STL rounded to float).
   TriangleMesh decoded;
+  // Largest vertex move from float32 storage; -1 with Draco, which reorders
+  // and merges vertices (measure the surface distance instead).
+  double max_position_shift = 0;
 };
 
 // Writes `outputs[i]` in place of `source.units[i]`. glTF output keeps the

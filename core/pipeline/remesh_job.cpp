@@ -20,16 +20,6 @@ class Stopwatch {
   std::chrono::steady_clock::time_point last_ = std::chrono::steady_clock::now();
 };
 
-// Largest vertex move between the remesher's result and what was written;
-// valid because the writers keep the vertex order unless Draco is used.
-double max_shift(const TriangleMesh& a, const TriangleMesh& b) {
-  if (a.positions.size() != b.positions.size()) return -1;
-  double d = 0;
-  for (size_t i = 0; i < a.positions.size(); ++i)
-    d = std::max(d, (a.positions[i] - b.positions[i]).norm());
-  return d;
-}
-
 }  // namespace
 
 JobResult run_remesh_job(const std::function<MeshDocument()>& read, const JobOptions& options,
@@ -96,7 +86,10 @@ JobResult run_remesh_job(const std::function<MeshDocument()>& read, const JobOpt
   report.encoding.max_angle_before_deg = before.max_angle_deg;
   report.encoding.obtuse_before = before.obtuse_triangles;
   report.encoding.below_min_before = before.triangles_below_min_angle;
-  report.encoding.max_position_shift = max_shift(before_encoding, written.decoded);
+  // Draco reorders and merges vertices: its shift is the surface distance it causes.
+  report.encoding.max_position_shift =
+      report.encoding.draco ? surface_distance(written.decoded, before_encoding).hausdorff
+                            : written.max_position_shift;
   if (before.bound_met() && !report.bound_met) {
     report.warnings.push_back(
         "storing positions (" +
