@@ -46,3 +46,6 @@ if(NONOBTUSE_BUILD_BENCH)
     add_subdirectory(bench)
   endif()
 endif()
+
+# The HTTP service (build/bin/nonobtuse-server).
+add_subdirectory(server)

@@ -23,3 +23,6 @@ endforeach()
 
 # The JSON Schemas of proto/ compile, and the examples validate against them.
 add_test(NAME proto_schemas COMMAND ${NODE_EXECUTABLE} --test ${CMAKE_CURRENT_SOURCE_DIR}/proto/schemas.test.mjs)
+
+# The HTTP service: unit tests, loopback end-to-end suites, the upload fuzzer.
+add_subdirectory(server)

@@ -1,0 +1,35 @@
+# One nonobtuse-server with the embedded in-process queue and the default limits,
+# set here as environment variables (the names of the server's flags, see
+# `nonobtuse-server --help`). No volume: results live in memory for their TTL.
+#
+#   docker compose -f docker/docker-compose.yml up --build
+#   curl http://127.0.0.1:8080/readyz
+name: nonobtuse
+services:
+  nonobtuse:
+    image: nonobtuse-server:0.1.0
+    build:
+      context: ..
+      dockerfile: Dockerfile
+    ports:
+      - "8080:8080"
+    environment:
+      NONOBTUSE_HOST: "0.0.0.0"
+      NONOBTUSE_PORT: "8080"
+      NONOBTUSE_WORKERS: "0"
+      NONOBTUSE_QUEUE_SIZE: "64"
+      NONOBTUSE_MAX_UPLOAD_BYTES: "268435456"
+      NONOBTUSE_MAX_TRIANGLES: "10000000"
+      NONOBTUSE_SYNC_MAX_TRIANGLES: "200000"
+      NONOBTUSE_JOB_TIME_LIMIT_S: "600"
+      NONOBTUSE_RESULT_TTL_S: "3600"
+      NONOBTUSE_MAX_STORED_BYTES: "2147483648"
+      NONOBTUSE_MAX_JOBS_PER_CLIENT: "0"
+      NONOBTUSE_DRAIN_GRACE_S: "60"
+      NONOBTUSE_CORS_ORIGINS: ""
+      NONOBTUSE_WEBHOOK_ALLOW_HOSTS: ""
+    # Longer than the drain grace, so running jobs can finish before a SIGKILL.
+    stop_signal: SIGTERM
+    stop_grace_period: 75s
+    read_only: true
+    restart: unless-stopped

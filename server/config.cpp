@@ -1,0 +1,277 @@
+#include "config.h"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cctype>
+#include <charconv>
+#include <cmath>
+#include <fstream>
+#include <functional>
+#include <limits>
+#include <sstream>
+#include <thread>
+
+extern char** environ;
+
+namespace nonobtuse::server {
+
+namespace {
+
+struct Setting {
+  const char* flag;  // without the leading dashes
+  const char* help;
+  bool is_switch;  // a flag without a value (--enable-test-hooks); env takes true/false
+  std::function<std::string(const Config&)> show;
+  std::function<void(Config&, const std::string&)> set;
+};
+
+std::string env_name(const std::string& flag) {
+  std::string name = "NONOBTUSE_";
+  for (char c : flag) name += c == '-' ? '_' : static_cast<char>(std::toupper(c));
+  return name;
+}
+
+template <typename T>
+T parse_number(const std::string& what, const std::string& text, T min, T max) {
+  T v{};
+  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
+  if (ec != std::errc() || end != text.data() + text.size())
+    throw ConfigError(what + ": '" + text + "' is not a number");
+  if constexpr (std::is_floating_point_v<T>) {
+    if (!std::isfinite(v)) throw ConfigError(what + ": '" + text + "' is not finite");
+  }
+  if (v < min || v > max) {
+    std::ostringstream s;
+    s << what << ": " << text << " is outside [" << min << ", " << max << "]";
+    throw ConfigError(s.str());
+  }
+  return v;
+}
+
+bool parse_bool(const std::string& what, const std::string& text) {
+  if (text == "1" || text == "true" || text == "yes" || text == "on") return true;
+  if (text == "0" || text == "false" || text == "no" || text == "off") return false;
+  throw ConfigError(what + ": '" + text + "' is not true or false");
+}
+
+std::vector<std::string> parse_list(const std::string& text) {
+  std::vector<std::string> out;
+  std::string item;
+  std::istringstream in(text);
+  while (std::getline(in, item, ',')) {
+    const auto b = item.find_first_not_of(" \t");
+    if (b == std::string::npos) continue;
+    const auto e = item.find_last_not_of(" \t");
+    out.push_back(item.substr(b, e - b + 1));
+  }
+  return out;
+}
+
+std::string join(const std::vector<std::string>& items) {
+  std::string out;
+  for (const std::string& s : items) out += (out.empty() ? "" : ",") + s;
+  return out;
+}
+
+std::string show_double(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
+// One table drives parsing, the environment names and --help, so they cannot drift apart.
+const std::vector<Setting>& settings() {
+  using C = Config;
+  using S = std::string;
+  constexpr uint64_t kU64 = std::numeric_limits<uint64_t>::max();
+  static const std::vector<Setting> table = {
+      {"host", "address to listen on", false, [](const C& c) { return c.host; },
+       [](C& c, const S& v) { c.host = v; }},
+      {"port", "TCP port; 0 = any free port", false,
+       [](const C& c) { return std::to_string(c.port); },
+       [](C& c, const S& v) { c.port = parse_number<int>("port", v, 0, 65535); }},
+      {"workers", "remeshing worker threads; 0 = one per core", false,
+       [](const C& c) { return std::to_string(c.workers); },
+       [](C& c, const S& v) { c.workers = parse_number<int>("workers", v, 0, 1024); }},
+      {"http-threads", "HTTP connections served at once", false,
+       [](const C& c) { return std::to_string(c.http_threads); },
+       [](C& c, const S& v) { c.http_threads = parse_number<int>("http-threads", v, 2, 4096); }},
+      {"queue-size", "jobs waiting for a worker before 503 queue_full", false,
+       [](const C& c) { return std::to_string(c.queue_size); },
+       [](C& c, const S& v) { c.queue_size = parse_number<int>("queue-size", v, 1, 1 << 20); }},
+      {"max-upload-bytes", "largest request body (413 payload_too_large)", false,
+       [](const C& c) { return std::to_string(c.max_upload_bytes); },
+       [](C& c, const S& v) {
+         c.max_upload_bytes = parse_number<uint64_t>("max-upload-bytes", v, 1, kU64);
+       }},
+      {"max-triangles", "most triangles an upload may declare (413 too_large)", false,
+       [](const C& c) { return std::to_string(c.max_triangles); },
+       [](C& c, const S& v) {
+         c.max_triangles = parse_number<uint64_t>("max-triangles", v, 1, kU64);
+       }},
+      {"sync-max-triangles", "most triangles for POST /v1/remesh (413 too_large_for_sync)", false,
+       [](const C& c) { return std::to_string(c.sync_max_triangles); },
+       [](C& c, const S& v) {
+         c.sync_max_triangles = parse_number<uint64_t>("sync-max-triangles", v, 1, kU64);
+       }},
+      {"job-time-limit-s", "wall-clock seconds a job may run (time_limit_exceeded)", false,
+       [](const C& c) { return show_double(c.job_time_limit_s); },
+       [](C& c, const S& v) {
+         c.job_time_limit_s = parse_number<double>("job-time-limit-s", v, 0.001, 1e7);
+       }},
+      {"result-ttl-s", "seconds a finished job and its result are kept", false,
+       [](const C& c) { return show_double(c.result_ttl_s); },
+       [](C& c, const S& v) {
+         c.result_ttl_s = parse_number<double>("result-ttl-s", v, 0.001, 1e9);
+       }},
+      {"max-stored-bytes", "cap on queued inputs + stored results (oldest results evicted)", false,
+       [](const C& c) { return std::to_string(c.max_stored_bytes); },
+       [](C& c, const S& v) {
+         c.max_stored_bytes = parse_number<uint64_t>("max-stored-bytes", v, 1, kU64);
+       }},
+      {"max-jobs-per-client", "active jobs per API key or address (429); 0 = no quota", false,
+       [](const C& c) { return std::to_string(c.max_jobs_per_client); },
+       [](C& c, const S& v) {
+         c.max_jobs_per_client = parse_number<int>("max-jobs-per-client", v, 0, 1 << 20);
+       }},
+      {"drain-grace-s", "on SIGTERM, seconds to finish queued and running jobs", false,
+       [](const C& c) { return show_double(c.drain_grace_s); },
+       [](C& c, const S& v) {
+         c.drain_grace_s = parse_number<double>("drain-grace-s", v, 0, 1e6);
+       }},
+      {"read-timeout-s", "drop a client that sends nothing for this long", false,
+       [](const C& c) { return show_double(c.read_timeout_s); },
+       [](C& c, const S& v) {
+         c.read_timeout_s = parse_number<double>("read-timeout-s", v, 0.01, 3600);
+       }},
+      {"api-key-file", "file of API keys, one per line; then /v1 needs Authorization: Bearer",
+       false, [](const C& c) { return c.api_key_file; },
+       [](C& c, const S& v) { c.api_key_file = v; }},
+      {"cors-origins", "comma-separated Origins allowed by CORS, or *; empty = no CORS", false,
+       [](const C& c) { return join(c.cors_origins); },
+       [](C& c, const S& v) { c.cors_origins = parse_list(v); }},
+      {"webhook-allow-hosts", "comma-separated host or host:port callback URLs may name", false,
+       [](const C& c) { return join(c.webhook_allow_hosts); },
+       [](C& c, const S& v) { c.webhook_allow_hosts = parse_list(v); }},
+      {"webhook-timeout-s", "seconds per webhook delivery attempt", false,
+       [](const C& c) { return show_double(c.webhook_timeout_s); },
+       [](C& c, const S& v) {
+         c.webhook_timeout_s = parse_number<double>("webhook-timeout-s", v, 0.01, 600);
+       }},
+      {"webhook-attempts", "webhook delivery attempts", false,
+       [](const C& c) { return std::to_string(c.webhook_attempts); },
+       [](C& c, const S& v) {
+         c.webhook_attempts = parse_number<int>("webhook-attempts", v, 1, 20);
+       }},
+      {"log-requests", "one JSON log line per request (true/false)", false,
+       [](const C& c) { return c.log_requests ? S("true") : S("false"); },
+       [](C& c, const S& v) { c.log_requests = parse_bool("log-requests", v); }},
+      {"enable-test-hooks", "tests only: honour X-Nonobtuse-Test-Delay-Ms / -Fail headers", true,
+       [](const C& c) { return c.enable_test_hooks ? S("true") : S("false"); },
+       [](C& c, const S& v) { c.enable_test_hooks = parse_bool("enable-test-hooks", v); }},
+  };
+  return table;
+}
+
+std::vector<std::string> read_api_keys(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw ConfigError("api-key-file: cannot read '" + path + "'");
+  std::vector<std::string> keys;
+  std::string line;
+  while (std::getline(in, line)) {
+    const auto b = line.find_first_not_of(" \t\r");
+    if (b == std::string::npos || line[b] == '#') continue;
+    const auto e = line.find_last_not_of(" \t\r");
+    keys.push_back(line.substr(b, e - b + 1));
+  }
+  if (keys.empty()) throw ConfigError("api-key-file: '" + path + "' holds no key");
+  return keys;
+}
+
+}  // namespace
+
+ParsedConfig load_config(int argc, const char* const* argv,
+                         const std::map<std::string, std::string>& env) {
+  ParsedConfig parsed;
+  Config& c = parsed.config;
+  for (const Setting& s : settings()) {
+    const auto it = env.find(env_name(s.flag));
+    if (it == env.end()) continue;
+    try {
+      s.set(c, it->second);
+    } catch (const ConfigError& e) {
+      throw ConfigError(env_name(s.flag) + " (" + e.what() + ")");
+    }
+  }
+  for (int i = 1; i < argc; ++i) {
+    std::string arg = argv[i];
+    if (arg == "-h" || arg == "--help") {
+      parsed.help = true;
+      return parsed;
+    }
+    if (arg.rfind("--", 0) != 0) throw ConfigError("unexpected argument '" + arg + "'");
+    std::string name = arg.substr(2), value;
+    bool has_value = false;
+    if (const auto eq = name.find('='); eq != std::string::npos) {
+      value = name.substr(eq + 1);
+      name = name.substr(0, eq);
+      has_value = true;
+    }
+    const Setting* setting = nullptr;
+    for (const Setting& s : settings())
+      if (name == s.flag) setting = &s;
+    if (!setting) throw ConfigError("unknown option '--" + name + "' (see --help)");
+    if (!has_value) {
+      if (setting->is_switch) {
+        value = "true";
+      } else {
+        if (i + 1 >= argc) throw ConfigError("--" + name + " needs a value");
+        value = argv[++i];
+      }
+    }
+    try {
+      setting->set(c, value);
+    } catch (const ConfigError& e) {
+      throw ConfigError(std::string("--") + e.what());
+    }
+  }
+  if (c.workers == 0)
+    c.workers = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  if (!c.api_key_file.empty()) c.api_keys = read_api_keys(c.api_key_file);
+  return parsed;
+}
+
+std::map<std::string, std::string> nonobtuse_environment() {
+  std::map<std::string, std::string> env;
+  for (char** e = environ; e && *e; ++e) {
+    const std::string kv = *e;
+    if (kv.rfind("NONOBTUSE_", 0) != 0) continue;
+    const auto eq = kv.find('=');
+    if (eq != std::string::npos) env[kv.substr(0, eq)] = kv.substr(eq + 1);
+  }
+  return env;
+}
+
+std::string help_text() {
+  std::ostringstream out;
+  out << "usage: nonobtuse-server [options]\n\n"
+         "The nonobtuse remeshing service (HTTP API: GET /v1/openapi.yaml).\n"
+         "Each option can also be set by the environment variable shown; a flag wins.\n\n"
+         "options:\n";
+  const Config defaults;
+  for (const Setting& s : settings()) {
+    std::string lhs = std::string("  --") + s.flag + (s.is_switch ? "" : " VALUE");
+    out << lhs << std::string(lhs.size() < 32 ? 32 - lhs.size() : 1, ' ') << s.help << "\n"
+        << std::string(32, ' ') << "env " << env_name(s.flag) << ", default: ";
+    const std::string shown = s.show(defaults);
+    out << (shown.empty() ? std::string("(none)") : shown) << "\n";
+  }
+  out << "  --healthcheck                 probe GET /healthz of the server these options "
+         "describe;\n"
+         "                                exit 0 when it answers 200 (the Docker HEALTHCHECK)\n"
+         "  -h, --help                    show this help\n";
+  return out.str();
+}
+
+}  // namespace nonobtuse::server

@@ -1,0 +1,136 @@
+// nonobtuse-server: the HTTP remeshing service. See --help and proto/openapi.yaml.
+//
+// Shutdown: the first SIGTERM (or SIGINT) stops taking jobs and lets queued
+// and running ones finish within --drain-grace-s, then exits 0; a second
+// signal cuts the grace short.
+#include "config.h"
+#include "log.h"
+#include "routes.h"
+#include "service.h"
+
+#include <httplib.h>
+#include <signal.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <iostream>
+#include <string_view>
+#include <thread>
+#include <vector>
+
+namespace nonobtuse::server {
+namespace {
+
+int serve(const Config& config) {
+  // Signals are taken synchronously by this thread only; every thread started
+  // below inherits the mask, so no handler can run in the middle of a job.
+  sigset_t signals;
+  sigemptyset(&signals);
+  sigaddset(&signals, SIGTERM);
+  sigaddset(&signals, SIGINT);
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+  ::signal(SIGPIPE, SIG_IGN);  // a client hanging up mid-answer is not fatal
+
+  Service service(config);
+  httplib::Server http;
+  const size_t threads = static_cast<size_t>(config.http_threads);
+  http.new_task_queue = [threads] { return new httplib::ThreadPool(threads); };
+  http.set_payload_max_length(static_cast<size_t>(config.max_upload_bytes));
+  const auto timeout = std::chrono::duration<double>(config.read_timeout_s);
+  http.set_read_timeout(std::chrono::duration_cast<std::chrono::microseconds>(timeout));
+  http.set_write_timeout(std::chrono::duration_cast<std::chrono::microseconds>(timeout));
+  http.set_keep_alive_max_count(1000);
+  // Short, because stop() waits for idle keep-alive connections to time out.
+  http.set_keep_alive_timeout(2);
+  install_routes(http, service);
+
+  int port = config.port;
+  if (port == 0) {
+    port = http.bind_to_any_port(config.host);
+  } else if (!http.bind_to_port(config.host, port)) {
+    port = -1;
+  }
+  if (port <= 0) {
+    log_event("error", "bind_failed", {{"host", config.host}, {"port", config.port}});
+    return 1;
+  }
+  const std::string host =
+      config.host.find(':') != std::string::npos ? "[" + config.host + "]" : config.host;
+  log_event("info", "listening",
+            {{"url", "http://" + host + ":" + std::to_string(port)},
+             {"port", port},
+             {"workers", config.workers},
+             {"queue_size", config.queue_size},
+             {"auth", !config.api_keys.empty()},
+             {"version", NONOBTUSE_VERSION}});
+  std::thread listener([&] { http.listen_after_bind(); });
+
+  int sig = 0;
+  sigwait(&signals, &sig);
+  service.begin_drain();
+  log_event("info", "signal", {{"signal", sig == SIGTERM ? "SIGTERM" : "SIGINT"}});
+  const auto deadline =
+      SteadyClock::now() + std::chrono::duration_cast<SteadyClock::duration>(
+                               std::chrono::duration<double>(config.drain_grace_s));
+  bool drained = false;
+  for (;;) {
+    const auto slice = std::min(deadline, SteadyClock::now() + std::chrono::milliseconds(100));
+    drained = service.wait_drained(slice);
+    if (drained || SteadyClock::now() >= deadline) break;
+    const timespec zero{0, 0};
+    if (sigtimedwait(&signals, nullptr, &zero) > 0) {
+      log_event("warn", "signal", {{"note", "second signal: cutting the drain short"}});
+      break;
+    }
+  }
+  // Jobs still queued or running are cancelled (and say so) before the HTTP side stops.
+  service.shutdown();
+  http.stop();
+  listener.join();
+  log_event("info", "stopped", {{"drained", drained}});
+  return 0;
+}
+
+// The container's HEALTHCHECK: GET /healthz of the server this configuration
+// describes, so the slim image needs no curl.
+int healthcheck(const Config& config) {
+  const std::string host = config.host == "0.0.0.0" ? "127.0.0.1"
+                           : config.host == "::"    ? "::1"
+                                                    : config.host;
+  httplib::Client client(host, config.port);
+  client.set_connection_timeout(std::chrono::seconds(2));
+  client.set_read_timeout(std::chrono::seconds(2));
+  const auto res = client.Get("/healthz");
+  if (res && res->status == 200) return 0;
+  std::cerr << "nonobtuse-server: healthcheck failed: "
+            << (res ? "status " + std::to_string(res->status) : httplib::to_string(res.error()))
+            << "\n";
+  return 1;
+}
+
+}  // namespace
+}  // namespace nonobtuse::server
+
+int main(int argc, char** argv) {
+  using namespace nonobtuse::server;
+  try {
+    std::vector<const char*> args(argv, argv + argc);
+    const auto probe = std::find(args.begin(), args.end(), std::string_view("--healthcheck"));
+    const bool is_probe = probe != args.end();
+    if (is_probe) args.erase(probe);
+    const ParsedConfig parsed =
+        load_config(static_cast<int>(args.size()), args.data(), nonobtuse_environment());
+    if (parsed.help) {
+      std::cout << help_text();
+      return 0;
+    }
+    if (is_probe) return healthcheck(parsed.config);
+    return serve(parsed.config);
+  } catch (const ConfigError& e) {
+    std::cerr << "nonobtuse-server: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "nonobtuse-server: " << e.what() << "\n";
+    return 1;
+  }
+}

@@ -1,0 +1,455 @@
+#include "service.h"
+
+#include "api_error.h"
+#include "io/input_error.h"
+#include "log.h"
+#include "report_json.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace nonobtuse::server {
+
+namespace {
+
+using json = nlohmann::ordered_json;
+
+double seconds_since(SteadyClock::time_point t) {
+  return std::chrono::duration<double>(SteadyClock::now() - t).count();
+}
+
+// What a queued input costs the store: the upload plus the decoded mesh
+// (positions in double, indices, the per-face data core keeps) as an estimate.
+uint64_t input_cost(uint64_t upload_bytes, const MeshDocument& doc) {
+  return upload_bytes + 64ull * doc.triangle_count();
+}
+
+}  // namespace
+
+Service::Service(Config config)
+    : config_(std::move(config)),
+      store_(config_.result_ttl_s, config_.max_stored_bytes),
+      started_(SteadyClock::now()) {
+  register_metrics();
+  webhooks_ = std::make_unique<WebhookSender>(
+      config_.webhook_timeout_s, config_.webhook_attempts,
+      [this](const std::string& id, bool ok, int attempts) {
+        metrics_.add("nonobtuse_webhooks_total", {{"outcome", ok ? "delivered" : "failed"}});
+        if (const auto job = store_.find(id)) {
+          std::lock_guard lock(job->mutex);
+          job->callback_state = ok ? CallbackState::kDelivered : CallbackState::kFailed;
+          job->callback_attempts = attempts;
+        }
+      });
+  queue_ =
+      std::make_unique<WorkQueue<Job>>(config_.workers, static_cast<size_t>(config_.queue_size),
+                                       [this](const std::shared_ptr<Job>& job) { run(job); });
+  housekeeper_ = std::thread([this] { housekeeping(); });
+}
+
+Service::~Service() {
+  shutdown();
+}
+
+void Service::register_metrics() {
+  metrics_.gauge("nonobtuse_jobs", "Jobs held, by state", [this] {
+    std::vector<std::pair<Metrics::Labels, double>> out;
+    for (const auto& [status, n] : store_.count_by_status())
+      out.push_back({{{"state", to_string(status)}}, static_cast<double>(n)});
+    return out;
+  });
+  metrics_.gauge("nonobtuse_queue_depth", "Jobs waiting for a worker", [this] {
+    return std::vector<std::pair<Metrics::Labels, double>>{
+        {{}, static_cast<double>(queue_ ? queue_->depth() : 0)}};
+  });
+  metrics_.gauge("nonobtuse_queue_capacity", "Jobs that may wait before 503 queue_full", [this] {
+    return std::vector<std::pair<Metrics::Labels, double>>{
+        {{}, static_cast<double>(config_.queue_size)}};
+  });
+  metrics_.gauge("nonobtuse_workers", "Worker threads", [this] {
+    return std::vector<std::pair<Metrics::Labels, double>>{
+        {{}, static_cast<double>(config_.workers)}};
+  });
+  metrics_.gauge("nonobtuse_workers_busy", "Workers running a job", [this] {
+    return std::vector<std::pair<Metrics::Labels, double>>{
+        {{}, static_cast<double>(queue_ ? queue_->running() : 0)}};
+  });
+  metrics_.gauge("nonobtuse_stored_bytes", "Bytes charged: queued inputs and stored results",
+                 [this] {
+                   return std::vector<std::pair<Metrics::Labels, double>>{
+                       {{}, static_cast<double>(store_.charged_bytes())}};
+                 });
+  metrics_.gauge("nonobtuse_draining", "1 after SIGTERM", [this] {
+    return std::vector<std::pair<Metrics::Labels, double>>{{{}, draining_ ? 1.0 : 0.0}};
+  });
+  metrics_.describe_counter("nonobtuse_jobs_submitted_total", "Jobs accepted");
+  metrics_.describe_counter("nonobtuse_jobs_finished_total", "Jobs finished, by status");
+  metrics_.describe_counter("nonobtuse_faces_processed_total", "Input faces of succeeded jobs");
+  metrics_.describe_counter("nonobtuse_rejects_total", "Uploads refused, by reason (error code)");
+  metrics_.describe_counter("nonobtuse_webhooks_total", "Webhook deliveries, by outcome");
+  metrics_.describe_counter("nonobtuse_http_requests_total",
+                            "HTTP requests, by method and status code");
+  const std::vector<double> seconds = {0.005, 0.01, 0.025, 0.05, 0.1, 0.25, 0.5,
+                                       1,     2.5,  5,     10,   30,  60,   300};
+  metrics_.describe_histogram("nonobtuse_job_duration_seconds",
+                              "Running time of finished jobs (start to finish)", seconds);
+  metrics_.describe_histogram("nonobtuse_job_queue_wait_seconds", "Time jobs waited for a worker",
+                              seconds);
+  metrics_.describe_histogram("nonobtuse_http_request_duration_seconds",
+                              "Time from request routing to the handler's return", seconds);
+}
+
+Service::Submitted Service::submit(MeshDocument input, uint64_t input_bytes, JobSpec spec,
+                                   const std::string& client, const std::string& idempotency_key,
+                                   const std::string& digest, bool sync) {
+  auto reject = [&](int status, const std::string& code, const std::string& message,
+                    int retry_after = 0) {
+    metrics_.add("nonobtuse_rejects_total", {{"reason", code}});
+    throw ApiError(status, code, message, {}, retry_after);
+  };
+  if (draining_)
+    reject(503, "shutting_down", "the server is shutting down and takes no new jobs", 5);
+
+  std::lock_guard admission(admission_mutex_);
+  if (!idempotency_key.empty()) {
+    bool conflict = false;
+    if (auto earlier = store_.find_idempotent(client, idempotency_key, digest, conflict)) {
+      if (conflict) {
+        metrics_.add("nonobtuse_rejects_total", {{"reason", "idempotency_conflict"}});
+        throw ApiError(409, "idempotency_conflict",
+                       "Idempotency-Key '" + idempotency_key +
+                           "' was used with another body (mesh or options)",
+                       earlier->id);
+      }
+      return {earlier, true};
+    }
+  }
+  if (config_.max_jobs_per_client > 0 &&
+      store_.active_jobs(client) >= config_.max_jobs_per_client) {
+    reject(429, "quota_exceeded",
+           "this client already has " + std::to_string(config_.max_jobs_per_client) +
+               " queued or running jobs (the per-client quota)",
+           retry_after_s());
+  }
+
+  // The pipeline's own budget stops the method gracefully before the hard limit cancels it.
+  RemeshOptions& remesh = spec.options.remesh;
+  const double soft_limit = 0.9 * config_.job_time_limit_s;
+  if (remesh.time_budget_s <= 0 || remesh.time_budget_s > soft_limit)
+    remesh.time_budget_s = soft_limit;
+  spec.options.embed_report = [](const RunReport& r) { return nonobtuse::to_json(r).dump(); };
+
+  const uint64_t cost = input_cost(input_bytes, input);
+  if (!store_.reserve(cost)) {
+    reject(503, "storage_full",
+           "the server holds too much data to take this upload now (" + std::to_string(cost) +
+               " bytes needed)",
+           retry_after_s());
+  }
+  auto job = std::make_shared<Job>(random_id(), client, std::move(spec), std::move(input),
+                                   input_bytes, cost, sync);
+  store_.insert(job);
+  switch (queue_->push(job)) {
+    case WorkQueue<Job>::Push::kAccepted:
+      break;
+    case WorkQueue<Job>::Push::kFull:
+      store_.erase(job->id);
+      reject(503, "queue_full",
+             "the job queue is full (" + std::to_string(config_.queue_size) +
+                 " jobs waiting); retry later",
+             retry_after_s());
+      break;
+    case WorkQueue<Job>::Push::kClosed:
+      store_.erase(job->id);
+      reject(503, "shutting_down", "the server is shutting down and takes no new jobs", 5);
+      break;
+  }
+  if (!idempotency_key.empty())
+    store_.remember_idempotent(client, idempotency_key, digest, job->id);
+  metrics_.add("nonobtuse_jobs_submitted_total");
+  log_event("info", "job_queued",
+            {{"job_id", job->id},
+             {"faces", job->input_faces},
+             {"bytes", job->input_bytes},
+             {"method", to_string(job->spec.options.remesh.method)},
+             {"sync", sync}});
+  return {job, false};
+}
+
+std::shared_ptr<Job> Service::find(const std::string& id) const {
+  auto job = store_.find(id);
+  if (!job)
+    throw ApiError(404, "job_not_found", "no job '" + id + "' (unknown, deleted or expired)");
+  return job;
+}
+
+void Service::run(const std::shared_ptr<Job>& job) {
+  std::optional<MeshDocument> input;
+  {
+    std::lock_guard lock(job->mutex);
+    if (job->status != JobStatus::kQueued) return;  // cancelled while waiting
+    job->status = JobStatus::kRunning;
+    job->started_at = WallClock::now();
+    job->stage = "read";
+    input = std::move(job->input);
+    job->input.reset();
+  }
+  metrics_.observe("nonobtuse_job_queue_wait_seconds", seconds_since(job->created_steady));
+  const auto started = SteadyClock::now();
+  const auto deadline = started + std::chrono::duration_cast<SteadyClock::duration>(
+                                      std::chrono::duration<double>(config_.job_time_limit_s));
+  bool timed_out = false;
+  const ProgressFn progress = [&](double fraction, std::string_view stage) {
+    if (job->cancel_requested) return false;
+    if (SteadyClock::now() > deadline) {
+      timed_out = true;
+      return false;
+    }
+    std::lock_guard lock(job->mutex);
+    job->progress = std::clamp(std::max(job->progress, fraction), 0.0, 1.0);
+    job->stage = std::string(stage);
+    return true;
+  };
+
+  std::optional<JobError> error;
+  JobStatus status = JobStatus::kSucceeded;
+  std::shared_ptr<const std::string> result, report_text;
+  std::shared_ptr<const json> report;
+  try {
+    if (job->spec.test.delay_ms > 0) {
+      // A fake stage that holds the worker like a long pass would, cancellable between slices.
+      const auto until = started + std::chrono::milliseconds(job->spec.test.delay_ms);
+      while (SteadyClock::now() < until) {
+        const double f = std::chrono::duration<double>(SteadyClock::now() - started) /
+                         std::chrono::milliseconds(job->spec.test.delay_ms);
+        if (!progress(0.05 * f, "test_delay")) throw Cancelled();
+        std::this_thread::sleep_for(std::chrono::milliseconds(10));
+      }
+    }
+    if (job->spec.test.fail) throw std::runtime_error("injected failure (X-Nonobtuse-Test-Fail)");
+    JobResult out = run_remesh_job([&] { return std::move(*input); }, job->spec.options, progress);
+    auto r = std::make_shared<json>(nonobtuse::to_json(out.report));
+    report_text = std::make_shared<const std::string>(r->dump(2) + "\n");
+    report = std::move(r);
+    result = std::make_shared<const std::string>(std::move(out.bytes));
+    if (job->cancel_requested) throw Cancelled();  // DELETE won the race with the last pass
+  } catch (const Cancelled&) {
+    result.reset();
+    report.reset();
+    report_text.reset();
+    if (timed_out) {
+      status = JobStatus::kFailed;
+      error = JobError{"time_limit_exceeded", "the job ran longer than the per-job limit of " +
+                                                  json(config_.job_time_limit_s).dump() + " s"};
+    } else {
+      status = JobStatus::kCancelled;
+      error = JobError{"cancelled",
+                       draining_ ? "cancelled: the server shut down" : "cancelled by request"};
+    }
+  } catch (const InputError& e) {
+    status = JobStatus::kFailed;
+    error = JobError{to_string(e.code()), e.what()};
+  } catch (const std::invalid_argument& e) {
+    status = JobStatus::kFailed;
+    error = JobError{"invalid_options", e.what()};
+  } catch (const std::bad_alloc&) {
+    status = JobStatus::kFailed;
+    error = JobError{"internal_error", "the job ran out of memory"};
+    log_event("error", "job_error", {{"job_id", job->id}, {"what", "std::bad_alloc"}});
+  } catch (const std::exception& e) {
+    status = JobStatus::kFailed;
+    error = JobError{"internal_error",
+                     "the job failed inside the server (see the log for job " + job->id + ")"};
+    log_event("error", "job_error", {{"job_id", job->id}, {"what", e.what()}});
+  }
+  input.reset();
+  const double took = seconds_since(started);
+  metrics_.observe("nonobtuse_job_duration_seconds", took);
+  mean_job_s_ = 0.8 * mean_job_s_.load() + 0.2 * took;
+  finish(job, status, std::move(error), std::move(result), std::move(report),
+         std::move(report_text));
+}
+
+void Service::finish(const std::shared_ptr<Job>& job, JobStatus status,
+                     std::optional<JobError> error, std::shared_ptr<const std::string> result,
+                     std::shared_ptr<const json> report,
+                     std::shared_ptr<const std::string> report_text) {
+  const uint64_t cost = (result ? result->size() : 0) + (report_text ? 2 * report_text->size() : 0);
+  {
+    std::lock_guard lock(job->mutex);
+    job->status = status;
+    job->finished_at = WallClock::now();
+    if (status == JobStatus::kSucceeded) job->progress = 1;
+    job->stage = status == JobStatus::kSucceeded ? "done" : to_string(status);
+    job->error = std::move(error);
+    job->result = std::move(result);
+    job->report = std::move(report);
+    job->report_text = std::move(report_text);
+    job->input.reset();
+  }
+  store_.finished(job, cost);
+  job->changed.notify_all();
+  metrics_.add("nonobtuse_jobs_finished_total", {{"status", to_string(status)}});
+  if (status == JobStatus::kSucceeded)
+    metrics_.add("nonobtuse_faces_processed_total", {}, static_cast<double>(job->input_faces));
+  json fields = {{"job_id", job->id}, {"status", to_string(status)}, {"sync", job->sync}};
+  {
+    std::lock_guard lock(job->mutex);
+    if (job->error) fields["error"] = job->error->code;
+    if (job->started_at)
+      fields["run_ms"] =
+          std::chrono::duration<double, std::milli>(*job->finished_at - *job->started_at).count();
+  }
+  log_event(status == JobStatus::kFailed ? "warn" : "info", "job_finished", std::move(fields));
+  if (!job->spec.callback_url.empty())
+    webhooks_->send(job->id, job->spec.callback_url, to_json(*job).dump());
+}
+
+Service::Cancel Service::cancel(const std::shared_ptr<Job>& job, std::chrono::milliseconds wait) {
+  JobStatus status;
+  {
+    std::lock_guard lock(job->mutex);
+    status = job->status;
+  }
+  if (is_finished(status)) {
+    store_.erase(job->id);
+    log_event("info", "job_deleted", {{"job_id", job->id}});
+    return Cancel::kDeleted;
+  }
+  job->cancel_requested = true;
+  if (status == JobStatus::kQueued && queue_->remove(job.get())) {
+    finish(job, JobStatus::kCancelled, JobError{"cancelled", "cancelled by request"}, nullptr,
+           nullptr, nullptr);
+    return Cancel::kCancelled;
+  }
+  // Running (or just picked up by a worker): it stops at its next progress check.
+  return wait_finished(job, SteadyClock::now() + wait) ? Cancel::kCancelled : Cancel::kStopping;
+}
+
+bool Service::wait_finished(const std::shared_ptr<Job>& job, SteadyClock::time_point deadline) {
+  std::unique_lock lock(job->mutex);
+  return job->changed.wait_until(lock, deadline, [&] { return is_finished(job->status); });
+}
+
+void Service::forget(const std::string& id) {
+  store_.erase(id);
+}
+
+Service::Result Service::result(const std::shared_ptr<Job>& job, const WriteOptions& wanted) const {
+  std::shared_ptr<const std::string> bytes, report;
+  JobStatus status;
+  bool evicted;
+  {
+    std::lock_guard lock(job->mutex);
+    status = job->status;
+    bytes = job->result;
+    report = job->report_text;
+    evicted = job->result_evicted;
+  }
+  if (status == JobStatus::kQueued || status == JobStatus::kRunning)
+    throw ApiError(409, "not_ready", "job " + job->id + " is " + to_string(status), job->id, 1);
+  if (status == JobStatus::kFailed)
+    throw ApiError(409, "job_failed", "job " + job->id + " failed; GET the job for its error",
+                   job->id);
+  if (status == JobStatus::kCancelled)
+    throw ApiError(409, "job_cancelled", "job " + job->id + " was cancelled", job->id);
+  if (evicted || !bytes)
+    throw ApiError(
+        410, "result_gone",
+        "the result of job " + job->id + " was evicted to keep stored bytes under the cap",
+        job->id);
+  const WriteOptions& stored = job->spec.options.write;
+  const bool same = wanted.format == stored.format && wanted.draco == stored.draco &&
+                    (!wanted.draco || wanted.draco_position_bits == stored.draco_position_bits);
+  if (same) return {bytes, stored.format, false};
+  // Re-encode what was stored: the remesher's double-precision output is gone by now.
+  MeshDocument doc = read_mesh_bytes(*bytes, "result " + job->id, stored.format);
+  std::vector<TriangleMesh> outputs;
+  for (const MeshUnit& unit : doc.units) outputs.push_back(unit.mesh);
+  WriteOptions w = wanted;
+  if (report) w.report_json = json::parse(*report).dump();
+  WriteResult written = write_mesh(doc, outputs, w);
+  return {std::make_shared<const std::string>(std::move(written.bytes)), w.format, true};
+}
+
+std::shared_ptr<const std::string> Service::report_text(const std::shared_ptr<Job>& job) const {
+  std::shared_ptr<const std::string> text;
+  {
+    std::lock_guard lock(job->mutex);
+    text = job->report_text;
+  }
+  if (!text) result(job, job->spec.options.write);  // throws the reason
+  return text;
+}
+
+int Service::retry_after_s() const {
+  const double workers = std::max(1, config_.workers);
+  const double wait =
+      (static_cast<double>(queue_ ? queue_->depth() : 0) + 1) * mean_job_s_ / workers;
+  return static_cast<int>(std::clamp(std::ceil(wait), 1.0, 60.0));
+}
+
+json Service::health(bool ready) const {
+  return {
+      {"status", ready ? "ready" : "ok"},
+      {"version", NONOBTUSE_VERSION},
+      {"uptime_s", seconds_since(started_)},
+      {"methods", method_names()},
+      {"workers", config_.workers},
+      {"queue",
+       {{"depth", queue_->depth()},
+        {"capacity", config_.queue_size},
+        {"running", queue_->running()}}},
+      {"limits",
+       {{"max_upload_bytes", config_.max_upload_bytes},
+        {"max_triangles", config_.max_triangles},
+        {"sync_max_triangles", config_.sync_max_triangles},
+        {"job_time_limit_s", config_.job_time_limit_s},
+        {"result_ttl_s", config_.result_ttl_s},
+        {"max_stored_bytes", config_.max_stored_bytes}}},
+  };
+}
+
+void Service::begin_drain() {
+  if (draining_.exchange(true)) return;
+  queue_->close();
+  log_event("info", "draining",
+            {{"queued", queue_->depth()},
+             {"running", queue_->running()},
+             {"grace_s", config_.drain_grace_s}});
+}
+
+bool Service::wait_drained(SteadyClock::time_point deadline) {
+  return queue_->wait_idle(deadline) && webhooks_->wait_idle(deadline);
+}
+
+void Service::housekeeping() {
+  const auto period = std::chrono::duration_cast<std::chrono::milliseconds>(
+      std::chrono::duration<double>(std::clamp(config_.result_ttl_s / 4, 0.05, 1.0)));
+  std::unique_lock lock(housekeeping_mutex_);
+  while (!housekeeping_wake_.wait_for(lock, period, [&] { return stopping_; })) {
+    lock.unlock();
+    if (const size_t n = store_.sweep()) log_event("info", "jobs_expired", {{"count", n}});
+    lock.lock();
+  }
+}
+
+void Service::shutdown() {
+  std::call_once(shutdown_once_, [&] {
+    draining_ = true;
+    for (const auto& job : store_.all()) job->cancel_requested = true;
+    for (const auto& job : queue_->stop()) {
+      finish(job, JobStatus::kCancelled, JobError{"cancelled", "cancelled: the server shut down"},
+             nullptr, nullptr, nullptr);
+    }
+    webhooks_->stop();
+    {
+      std::lock_guard lock(housekeeping_mutex_);
+      stopping_ = true;
+    }
+    housekeeping_wake_.notify_all();
+    if (housekeeper_.joinable()) housekeeper_.join();
+  });
+}
+
+}  // namespace nonobtuse::server

@@ -1,0 +1,99 @@
+// The service behind the routes: admission (limits, quota, idempotency),
+// the worker pool running core's pipeline, cancellation, results, drain.
+// Routes translate HTTP to these calls; nothing here knows about sockets.
+#pragma once
+
+#include "config.h"
+#include "jobs/job.h"
+#include "jobs/job_queue.h"
+#include "jobs/job_store.h"
+#include "jobs/webhook.h"
+#include "metrics.h"
+
+#include <atomic>
+#include <memory>
+#include <string>
+#include <thread>
+
+namespace nonobtuse::server {
+
+class Service {
+ public:
+  explicit Service(Config config);
+  ~Service();  // shutdown()
+
+  const Config& config() const { return config_; }
+  Metrics& metrics() { return metrics_; }
+
+  struct Submitted {
+    std::shared_ptr<Job> job;
+    bool replayed = false;  // the job of an earlier request with the same Idempotency-Key
+  };
+  // Queues a decoded upload. `digest` identifies the request body for
+  // `idempotency_key` (empty: none). Throws ApiError: 409 idempotency_conflict,
+  // 429 quota_exceeded, 503 queue_full / storage_full / shutting_down.
+  Submitted submit(MeshDocument input, uint64_t input_bytes, JobSpec spec,
+                   const std::string& client, const std::string& idempotency_key,
+                   const std::string& digest, bool sync);
+
+  // The job, or ApiError 404 job_not_found.
+  std::shared_ptr<Job> find(const std::string& id) const;
+
+  enum class Cancel { kCancelled, kStopping, kDeleted };
+  // DELETE semantics: cancels a queued job, asks a running one to stop (waiting
+  // up to `wait`), deletes a finished one.
+  Cancel cancel(const std::shared_ptr<Job>& job, std::chrono::milliseconds wait);
+
+  // Waits for a job to finish, up to `deadline`; true when it has.
+  bool wait_finished(const std::shared_ptr<Job>& job, SteadyClock::time_point deadline);
+  // Drops a job and its data (sync jobs once answered).
+  void forget(const std::string& id);
+
+  // The result in the encoding asked for: the stored bytes, or a transcoding
+  // of them. Throws ApiError 409 (not_ready, job_failed, job_cancelled) / 410.
+  struct Result {
+    std::shared_ptr<const std::string> bytes;
+    MeshFormat format = MeshFormat::kGlb;
+    bool transcoded = false;
+  };
+  Result result(const std::shared_ptr<Job>& job, const WriteOptions& wanted) const;
+  std::shared_ptr<const std::string> report_text(const std::shared_ptr<Job>& job) const;
+
+  // Seconds a client should wait before retrying a full queue.
+  int retry_after_s() const;
+  nlohmann::ordered_json health(bool ready) const;
+  bool draining() const { return draining_; }
+
+  // SIGTERM: refuse new jobs, let queued and running ones finish.
+  void begin_drain();
+  // True once no job waits or runs and every webhook was sent; false at `deadline`.
+  bool wait_drained(SteadyClock::time_point deadline);
+  // Cancels what is left and joins every thread. Idempotent.
+  void shutdown();
+
+ private:
+  void run(const std::shared_ptr<Job>& job);
+  void finish(const std::shared_ptr<Job>& job, JobStatus status, std::optional<JobError> error,
+              std::shared_ptr<const std::string> result,
+              std::shared_ptr<const nlohmann::ordered_json> report,
+              std::shared_ptr<const std::string> report_text);
+  void housekeeping();
+  void register_metrics();
+
+  const Config config_;
+  Metrics metrics_;
+  JobStore store_;
+  std::mutex admission_mutex_;  // makes idempotency lookup + insert atomic
+  std::atomic<bool> draining_{false};
+  std::atomic<double> mean_job_s_{0.5};  // moving average, for Retry-After
+  const SteadyClock::time_point started_;
+  std::unique_ptr<WebhookSender> webhooks_;
+  std::unique_ptr<WorkQueue<Job>> queue_;
+  std::mutex housekeeping_mutex_;
+  std::condition_variable housekeeping_wake_;
+  bool stopping_ = false;
+  std::thread housekeeper_;
+  std::once_flag shutdown_once_;
+};
+
+}  // namespace nonobtuse::server
