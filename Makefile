@@ -27,3 +27,20 @@ format:
 
 clean:
 	rm -rf $(BUILD_DIR) build-asan
+
+# The service with its embedded defaults (README's first command). Ctrl-C drains and stops it.
+.PHONY: serve
+serve: build
+	@echo "nonobtuse-server: http://127.0.0.1:8080  (contract: http://127.0.0.1:8080/v1/openapi.yaml)"
+	@exec $(BUILD_DIR)/bin/nonobtuse-server --host 127.0.0.1 --port 8080
+
+# Our methods against CGAL 5.5's isotropic_remeshing on ../shared/meshes
+# (bench/bench_remesh.cpp), in its own Release build dir with CGAL enabled.
+# Options: make bench BENCH_ARGS="--repeat 3", "--scale 0.5 --mesh spot", "--scaling".
+BENCH_DIR ?= build-bench
+BENCH_ARGS ?=
+.PHONY: bench
+bench: deps
+	@cmake -S . -B $(BENCH_DIR) -DCMAKE_BUILD_TYPE=Release -DNONOBTUSE_BUILD_CGAL_BENCH=ON -DNONOBTUSE_BUILD_TESTS=OFF >/dev/null
+	@cmake --build $(BENCH_DIR) -j $(JOBS) --target bench_remesh
+	@$(BENCH_DIR)/bin/bench_remesh $(BENCH_ARGS)
