@@ -47,7 +47,7 @@ remeshes every triangle primitive and writes OUTPUT in the format of its extensi
 
 options:
   -o, --output FILE        output file (required); .glb .gltf .obj .ply .off .stl
-  --method NAME            remeshing method: none (default: none)
+  --method NAME            remeshing method: {methods} (default: none)
   --target-faces N         target face count for the whole file (default: keep the input's)
   --target-edge L          target edge length in mesh units (default: from the face count)
   --min-angle DEG          smallest allowed angle θmin (default: 30)
@@ -78,6 +78,15 @@ options:
   --max-angle DEG          θmax for obtuse_triangles / the bound check (default: 90)
   -h, --help               show this help
 )";
+
+// The method list comes from the core, so the help cannot fall out of date.
+std::string remesh_help() {
+  std::string names;
+  for (const std::string& m : method_names()) names += (names.empty() ? "" : ", ") + m;
+  std::string help = kRemeshHelp;
+  help.replace(help.find("{methods}"), 9, names);
+  return help;
+}
 
 class Args {
  public:
@@ -161,7 +170,7 @@ int run_remesh(Args& args) {
   while (!args.done()) {
     const std::string a = args.next();
     if (a == "-h" || a == "--help") {
-      std::cout << kRemeshHelp;
+      std::cout << remesh_help();
       return kExitOk;
     } else if (a == "-o" || a == "--output") {
       output = args.value(a);
@@ -310,7 +319,9 @@ int run(int argc, char** argv) {
     if (command == "report") return run_report(args);
     if (command == "help" || command == "-h" || command == "--help") {
       const std::string topic = argc > 2 ? argv[2] : "";
-      std::cout << (topic == "remesh" ? kRemeshHelp : topic == "report" ? kReportHelp : kMainHelp);
+      std::cout << (topic == "remesh"   ? remesh_help()
+                    : topic == "report" ? kReportHelp
+                                        : kMainHelp);
       return kExitOk;
     }
     if (command == "--version") {

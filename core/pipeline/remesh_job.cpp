@@ -9,6 +9,10 @@ namespace {
 
 class Stopwatch {
  public:
+  double elapsed_ms() const {
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - last_)
+        .count();
+  }
   double lap_ms() {
     const auto now = std::chrono::steady_clock::now();
     const double ms = std::chrono::duration<double, std::milli>(now - last_).count();
@@ -104,9 +108,12 @@ JobResult run_remesh_job(const std::function<MeshDocument()>& read, const JobOpt
   report_ms += clock.lap_ms();
 
   if (options.embed_report) {
-    // The embedded copy cannot contain its own write time: it is produced before the final write.
+    // The embedded copy cannot contain its own write time: it carries the time of the
+    // first write (the same bytes without the report) and the total up to then.
     RunReport draft = report;
     draft.timings_ms.emplace_back("report", report_ms);
+    draft.timings_ms.emplace_back("write", write_ms);
+    draft.timings_ms.emplace_back("total", total.elapsed_ms());
     write.report_json = options.embed_report(draft);
     written = write_mesh(doc, outputs, write);
     write_ms += clock.lap_ms();

@@ -21,9 +21,11 @@ namespace {
 
 // With the automatic sample count every face gets about six samples in all
 // (vertices and edge midpoints alone give about two), and a small mesh still
-// gets enough that its in-face maximum is found to a fraction of an edge.
+// gets enough that its in-face maximum is found to a fraction of an edge:
+// up to 1000 per face, so that a mesh of a few faces is not sampled 100k times.
 constexpr size_t kSamplesPerFace = 6;
 constexpr size_t kMinSamples = 100000;
+constexpr size_t kMaxSamplesPerFaceOfSmallMeshes = 1000;
 
 // The bound handed to a query is the distance to the previous answer's
 // triangle, widened so that rounding cannot push that triangle itself out...
@@ -209,8 +211,10 @@ SideStats measure_side(const TriangleMesh& from, const TriangleMesh& to, const A
     }
   }
 
-  const size_t target =
-      samples_per_side ? samples_per_side : std::max(kSamplesPerFace * nf, kMinSamples);
+  const size_t target = samples_per_side
+                            ? samples_per_side
+                            : std::max(kSamplesPerFace * nf,
+                                       std::min(kMinSamples, kMaxSamplesPerFaceOfSmallMeshes * nf));
   const size_t fixed = referenced_count + edge_count;
   const size_t in_face = target > fixed ? target - fixed : 0;
 

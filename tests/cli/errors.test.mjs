@@ -84,3 +84,12 @@ test('--help of each command lists its options with defaults', () => {
   assert.ok(report.stdout.includes('--ref'));
   assert.equal(run('help').code, 0);
 });
+
+test('the options schema lists exactly the methods the CLI offers', async () => {
+  const { readFileSync } = await import('node:fs');
+  const schemaPath = new URL('../../proto/schemas/remesh_options.schema.json', import.meta.url);
+  const schema = JSON.parse(readFileSync(schemaPath, 'utf8'));
+  const help = run('remesh', '--help').stdout;
+  const listed = help.match(/remeshing method: ([a-z, ]+) \(default/)[1].split(', ');
+  assert.deepEqual([...schema.properties.method.enum].sort(), [...listed].sort());
+});
