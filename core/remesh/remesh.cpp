@@ -1,5 +1,7 @@
 #include "remesh/remesh.h"
 
+#include "remesh/isotropic_remeshing.h"
+
 #include <cmath>
 
 namespace nonobtuse {
@@ -8,17 +10,20 @@ const char* to_string(RemeshMethod method) {
   switch (method) {
     case RemeshMethod::kNone:
       return "none";
+    case RemeshMethod::kIsotropic:
+      return "isotropic";
   }
   return "unknown";
 }
 
 std::optional<RemeshMethod> parse_method(std::string_view name) {
   if (name == "none") return RemeshMethod::kNone;
+  if (name == "isotropic") return RemeshMethod::kIsotropic;
   return std::nullopt;
 }
 
 std::vector<std::string> method_names() {
-  return {"none"};
+  return {"none", "isotropic"};
 }
 
 void validate(const RemeshOptions& o) {
@@ -38,15 +43,56 @@ void validate(const RemeshOptions& o) {
           "time budget must be >= 0 seconds");
 }
 
+namespace {
+
+// Unit area, for a target given as a face count (or none: keep the input's).
+double area_of(const TriangleMesh& m) {
+  double area = 0;
+  for (const Triangle& t : m.triangles) {
+    const Vec3& a = m.positions[t[0]];
+    area += 0.5 * ((m.positions[t[1]] - a) % (m.positions[t[2]] - a)).norm();
+  }
+  return area;
+}
+
+TriangleMesh run_isotropic(const TriangleMesh& input, const RemeshOptions& options,
+                           const ProgressFn& progress, MethodReport* report) {
+  if (input.empty()) return {};
+  IsotropicOptions iso{.target_edge_length = options.target_edge_length,
+                       .feature_angle_deg = options.feature_angle_deg,
+                       .time_budget_s = options.time_budget_s};
+  if (iso.target_edge_length == 0) {
+    const uint64_t faces = options.target_faces > 0 ? options.target_faces : input.triangles.size();
+    iso.target_edge_length = edge_length_for_faces(area_of(input), faces);
+  }
+  if (!(iso.target_edge_length > 0)) return input;  // all faces have zero area: nothing to resample
+  IsotropicReport r;
+  TriangleMesh out = remesh_isotropic(input, iso, progress, &r);
+  if (report) {
+    report->warnings.insert(report->warnings.end(), r.warnings.begin(), r.warnings.end());
+    report->stats["target_edge_length"] = iso.target_edge_length;
+    report->stats["iterations"] = r.iterations;
+    report->stats["splits"] = static_cast<double>(r.splits);
+    report->stats["collapses"] = static_cast<double>(r.collapses);
+    report->stats["flips"] = static_cast<double>(r.flips);
+    report->stats["feature_edges"] = static_cast<double>(r.feature_edges);
+  }
+  return out;
+}
+
+}  // namespace
+
 TriangleMesh remesh(const TriangleMesh& input, const RemeshOptions& options,
                     const ProgressFn& progress, MethodReport* report) {
-  (void)report;
   validate(options);
   if (progress && !progress(0.0, to_string(options.method))) throw Cancelled();
   TriangleMesh out;
   switch (options.method) {
     case RemeshMethod::kNone:
       out = input;
+      break;
+    case RemeshMethod::kIsotropic:
+      out = run_isotropic(input, options, progress, report);
       break;
   }
   if (progress && !progress(1.0, to_string(options.method))) throw Cancelled();

@@ -16,7 +16,8 @@
 namespace nonobtuse {
 
 enum class RemeshMethod {
-  kNone,  // decode, weld, report, encode: the pipeline without remeshing
+  kNone,       // decode, weld, report, encode: the pipeline without remeshing
+  kIsotropic,  // Botsch-Kobbelt isotropic remeshing (remesh/isotropic_remeshing.h); no angle bound
 };
 
 const char* to_string(RemeshMethod method);

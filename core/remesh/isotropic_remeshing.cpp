@@ -1,0 +1,758 @@
+// Isotropic remeshing after M. Botsch and L. Kobbelt, "A Remeshing Approach to
+// Multiresolution Modeling", Symposium on Geometry Processing 2004, in the
+// shape pmp-library's uniform_remeshing and CGAL's isotropic_remeshing give it:
+// per pass split, collapse, flip, relax, project.
+//
+// Why 4/3 and 4/5 of L (B&K): splitting an edge of 4/3 L gives halves of
+// 2/3 L, exactly as far from L as the edge was, so every split of a longer
+// edge brings lengths closer to L. Halves of 2/3 L are below 4/5 L and could
+// be collapsed again; the collapse therefore refuses to create any edge over
+// 4/3 L, which is what keeps split and collapse from undoing each other.
+//
+// Why project after relaxing (and not only after splitting): relaxation moves
+// vertices in the tangent plane, which leaves the surface by O(step^2 *
+// curvature); one projection per pass keeps the error at that of the final
+// sampling instead of letting it accumulate over passes.
+//
+// Features and boundaries are curves (feature_detection.h): a vertex knows
+// whether it is free, on a curve or a corner from the constrained edges
+// around it, so no vertex flag can go stale when edges are split or collapsed.
+//
+// Where this departs from plain B&K, and why (each measured on the shared
+// meshes at the PEERS length):
+// - A collapse removes whichever end changes the shape less, and none that
+//   moves the surface by more than L/4: keeping the higher-valence end (pmp)
+//   cuts tips and thin parts, pass after pass.
+// - Valence targets on curves count per side (see equalize_valences), and an
+//   edge opposite a cap is flipped regardless of valence: otherwise strips
+//   of sheared, obtuse faces line every crease.
+// - Two curves that run side by side around a sliver may merge (merge_ok):
+//   scan noise makes such pairs, and nothing else can remove the sliver.
+#include "remesh/isotropic_remeshing.h"
+
+#include "geometry/aabb_tree.h"
+#include "mesh/openmesh_convert.h"
+#include "remesh/feature_detection.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <ostream>
+#include <sstream>
+#include <stdexcept>
+
+namespace nonobtuse {
+namespace {
+
+using OpenMesh::EdgeHandle;
+using OpenMesh::FaceHandle;
+using OpenMesh::HalfedgeHandle;
+using OpenMesh::VertexHandle;
+
+// Shape of a face: |e1 x e2| / longest^2, i.e. about the sine of its smallest
+// angle (0.866 for an equilateral face). Below kDegenerateShape the normal's
+// direction is rounding noise, so orientation is not compared.
+constexpr double kDegenerateShape = 1e-10;
+// The faces an operation rewrites may not end up with their worst one thinner
+// than this (about 1.1°) unless their worst one was thinner still before:
+// collapses and moves near slivers must stay possible, or the slivers could
+// never be removed.
+constexpr double kMinShape = 0.02;
+
+// Curves bending by more than this at a vertex are corners (as in
+// detect_features' default): cos(60°).
+constexpr double kCosCornerTurn = 0.5;
+
+// A corner over 150° makes a face a cap (CGAL uses 160°): cos(30°).
+constexpr double kCosCap = 0.8660254037844386;
+// Largest distance, in target lengths, by which a collapse may move the
+// surface (the removed vertex's distance to the faces that replace its star).
+// Without a bound, tips and thin parts erode pass by pass (Hausdorff 1.5-2.5%
+// of the diagonal on homer and cheburashka, CGAL: 0.65-0.78%).
+constexpr double kMaxCollapseError = 0.25;
+// Refuse targets that would build more faces than core/io accepts as input:
+// a length given in the wrong unit must fail fast, not exhaust memory.
+constexpr double kMaxPredictedFaces = 50e6;
+// Largest move_error, in target lengths, a relaxation move may have: smooth
+// parts move by far less (step^2 * curvature). At 0.1 cheburashka keeps its
+// tips (Hausdorff 0.43% of the diagonal instead of 1.48%; CGAL: 0.78%), for
+// a few more obtuse faces on every mesh.
+constexpr double kMaxMoveError = 0.1;
+
+// Whether the corner at p of triangle (p, q, r) is over 150°.
+inline bool is_cap_corner(const Vec3& p, const Vec3& q, const Vec3& r) {
+  const Vec3 a = q - p, b = r - p;
+  return (a | b) < -kCosCap * a.norm() * b.norm();
+}
+
+struct FaceShape {
+  Vec3 normal;   // unnormalised, |normal| = 2 * area
+  double shape;  // |normal| / longest^2
+};
+
+inline FaceShape face_shape(const Vec3& a, const Vec3& b, const Vec3& c) {
+  const Vec3 n = (b - a) % (c - a);
+  const double longest = std::max({(b - a).sqrnorm(), (c - b).sqrnorm(), (a - c).sqrnorm()});
+  return {n, longest > 0 ? n.norm() / longest : 0.0};
+}
+
+// The faces an operation replaces, before and after. No face may turn over
+// or become degenerate, and the worst face of the patch may not end up
+// thinner than kMinShape unless the worst one before was thinner still. The
+// rule is per patch, not per face: in a patch of slivers a move that fixes
+// the worst face while thinning another would be refused face by face, and
+// relaxation would freeze (a third of all moves, upsampling homer to L/2).
+class ShapeGuard {
+ public:
+  // A face that the operation removes.
+  void removed(const FaceShape& before) { worst_before_ = std::min(worst_before_, before.shape); }
+  // A face that becomes `after`.
+  void replaced(const FaceShape& before, const FaceShape& after) {
+    removed(before);
+    worst_after_ = std::min(worst_after_, after.shape);
+    if (!(after.shape > kDegenerateShape)) is_ok_ = false;
+    if (before.shape > kDegenerateShape && (before.normal | after.normal) <= 0) is_ok_ = false;
+  }
+  bool ok() const { return is_ok_ && (worst_after_ > kMinShape || worst_after_ >= worst_before_); }
+
+ private:
+  double worst_before_ = std::numeric_limits<double>::infinity();
+  double worst_after_ = std::numeric_limits<double>::infinity();
+  bool is_ok_ = true;
+};
+
+// The outgoing halfedges of a vertex in OpenMesh's circulator order
+// (clockwise), without the smart circulators' validity checks on every step:
+// they made up ~8% of a pass.
+class Outgoing {
+ public:
+  Outgoing(const TriMesh& mesh, VertexHandle v) : mesh_(mesh), start_(mesh.halfedge_handle(v)) {}
+  struct End {};
+  class Iterator {
+   public:
+    Iterator(const TriMesh& mesh, HalfedgeHandle start)
+        : mesh_(&mesh), h_(start), start_(start), done_(!start.is_valid()) {}
+    HalfedgeHandle operator*() const { return h_; }
+    Iterator& operator++() {
+      h_ = mesh_->next_halfedge_handle(mesh_->opposite_halfedge_handle(h_));
+      done_ = h_ == start_;
+      return *this;
+    }
+    bool operator!=(End) const { return !done_; }
+
+   private:
+    const TriMesh* mesh_;
+    HalfedgeHandle h_, start_;
+    bool done_;
+  };
+  Iterator begin() const { return {mesh_, start_}; }
+  End end() const { return {}; }
+
+ private:
+  const TriMesh& mesh_;
+  HalfedgeHandle start_;
+};
+
+struct VertexClass {
+  VertexKind kind = VertexKind::kFree;
+  int32_t curve = kNoCurve;
+};
+
+class Remesher {
+ public:
+  Remesher(TriMesh& mesh, const FeatureSet& features, const AabbTree& surface,
+           const CurveProjector& curves, const IsotropicOptions& options, IsotropicReport& report)
+      : mesh_(mesh),
+        surface_(surface),
+        curves_(curves),
+        project_(options.project),
+        length_(options.target_edge_length),
+        lo2_(sqr(4.0 / 5.0 * options.target_edge_length)),
+        hi2_(sqr(4.0 / 3.0 * options.target_edge_length)),
+        report_(report) {
+    mesh_.request_vertex_status();
+    mesh_.request_edge_status();
+    mesh_.request_halfedge_status();
+    mesh_.request_face_status();
+    mesh_.add_property(curve_, "e:curve");
+    for (auto e : mesh_.edges()) mesh_.property(curve_, e) = features.edge_curve[e.idx()];
+  }
+  ~Remesher() { mesh_.remove_property(curve_); }
+  Remesher(const Remesher&) = delete;
+  Remesher& operator=(const Remesher&) = delete;
+
+  // Room for the output size predicted by the target length, so that the
+  // first pass's splits do not reallocate every property array repeatedly.
+  void reserve_for(double area) {
+    const double faces = area / (std::sqrt(3.0) / 4.0 * length_ * length_);
+    const double cap = 1.25 * std::min(faces, kMaxPredictedFaces);
+    const auto nf = std::max(mesh_.n_faces(), static_cast<size_t>(cap));
+    mesh_.reserve(nf / 2 + mesh_.n_vertices() / 8 + 16, 3 * nf / 2 + 16, nf + 16);
+  }
+
+  void pass() {
+    split_long_edges();
+    collapse_short_edges();
+    mesh_.garbage_collection();
+    equalize_valences();
+    tangential_relaxation();
+  }
+
+ private:
+  static double sqr(double x) { return x * x; }
+  Outgoing outgoing(VertexHandle v) const { return {mesh_, v}; }
+  const Vec3& point(VertexHandle v) const { return mesh_.point(v); }
+  int32_t curve(EdgeHandle e) const { return mesh_.property(curve_, e); }
+  int32_t curve_of(HalfedgeHandle h) const { return curve(mesh_.edge_handle(h)); }
+  void set_curve(EdgeHandle e, int32_t c) { mesh_.property(curve_, e) = c; }
+
+  VertexClass classify(VertexHandle v) const {
+    int count = 0;
+    int32_t first = kNoCurve;
+    bool same = true;
+    for (auto h : outgoing(v)) {
+      const int32_t c = curve_of(h);
+      if (c == kNoCurve) continue;
+      if (count++ == 0) {
+        first = c;
+      } else if (c != first) {
+        same = false;
+      }
+    }
+    if (count == 0) return {VertexKind::kFree, kNoCurve};
+    if (count == 2 && same) return {VertexKind::kCurve, first};
+    return {VertexKind::kCorner, kNoCurve};
+  }
+
+  // Whether moving v to q keeps every incident face oriented and non-thin,
+  // and makes no fold between two of its faces (dihedral angle over 90° across
+  // an unconstrained edge) that was not there before: CGAL's check_normals,
+  // which keeps relaxation from sliding vertices over a ridge.
+  bool move_ok(VertexHandle v, const Vec3& q) const {
+    const Vec3& p = point(v);
+    ShapeGuard guard;
+    for (auto h : outgoing(v)) {
+      if (mesh_.is_boundary(h)) continue;
+      const Vec3& b = point(mesh_.to_vertex_handle(h));
+      const Vec3& c = point(mesh_.to_vertex_handle(mesh_.next_halfedge_handle(h)));
+      const FaceShape before = face_shape(p, b, c), after = face_shape(q, b, c);
+      guard.replaced(before, after);
+      const HalfedgeHandle o = mesh_.opposite_halfedge_handle(h);
+      if (mesh_.is_boundary(o) || curve_of(h) != kNoCurve) continue;
+      const Vec3& d = point(mesh_.to_vertex_handle(mesh_.next_halfedge_handle(o)));
+      const Vec3 other_after = (q - b) % (d - b);
+      if ((after.normal | other_after) <= 0 && (before.normal | ((p - b) % (d - b))) > 0) {
+        return false;
+      }
+    }
+    return guard.ok();
+  }
+
+  // How far v's old position ends up from its star after v moves to q (its
+  // distance to the plane of the new star): what the move takes off the
+  // shape. Relaxation slides the vertex at a tip or on a thin fin sideways
+  // and projection puts it back lower down, so the tip erodes pass by pass.
+  double move_error(VertexHandle v, const Vec3& q) const {
+    Vec3 n(0, 0, 0);
+    for (auto h : outgoing(v)) {
+      if (mesh_.is_boundary(h)) continue;
+      const Vec3& b = point(mesh_.to_vertex_handle(h));
+      const Vec3& c = point(mesh_.to_vertex_handle(mesh_.next_halfedge_handle(h)));
+      n += (b - q) % (c - q);
+    }
+    const double len = n.norm();
+    return len > 0 ? std::abs((point(v) - q) | n) / len : 0.0;
+  }
+
+  // The vertex was within about L of the surface before it moved from `from`
+  // to q, so a ball of |q - from| + L around q holds its closest point; the
+  // unbounded query is the fallback if that guess was wrong.
+  Vec3 project_to_surface(const Vec3& from, const Vec3& q) const {
+    const double r = (q - from).norm() + length_;
+    ClosestPoint cp = surface_.closest_point(q, r * r);
+    if (!(cp.sqr_distance < std::numeric_limits<double>::infinity())) {
+      cp = surface_.closest_point(q);
+    }
+    return cp.point;
+  }
+
+  // Longest edge first (as CGAL): bisecting the longest edge of a face keeps
+  // its angles bounded (Rivara), while splitting a long edge down to L in one
+  // go leaves fans of slivers towards the opposite corner, which collapses
+  // and flips cannot all undo (homer at L/2: 7000 obtuse faces, some flat).
+  // In rounds: each round halves every edge still over 4/3 L once. Splitting
+  // one long edge all the way down at once leaves a fan of slivers towards
+  // its opposite corners, which collapses and flips cannot all undo (homer at
+  // L/2: flat faces); rounds bisect faces about evenly, like longest-edge
+  // bisection, at no queue cost.
+  void split_long_edges() {
+    for (bool again = true; again;) {
+      again = false;
+      const size_t n = mesh_.n_edges();
+      for (size_t i = 0; i < n; ++i) {
+        const EdgeHandle e(static_cast<int>(i));
+        const HalfedgeHandle h = mesh_.halfedge_handle(e, 0);
+        const VertexHandle a = mesh_.from_vertex_handle(h);
+        const Vec3 pa = point(a), pb = point(mesh_.to_vertex_handle(h));
+        if ((pb - pa).sqrnorm() <= hi2_) continue;
+        again = true;
+        const int32_t c = curve(e);
+        const Vec3 mid = 0.5 * (pa + pb);
+        const VertexHandle v = mesh_.add_vertex(mid);
+        mesh_.split(e, v);  // e now joins v and b; a new edge joins v and a
+        for (auto g : outgoing(v)) set_curve(mesh_.edge_handle(g), kNoCurve);
+        if (c != kNoCurve) {
+          set_curve(e, c);
+          set_curve(mesh_.edge_handle(mesh_.find_halfedge(v, a)), c);
+          // On the input's curve, not on the chord: a crease or a boundary
+          // resampled at chord midpoints would lose its shape. Only if the
+          // foot still splits the edge: a foot at (or near) an end would
+          // leave the long half as long as the edge, round after round.
+          const Vec3 q = curves_.closest_point(c, mid);
+          const double limit = 0.5625 * (pb - pa).sqrnorm();  // (3/4 |ab|)^2
+          if ((q - pa).sqrnorm() < limit && (q - pb).sqrnorm() < limit && move_ok(v, q)) {
+            mesh_.set_point(v, q);
+          }
+        }
+        ++report_.splits;
+      }
+    }
+  }
+
+  // Removing v (kind k) along edge e keeps curves intact only if v is free or
+  // if e is one of v's two curve edges (v slides along its own curve).
+  bool may_remove(const VertexClass& k, EdgeHandle e) const {
+    if (k.kind == VertexKind::kFree) return true;
+    return k.kind == VertexKind::kCurve && curve(e) != kNoCurve;
+  }
+
+  // A collapse of v0 into v1 merges edge `lost` (vl, v0) of a removed face
+  // into `kept` (v1, vl). Two constrained edges may only merge where the face
+  // is a cap at v0 (two curves running side by side around a sliver, as scan
+  // noise makes them): the curve through v0 then simply joins the other.
+  // Otherwise the curve would fold onto itself or a three-edge loop vanish.
+  bool merge_ok(HalfedgeHandle lost, HalfedgeHandle kept) const {
+    if (curve_of(lost) == kNoCurve || curve_of(kept) == kNoCurve) return true;
+    if (mesh_.is_boundary(mesh_.edge_handle(lost)) || mesh_.is_boundary(mesh_.edge_handle(kept))) {
+      return false;
+    }
+    return is_cap_corner(point(mesh_.to_vertex_handle(lost)), point(mesh_.from_vertex_handle(kept)),
+                         point(mesh_.from_vertex_handle(lost)));
+  }
+
+  // OpenMesh's is_collapse_ok (the link condition plus its boundary rules),
+  // without its per-call allocation and status tagging, which cost about 15%
+  // of a pass; symmetric in the edge's two directions, so it runs once.
+  bool link_condition_ok(HalfedgeHandle h) {
+    const HalfedgeHandle o = mesh_.opposite_halfedge_handle(h);
+    const VertexHandle v0 = mesh_.to_vertex_handle(o), v1 = mesh_.to_vertex_handle(h);
+    VertexHandle vl, vr;
+    if (!mesh_.is_boundary(h)) {
+      const HalfedgeHandle h1 = mesh_.next_halfedge_handle(h);
+      const HalfedgeHandle h2 = mesh_.next_halfedge_handle(h1);
+      vl = mesh_.to_vertex_handle(h1);
+      // A face with two boundary edges would collapse to a dangling edge.
+      if (mesh_.is_boundary(mesh_.opposite_halfedge_handle(h1)) &&
+          mesh_.is_boundary(mesh_.opposite_halfedge_handle(h2))) {
+        return false;
+      }
+    }
+    if (!mesh_.is_boundary(o)) {
+      const HalfedgeHandle o1 = mesh_.next_halfedge_handle(o);
+      const HalfedgeHandle o2 = mesh_.next_halfedge_handle(o1);
+      vr = mesh_.to_vertex_handle(o1);
+      if (mesh_.is_boundary(mesh_.opposite_halfedge_handle(o1)) &&
+          mesh_.is_boundary(mesh_.opposite_halfedge_handle(o2))) {
+        return false;
+      }
+    }
+    if (vl == vr) return false;
+    ring_.clear();
+    for (auto g : outgoing(v0)) ring_.push_back(mesh_.to_vertex_handle(g));
+    for (auto g : outgoing(v1)) {
+      const VertexHandle w = mesh_.to_vertex_handle(g);
+      if (w == vl || w == vr) continue;
+      if (std::find(ring_.begin(), ring_.end(), w) != ring_.end()) return false;
+    }
+    // An interior edge between two boundary vertices would pinch the surface.
+    return !(mesh_.is_boundary(v0) && mesh_.is_boundary(v1) && !mesh_.is_boundary(h) &&
+             !mesh_.is_boundary(o));
+  }
+
+  // Whether h's from-vertex v0 may be collapsed into its to-vertex v1: the
+  // mesh stays manifold, the curves intact, every face oriented and not thin,
+  // and no edge grows over 4/3 L. Returns the distance from v0 to the faces
+  // that replace its star (how much shape the collapse removes), or a negative
+  // value if the collapse is not allowed.
+  double collapse_error(HalfedgeHandle h) {
+    const HalfedgeHandle o = mesh_.opposite_halfedge_handle(h);
+    if (!mesh_.is_boundary(h) &&
+        !merge_ok(mesh_.prev_halfedge_handle(h), mesh_.next_halfedge_handle(h))) {
+      return -1;
+    }
+    if (!mesh_.is_boundary(o) &&
+        !merge_ok(mesh_.next_halfedge_handle(o), mesh_.prev_halfedge_handle(o))) {
+      return -1;
+    }
+    const VertexHandle v1 = mesh_.to_vertex_handle(h);
+    const Vec3& p0 = point(mesh_.from_vertex_handle(h));
+    const Vec3& p1 = point(v1);
+    double error = 0;
+    ShapeGuard guard;
+    for (auto g : outgoing(mesh_.from_vertex_handle(h))) {
+      const VertexHandle b = mesh_.to_vertex_handle(g);
+      // A collapse that makes an edge longer than 4/3 L would be split again
+      // next pass: B&K's guard against split/collapse oscillation.
+      if (b != v1 && (point(b) - p1).sqrnorm() > hi2_) return -1;
+      if (mesh_.is_boundary(g)) continue;
+      const VertexHandle c = mesh_.to_vertex_handle(mesh_.next_halfedge_handle(g));
+      const Vec3& pb = point(b);
+      const Vec3& pc = point(c);
+      if (b == v1 || c == v1) {  // one of the two faces that disappear
+        guard.removed(face_shape(p0, pb, pc));
+        continue;
+      }
+      const FaceShape after = face_shape(p1, pb, pc);
+      guard.replaced(face_shape(p0, pb, pc), after);
+      error = std::max(error, std::abs((p0 - p1) | after.normal) / after.normal.norm());
+    }
+    return guard.ok() ? error : -1;
+  }
+
+  // \pre collapse_error(h) >= 0.
+  void collapse(HalfedgeHandle h) {
+    // OpenMesh keeps v1's edges of the two removed faces and deletes v0's, so
+    // a curve running through v0 moves onto v1's edge (which keeps its own
+    // curve if it has one, see merge_ok).
+    auto merge = [&](HalfedgeHandle lost, HalfedgeHandle kept) {
+      if (curve_of(kept) == kNoCurve) set_curve(mesh_.edge_handle(kept), curve_of(lost));
+    };
+    const HalfedgeHandle o = mesh_.opposite_halfedge_handle(h);
+    if (!mesh_.is_boundary(h)) merge(mesh_.prev_halfedge_handle(h), mesh_.next_halfedge_handle(h));
+    if (!mesh_.is_boundary(o)) merge(mesh_.next_halfedge_handle(o), mesh_.prev_halfedge_handle(o));
+    mesh_.collapse(h);
+    ++report_.collapses;
+  }
+
+  void collapse_short_edges() {
+    const size_t n = mesh_.n_edges();
+    for (size_t i = 0; i < n; ++i) {
+      const EdgeHandle e(static_cast<int>(i));
+      if (mesh_.status(e).deleted()) continue;
+      const HalfedgeHandle h01 = mesh_.halfedge_handle(e, 0);
+      const HalfedgeHandle h10 = mesh_.halfedge_handle(e, 1);
+      const VertexHandle v0 = mesh_.to_vertex_handle(h10), v1 = mesh_.to_vertex_handle(h01);
+      if ((point(v1) - point(v0)).sqrnorm() >= lo2_) continue;
+      const bool remove0 = may_remove(classify(v0), e), remove1 = may_remove(classify(v1), e);
+      if ((!remove0 && !remove1) || !link_condition_ok(h01)) continue;
+      double e01 = remove0 ? collapse_error(h01) : -1;
+      double e10 = remove1 ? collapse_error(h10) : -1;
+      // A collapse that moves the surface by more than a quarter of the
+      // target length removes a tip, a fin or a thin part rather than
+      // resampling it.
+      if (e01 > kMaxCollapseError * length_) e01 = -1;
+      if (e10 > kMaxCollapseError * length_) e10 = -1;
+      if (e01 < 0 && e10 < 0) continue;
+      // Remove the vertex whose loss changes the shape least: a tip or a
+      // ridge vertex stays and its flat neighbour goes. pmp keeps the vertex of
+      // higher valence instead, which erodes spikes (their tips have low
+      // valence); valence still breaks ties, e.g. on flat ground.
+      bool use01;
+      if (e01 < 0 || e10 < 0) {
+        use01 = e01 >= 0;
+      } else if (std::abs(e01 - e10) > 1e-3 * length_) {
+        use01 = e01 < e10;
+      } else {
+        use01 = mesh_.valence(v0) <= mesh_.valence(v1);
+      }
+      collapse(use01 ? h01 : h10);
+    }
+  }
+
+  // Faces around a constrained vertex between two of its constrained edges:
+  // the sector holding the face of h, an outgoing halfedge of the vertex.
+  // \pre the vertex has a constrained edge.
+  struct Sector {
+    int edges = 0;   // faces + 1, like the valence of a boundary vertex
+    int target = 0;  // edges if its faces were equilateral: round(angle / 60°) + 1
+  };
+  Sector sector(HalfedgeHandle h) const {
+    const Vec3& p = point(mesh_.from_vertex_handle(h));
+    int faces = 0;
+    double angle = 0;
+    auto add = [&](HalfedgeHandle g) {
+      const Vec3 a = point(mesh_.to_vertex_handle(g)) - p;
+      const Vec3 b = point(mesh_.to_vertex_handle(mesh_.next_halfedge_handle(g))) - p;
+      angle += std::atan2((a % b).norm(), a | b);
+      ++faces;
+    };
+    for (HalfedgeHandle g = h;;) {
+      add(g);
+      g = mesh_.opposite_halfedge_handle(mesh_.prev_halfedge_handle(g));
+      if (curve_of(g) != kNoCurve) break;
+    }
+    for (HalfedgeHandle g = h; curve_of(g) == kNoCurve;) {
+      g = mesh_.next_halfedge_handle(mesh_.opposite_halfedge_handle(g));
+      add(g);
+    }
+    const int ideal = std::max(1, static_cast<int>(std::lround(angle / (std::numbers::pi / 3))));
+    return {faces + 1, ideal + 1};
+  }
+
+  // B&K's valence equalisation. A free vertex aims at valence 6. A vertex on
+  // a curve or corner aims, in each sector between its constrained edges, at
+  // as many faces as 60° corners fit in the sector's angle: a crease vertex
+  // then wants three faces on each side, as a boundary vertex does (B&K's 4),
+  // which a target of 6 for the whole star would not ask for; no flip can
+  // move a face from one side of a crease to the other.
+  void equalize_valences() {
+    const size_t nv = mesh_.n_vertices();
+    valence_.resize(nv);
+    is_constrained_.resize(nv);
+    std::fill(valence_.begin(), valence_.end(), 0);
+    std::fill(is_constrained_.begin(), is_constrained_.end(), 0);
+    for (auto h : mesh_.halfedges()) ++valence_[mesh_.to_vertex_handle(h).idx()];
+    for (auto e : mesh_.edges()) {
+      if (curve(e) == kNoCurve) continue;
+      is_constrained_[e.v0().idx()] = 1;
+      is_constrained_[e.v1().idx()] = 1;
+    }
+    // Squared deviation from the target at the corner of h's face at h's
+    // from-vertex, before and after that vertex gains `delta` edges there.
+    auto deviation = [&](HalfedgeHandle h, int delta, int& before, int& after) {
+      const int v = mesh_.from_vertex_handle(h).idx();
+      int edges = valence_[v], target = 6;
+      if (is_constrained_[v]) {
+        const Sector s = sector(h);
+        edges = s.edges;
+        target = s.target;
+      }
+      before += (edges - target) * (edges - target);
+      after += (edges + delta - target) * (edges + delta - target);
+    };
+    for (auto e : mesh_.edges()) {
+      if (curve(e) != kNoCurve || mesh_.is_boundary(e)) continue;
+      const HalfedgeHandle h = mesh_.halfedge_handle(e, 0);
+      const HalfedgeHandle o = mesh_.halfedge_handle(e, 1);
+      const VertexHandle a = mesh_.from_vertex_handle(h), b = mesh_.to_vertex_handle(h);
+      const VertexHandle c = mesh_.to_vertex_handle(mesh_.next_halfedge_handle(h));
+      const VertexHandle d = mesh_.to_vertex_handle(mesh_.next_halfedge_handle(o));
+      const Vec3 &pa = point(a), &pb = point(b), &pc = point(c), &pd = point(d);
+      // An edge opposite a cap is flipped whatever the valences say (as
+      // CGAL does): a cap next to a curve or corner, which no vertex move can
+      // open up, otherwise stays for good.
+      const bool is_cap = is_cap_corner(pc, pa, pb) || is_cap_corner(pd, pa, pb);
+      if (!is_cap) {
+        int before = 0, after = 0;
+        deviation(h, -1, before, after);
+        deviation(mesh_.next_halfedge_handle(h), -1, before, after);
+        deviation(mesh_.prev_halfedge_handle(h), 1, before, after);
+        deviation(mesh_.prev_halfedge_handle(o), 1, before, after);
+        if (after >= before) continue;
+      }
+      if (!mesh_.is_flip_ok(e)) continue;
+      // Faces (a, b, c), (b, a, d) become (a, d, c), (d, b, c). The new faces
+      // must face the same way as the old pair (the quad is not folded over
+      // the new diagonal) and not be slivers.
+      const FaceShape old0 = face_shape(pa, pb, pc), old1 = face_shape(pb, pa, pd);
+      const FaceShape new0 = face_shape(pa, pd, pc), new1 = face_shape(pd, pb, pc);
+      const double worst_old = std::min(old0.shape, old1.shape);
+      const double worst_new = std::min(new0.shape, new1.shape);
+      if (!(worst_new > kMinShape || worst_new >= worst_old)) continue;
+      if (!(worst_new > kDegenerateShape)) continue;
+      const Vec3 n = old0.normal + old1.normal;
+      if ((new0.normal | n) <= 0 || (new1.normal | n) <= 0 || (new0.normal | new1.normal) <= 0) {
+        continue;
+      }
+      mesh_.flip(e);
+      --valence_[a.idx()];
+      --valence_[b.idx()];
+      ++valence_[c.idx()];
+      ++valence_[d.idx()];
+      ++report_.flips;
+    }
+  }
+
+  // Where relaxation would move v, from the current positions; false if v
+  // stays (a corner, or a curve vertex at a bend).
+  bool relaxed_position(VertexHandle v, Vec3& t) const {
+    const VertexClass k = classify(v);
+    const Vec3& p = point(v);
+    if (k.kind == VertexKind::kCorner) return false;
+    if (k.kind == VertexKind::kCurve) {
+      Vec3 ends[2];
+      int n = 0;
+      for (auto h : outgoing(v)) {
+        if (curve_of(h) != kNoCurve && n < 2) ends[n++] = point(mesh_.to_vertex_handle(h));
+      }
+      // A bend sharper than a corner (made since detection, e.g. by a
+      // collapse) stays put: sliding along it would cut it off.
+      const Vec3 da = ends[0] - p, db = ends[1] - p;
+      if (-(da | db) < kCosCornerTurn * da.norm() * db.norm()) return false;
+      // Midway between its curve neighbours, back on the input's curve.
+      t = curves_.closest_point(k.curve, 0.5 * (ends[0] + ends[1]));
+      return true;
+    }
+    // Uniform Laplacian in the tangent plane (B&K, pmp, CGAL). An
+    // area-weighted centroid keeps the surface a little closer but leaves
+    // about twice as many obtuse faces (measured on the shared meshes).
+    Vec3 centroid(0, 0, 0), normal(0, 0, 0);
+    int valence = 0;
+    for (auto h : outgoing(v)) {
+      centroid += point(mesh_.to_vertex_handle(h));
+      ++valence;
+      if (mesh_.is_boundary(h)) continue;
+      const Vec3& b = point(mesh_.to_vertex_handle(h));
+      const Vec3& c = point(mesh_.to_vertex_handle(mesh_.next_halfedge_handle(h)));
+      normal += (b - p) % (c - p);  // area-weighted vertex normal
+    }
+    const double nn = normal.norm();
+    if (valence == 0 || !(nn > 0)) return false;
+    normal /= nn;
+    const Vec3 step = centroid / valence - p;
+    t = p + step - normal * (step | normal);
+    if (project_) t = project_to_surface(p, t);
+    return true;
+  }
+
+  // Gauss-Seidel: each vertex moves in turn, seeing the new positions of the
+  // neighbours before it. Against Jacobi (all targets from the old mesh) it
+  // halves the obtuse faces left after 5 passes on the shared meshes, and it
+  // has no alternating mode: Jacobi's 1D Laplacian along a curve swaps short
+  // and long edges forever unless damped.
+  void tangential_relaxation() {
+    for (auto v : mesh_.vertices()) {
+      Vec3 t;
+      if (!relaxed_position(v, t)) continue;
+      if (move_error(v, t) <= kMaxMoveError * length_ && move_ok(v, t)) {
+        mesh_.set_point(v, t);
+        continue;
+      }
+      ++report_.rejected_moves;
+      // At least put the vertex back on the surface if that alone is safe.
+      if (project_ && classify(v).kind == VertexKind::kFree) {
+        const Vec3 q = project_to_surface(point(v), point(v));
+        if (move_ok(v, q)) mesh_.set_point(v, q);
+      }
+    }
+  }
+
+  TriMesh& mesh_;
+  const AabbTree& surface_;
+  const CurveProjector& curves_;
+  const bool project_;
+  const double length_, lo2_, hi2_;
+  IsotropicReport& report_;
+  OpenMesh::EPropHandleT<int32_t> curve_;
+  std::vector<VertexHandle> ring_;
+  std::vector<int> valence_;
+  std::vector<uint8_t> is_constrained_;
+};
+
+double surface_area(const TriMesh& mesh) {
+  double area = 0;
+  for (auto f : mesh.faces()) {
+    auto h = mesh.halfedge_handle(f);
+    const Vec3& a = mesh.point(mesh.from_vertex_handle(h));
+    const Vec3& b = mesh.point(mesh.to_vertex_handle(h));
+    const Vec3& c = mesh.point(mesh.to_vertex_handle(mesh.next_halfedge_handle(h)));
+    area += 0.5 * ((b - a) % (c - a)).norm();
+  }
+  return area;
+}
+
+void validate(const IsotropicOptions& o) {
+  if (!(o.target_edge_length > 0) || !std::isfinite(o.target_edge_length)) {
+    throw std::invalid_argument(
+        "isotropic remeshing: target edge length must be a finite number > 0");
+  }
+  if (o.iterations < 0) throw std::invalid_argument("isotropic remeshing: iterations must be >= 0");
+  if (!(o.feature_angle_deg >= 0 && o.feature_angle_deg <= 180)) {
+    throw std::invalid_argument("isotropic remeshing: feature angle must be in [0, 180] degrees");
+  }
+  if (!(o.time_budget_s >= 0) || !std::isfinite(o.time_budget_s)) {
+    throw std::invalid_argument("isotropic remeshing: time budget must be >= 0 seconds");
+  }
+}
+
+}  // namespace
+
+TriangleMesh remesh_isotropic(const TriangleMesh& input, const IsotropicOptions& options,
+                              const ProgressFn& progress, IsotropicReport* report) {
+  const auto start = std::chrono::steady_clock::now();
+  validate(options);
+  IsotropicReport local;
+  IsotropicReport& r = report ? *report : local;
+  r = {};
+  if (input.triangles.empty()) return {};
+
+  ConversionReport conversion;
+  TriMesh mesh = to_openmesh(input, &conversion);
+  if (conversion.unreferenced_vertices > 0) {
+    r.warnings.push_back(std::to_string(conversion.unreferenced_vertices) +
+                         " unreferenced vertices dropped");
+  }
+  if (conversion.repeated_index_faces > 0) {
+    r.warnings.push_back(std::to_string(conversion.repeated_index_faces) +
+                         " faces with a repeated vertex index dropped");
+  }
+  if (mesh.n_faces() == 0) return {};
+
+  const FeatureSet features =
+      detect_features(mesh, {.feature_angle_deg = options.feature_angle_deg,
+                             .min_curve_length = options.target_edge_length});
+  r.feature_edges = features.feature_edges;
+  r.pruned_feature_edges = features.pruned_edges;
+  r.boundary_edges = features.boundary_edges;
+  r.corners = features.corners;
+  const CurveProjector curves(mesh, features);
+  const AabbTree surface(input);
+
+  const double area = surface_area(mesh);
+  const double predicted =
+      area / (std::sqrt(3.0) / 4.0 * options.target_edge_length * options.target_edge_length);
+  if (options.iterations > 0 && predicted > kMaxPredictedFaces) {
+    std::ostringstream m;
+    m << "isotropic remeshing: target edge length " << options.target_edge_length
+      << " would make about " << static_cast<uint64_t>(predicted) << " faces (limit "
+      << static_cast<uint64_t>(kMaxPredictedFaces) << ")";
+    throw std::invalid_argument(m.str());
+  }
+  Remesher remesher(mesh, features, surface, curves, options, r);
+  remesher.reserve_for(area);
+  for (int it = 0; it < options.iterations; ++it) {
+    if (progress && !progress(static_cast<double>(it) / options.iterations, "isotropic")) {
+      throw Cancelled();
+    }
+    const double elapsed =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (it > 0 && options.time_budget_s > 0 && elapsed > options.time_budget_s) {
+      std::ostringstream w;
+      w << "time budget of " << options.time_budget_s << " s reached after " << it << " of "
+        << options.iterations << " passes";
+      r.warnings.push_back(w.str());
+      break;
+    }
+    remesher.pass();
+    r.iterations = it + 1;
+  }
+  return from_openmesh(mesh);
+}
+
+double edge_length_for_faces(double area, uint64_t faces) {
+  if (faces == 0 || !(area > 0)) return 0;
+  return std::sqrt(4.0 * area / (std::sqrt(3.0) * static_cast<double>(faces)));
+}
+
+std::ostream& operator<<(std::ostream& os, const IsotropicReport& r) {
+  os << "isotropic: " << r.iterations << " passes, " << r.splits << " splits, " << r.collapses
+     << " collapses, " << r.flips << " flips, " << r.feature_edges << " feature edges ("
+     << r.pruned_feature_edges << " pruned), " << r.boundary_edges << " boundary edges, "
+     << r.corners << " corners, " << r.rejected_moves << " rejected moves";
+  for (const std::string& w : r.warnings) os << "; " << w;
+  return os;
+}
+
+}  // namespace nonobtuse

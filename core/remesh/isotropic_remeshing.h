@@ -1,0 +1,83 @@
+// Isotropic remeshing at a target edge length (Botsch & Kobbelt 2004): the
+// `isotropic` method, and the initialisation of the `local` method.
+#pragma once
+
+#include "mesh/triangle_mesh.h"
+#include "remesh/remesh.h"
+
+#include <cstddef>
+#include <cstdint>
+#include <iosfwd>
+#include <string>
+#include <vector>
+
+namespace nonobtuse {
+
+struct IsotropicOptions {
+  double target_edge_length = 0;  // absolute, mesh units, > 0; no default
+  int iterations = 5;             // Botsch-Kobbelt passes, >= 0; default 5
+  double feature_angle_deg = 60;  // degrees, [0, 180]: dihedral > this => feature; 180 = none
+  // Project free vertices onto the input surface as they relax; default on.
+  // Off, they only move in their tangent plane. Vertices on feature and
+  // boundary curves stay on the input's curves either way.
+  bool project = true;
+  double time_budget_s = 0;  // wall-clock seconds, >= 0, checked between passes; 0 = none
+};
+
+struct IsotropicReport {
+  int iterations = 0;  // passes completed
+  size_t splits = 0, collapses = 0, flips = 0;
+  size_t feature_edges = 0;         // input edges over the feature angle, kept as curves
+  size_t pruned_feature_edges = 0;  // over the angle, but on a curve too short to keep
+  size_t boundary_edges = 0;        // input boundary edges (always kept as curves)
+  size_t corners = 0;               // input vertices fixed as feature/boundary corners
+  size_t rejected_moves = 0;        // relaxation moves refused: they would fold a face or cut a tip
+  std::vector<std::string> warnings;
+};
+
+// Remeshes `input` towards edges of length target_edge_length: each pass
+// splits edges longer than 4/3 L, collapses edges shorter than 4/5 L,
+// equalises valences by flips (6 inside, 4 on the boundary and on each side
+// of a crease), relaxes vertices tangentially and projects them onto the
+// input (an AABB tree of the input, built once per call). Unlike CGAL and pmp,
+// it will not collapse or move a vertex where that would take more than a
+// fraction of L off the shape (tips, fins, thin parts), so the output stays
+// closer to the input at the price of a few short edges there.
+//
+// Sharp features (dihedral angle > feature_angle_deg) and boundaries are kept
+// as curves: their edges are never flipped, are split with the new vertex on
+// the input's curve, and collapse only along the curve; curve vertices relax
+// along their curve; corners (vertices with 1 or >= 3 constrained edges, or
+// where a curve bends by more than 60°) never move and are never collapsed.
+// Feature curves shorter than L that end freely or close on themselves are
+// dropped first (scan noise; at this resolution they cannot be kept anyway).
+// The output has the input's components, boundary loops and genus and no
+// unreferenced vertices (the input's are dropped); no operation folds a face
+// over or makes one degenerate, and zero-area input faces are resampled away
+// unless fixed corners hold them. Same input and options, same output, bit
+// for bit.
+//
+// It may stop short of the target length where the constraints hold it back:
+// an edge between two corners, or between two curve vertices that is not on a
+// curve, is never collapsed; a collapse or a move that would fold a face, make
+// a face degenerate or create an edge longer than 4/3 L is skipped. A time
+// budget that runs out stops after the current pass (at least one pass runs),
+// with a warning. Small feature curves on noisy scans can leave a few slivers
+// between curves that no operation here may touch.
+//
+// Throws std::invalid_argument for options out of range, for a target length
+// that would make more than 50 million faces, and for input that is
+// not an oriented 2-manifold (see to_openmesh: edges with more than two faces,
+// bow-tie vertices, inconsistent orientation), naming the problem; throws
+// Cancelled when `progress` (called between passes) returns false. Empty input
+// gives an empty mesh. \pre finite positions, indices in range.
+TriangleMesh remesh_isotropic(const TriangleMesh& input, const IsotropicOptions& options,
+                              const ProgressFn& progress = {}, IsotropicReport* report = nullptr);
+
+// The target edge length that gives about `faces` equilateral triangles on a
+// surface of this area: sqrt(4A / (sqrt(3) F)). 0 if faces == 0 or area <= 0.
+double edge_length_for_faces(double area, uint64_t faces);
+
+std::ostream& operator<<(std::ostream& os, const IsotropicReport& r);
+
+}  // namespace nonobtuse

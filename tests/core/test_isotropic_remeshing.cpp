@@ -1,0 +1,586 @@
+// Isotropic remeshing (and its helpers: OpenMesh conversion, feature curves)
+// on hand-built surfaces with known answers — a sphere, a flat square with a
+// boundary, a cube with sharp edges, a degenerate face, bad topology — and on
+// the shared meshes at the PEERS protocol length L = sqrt(4A / (sqrt(3) F)).
+#include "remesh/isotropic_remeshing.h"
+
+#include "geometry/aabb_tree.h"
+#include "io/mesh_document.h"
+#include "mesh/openmesh_convert.h"
+#include "quality/mesh_quality.h"
+#include "quality/surface_distance.h"
+#include "remesh/feature_detection.h"
+#include "remesh/remesh.h"
+#include "test_paths.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <numbers>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace nonobtuse {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+TriangleMesh icosphere(int levels) {
+  const double t = (1 + std::sqrt(5.0)) / 2;
+  TriangleMesh m;
+  m.positions = {{-1, t, 0},  {1, t, 0},  {-1, -t, 0}, {1, -t, 0}, {0, -1, t},  {0, 1, t},
+                 {0, -1, -t}, {0, 1, -t}, {t, 0, -1},  {t, 0, 1},  {-t, 0, -1}, {-t, 0, 1}};
+  m.triangles = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11},
+                 {1, 5, 9},  {5, 11, 4}, {11, 10, 2}, {10, 7, 6}, {7, 1, 8},
+                 {3, 9, 4},  {3, 4, 2},  {3, 2, 6},   {3, 6, 8},  {3, 8, 9},
+                 {4, 9, 5},  {2, 4, 11}, {6, 2, 10},  {8, 6, 7},  {9, 8, 1}};
+  for (int l = 0; l < levels; ++l) {
+    std::map<std::pair<uint32_t, uint32_t>, uint32_t> mid;
+    auto midpoint = [&](uint32_t a, uint32_t b) {
+      auto [it, inserted] =
+          mid.try_emplace(std::minmax(a, b), static_cast<uint32_t>(m.positions.size()));
+      if (inserted) m.positions.push_back(0.5 * (m.positions[a] + m.positions[b]));
+      return it->second;
+    };
+    std::vector<Triangle> next;
+    for (const Triangle& f : m.triangles) {
+      const uint32_t ab = midpoint(f[0], f[1]), bc = midpoint(f[1], f[2]),
+                     ca = midpoint(f[2], f[0]);
+      next.insert(next.end(), {{f[0], ab, ca}, {f[1], bc, ab}, {f[2], ca, bc}, {ab, bc, ca}});
+    }
+    m.triangles = std::move(next);
+  }
+  for (Vec3& p : m.positions) p.normalize();
+  return m;
+}
+
+// n x n cells of the square [0, size]^2 at z = 0, each split along alternating
+// diagonals (so no vertex has an extreme valence).
+TriangleMesh grid(int n, double size) {
+  TriangleMesh m;
+  for (int j = 0; j <= n; ++j) {
+    for (int i = 0; i <= n; ++i) m.positions.emplace_back(size * i / n, size * j / n, 0.0);
+  }
+  auto id = [n](int i, int j) { return static_cast<uint32_t>(j * (n + 1) + i); };
+  for (int j = 0; j < n; ++j) {
+    for (int i = 0; i < n; ++i) {
+      const uint32_t a = id(i, j), b = id(i + 1, j), c = id(i + 1, j + 1), d = id(i, j + 1);
+      if ((i + j) % 2 == 0) {
+        m.triangles.push_back({a, b, c});
+        m.triangles.push_back({a, c, d});
+      } else {
+        m.triangles.push_back({a, b, d});
+        m.triangles.push_back({b, c, d});
+      }
+    }
+  }
+  return m;
+}
+
+// The unit cube [0, 1]^3 with n x n cells on each face, outward oriented.
+TriangleMesh cube(int n) {
+  TriangleMesh m;
+  std::map<std::array<int, 3>, uint32_t> index;
+  auto vertex = [&](std::array<int, 3> c) {
+    auto [it, inserted] = index.try_emplace(c, static_cast<uint32_t>(m.positions.size()));
+    if (inserted) m.positions.emplace_back(double(c[0]) / n, double(c[1]) / n, double(c[2]) / n);
+    return it->second;
+  };
+  for (int axis = 0; axis < 3; ++axis) {
+    const int u = (axis + 1) % 3, v = (axis + 2) % 3;  // e_u x e_v = e_axis
+    for (int side = 0; side < 2; ++side) {
+      for (int i = 0; i < n; ++i) {
+        for (int j = 0; j < n; ++j) {
+          auto at = [&](int di, int dj) {
+            std::array<int, 3> c{};
+            c[axis] = side * n;
+            c[u] = i + di;
+            c[v] = j + dj;
+            return vertex(c);
+          };
+          const uint32_t a = at(0, 0), b = at(1, 0), c = at(1, 1), d = at(0, 1);
+          if (side == 1) {
+            m.triangles.push_back({a, b, c});
+            m.triangles.push_back({a, c, d});
+          } else {
+            m.triangles.push_back({a, c, b});
+            m.triangles.push_back({a, d, c});
+          }
+        }
+      }
+    }
+  }
+  return m;
+}
+
+// The boundary edges of a mesh as segments, for "stays on the input's boundary".
+TriangleMesh boundary_segments(const TriangleMesh& m) {
+  std::map<std::pair<uint32_t, uint32_t>, int> count;
+  for (const Triangle& t : m.triangles) {
+    for (int i = 0; i < 3; ++i) ++count[std::minmax(t[i], t[(i + 1) % 3])];
+  }
+  TriangleMesh s;
+  for (const auto& [e, n] : count) {
+    if (n != 1) continue;
+    const auto i = static_cast<uint32_t>(s.positions.size());
+    s.positions.push_back(m.positions[e.first]);
+    s.positions.push_back(m.positions[e.second]);
+    s.triangles.push_back({i, i + 1, i + 1});
+  }
+  return s;
+}
+
+std::vector<uint32_t> boundary_vertices(const TriangleMesh& m) {
+  std::map<std::pair<uint32_t, uint32_t>, int> count;
+  for (const Triangle& t : m.triangles) {
+    for (int i = 0; i < 3; ++i) ++count[std::minmax(t[i], t[(i + 1) % 3])];
+  }
+  std::set<uint32_t> out;
+  for (const auto& [e, n] : count) {
+    if (n == 1) {
+      out.insert(e.first);
+      out.insert(e.second);
+    }
+  }
+  return {out.begin(), out.end()};
+}
+
+bool has_position(const TriangleMesh& m, const Vec3& p) {
+  return std::find(m.positions.begin(), m.positions.end(), p) != m.positions.end();
+}
+
+// Invariants every output must have.
+void expect_valid_output(const TriangleMesh& input, const TriangleMesh& out,
+                         const MeshQuality& q_out) {
+  const MeshQuality q_in = measure_quality(input);
+  EXPECT_EQ(q_out.non_manifold_edges, 0u);
+  EXPECT_EQ(q_out.non_manifold_vertices, 0u);
+  EXPECT_EQ(q_out.inconsistently_oriented_edges, 0u);
+  EXPECT_EQ(q_out.degenerate_faces, 0u);
+  EXPECT_EQ(q_out.unreferenced_vertices, 0u);
+  EXPECT_EQ(q_out.components, q_in.components);
+  EXPECT_EQ(q_out.boundary_loops, q_in.boundary_loops);
+  EXPECT_EQ(q_out.euler_characteristic, q_in.euler_characteristic);
+  if (q_in.boundary_edges == 0) {
+    EXPECT_EQ(q_out.boundary_edges, 0u);
+  }
+  EXPECT_FALSE(out.triangles.empty());
+}
+
+// --- edge_length_for_faces -------------------------------------------------
+
+TEST(IsotropicEdgeLength, InvertsTheEquilateralArea) {
+  // 1000 equilateral triangles of side 0.5 cover 1000 * sqrt(3)/4 * 0.25.
+  const double area = 1000 * std::sqrt(3.0) / 4 * 0.25;
+  EXPECT_NEAR(edge_length_for_faces(area, 1000), 0.5, 1e-12);
+  EXPECT_EQ(edge_length_for_faces(area, 0), 0);
+  EXPECT_EQ(edge_length_for_faces(0, 10), 0);
+}
+
+// --- conversion ------------------------------------------------------------
+
+TEST(IsotropicOpenMeshConvert, RoundTripDropsUnreferencedAndRepeatedIndexFaces) {
+  TriangleMesh m = grid(2, 1.0);
+  m.positions.emplace_back(5, 5, 5);  // unreferenced
+  m.triangles.push_back({0, 0, 1});   // repeated index: no area, no valid edges
+  ConversionReport r;
+  const TriMesh om = to_openmesh(m, &r);
+  EXPECT_EQ(r.unreferenced_vertices, 1u);
+  EXPECT_EQ(r.repeated_index_faces, 1u);
+  const TriangleMesh back = from_openmesh(om);
+  EXPECT_EQ(back.positions.size(), 9u);
+  ASSERT_EQ(back.triangles.size(), 8u);
+  // Same faces up to rotation of each triple.
+  for (size_t f = 0; f < 8; ++f) {
+    std::array<uint32_t, 3> a = m.triangles[f], b = back.triangles[f];
+    std::rotate(a.begin(), std::min_element(a.begin(), a.end()), a.end());
+    std::rotate(b.begin(), std::min_element(b.begin(), b.end()), b.end());
+    EXPECT_EQ(a, b);
+  }
+}
+
+TEST(IsotropicOpenMeshConvert, RefusesNonManifoldInputNamingTheProblem) {
+  auto message = [](const TriangleMesh& m) {
+    try {
+      (void)to_openmesh(m);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  // Three faces on edge (0, 1).
+  const TriangleMesh fin{{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}},
+                         {{0, 1, 2}, {1, 0, 3}, {0, 1, 4}}};
+  EXPECT_NE(message(fin).find("has 3 faces"), std::string::npos) << message(fin);
+  // Two triangles sharing only vertex 0.
+  const TriangleMesh bowtie{{{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {-1, 0, 0}, {-1, -1, 0}},
+                            {{0, 1, 2}, {0, 3, 4}}};
+  EXPECT_NE(message(bowtie).find("bow-tie"), std::string::npos) << message(bowtie);
+  // Second face flipped.
+  const TriangleMesh flipped{{{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}}, {{0, 1, 2}, {0, 2, 3}}};
+  TriangleMesh bad = flipped;
+  bad.triangles[1] = {0, 3, 2};
+  EXPECT_EQ(message(flipped), "no error");
+  EXPECT_NE(message(bad).find("orientation"), std::string::npos) << message(bad);
+  EXPECT_THROW(remesh_isotropic(fin, {.target_edge_length = 0.3}), std::invalid_argument);
+}
+
+// --- feature detection -----------------------------------------------------
+
+TEST(IsotropicFeatureDetection, CubeHasTwelveCreasesAndEightCorners) {
+  const TriMesh om = to_openmesh(cube(4));
+  const FeatureSet f = detect_features(om, {.feature_angle_deg = 60});
+  EXPECT_EQ(f.feature_edges, 12u * 4u);
+  EXPECT_EQ(f.boundary_edges, 0u);
+  EXPECT_EQ(f.corners, 8u);
+  EXPECT_EQ(f.curves, 12u);
+  const FeatureSet none = detect_features(om, {.feature_angle_deg = 180});
+  EXPECT_EQ(none.feature_edges, 0u);
+  EXPECT_EQ(none.curves, 0u);
+  EXPECT_THROW(detect_features(om, {.feature_angle_deg = 200}), std::invalid_argument);
+}
+
+TEST(IsotropicFeatureDetection, BoundaryOfASquareBendsAtItsFourCorners) {
+  const TriMesh om = to_openmesh(grid(4, 1.0));
+  const FeatureSet f = detect_features(om);
+  EXPECT_EQ(f.boundary_edges, 16u);
+  EXPECT_EQ(f.feature_edges, 0u);
+  EXPECT_EQ(f.corners, 4u);  // the 90° turns of the boundary
+  EXPECT_EQ(f.curves, 4u);
+  const CurveProjector curves(om, f);
+  ASSERT_EQ(curves.curves(), 4u);
+  // Every curve is one side of the square: the closest point of the centre
+  // on each lies at the middle of a side.
+  std::set<std::pair<double, double>> feet;
+  for (int32_t c = 0; c < 4; ++c) {
+    const Vec3 p = curves.closest_point(c, {0.5, 0.5, 0.3});
+    feet.insert({p[0], p[1]});
+  }
+  EXPECT_EQ(feet, (std::set<std::pair<double, double>>{{0.5, 0}, {1, 0.5}, {0.5, 1}, {0, 0.5}}));
+}
+
+TEST(IsotropicFeatureDetection, ShortCurvesWithAFreeEndArePruned) {
+  // z = 3 |y| x^2 over [0, 1] x [-0.5, 0.5]: a crease along y = 0 that fades
+  // out towards x = 0, so the feature curve ends freely inside the sheet.
+  TriangleMesh m = grid(6, 1.0);
+  for (Vec3& p : m.positions) {
+    p[1] -= 0.5;
+    p[2] = 3 * std::abs(p[1]) * p[0] * p[0];
+  }
+  const TriMesh om = to_openmesh(m);
+  const FeatureSet all = detect_features(om, {.feature_angle_deg = 30});
+  ASSERT_EQ(all.feature_edges, 5u);  // (1/6, 0) to (1, 0)
+  ASSERT_EQ(all.pruned_edges, 0u);
+  EXPECT_EQ(all.corners, 6u);  // the square's four, the crease's free end and its boundary end
+  const FeatureSet kept = detect_features(om, {.feature_angle_deg = 30, .min_curve_length = 0.1});
+  EXPECT_EQ(kept.feature_edges, all.feature_edges);
+  const FeatureSet pruned =
+      detect_features(om, {.feature_angle_deg = 30, .min_curve_length = 10.0});
+  EXPECT_EQ(pruned.feature_edges, 0u);
+  EXPECT_EQ(pruned.pruned_edges, all.feature_edges);
+  EXPECT_EQ(pruned.boundary_edges, all.boundary_edges);  // boundaries are never pruned
+  EXPECT_EQ(pruned.corners, 5u);  // the free end is gone; the boundary still bends at (1, 0)
+}
+
+// --- the remesher on hand-built surfaces -----------------------------------
+
+TEST(IsotropicRemeshing, EmptyInputGivesEmptyOutput) {
+  IsotropicReport r;
+  const TriangleMesh out = remesh_isotropic({}, {.target_edge_length = 1}, {}, &r);
+  EXPECT_TRUE(out.triangles.empty());
+  EXPECT_TRUE(out.positions.empty());
+  EXPECT_EQ(r.iterations, 0);
+}
+
+TEST(IsotropicRemeshing, RejectsOptionsOutOfRange) {
+  const TriangleMesh m = grid(2, 1.0);
+  EXPECT_THROW(remesh_isotropic(m, {}), std::invalid_argument);  // no length
+  EXPECT_THROW(remesh_isotropic(m, {.target_edge_length = -1}), std::invalid_argument);
+  EXPECT_THROW(remesh_isotropic(m, {.target_edge_length = std::nan("")}), std::invalid_argument);
+  EXPECT_THROW(remesh_isotropic(m, {.target_edge_length = 0.1, .iterations = -1}),
+               std::invalid_argument);
+  EXPECT_THROW(remesh_isotropic(m, {.target_edge_length = 0.1, .feature_angle_deg = 181}),
+               std::invalid_argument);
+  EXPECT_THROW(remesh_isotropic(m, {.target_edge_length = 0.1, .time_budget_s = -1}),
+               std::invalid_argument);
+  // A length in the wrong unit (1e-5 of the square's side: ~1e10 faces).
+  EXPECT_THROW(remesh_isotropic(m, {.target_edge_length = 1e-5}), std::invalid_argument);
+}
+
+TEST(IsotropicRemeshing, SphereKeepsItsAreaAndGetsTheTargetLength) {
+  const TriangleMesh in = icosphere(4);  // 5120 faces, edges ~0.06
+  const double L = 0.15;
+  IsotropicReport r;
+  const TriangleMesh out = remesh_isotropic(in, {.target_edge_length = L}, {}, &r);
+  const MeshQuality q = measure_quality(out);
+  SCOPED_TRACE(testing::Message() << q << "\n" << r);
+  expect_valid_output(in, out, q);
+  EXPECT_EQ(r.iterations, 5);
+  EXPECT_GT(r.collapses, 0u);
+  EXPECT_EQ(r.feature_edges, 0u);
+  EXPECT_NEAR(q.edge_length.mean / L, 1.0, 0.2);
+  EXPECT_NEAR(q.area / (4 * kPi), 1.0, 0.01);
+  EXPECT_GT(q.min_angle_deg, 30.0);
+  EXPECT_LT(q.max_angle_deg, 100.0);
+  for (const Vec3& p : out.positions) EXPECT_NEAR(p.norm(), 1.0, 0.01);
+}
+
+TEST(IsotropicRemeshing, WithoutProjectionVerticesLeaveTheSurface) {
+  const TriangleMesh in = icosphere(4);
+  const TriangleMesh out = remesh_isotropic(in, {.target_edge_length = 0.15, .project = false});
+  expect_valid_output(in, out, measure_quality(out));
+  // Tangential moves cut chords under the sphere; nothing puts them back.
+  double lowest = 1;
+  for (const Vec3& p : out.positions) lowest = std::min(lowest, p.norm());
+  EXPECT_LT(lowest, 0.999);
+  EXPECT_GT(lowest, 0.9);
+}
+
+TEST(IsotropicRemeshing, RefinesACoarseSphere) {
+  const TriangleMesh in = icosphere(1);  // 80 faces, edges ~0.6
+  IsotropicReport r;
+  const TriangleMesh out = remesh_isotropic(in, {.target_edge_length = 0.2}, {}, &r);
+  const MeshQuality q = measure_quality(out);
+  SCOPED_TRACE(testing::Message() << q << "\n" << r);
+  expect_valid_output(in, out, q);
+  EXPECT_GT(r.splits, 0u);
+  EXPECT_GT(out.triangles.size(), 4 * in.triangles.size());
+  EXPECT_NEAR(q.edge_length.mean / 0.2, 1.0, 0.2);
+  // Every vertex lies on the input polyhedron.
+  const AabbTree tree(in);
+  for (const Vec3& p : out.positions) EXPECT_LT(tree.closest_point(p).sqr_distance, 1e-20);
+}
+
+TEST(IsotropicRemeshing, SquareKeepsItsBoundaryAndCorners) {
+  const TriangleMesh in = grid(10, 1.0);
+  IsotropicReport r;
+  const TriangleMesh out = remesh_isotropic(in, {.target_edge_length = 0.17}, {}, &r);
+  const MeshQuality q = measure_quality(out);
+  SCOPED_TRACE(testing::Message() << q << "\n" << r);
+  expect_valid_output(in, out, q);
+  EXPECT_EQ(q.boundary_loops, 1u);
+  EXPECT_NEAR(q.area, 1.0, 1e-12);  // boundary vertices only slide along the sides
+  for (const Vec3& corner : {Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(1, 1, 0), Vec3(0, 1, 0)}) {
+    EXPECT_TRUE(has_position(out, corner)) << corner;
+  }
+  const AabbTree sides(boundary_segments(in));
+  for (uint32_t v : boundary_vertices(out)) {
+    EXPECT_LT(sides.closest_point(out.positions[v]).sqr_distance, 1e-24) << out.positions[v];
+  }
+  for (const Vec3& p : out.positions) EXPECT_EQ(p[2], 0.0);
+  EXPECT_GT(q.min_angle_deg, 25.0);
+}
+
+TEST(IsotropicRemeshing, CubeKeepsItsCreasesOnlyWithFeatures) {
+  const TriangleMesh in = cube(6);
+  const double L = 0.1;
+  IsotropicReport r;
+  const TriangleMesh sharp = remesh_isotropic(in, {.target_edge_length = L}, {}, &r);
+  const MeshQuality q = measure_quality(sharp);
+  SCOPED_TRACE(testing::Message() << q << "\n" << r);
+  expect_valid_output(in, sharp, q);
+  EXPECT_EQ(r.feature_edges, 12u * 6u);
+  EXPECT_EQ(r.corners, 8u);
+  for (int i = 0; i < 8; ++i) {
+    EXPECT_TRUE(has_position(sharp, Vec3(i & 1, (i >> 1) & 1, (i >> 2) & 1))) << i;
+  }
+  // On the surface, with the creases kept: the same solid.
+  const SurfaceDistance d = surface_distance(sharp, in);
+  EXPECT_LT(d.hausdorff, 1e-9) << d;
+  EXPECT_NEAR(q.area, 6.0, 1e-9);
+  EXPECT_NEAR(q.edge_length.mean / L, 1.0, 0.2);
+
+  // With features off the creases are cut: a real, visible error.
+  const TriangleMesh round =
+      remesh_isotropic(in, {.target_edge_length = L, .feature_angle_deg = 180});
+  expect_valid_output(in, round, measure_quality(round));
+  EXPECT_GT(surface_distance(round, in).hausdorff, 0.1 * L);
+}
+
+TEST(IsotropicRemeshing, DegenerateInputFacesAreRemoved) {
+  // A strip of squares whose middle diagonal holds an extra vertex, closed by a
+  // zero-area face (a, m, c): a manifold with one collinear face.
+  TriangleMesh in = grid(4, 1.0);
+  const uint32_t a = 1 * 5 + 1, c = 2 * 5 + 2;  // cell (1, 1) is split along a-c
+  const auto m = static_cast<uint32_t>(in.positions.size());
+  in.positions.push_back(0.5 * (in.positions[a] + in.positions[c]));
+  // Replace face (a, b, c) of cell (1, 1) by (a, b, m), (m, b, c), and add (a, m, c).
+  const uint32_t b = 1 * 5 + 2;
+  auto it = std::find(in.triangles.begin(), in.triangles.end(), Triangle{a, b, c});
+  ASSERT_NE(it, in.triangles.end());
+  *it = {a, b, m};
+  in.triangles.push_back({m, b, c});
+  in.triangles.push_back({a, m, c});
+  ASSERT_EQ(measure_quality(in).degenerate_faces, 1u);
+  ASSERT_EQ(measure_quality(in).non_manifold_edges, 0u);
+
+  const TriangleMesh out = remesh_isotropic(in, {.target_edge_length = 0.3});
+  const MeshQuality q = measure_quality(out);
+  SCOPED_TRACE(testing::Message() << q);
+  expect_valid_output(in, out, q);
+  EXPECT_NEAR(q.area, 1.0, 1e-12);
+}
+
+TEST(IsotropicRemeshing, ComponentsStaySeparate) {
+  TriangleMesh in = icosphere(3);
+  TriangleMesh other = icosphere(3);
+  for (Vec3& p : other.positions) p += Vec3(3, 0, 0);
+  append(in, other);
+  const TriangleMesh out = remesh_isotropic(in, {.target_edge_length = 0.2});
+  const MeshQuality q = measure_quality(out);
+  expect_valid_output(in, out, q);
+  EXPECT_EQ(q.components, 2u);
+}
+
+TEST(IsotropicRemeshing, ZeroIterationsOnlyConverts) {
+  TriangleMesh in = grid(3, 1.0);
+  in.positions.emplace_back(9, 9, 9);
+  IsotropicReport r;
+  const TriangleMesh out =
+      remesh_isotropic(in, {.target_edge_length = 0.1, .iterations = 0}, {}, &r);
+  EXPECT_EQ(out.triangles.size(), in.triangles.size());
+  EXPECT_EQ(out.positions.size(), in.positions.size() - 1);
+  ASSERT_EQ(r.warnings.size(), 1u);
+  EXPECT_NE(r.warnings[0].find("1 unreferenced"), std::string::npos);
+}
+
+TEST(IsotropicRemeshing, ProgressIsReportedAndCanCancel) {
+  const TriangleMesh in = icosphere(3);
+  std::vector<double> seen;
+  (void)remesh_isotropic(in, {.target_edge_length = 0.2, .iterations = 4},
+                         [&](double f, std::string_view stage) {
+                           EXPECT_EQ(stage, "isotropic");
+                           seen.push_back(f);
+                           return true;
+                         });
+  EXPECT_EQ(seen, (std::vector<double>{0, 0.25, 0.5, 0.75}));
+  int calls = 0;
+  EXPECT_THROW(remesh_isotropic(in, {.target_edge_length = 0.2},
+                                [&](double, std::string_view) { return ++calls < 2; }),
+               Cancelled);
+  EXPECT_EQ(calls, 2);
+}
+
+TEST(IsotropicRemeshing, TimeBudgetStopsBetweenPasses) {
+  const TriangleMesh in = icosphere(4);
+  IsotropicReport r;
+  (void)remesh_isotropic(in, {.target_edge_length = 0.1, .iterations = 50, .time_budget_s = 1e-9},
+                         {}, &r);
+  EXPECT_EQ(r.iterations, 1);  // the first pass always runs
+  ASSERT_FALSE(r.warnings.empty());
+  EXPECT_NE(r.warnings.back().find("time budget"), std::string::npos);
+}
+
+TEST(IsotropicRemeshing, DispatchedAsMethodIsotropic) {
+  ASSERT_EQ(parse_method("isotropic"), RemeshMethod::kIsotropic);
+  EXPECT_STREQ(to_string(RemeshMethod::kIsotropic), "isotropic");
+  const TriangleMesh in = icosphere(3);  // 1280 faces
+  RemeshOptions o;
+  o.method = RemeshMethod::kIsotropic;
+  o.target_faces = 500;
+  MethodReport report;
+  const TriangleMesh out = remesh(in, o, {}, &report);
+  EXPECT_NEAR(static_cast<double>(out.triangles.size()) / 500, 1.0, 0.25);
+  EXPECT_GT(report.stats.at("target_edge_length"), 0);
+  EXPECT_EQ(report.stats.at("iterations"), 5);
+}
+
+// --- the shared meshes at the PEERS protocol length -------------------------
+
+struct SharedCase {
+  const char* name;
+  double max_hausdorff_percent;
+};
+
+class IsotropicSharedMesh : public testing::TestWithParam<SharedCase> {};
+
+TEST_P(IsotropicSharedMesh, MeetsTheInvariantsAtThePeersLength) {
+  const std::string path = test::shared_mesh(std::string(GetParam().name) + ".obj");
+  if (!std::filesystem::exists(path)) GTEST_SKIP() << "no shared meshes";
+  const TriangleMesh in = read_mesh_file(path).units.at(0).mesh;
+  const MeshQuality q_in = measure_quality(in);
+  const uint64_t F = q_in.faces > 100000 ? 50000 : q_in.faces;
+  const double L = edge_length_for_faces(q_in.area, F);
+
+  IsotropicReport r;
+  const TriangleMesh out = remesh_isotropic(in, {.target_edge_length = L}, {}, &r);
+  const MeshQuality q = measure_quality(out);
+  const SurfaceDistance d = surface_distance(out, in);
+  SCOPED_TRACE(testing::Message() << "L = " << L << "\n" << q << "\n" << d << "\n" << r);
+  expect_valid_output(in, out, q);
+  EXPECT_NEAR(q.edge_length.mean / L, 1.0, 0.2);
+  EXPECT_NEAR(static_cast<double>(q.faces) / static_cast<double>(F), 1.0, 0.25);
+  EXPECT_LT(d.hausdorff_percent_bbox, GetParam().max_hausdorff_percent);
+
+  // Same input and options, same output, bit for bit.
+  const TriangleMesh again = remesh_isotropic(in, {.target_edge_length = L});
+  EXPECT_EQ(again.positions, out.positions);
+  EXPECT_EQ(again.triangles, out.triangles);
+}
+
+// spot is smooth (CGAL reaches 1.16% there); fandisk keeps its creases, which
+// CGAL without features rounds off at about 1%.
+INSTANTIATE_TEST_SUITE_P(IsotropicPeers, IsotropicSharedMesh,
+                         testing::Values(SharedCase{"spot", 1.0}, SharedCase{"fandisk", 0.5},
+                                         SharedCase{"stanford-bunny", 0.5}),
+                         [](const testing::TestParamInfo<SharedCase>& info) {
+                           std::string n = info.param.name;
+                           std::replace(n.begin(), n.end(), '-', '_');
+                           return n;
+                         });
+
+TEST(IsotropicSharedMeshes, FandiskCornersStayPut) {
+  const std::string path = test::shared_mesh("fandisk.obj");
+  if (!std::filesystem::exists(path)) GTEST_SKIP() << "no shared meshes";
+  const TriangleMesh in = read_mesh_file(path).units.at(0).mesh;
+  const MeshQuality q_in = measure_quality(in);
+  const double L = edge_length_for_faces(q_in.area, q_in.faces);
+  const TriMesh om = to_openmesh(in);
+  const FeatureSet f = detect_features(om, {.min_curve_length = L});
+  ASSERT_GT(f.corners, 10u);
+  const TriangleMesh out = remesh_isotropic(in, {.target_edge_length = L});
+  size_t found = 0;
+  for (auto v : om.vertices()) {
+    int constrained = 0;
+    for (auto e : om.ve_range(v)) constrained += f.edge_curve[e.idx()] != kNoCurve;
+    if (constrained == 0 || constrained == 2) continue;  // not a junction or an end
+    EXPECT_TRUE(has_position(out, om.point(v))) << om.point(v);
+    ++found;
+  }
+  EXPECT_GT(found, 10u);
+}
+
+TEST(IsotropicSharedMeshes, BunnyBoundaryStaysOnTheInputBoundary) {
+  const std::string path = test::shared_mesh("stanford-bunny.obj");
+  if (!std::filesystem::exists(path)) GTEST_SKIP() << "no shared meshes";
+  const TriangleMesh in = read_mesh_file(path).units.at(0).mesh;
+  const MeshQuality q_in = measure_quality(in);
+  ASSERT_EQ(q_in.boundary_loops, 5u);
+  const double L = edge_length_for_faces(q_in.area, q_in.faces);
+  IsotropicReport r;
+  const TriangleMesh out = remesh_isotropic(in, {.target_edge_length = L}, {}, &r);
+  const MeshQuality q = measure_quality(out);
+  EXPECT_EQ(q.boundary_loops, 5u);
+  EXPECT_EQ(q.unreferenced_vertices, 0u);
+  EXPECT_EQ(r.boundary_edges, 223u);
+  ASSERT_FALSE(r.warnings.empty());
+  EXPECT_NE(r.warnings[0].find("1113 unreferenced"), std::string::npos) << r.warnings[0];
+  const AabbTree boundary(boundary_segments(in));
+  const double tol = 1e-9 * q_in.bbox_diagonal;
+  const std::vector<uint32_t> on_boundary = boundary_vertices(out);
+  EXPECT_GT(on_boundary.size(), 100u);
+  for (uint32_t v : on_boundary) {
+    EXPECT_LT(std::sqrt(boundary.closest_point(out.positions[v]).sqr_distance), tol);
+  }
+}
+
+}  // namespace
+}  // namespace nonobtuse
