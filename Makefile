@@ -42,5 +42,5 @@ BENCH_ARGS ?=
 .PHONY: bench
 bench: deps
 	@cmake -S . -B $(BENCH_DIR) -DCMAKE_BUILD_TYPE=Release -DNONOBTUSE_BUILD_CGAL_BENCH=ON -DNONOBTUSE_BUILD_TESTS=OFF >/dev/null
-	@cmake --build $(BENCH_DIR) -j $(JOBS) --target bench_remesh
+	@cmake --build $(BENCH_DIR) -j $(JOBS) --target bench_remesh >&2
 	@$(BENCH_DIR)/bin/bench_remesh $(BENCH_ARGS)
