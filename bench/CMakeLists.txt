@@ -1,7 +1,14 @@
 find_package(benchmark REQUIRED)
 
-add_executable(bench_surface_distance bench_surface_distance.cpp)
+# Where the real meshes live (never copied into the repo), as for the tests.
+get_filename_component(NONOBTUSE_BENCH_MESHES ${PROJECT_SOURCE_DIR}/../shared/meshes ABSOLUTE)
+
+# The procedural meshes come from the tests' fixtures (tests/core/fixtures.h, no gtest in it).
+add_executable(bench_surface_distance bench_surface_distance.cpp
+  ${PROJECT_SOURCE_DIR}/tests/core/fixtures.cpp)
 target_link_libraries(bench_surface_distance PRIVATE remesh_core benchmark::benchmark_main)
+target_compile_definitions(bench_surface_distance PRIVATE
+  NONOBTUSE_SHARED_MESHES="${NONOBTUSE_BENCH_MESHES}")
 set_target_properties(bench_surface_distance PROPERTIES
   RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
@@ -15,7 +22,6 @@ if(NONOBTUSE_BUILD_CGAL_BENCH)
   set(CGAL_DO_NOT_WARN_ABOUT_CMAKE_BUILD_TYPE TRUE)
   find_package(CGAL QUIET)
   if(CGAL_FOUND)
-    get_filename_component(NONOBTUSE_BENCH_MESHES ${PROJECT_SOURCE_DIR}/../shared/meshes ABSOLUTE)
     add_executable(bench_remesh bench_remesh.cpp)
     target_link_libraries(bench_remesh PRIVATE remesh_core CGAL::CGAL)
     target_compile_definitions(bench_remesh PRIVATE

@@ -2,84 +2,27 @@
 // degenerate triangles, and the tree against brute force on real meshes.
 #include "geometry/aabb_tree.h"
 
+#include "fixtures.h"
 #include "test_paths.h"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
-#include <filesystem>
-#include <fstream>
 #include <limits>
-#include <map>
+#include <optional>
 #include <random>
-#include <sstream>
 #include <string>
 #include <thread>
-#include <utility>
 #include <vector>
 
 namespace nonobtuse {
 namespace {
 
+using namespace test;
+
 constexpr double kInf = std::numeric_limits<double>::infinity();
-
-// Just enough OBJ for the shared meshes: "v x y z" and polygonal "f" lines with
-// optional /vt/vn parts and negative indices, fan-triangulated.
-bool read_obj(const std::string& path, TriangleMesh& mesh) {
-  std::ifstream in(path);
-  if (!in) return false;
-  std::string line;
-  while (std::getline(in, line)) {
-    std::istringstream s(line);
-    std::string tag;
-    s >> tag;
-    if (tag == "v") {
-      Vec3 p;
-      s >> p[0] >> p[1] >> p[2];
-      mesh.positions.push_back(p);
-    } else if (tag == "f") {
-      std::vector<uint32_t> poly;
-      std::string token;
-      while (s >> token) {
-        const long i = std::stol(token.substr(0, token.find('/')));
-        poly.push_back(
-            static_cast<uint32_t>(i < 0 ? static_cast<long>(mesh.positions.size()) + i : i - 1));
-      }
-      for (size_t k = 2; k < poly.size(); ++k)
-        mesh.triangles.push_back({poly[0], poly[k - 1], poly[k]});
-    }
-  }
-  return !mesh.triangles.empty();
-}
-
-TriangleMesh icosphere(int levels) {
-  const double t = (1 + std::sqrt(5.0)) / 2;
-  TriangleMesh m;
-  m.positions = {{-1, t, 0},  {1, t, 0},  {-1, -t, 0}, {1, -t, 0}, {0, -1, t},  {0, 1, t},
-                 {0, -1, -t}, {0, 1, -t}, {t, 0, -1},  {t, 0, 1},  {-t, 0, -1}, {-t, 0, 1}};
-  m.triangles = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11},
-                 {1, 5, 9},  {5, 11, 4}, {11, 10, 2}, {10, 7, 6}, {7, 1, 8},
-                 {3, 9, 4},  {3, 4, 2},  {3, 2, 6},   {3, 6, 8},  {3, 8, 9},
-                 {4, 9, 5},  {2, 4, 11}, {6, 2, 10},  {8, 6, 7},  {9, 8, 1}};
-  for (int l = 0; l < levels; ++l) {
-    std::map<std::pair<uint32_t, uint32_t>, uint32_t> mid;
-    auto midpoint = [&](uint32_t a, uint32_t b) {
-      const auto key = std::minmax(a, b);
-      auto [it, inserted] = mid.try_emplace(key, static_cast<uint32_t>(m.positions.size()));
-      if (inserted) m.positions.push_back(0.5 * (m.positions[a] + m.positions[b]));
-      return it->second;
-    };
-    std::vector<Triangle> next;
-    for (const Triangle& f : m.triangles) {
-      const uint32_t ab = midpoint(f[0], f[1]), bc = midpoint(f[1], f[2]),
-                     ca = midpoint(f[2], f[0]);
-      next.insert(next.end(), {{f[0], ab, ca}, {f[1], bc, ab}, {f[2], ca, bc}, {ab, bc, ca}});
-    }
-    m.triangles = std::move(next);
-  }
-  for (Vec3& p : m.positions) p.normalize();
-  return m;
-}
 
 // Brute force over every triangle with the free function.
 ClosestPoint brute_force(const TriangleMesh& m, const Vec3& q) {
@@ -240,10 +183,10 @@ void expect_matches_brute_force(const TriangleMesh& mesh, int queries, uint64_t 
 TEST(AabbTree, MatchesBruteForceOnSharedMeshes) {
   int tested = 0;
   for (const char* name : {"spot", "fandisk", "rocker-arm"}) {
-    TriangleMesh mesh;
-    if (!read_obj(test::shared_mesh(std::string(name) + ".obj"), mesh)) continue;
+    const std::optional<TriangleMesh> mesh = shared_obj_if_present(name);
+    if (!mesh) continue;
     SCOPED_TRACE(name);
-    expect_matches_brute_force(mesh, 400, 42);
+    expect_matches_brute_force(*mesh, 400, 42);
     ++tested;
   }
   if (tested == 0) GTEST_SKIP() << "no shared meshes at " << test::shared_mesh("");

@@ -1,6 +1,8 @@
 // Bad input for the glTF / GLB / Draco readers: every error the issue lists gets its code and a
 // message naming the field, accessor or offset at fault; truncations, corrupt Draco data, absurd
 // sizes and bounded random mutations must throw InputError, never crash or allocate wildly.
+#include "fixtures.h"
+#include "gltf_fixtures.h"
 #include "io/input_error.h"
 #include "io/mesh_document.h"
 #include "test_paths.h"
@@ -11,10 +13,8 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <limits>
 #include <random>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -22,57 +22,7 @@ namespace nonobtuse {
 namespace {
 
 using nlohmann::json;
-
-std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  EXPECT_TRUE(in) << path;
-  std::ostringstream out;
-  out << in.rdbuf();
-  return out.str();
-}
-
-struct GlbParts {
-  json doc;
-  std::string bin;
-};
-
-GlbParts split_glb(const std::string& bytes) {
-  GlbParts parts;
-  uint32_t json_length = 0;
-  std::memcpy(&json_length, bytes.data() + 12, 4);
-  parts.doc = json::parse(bytes.substr(20, json_length));
-  const size_t bin_at = 20 + json_length;
-  if (bin_at + 8 <= bytes.size()) {
-    uint32_t bin_length = 0;
-    std::memcpy(&bin_length, bytes.data() + bin_at, 4);
-    parts.bin = bytes.substr(bin_at + 8, bin_length);
-  }
-  return parts;
-}
-
-std::string make_glb(const std::string& json_text, std::string bin) {
-  std::string text = json_text;
-  while (text.size() % 4 != 0) text.push_back(' ');
-  while (bin.size() % 4 != 0) bin.push_back('\0');
-  std::string out;
-  auto u32 = [&](uint32_t v) { out.append(reinterpret_cast<const char*>(&v), 4); };
-  u32(0x46546C67);
-  u32(2);
-  u32(static_cast<uint32_t>(12 + 8 + text.size() + (bin.empty() ? 0 : 8 + bin.size())));
-  u32(static_cast<uint32_t>(text.size()));
-  u32(0x4E4F534A);
-  out += text;
-  if (!bin.empty()) {
-    u32(static_cast<uint32_t>(bin.size()));
-    u32(0x004E4942);
-    out += bin;
-  }
-  return out;
-}
-
-std::string make_glb(const json& doc, std::string bin) {
-  return make_glb(doc.dump(), std::move(bin));
-}
+using namespace test;
 
 void put_u32(std::string& bytes, size_t offset, uint32_t value) {
   std::memcpy(bytes.data() + offset, &value, 4);
@@ -120,11 +70,6 @@ bool read_or_input_error(std::string_view bytes, const std::string& what) {
     ADD_FAILURE() << what << ": not an InputError: " << e.what();
     return true;
   }
-}
-
-template <typename T>
-void append_values(std::string& bin, std::initializer_list<T> values) {
-  for (T v : values) bin.append(reinterpret_cast<const char*>(&v), sizeof(T));
 }
 
 // One triangle: POSITION accessor 0 (3 x VEC3 float, bytes 0..35), indices accessor 1

@@ -2,6 +2,8 @@
 // .glb and .draco.glb files against their .obj originals, raw .drc, hand-built documents with
 // strided and sparse accessors, external .bin buffers (and their refusal for uploads
 // and for paths leaving the file's directory), and the welding of per-face vertices.
+#include "fixtures.h"
+#include "gltf_fixtures.h"
 #include "io/input_error.h"
 #include "io/mesh_document.h"
 #include "quality/mesh_quality.h"
@@ -12,15 +14,12 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <array>
 #include <bit>
-#include <cmath>
-#include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <map>
-#include <sstream>
 #include <string>
-#include <unordered_map>
+#include <utility>
 #include <vector>
 
 namespace nonobtuse {
@@ -28,228 +27,17 @@ namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
+using namespace test;
 
 const std::map<std::string, size_t> kObjTriangles = {
     {"stanford-bunny", 69451}, {"spot", 5856},   {"fandisk", 12946},
     {"rocker-arm", 20088},     {"homer", 12000}, {"cheburashka", 13334}};
-
-std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  EXPECT_TRUE(in) << path;
-  std::ostringstream out;
-  out << in.rdbuf();
-  return out.str();
-}
-
-void spit(const fs::path& path, std::string_view bytes) {
-  std::ofstream out(path, std::ios::binary);
-  out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-  ASSERT_TRUE(out) << path;
-}
-
-// A directory of its own for the running test, removed when the test ends.
-class TempDir {
- public:
-  TempDir() {
-    const auto* info = testing::UnitTest::GetInstance()->current_test_info();
-    std::string name = std::string(info->test_suite_name()) + "." + info->name();
-    std::replace(name.begin(), name.end(), '/', '_');
-    path_ = fs::path(testing::TempDir()) / ("nonobtuse_" + name);
-    fs::remove_all(path_);
-    fs::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  const fs::path& path() const { return path_; }
-
- private:
-  fs::path path_;
-};
-
-struct GlbParts {
-  json doc;
-  std::string bin;
-};
-
-// Splits a GLB written by a well-behaved tool into its JSON and BIN chunks.
-GlbParts split_glb(const std::string& bytes) {
-  GlbParts parts;
-  uint32_t json_length = 0;
-  std::memcpy(&json_length, bytes.data() + 12, 4);
-  parts.doc = json::parse(bytes.substr(20, json_length));
-  const size_t bin_at = 20 + json_length;
-  if (bin_at + 8 <= bytes.size()) {
-    uint32_t bin_length = 0;
-    std::memcpy(&bin_length, bytes.data() + bin_at, 4);
-    parts.bin = bytes.substr(bin_at + 8, bin_length);
-  }
-  return parts;
-}
-
-std::string make_glb(const json& doc, std::string bin) {
-  std::string text = doc.dump();
-  while (text.size() % 4 != 0) text.push_back(' ');
-  while (bin.size() % 4 != 0) bin.push_back('\0');
-  std::string out;
-  auto u32 = [&](uint32_t v) { out.append(reinterpret_cast<const char*>(&v), 4); };
-  u32(0x46546C67);
-  u32(2);
-  u32(static_cast<uint32_t>(12 + 8 + text.size() + (bin.empty() ? 0 : 8 + bin.size())));
-  u32(static_cast<uint32_t>(text.size()));
-  u32(0x4E4F534A);
-  out += text;
-  if (!bin.empty()) {
-    u32(static_cast<uint32_t>(bin.size()));
-    u32(0x004E4942);
-    out += bin;
-  }
-  return out;
-}
-
-template <typename T>
-void append_values(std::string& bin, std::initializer_list<T> values) {
-  for (T v : values) bin.append(reinterpret_cast<const char*>(&v), sizeof(T));
-}
-
-// Through a volatile float: g++ 12.2 at -O2/-O3 (SLP vectorizer) folds a plain (double)(float)
-// round trip of adjacent coordinates into a no-op, so `Vec3(float(x), float(y), float(z))`
-// may come back unrounded.
-double float_rounded(double x) {
-  volatile float f = static_cast<float>(x);
-  return f;
-}
-
-Vec3 rounded_to_float(const Vec3& p) {
-  return Vec3(float_rounded(p[0]), float_rounded(p[1]), float_rounded(p[2]));
-}
 
 bool bit_equal(const Vec3& a, const Vec3& b) {
   for (int k = 0; k < 3; ++k) {
     if (std::bit_cast<uint64_t>(a[k]) != std::bit_cast<uint64_t>(b[k])) return false;
   }
   return true;
-}
-
-// Rotates a triangle so its smallest index comes first (keeps the winding).
-Triangle canonical(Triangle t) {
-  while (t[0] != std::min({t[0], t[1], t[2]})) t = {t[1], t[2], t[0]};
-  return t;
-}
-
-std::vector<Triangle> canonical_sorted(std::vector<Triangle> tris) {
-  for (Triangle& t : tris) t = canonical(t);
-  std::sort(tris.begin(), tris.end());
-  return tris;
-}
-
-// For each point of `from`, the index of the point of `to` nearest to it among those within
-// Chebyshev distance `tol`, or UINT32_MAX; `max_err` gets the largest such per-axis distance.
-std::vector<uint32_t> match_points(const std::vector<Vec3>& from, const std::vector<Vec3>& to,
-                                   double tol, double* max_err) {
-  const double cell = 2 * tol;
-  struct CellHash {
-    size_t operator()(const std::array<int64_t, 3>& c) const {
-      return static_cast<size_t>(c[0] * 73856093 ^ c[1] * 19349663 ^ c[2] * 83492791);
-    }
-  };
-  auto cell_of = [&](const Vec3& p) {
-    return std::array<int64_t, 3>{static_cast<int64_t>(std::floor(p[0] / cell)),
-                                  static_cast<int64_t>(std::floor(p[1] / cell)),
-                                  static_cast<int64_t>(std::floor(p[2] / cell))};
-  };
-  std::unordered_map<std::array<int64_t, 3>, std::vector<uint32_t>, CellHash> grid;
-  for (size_t i = 0; i < to.size(); ++i) grid[cell_of(to[i])].push_back(static_cast<uint32_t>(i));
-  std::vector<uint32_t> match(from.size(), UINT32_MAX);
-  *max_err = 0;
-  for (size_t i = 0; i < from.size(); ++i) {
-    const std::array<int64_t, 3> c = cell_of(from[i]);
-    double best = INFINITY;
-    for (int64_t dx = -1; dx <= 1; ++dx) {
-      for (int64_t dy = -1; dy <= 1; ++dy) {
-        for (int64_t dz = -1; dz <= 1; ++dz) {
-          auto it = grid.find({c[0] + dx, c[1] + dy, c[2] + dz});
-          if (it == grid.end()) continue;
-          for (uint32_t j : it->second) {
-            const Vec3 d = from[i] - to[j];
-            const double cheb = std::max({std::abs(d[0]), std::abs(d[1]), std::abs(d[2])});
-            if (cheb <= tol && d.sqrnorm() < best) {
-              best = d.sqrnorm();
-              match[i] = j;
-            }
-          }
-        }
-      }
-    }
-    if (match[i] != UINT32_MAX) {
-      const Vec3 d = from[i] - to[match[i]];
-      *max_err = std::max({*max_err, std::abs(d[0]), std::abs(d[1]), std::abs(d[2])});
-    }
-  }
-  return match;
-}
-
-// The referenced vertices of `mesh` (float32-rounded) and the triangles renumbered onto them.
-TriangleMesh referenced_float_copy(const TriangleMesh& mesh) {
-  std::vector<uint32_t> remap(mesh.positions.size(), UINT32_MAX);
-  TriangleMesh out;
-  for (const Triangle& t : mesh.triangles) {
-    Triangle r;
-    for (int k = 0; k < 3; ++k) {
-      if (remap[t[k]] == UINT32_MAX) {
-        remap[t[k]] = static_cast<uint32_t>(out.positions.size());
-        out.positions.push_back(rounded_to_float(mesh.positions[t[k]]));
-      }
-      r[k] = remap[t[k]];
-    }
-    out.triangles.push_back(r);
-  }
-  return out;
-}
-
-// Half of Draco's quantisation step: the encoder quantises all three axes over one cube whose
-// side is the largest bbox extent, into 2^bits - 1 intervals; the decoded value is then stored
-// as a float32, which adds up to a float ulp of the largest coordinate.
-double half_step(const TriangleMesh& mesh, int bits) {
-  Vec3 lo = mesh.positions[0], hi = lo;
-  for (const Vec3& p : mesh.positions) {
-    lo.minimize(p);
-    hi.maximize(p);
-  }
-  const Vec3 extent = hi - lo;
-  const double range = std::max({extent[0], extent[1], extent[2]});
-  const double magnitude = std::max(lo.l8_norm(), hi.l8_norm());
-  return range / ((1 << bits) - 1) / 2 + 2 * magnitude * std::ldexp(1.0, -24);
-}
-
-// Every vertex of `decoded` lies within half a quantisation step of a distinct vertex of the
-// reference (referenced vertices only), and the triangles are the reference's, same winding.
-void expect_quantised_copy(const TriangleMesh& decoded, const TriangleMesh& reference, int bits) {
-  const TriangleMesh ref = referenced_float_copy(reference);
-  ASSERT_EQ(decoded.triangles.size(), ref.triangles.size());
-  ASSERT_EQ(decoded.positions.size(), ref.positions.size());
-  const double tol = half_step(ref, bits);
-  double max_err = 0;
-  const std::vector<uint32_t> match = match_points(decoded.positions, ref.positions, tol, &max_err);
-  size_t unmatched = 0;
-  for (size_t i = 0; i < match.size(); ++i) {
-    if (match[i] == UINT32_MAX && unmatched++ < 5) {
-      ADD_FAILURE() << "decoded vertex " << i << " " << decoded.positions[i]
-                    << " is farther than half a step (" << tol << ") from every input vertex";
-    }
-  }
-  ASSERT_EQ(unmatched, 0u);
-  EXPECT_LE(max_err, tol);
-  std::vector<uint32_t> sorted = match;
-  std::sort(sorted.begin(), sorted.end());
-  EXPECT_EQ(std::adjacent_find(sorted.begin(), sorted.end()), sorted.end())
-      << "two decoded vertices matched the same input vertex";
-  std::vector<Triangle> mapped;
-  for (const Triangle& t : decoded.triangles)
-    mapped.push_back({match[t[0]], match[t[1]], match[t[2]]});
-  EXPECT_EQ(canonical_sorted(mapped), canonical_sorted(ref.triangles))
-      << "the decoded triangles are not the input's (or their winding changed)";
 }
 
 class GltfReadShared : public testing::TestWithParam<const char*> {};
@@ -306,11 +94,7 @@ TEST_P(GltfReadShared, DracoGlbIsTheObjWithinHalfAQuantisationStep) {
 }
 
 INSTANTIATE_TEST_SUITE_P(GltfShared, GltfReadShared, testing::ValuesIn(test::kSharedModels),
-                         [](const testing::TestParamInfo<const char*>& info) {
-                           std::string name = info.param;
-                           std::replace(name.begin(), name.end(), '-', '_');
-                           return name;
-                         });
+                         model_test_name);
 
 TEST(GltfRead, RawDracoBitstreamDecodesLikeTheGlbPrimitive) {
   const std::string bytes = slurp(test::shared_mesh("spot.draco.glb"));

@@ -2,6 +2,8 @@
 // reader on the shared meshes, WriteResult::decoded against what the reader sees, preservation of
 // a hand-built document (strip, fan and points primitives, transforms, names, extras, material),
 // and the Khronos glTF-Validator on every kind of file the writer produces.
+#include "fixtures.h"
+#include "gltf_fixtures.h"
 #include "io/input_error.h"
 #include "io/mesh_document.h"
 #include "io/mesh_writer.h"
@@ -12,15 +14,12 @@
 
 #include <algorithm>
 #include <bit>
-#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <map>
 #include <sstream>
 #include <string>
-#include <unordered_map>
 #include <vector>
 
 namespace nonobtuse {
@@ -28,6 +27,7 @@ namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
+using namespace test;
 
 // WriteOptions by field (designated initializers that skip report_json trip
 // -Wmissing-field-initializers).
@@ -43,33 +43,6 @@ WriteOptions with_report(WriteOptions options, std::string report) {
   options.report_json = std::move(report);
   return options;
 }
-
-void spit(const fs::path& path, std::string_view bytes) {
-  std::ofstream out(path, std::ios::binary);
-  out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-  ASSERT_TRUE(out) << path;
-}
-
-// A directory of its own for the running test, removed when the test ends.
-class TempDir {
- public:
-  TempDir() {
-    const auto* info = testing::UnitTest::GetInstance()->current_test_info();
-    std::string name = std::string(info->test_suite_name()) + "." + info->name();
-    std::replace(name.begin(), name.end(), '/', '_');
-    path_ = fs::path(testing::TempDir()) / ("nonobtuse_" + name);
-    fs::remove_all(path_);
-    fs::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  const fs::path& path() const { return path_; }
-
- private:
-  fs::path path_;
-};
 
 struct ValidatorReport {
   int errors = -1;
@@ -114,50 +87,6 @@ void expect_valid(const std::map<std::string, ValidatorReport>& reports, const s
   EXPECT_EQ(it->second.errors, 0) << file << ": " << it->second.messages;
 }
 
-struct GlbParts {
-  json doc;
-  std::string bin;
-};
-
-GlbParts split_glb(const std::string& bytes) {
-  GlbParts parts;
-  uint32_t header[5];
-  std::memcpy(header, bytes.data(), 20);
-  EXPECT_EQ(header[0], 0x46546C67u);
-  EXPECT_EQ(header[1], 2u);
-  EXPECT_EQ(header[2], bytes.size());
-  EXPECT_EQ(header[4], 0x4E4F534Au);
-  parts.doc = json::parse(bytes.substr(20, header[3]));
-  const size_t bin_at = 20 + header[3];
-  if (bin_at + 8 <= bytes.size()) {
-    uint32_t bin_header[2];
-    std::memcpy(bin_header, bytes.data() + bin_at, 8);
-    EXPECT_EQ(bin_header[1], 0x004E4942u);
-    parts.bin = bytes.substr(bin_at + 8, bin_header[0]);
-  }
-  return parts;
-}
-
-std::string make_glb(const json& doc, std::string bin) {
-  std::string text = doc.dump();
-  while (text.size() % 4 != 0) text.push_back(' ');
-  while (bin.size() % 4 != 0) bin.push_back('\0');
-  std::string out;
-  auto u32 = [&](uint32_t v) { out.append(reinterpret_cast<const char*>(&v), 4); };
-  u32(0x46546C67);
-  u32(2);
-  u32(static_cast<uint32_t>(12 + 8 + text.size() + (bin.empty() ? 0 : 8 + bin.size())));
-  u32(static_cast<uint32_t>(text.size()));
-  u32(0x4E4F534A);
-  out += text;
-  if (!bin.empty()) {
-    u32(static_cast<uint32_t>(bin.size()));
-    u32(0x004E4942);
-    out += bin;
-  }
-  return out;
-}
-
 std::string decode_base64(std::string_view text) {
   std::string out;
   uint32_t acc = 0;
@@ -188,7 +117,7 @@ std::string decode_base64(std::string_view text) {
 
 // The JSON and the single buffer of a written .glb or .gltf (data URI).
 GlbParts split_output(const std::string& bytes, MeshFormat format) {
-  if (format == MeshFormat::kGlb) return split_glb(bytes);
+  if (format == MeshFormat::kGlb) return split_glb_checked(bytes);
   GlbParts parts;
   parts.doc = json::parse(bytes);
   if (parts.doc.contains("buffers")) {
@@ -208,23 +137,6 @@ std::string accessor_bytes(const GlbParts& parts, size_t index, size_t element_s
   return parts.bin.substr(offset, a["count"].get<size_t>() * element_size);
 }
 
-template <typename T>
-void append_values(std::string& bin, std::initializer_list<T> values) {
-  for (T v : values) bin.append(reinterpret_cast<const char*>(&v), sizeof(T));
-}
-
-// Through a volatile float: g++ 12.2 at -O2/-O3 (SLP vectorizer) folds a plain (double)(float)
-// round trip of adjacent coordinates into a no-op, so `Vec3(float(x), float(y), float(z))`
-// may come back unrounded.
-double float_rounded(double x) {
-  volatile float f = static_cast<float>(x);
-  return f;
-}
-
-Vec3 rounded_to_float(const Vec3& p) {
-  return Vec3(float_rounded(p[0]), float_rounded(p[1]), float_rounded(p[2]));
-}
-
 // Positions by bit pattern (so -0.0 vs 0.0 or a rounding difference fails) and triangles.
 void expect_same_mesh(const TriangleMesh& a, const TriangleMesh& b) {
   ASSERT_EQ(a.positions.size(), b.positions.size());
@@ -240,119 +152,6 @@ void expect_same_mesh(const TriangleMesh& a, const TriangleMesh& b) {
   }
   EXPECT_EQ(differing, 0u);
   EXPECT_EQ(a.triangles, b.triangles);
-}
-
-Triangle canonical(Triangle t) {
-  while (t[0] != std::min({t[0], t[1], t[2]})) t = {t[1], t[2], t[0]};
-  return t;
-}
-
-std::vector<Triangle> canonical_sorted(std::vector<Triangle> tris) {
-  for (Triangle& t : tris) t = canonical(t);
-  std::sort(tris.begin(), tris.end());
-  return tris;
-}
-
-// For each point of `from`, the nearest point of `to` within Chebyshev distance `tol`, or
-// UINT32_MAX; `max_err` gets the largest per-axis distance of a match.
-std::vector<uint32_t> match_points(const std::vector<Vec3>& from, const std::vector<Vec3>& to,
-                                   double tol, double* max_err) {
-  const double cell = 2 * tol;
-  struct CellHash {
-    size_t operator()(const std::array<int64_t, 3>& c) const {
-      return static_cast<size_t>(c[0] * 73856093 ^ c[1] * 19349663 ^ c[2] * 83492791);
-    }
-  };
-  auto cell_of = [&](const Vec3& p) {
-    return std::array<int64_t, 3>{static_cast<int64_t>(std::floor(p[0] / cell)),
-                                  static_cast<int64_t>(std::floor(p[1] / cell)),
-                                  static_cast<int64_t>(std::floor(p[2] / cell))};
-  };
-  std::unordered_map<std::array<int64_t, 3>, std::vector<uint32_t>, CellHash> grid;
-  for (size_t i = 0; i < to.size(); ++i) grid[cell_of(to[i])].push_back(static_cast<uint32_t>(i));
-  std::vector<uint32_t> match(from.size(), UINT32_MAX);
-  *max_err = 0;
-  for (size_t i = 0; i < from.size(); ++i) {
-    const std::array<int64_t, 3> c = cell_of(from[i]);
-    double best = INFINITY;
-    for (int64_t dx = -1; dx <= 1; ++dx) {
-      for (int64_t dy = -1; dy <= 1; ++dy) {
-        for (int64_t dz = -1; dz <= 1; ++dz) {
-          auto it = grid.find({c[0] + dx, c[1] + dy, c[2] + dz});
-          if (it == grid.end()) continue;
-          for (uint32_t j : it->second) {
-            const Vec3 d = from[i] - to[j];
-            const double cheb = std::max({std::abs(d[0]), std::abs(d[1]), std::abs(d[2])});
-            if (cheb <= tol && d.sqrnorm() < best) {
-              best = d.sqrnorm();
-              match[i] = j;
-            }
-          }
-        }
-      }
-    }
-    if (match[i] != UINT32_MAX) {
-      const Vec3 d = from[i] - to[match[i]];
-      *max_err = std::max({*max_err, std::abs(d[0]), std::abs(d[1]), std::abs(d[2])});
-    }
-  }
-  return match;
-}
-
-// The referenced vertices of `mesh` (float32-rounded) and the triangles renumbered onto them.
-TriangleMesh referenced_float_copy(const TriangleMesh& mesh) {
-  std::vector<uint32_t> remap(mesh.positions.size(), UINT32_MAX);
-  TriangleMesh out;
-  for (const Triangle& t : mesh.triangles) {
-    Triangle r;
-    for (int k = 0; k < 3; ++k) {
-      if (remap[t[k]] == UINT32_MAX) {
-        remap[t[k]] = static_cast<uint32_t>(out.positions.size());
-        out.positions.push_back(rounded_to_float(mesh.positions[t[k]]));
-      }
-      r[k] = remap[t[k]];
-    }
-    out.triangles.push_back(r);
-  }
-  return out;
-}
-
-// Half of Draco's quantisation step (one cube of side = the largest bbox extent, 2^bits - 1
-// intervals) plus the float32 rounding of the dequantised value.
-double half_step(const TriangleMesh& mesh, int bits) {
-  Vec3 lo = mesh.positions[0], hi = lo;
-  for (const Vec3& p : mesh.positions) {
-    lo.minimize(p);
-    hi.maximize(p);
-  }
-  const Vec3 extent = hi - lo;
-  const double range = std::max({extent[0], extent[1], extent[2]});
-  const double magnitude = std::max(lo.l8_norm(), hi.l8_norm());
-  return range / ((1 << bits) - 1) / 2 + 2 * magnitude * std::ldexp(1.0, -24);
-}
-
-// `decoded` is `reference` (referenced vertices only) with every vertex within half a
-// quantisation step, matched one to one, and the same triangles with the same winding.
-void expect_quantised_copy(const TriangleMesh& decoded, const TriangleMesh& reference, int bits) {
-  const TriangleMesh ref = referenced_float_copy(reference);
-  ASSERT_EQ(decoded.triangles.size(), ref.triangles.size());
-  ASSERT_EQ(decoded.positions.size(), ref.positions.size());
-  const double tol = half_step(ref, bits);
-  double max_err = 0;
-  const std::vector<uint32_t> match = match_points(decoded.positions, ref.positions, tol, &max_err);
-  const size_t unmatched = std::count(match.begin(), match.end(), UINT32_MAX);
-  ASSERT_EQ(unmatched, 0u) << "decoded vertices farther than half a step (" << tol
-                           << ") from every input vertex";
-  EXPECT_LE(max_err, tol);
-  std::vector<uint32_t> sorted = match;
-  std::sort(sorted.begin(), sorted.end());
-  EXPECT_EQ(std::adjacent_find(sorted.begin(), sorted.end()), sorted.end())
-      << "two decoded vertices matched the same input vertex";
-  std::vector<Triangle> mapped;
-  for (const Triangle& t : decoded.triangles)
-    mapped.push_back({match[t[0]], match[t[1]], match[t[2]]});
-  EXPECT_EQ(canonical_sorted(mapped), canonical_sorted(ref.triangles))
-      << "the decoded triangles are not the input's (or their winding changed)";
 }
 
 std::vector<TriangleMesh> unit_meshes(const MeshDocument& doc) {
@@ -398,11 +197,7 @@ TEST_P(GltfWriteShared, ObjToGlbGltfAndDracoReadsBack) {
 }
 
 INSTANTIATE_TEST_SUITE_P(GltfShared, GltfWriteShared, testing::ValuesIn(test::kSharedModels),
-                         [](const testing::TestParamInfo<const char*>& info) {
-                           std::string name = info.param;
-                           std::replace(name.begin(), name.end(), '-', '_');
-                           return name;
-                         });
+                         model_test_name);
 
 TEST(GltfWrite, GlbToGltfWithDataUriReadsBackTheSame) {
   for (const char* model : {"spot", "stanford-bunny"}) {
@@ -481,7 +276,7 @@ TEST(GltfWrite, ReportJsonGoesIntoAssetExtras) {
 TEST(GltfWrite, OutputNormalsAreRecomputedUnitVectors) {
   const MeshDocument glb = read_mesh_file(test::shared_mesh("spot.glb"));
   const WriteResult w = write_mesh(glb, unit_meshes(glb));
-  const GlbParts parts = split_glb(w.bytes);
+  const GlbParts parts = split_glb_checked(w.bytes);
   const json& prim = parts.doc["meshes"][0]["primitives"][0];
   ASSERT_TRUE(prim["attributes"].contains("NORMAL"));
   const size_t normal = prim["attributes"]["NORMAL"].get<size_t>();

@@ -4,23 +4,22 @@
 // the shared meshes at the PEERS protocol length L = sqrt(4A / (sqrt(3) F)).
 #include "remesh/isotropic_remeshing.h"
 
+#include "fixtures.h"
 #include "geometry/aabb_tree.h"
-#include "io/mesh_document.h"
 #include "mesh/openmesh_convert.h"
 #include "quality/mesh_quality.h"
 #include "quality/surface_distance.h"
 #include "remesh/feature_detection.h"
 #include "remesh/remesh.h"
-#include "test_paths.h"
 
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <filesystem>
 #include <map>
 #include <numbers>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <stdexcept>
@@ -31,59 +30,9 @@
 namespace nonobtuse {
 namespace {
 
+using namespace test;
+
 constexpr double kPi = std::numbers::pi;
-
-TriangleMesh icosphere(int levels) {
-  const double t = (1 + std::sqrt(5.0)) / 2;
-  TriangleMesh m;
-  m.positions = {{-1, t, 0},  {1, t, 0},  {-1, -t, 0}, {1, -t, 0}, {0, -1, t},  {0, 1, t},
-                 {0, -1, -t}, {0, 1, -t}, {t, 0, -1},  {t, 0, 1},  {-t, 0, -1}, {-t, 0, 1}};
-  m.triangles = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11},
-                 {1, 5, 9},  {5, 11, 4}, {11, 10, 2}, {10, 7, 6}, {7, 1, 8},
-                 {3, 9, 4},  {3, 4, 2},  {3, 2, 6},   {3, 6, 8},  {3, 8, 9},
-                 {4, 9, 5},  {2, 4, 11}, {6, 2, 10},  {8, 6, 7},  {9, 8, 1}};
-  for (int l = 0; l < levels; ++l) {
-    std::map<std::pair<uint32_t, uint32_t>, uint32_t> mid;
-    auto midpoint = [&](uint32_t a, uint32_t b) {
-      auto [it, inserted] =
-          mid.try_emplace(std::minmax(a, b), static_cast<uint32_t>(m.positions.size()));
-      if (inserted) m.positions.push_back(0.5 * (m.positions[a] + m.positions[b]));
-      return it->second;
-    };
-    std::vector<Triangle> next;
-    for (const Triangle& f : m.triangles) {
-      const uint32_t ab = midpoint(f[0], f[1]), bc = midpoint(f[1], f[2]),
-                     ca = midpoint(f[2], f[0]);
-      next.insert(next.end(), {{f[0], ab, ca}, {f[1], bc, ab}, {f[2], ca, bc}, {ab, bc, ca}});
-    }
-    m.triangles = std::move(next);
-  }
-  for (Vec3& p : m.positions) p.normalize();
-  return m;
-}
-
-// n x n cells of the square [0, size]^2 at z = 0, each split along alternating
-// diagonals (so no vertex has an extreme valence).
-TriangleMesh grid(int n, double size) {
-  TriangleMesh m;
-  for (int j = 0; j <= n; ++j) {
-    for (int i = 0; i <= n; ++i) m.positions.emplace_back(size * i / n, size * j / n, 0.0);
-  }
-  auto id = [n](int i, int j) { return static_cast<uint32_t>(j * (n + 1) + i); };
-  for (int j = 0; j < n; ++j) {
-    for (int i = 0; i < n; ++i) {
-      const uint32_t a = id(i, j), b = id(i + 1, j), c = id(i + 1, j + 1), d = id(i, j + 1);
-      if ((i + j) % 2 == 0) {
-        m.triangles.push_back({a, b, c});
-        m.triangles.push_back({a, c, d});
-      } else {
-        m.triangles.push_back({a, b, d});
-        m.triangles.push_back({b, c, d});
-      }
-    }
-  }
-  return m;
-}
 
 // The unit cube [0, 1]^3 with n x n cells on each face, outward oriented.
 TriangleMesh cube(int n) {
@@ -188,7 +137,7 @@ TEST(IsotropicEdgeLength, InvertsTheEquilateralArea) {
 // --- conversion ------------------------------------------------------------
 
 TEST(IsotropicOpenMeshConvert, RoundTripDropsUnreferencedAndRepeatedIndexFaces) {
-  TriangleMesh m = grid(2, 1.0);
+  TriangleMesh m = alternating_grid(2, 1.0);
   m.positions.emplace_back(5, 5, 5);  // unreferenced
   m.triangles.push_back({0, 0, 1});   // repeated index: no area, no valid edges
   ConversionReport r;
@@ -249,7 +198,7 @@ TEST(IsotropicFeatureDetection, CubeHasTwelveCreasesAndEightCorners) {
 }
 
 TEST(IsotropicFeatureDetection, BoundaryOfASquareBendsAtItsFourCorners) {
-  const TriMesh om = to_openmesh(grid(4, 1.0));
+  const TriMesh om = to_openmesh(alternating_grid(4, 1.0));
   const FeatureSet f = detect_features(om);
   EXPECT_EQ(f.boundary_edges, 16u);
   EXPECT_EQ(f.feature_edges, 0u);
@@ -270,7 +219,7 @@ TEST(IsotropicFeatureDetection, BoundaryOfASquareBendsAtItsFourCorners) {
 TEST(IsotropicFeatureDetection, ShortCurvesWithAFreeEndArePruned) {
   // z = 3 |y| x^2 over [0, 1] x [-0.5, 0.5]: a crease along y = 0 that fades
   // out towards x = 0, so the feature curve ends freely inside the sheet.
-  TriangleMesh m = grid(6, 1.0);
+  TriangleMesh m = alternating_grid(6, 1.0);
   for (Vec3& p : m.positions) {
     p[1] -= 0.5;
     p[2] = 3 * std::abs(p[1]) * p[0] * p[0];
@@ -301,7 +250,7 @@ TEST(IsotropicRemeshing, EmptyInputGivesEmptyOutput) {
 }
 
 TEST(IsotropicRemeshing, RejectsOptionsOutOfRange) {
-  const TriangleMesh m = grid(2, 1.0);
+  const TriangleMesh m = alternating_grid(2, 1.0);
   EXPECT_THROW(remesh_isotropic(m, {}), std::invalid_argument);  // no length
   EXPECT_THROW(remesh_isotropic(m, {.target_edge_length = -1}), std::invalid_argument);
   EXPECT_THROW(remesh_isotropic(m, {.target_edge_length = std::nan("")}), std::invalid_argument);
@@ -360,7 +309,7 @@ TEST(IsotropicRemeshing, RefinesACoarseSphere) {
 }
 
 TEST(IsotropicRemeshing, SquareKeepsItsBoundaryAndCorners) {
-  const TriangleMesh in = grid(10, 1.0);
+  const TriangleMesh in = alternating_grid(10, 1.0);
   IsotropicReport r;
   const TriangleMesh out = remesh_isotropic(in, {.target_edge_length = 0.17}, {}, &r);
   const MeshQuality q = measure_quality(out);
@@ -408,7 +357,7 @@ TEST(IsotropicRemeshing, CubeKeepsItsCreasesOnlyWithFeatures) {
 TEST(IsotropicRemeshing, DegenerateInputFacesAreRemoved) {
   // A strip of squares whose middle diagonal holds an extra vertex, closed by a
   // zero-area face (a, m, c): a manifold with one collinear face.
-  TriangleMesh in = grid(4, 1.0);
+  TriangleMesh in = alternating_grid(4, 1.0);
   const uint32_t a = 1 * 5 + 1, c = 2 * 5 + 2;  // cell (1, 1) is split along a-c
   const auto m = static_cast<uint32_t>(in.positions.size());
   in.positions.push_back(0.5 * (in.positions[a] + in.positions[c]));
@@ -441,7 +390,7 @@ TEST(IsotropicRemeshing, ComponentsStaySeparate) {
 }
 
 TEST(IsotropicRemeshing, ZeroIterationsOnlyConverts) {
-  TriangleMesh in = grid(3, 1.0);
+  TriangleMesh in = alternating_grid(3, 1.0);
   in.positions.emplace_back(9, 9, 9);
   IsotropicReport r;
   const TriangleMesh out =
@@ -503,9 +452,9 @@ struct SharedCase {
 class IsotropicSharedMesh : public testing::TestWithParam<SharedCase> {};
 
 TEST_P(IsotropicSharedMesh, MeetsTheInvariantsAtThePeersLength) {
-  const std::string path = test::shared_mesh(std::string(GetParam().name) + ".obj");
-  if (!std::filesystem::exists(path)) GTEST_SKIP() << "no shared meshes";
-  const TriangleMesh in = read_mesh_file(path).units.at(0).mesh;
+  const std::optional<TriangleMesh> shared = shared_obj_if_present(GetParam().name);
+  if (!shared) GTEST_SKIP() << "no shared meshes";
+  const TriangleMesh& in = *shared;
   const MeshQuality q_in = measure_quality(in);
   const uint64_t F = q_in.faces > 100000 ? 50000 : q_in.faces;
   const double L = edge_length_for_faces(q_in.area, F);
@@ -538,9 +487,9 @@ INSTANTIATE_TEST_SUITE_P(IsotropicPeers, IsotropicSharedMesh,
                          });
 
 TEST(IsotropicSharedMeshes, FandiskCornersStayPut) {
-  const std::string path = test::shared_mesh("fandisk.obj");
-  if (!std::filesystem::exists(path)) GTEST_SKIP() << "no shared meshes";
-  const TriangleMesh in = read_mesh_file(path).units.at(0).mesh;
+  const std::optional<TriangleMesh> shared = shared_obj_if_present("fandisk");
+  if (!shared) GTEST_SKIP() << "no shared meshes";
+  const TriangleMesh& in = *shared;
   const MeshQuality q_in = measure_quality(in);
   const double L = edge_length_for_faces(q_in.area, q_in.faces);
   const TriMesh om = to_openmesh(in);
@@ -559,9 +508,9 @@ TEST(IsotropicSharedMeshes, FandiskCornersStayPut) {
 }
 
 TEST(IsotropicSharedMeshes, BunnyBoundaryStaysOnTheInputBoundary) {
-  const std::string path = test::shared_mesh("stanford-bunny.obj");
-  if (!std::filesystem::exists(path)) GTEST_SKIP() << "no shared meshes";
-  const TriangleMesh in = read_mesh_file(path).units.at(0).mesh;
+  const std::optional<TriangleMesh> shared = shared_obj_if_present("stanford-bunny");
+  if (!shared) GTEST_SKIP() << "no shared meshes";
+  const TriangleMesh& in = *shared;
   const MeshQuality q_in = measure_quality(in);
   ASSERT_EQ(q_in.boundary_loops, 5u);
   const double L = edge_length_for_faces(q_in.area, q_in.faces);

@@ -2,14 +2,13 @@
 // grids with known obtuse counts, and the published numbers of a real mesh.
 #include "quality/mesh_quality.h"
 
-#include "test_paths.h"
+#include "fixtures.h"
 
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <fstream>
 #include <iomanip>
 #include <iostream>
 #include <numeric>
@@ -18,6 +17,8 @@
 
 namespace nonobtuse {
 namespace {
+
+using namespace test;
 
 TriangleMesh make_mesh(std::vector<Vec3> positions, std::vector<Triangle> triangles) {
   return TriangleMesh{std::move(positions), std::move(triangles)};
@@ -30,60 +31,8 @@ TriangleMesh tetrahedron() {
                    {{0, 2, 1}, {0, 1, 3}, {0, 3, 2}, {1, 2, 3}});
 }
 
-// (n+1)^2 vertices at (i*dx + j*shear, j*dy); cell (i, j) is split along the
-// diagonal from (i, j) to (i+1, j+1) when `long_diagonal(i, j)`, else along the other.
-template <class LongDiagonal>
-TriangleMesh grid(int n, double dx, double dy, double shear, LongDiagonal long_diagonal) {
-  TriangleMesh m;
-  for (int j = 0; j <= n; ++j)
-    for (int i = 0; i <= n; ++i) m.positions.push_back({i * dx + j * shear, j * dy, 0});
-  auto id = [n](int i, int j) { return static_cast<uint32_t>(j * (n + 1) + i); };
-  for (int j = 0; j < n; ++j) {
-    for (int i = 0; i < n; ++i) {
-      const uint32_t a = id(i, j), b = id(i + 1, j), c = id(i + 1, j + 1), d = id(i, j + 1);
-      if (long_diagonal(i, j)) {
-        m.triangles.push_back({a, b, c});
-        m.triangles.push_back({a, c, d});
-      } else {
-        m.triangles.push_back({a, b, d});
-        m.triangles.push_back({b, c, d});
-      }
-    }
-  }
-  return m;
-}
-
 size_t histogram_sum(const MeshQuality& q) {
   return std::accumulate(q.angle_histogram.begin(), q.angle_histogram.end(), size_t{0});
-}
-
-// Just enough OBJ for the shared meshes: "v x y z" and "f a[/..] b[/..] c[/..] ...".
-TriangleMesh load_obj(const std::string& path) {
-  std::ifstream in(path);
-  EXPECT_TRUE(in) << "cannot open " << path;
-  TriangleMesh m;
-  std::string line;
-  while (std::getline(in, line)) {
-    std::istringstream ls(line);
-    std::string tag;
-    ls >> tag;
-    if (tag == "v") {
-      Vec3 p;
-      ls >> p[0] >> p[1] >> p[2];
-      m.positions.push_back(p);
-    } else if (tag == "f") {
-      std::vector<uint32_t> poly;
-      std::string token;
-      while (ls >> token) {
-        const long i = std::stol(token.substr(0, token.find('/')));
-        poly.push_back(
-            static_cast<uint32_t>(i > 0 ? i - 1 : static_cast<long>(m.positions.size()) + i));
-      }
-      for (size_t k = 2; k < poly.size(); ++k)
-        m.triangles.push_back({poly[0], poly[k - 1], poly[k]});
-    }
-  }
-  return m;
 }
 
 // --- triangle_angles and the bound predicates
@@ -362,7 +311,7 @@ TEST(MeshQuality, DegenerateFaces) {
 TEST(MeshQuality, RightTriangleGridHasNoObtuseTriangles) {
   const int n = 8;
   // 1x3 rectangles: 90°, atan(3) = 71.57°, atan(1/3) = 18.43°.
-  const MeshQuality q = measure_quality(grid(n, 1, 3, 0, [](int, int) { return true; }));
+  const MeshQuality q = measure_quality(sheared_grid(n, 1, 3, 0, [](int, int) { return true; }));
   SCOPED_TRACE(::testing::PrintToString(q));
   EXPECT_EQ(q.faces, size_t(2 * n * n));
   EXPECT_EQ(q.obtuse_triangles, 0u);
@@ -393,7 +342,7 @@ TEST(MeshQuality, FloatRoundedRightTriangleGridHasNoObtuseTriangles) {
   // right angles survive exactly. The round trip goes through a float array on
   // purpose: GCC 12.2's SLP vectorizer drops the rounding of an in-place
   // `p[k] = static_cast<float>(p[k] + c)` on doubles at -O2/-O3.
-  TriangleMesh m = grid(10, 0.1, 0.3, 0, [](int, int) { return true; });
+  TriangleMesh m = sheared_grid(10, 0.1, 0.3, 0, [](int, int) { return true; });
   std::vector<std::array<float, 3>> stored;
   for (const Vec3& p : m.positions) {
     stored.push_back({static_cast<float>(p[0] + 0.123), static_cast<float>(p[1] + 0.123),
@@ -413,7 +362,7 @@ TEST(MeshQuality, ShearedGridHasKnownObtuseCount) {
   // 63.43°, 63.43°, 53.13°. A checkerboard of the two splits:
   const int n = 5;
   const MeshQuality q =
-      measure_quality(grid(n, 1, 1, 0.5, [](int i, int j) { return (i + j) % 2 == 0; }));
+      measure_quality(sheared_grid(n, 1, 1, 0.5, [](int i, int j) { return (i + j) % 2 == 0; }));
   SCOPED_TRACE(::testing::PrintToString(q));
   const size_t long_cells = (n * n + 1) / 2;
   EXPECT_EQ(q.obtuse_triangles, 2 * long_cells);
@@ -421,7 +370,8 @@ TEST(MeshQuality, ShearedGridHasKnownObtuseCount) {
   EXPECT_EQ(q.triangles_below_min_angle, 2 * long_cells);  // the long split's 29.74° corner
   EXPECT_EQ(q.triangles_outside_bound, 2 * long_cells);
   EXPECT_EQ(
-      faces_outside_bound(grid(n, 1, 1, 0.5, [](int i, int j) { return (i + j) % 2 == 0; })).size(),
+      faces_outside_bound(sheared_grid(n, 1, 1, 0.5, [](int i, int j) { return (i + j) % 2 == 0; }))
+          .size(),
       2 * long_cells);
   EXPECT_EQ(histogram_sum(q), 3 * q.faces);
   EXPECT_EQ(q.euler_characteristic, 1);
@@ -429,7 +379,8 @@ TEST(MeshQuality, ShearedGridHasKnownObtuseCount) {
   EXPECT_FALSE(q.bound_met());
 
   // All short diagonals: every triangle inside [30°, 90°].
-  const MeshQuality good = measure_quality(grid(n, 1, 1, 0.5, [](int, int) { return false; }));
+  const MeshQuality good =
+      measure_quality(sheared_grid(n, 1, 1, 0.5, [](int, int) { return false; }));
   EXPECT_EQ(good.obtuse_triangles, 0u);
   EXPECT_EQ(good.triangles_below_min_angle, 0u);
   EXPECT_TRUE(good.bound_met());
@@ -437,7 +388,8 @@ TEST(MeshQuality, ShearedGridHasKnownObtuseCount) {
 }
 
 TEST(MeshQuality, FacesOutsideBoundAreSortedAndMatchCounts) {
-  const TriangleMesh m = grid(6, 1, 1, 0.5, [](int i, int j) { return (i * 7 + j * 3) % 4 == 0; });
+  const TriangleMesh m =
+      sheared_grid(6, 1, 1, 0.5, [](int i, int j) { return (i * 7 + j * 3) % 4 == 0; });
   const std::vector<uint32_t> out = faces_outside_bound(m);
   EXPECT_TRUE(std::is_sorted(out.begin(), out.end()));
   EXPECT_EQ(out.size(), measure_quality(m).triangles_outside_bound);
@@ -449,7 +401,7 @@ TEST(MeshQuality, FacesOutsideBoundAreSortedAndMatchCounts) {
 }
 
 TEST(MeshQuality, OptionsAreRecordedAndApplied) {
-  const TriangleMesh m = grid(4, 1, 3, 0, [](int, int) { return true; });
+  const TriangleMesh m = sheared_grid(4, 1, 3, 0, [](int, int) { return true; });
   const MeshQuality q = measure_quality(m, {.min_angle_deg = 15, .max_angle_deg = 85});
   EXPECT_EQ(q.min_angle_bound_deg, 15);
   EXPECT_EQ(q.max_angle_bound_deg, 85);
@@ -469,7 +421,7 @@ TEST(MeshQuality, PrintsOneLine) {
 
 TEST(MeshQuality, MillionFacesIsFast) {
   const int n = 708;  // 2 * 708^2 = 1,002,528 faces
-  const TriangleMesh m = grid(n, 1, 1, 0.5, [](int i, int j) { return (i + j) % 2 == 0; });
+  const TriangleMesh m = sheared_grid(n, 1, 1, 0.5, [](int i, int j) { return (i + j) % 2 == 0; });
   const auto start = std::chrono::steady_clock::now();
   const MeshQuality q = measure_quality(m);
   const double seconds =
@@ -487,7 +439,7 @@ TEST(MeshQuality, MillionFacesIsFast) {
 // --- real data: published numbers of /work/shared/meshes/README.md
 
 TEST(MeshQuality, SpotMatchesPublishedNumbers) {
-  const TriangleMesh m = load_obj(test::shared_mesh("spot.obj"));
+  const TriangleMesh m = read_shared_obj("spot");
   const MeshQuality q = measure_quality(m);
   std::cout << "[ spot     ] " << q << "\n"
             << "[ spot     ] min " << std::setprecision(8) << q.min_angle_deg << "°, max "

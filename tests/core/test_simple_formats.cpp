@@ -2,6 +2,7 @@
 // small files, every bad-input error, and bounded garbage / truncation fuzzing.
 #include "io/simple_formats.h"
 
+#include "fixtures.h"
 #include "io/input_error.h"
 #include "test_paths.h"
 
@@ -11,24 +12,16 @@
 #include <bit>
 #include <cmath>
 #include <cstring>
-#include <fstream>
 #include <limits>
 #include <map>
 #include <random>
-#include <sstream>
 
 namespace nonobtuse {
 namespace {
 
-using Reader = TriangleMesh (*)(std::string_view, const std::string&);
+using namespace test;
 
-std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  EXPECT_TRUE(in) << path;
-  std::ostringstream out;
-  out << in.rdbuf();
-  return out.str();
-}
+using Reader = TriangleMesh (*)(std::string_view, const std::string&);
 
 // Positions compared by bit pattern, so -0.0 vs 0.0 or a rounding difference fails.
 void expect_bit_equal(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {

@@ -2,94 +2,21 @@
 // sphere, a bump on one side only, the mesh against itself.
 #include "quality/surface_distance.h"
 
-#include "test_paths.h"
+#include "fixtures.h"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
-#include <fstream>
-#include <map>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 #include <string>
-#include <utility>
-#include <vector>
 
 namespace nonobtuse {
 namespace {
 
-// n x n quads of the square [0, size]^2 at z = 0, two triangles each.
-TriangleMesh grid(int n, double size) {
-  TriangleMesh m;
-  for (int j = 0; j <= n; ++j) {
-    for (int i = 0; i <= n; ++i) m.positions.emplace_back(size * i / n, size * j / n, 0.0);
-  }
-  auto id = [n](int i, int j) { return static_cast<uint32_t>(j * (n + 1) + i); };
-  for (int j = 0; j < n; ++j) {
-    for (int i = 0; i < n; ++i) {
-      m.triangles.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1)});
-      m.triangles.push_back({id(i, j), id(i + 1, j + 1), id(i, j + 1)});
-    }
-  }
-  return m;
-}
-
-TriangleMesh icosphere(int levels) {
-  const double t = (1 + std::sqrt(5.0)) / 2;
-  TriangleMesh m;
-  m.positions = {{-1, t, 0},  {1, t, 0},  {-1, -t, 0}, {1, -t, 0}, {0, -1, t},  {0, 1, t},
-                 {0, -1, -t}, {0, 1, -t}, {t, 0, -1},  {t, 0, 1},  {-t, 0, -1}, {-t, 0, 1}};
-  m.triangles = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11},
-                 {1, 5, 9},  {5, 11, 4}, {11, 10, 2}, {10, 7, 6}, {7, 1, 8},
-                 {3, 9, 4},  {3, 4, 2},  {3, 2, 6},   {3, 6, 8},  {3, 8, 9},
-                 {4, 9, 5},  {2, 4, 11}, {6, 2, 10},  {8, 6, 7},  {9, 8, 1}};
-  for (int l = 0; l < levels; ++l) {
-    std::map<std::pair<uint32_t, uint32_t>, uint32_t> mid;
-    auto midpoint = [&](uint32_t a, uint32_t b) {
-      auto [it, inserted] =
-          mid.try_emplace(std::minmax(a, b), static_cast<uint32_t>(m.positions.size()));
-      if (inserted) m.positions.push_back(0.5 * (m.positions[a] + m.positions[b]));
-      return it->second;
-    };
-    std::vector<Triangle> next;
-    for (const Triangle& f : m.triangles) {
-      const uint32_t ab = midpoint(f[0], f[1]), bc = midpoint(f[1], f[2]),
-                     ca = midpoint(f[2], f[0]);
-      next.insert(next.end(), {{f[0], ab, ca}, {f[1], bc, ab}, {f[2], ca, bc}, {ab, bc, ca}});
-    }
-    m.triangles = std::move(next);
-  }
-  for (Vec3& p : m.positions) p.normalize();
-  return m;
-}
-
-TriangleMesh translated(TriangleMesh m, const Vec3& t) {
-  for (Vec3& p : m.positions) p += t;
-  return m;
-}
-
-bool read_obj(const std::string& path, TriangleMesh& mesh) {
-  std::ifstream in(path);
-  if (!in) return false;
-  std::string line;
-  while (std::getline(in, line)) {
-    std::istringstream s(line);
-    std::string tag;
-    s >> tag;
-    if (tag == "v") {
-      Vec3 p;
-      s >> p[0] >> p[1] >> p[2];
-      mesh.positions.push_back(p);
-    } else if (tag == "f") {
-      std::vector<uint32_t> poly;
-      std::string token;
-      while (s >> token) poly.push_back(static_cast<uint32_t>(std::stol(token) - 1));
-      for (size_t k = 2; k < poly.size(); ++k)
-        mesh.triangles.push_back({poly[0], poly[k - 1], poly[k]});
-    }
-  }
-  return !mesh.triangles.empty();
-}
+using namespace test;
 
 void expect_consistent(const SurfaceDistance& d) {
   EXPECT_EQ(d.hausdorff, std::max(d.hausdorff_a_to_b, d.hausdorff_b_to_a));
@@ -134,9 +61,9 @@ TEST(SurfaceDistance, MeshToItselfIsZero) {
 }
 
 TEST(SurfaceDistance, SharedMeshToItselfIsZero) {
-  TriangleMesh bunny;
-  if (!read_obj(test::shared_mesh("fandisk.obj"), bunny)) GTEST_SKIP() << "no shared meshes";
-  const SurfaceDistance d = surface_distance(bunny, bunny);
+  const std::optional<TriangleMesh> bunny = shared_obj_if_present("fandisk");
+  if (!bunny) GTEST_SKIP() << "no shared meshes";
+  const SurfaceDistance d = surface_distance(*bunny, *bunny);
   EXPECT_LT(d.hausdorff, 1e-12 * d.bbox_diagonal);
   EXPECT_GT(d.bbox_diagonal, 0);
 }

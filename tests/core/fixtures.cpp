@@ -1,0 +1,117 @@
+#include "fixtures.h"
+
+#include "io/mesh_document.h"
+#include "test_paths.h"
+
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <stdexcept>
+#include <utility>
+#include <vector>
+
+namespace nonobtuse::test {
+
+TriangleMesh icosphere(int levels) {
+  const double t = (1 + std::sqrt(5.0)) / 2;
+  TriangleMesh m;
+  m.positions = {{-1, t, 0},  {1, t, 0},  {-1, -t, 0}, {1, -t, 0}, {0, -1, t},  {0, 1, t},
+                 {0, -1, -t}, {0, 1, -t}, {t, 0, -1},  {t, 0, 1},  {-t, 0, -1}, {-t, 0, 1}};
+  m.triangles = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11},
+                 {1, 5, 9},  {5, 11, 4}, {11, 10, 2}, {10, 7, 6}, {7, 1, 8},
+                 {3, 9, 4},  {3, 4, 2},  {3, 2, 6},   {3, 6, 8},  {3, 8, 9},
+                 {4, 9, 5},  {2, 4, 11}, {6, 2, 10},  {8, 6, 7},  {9, 8, 1}};
+  for (int l = 0; l < levels; ++l) {
+    std::map<std::pair<uint32_t, uint32_t>, uint32_t> mid;
+    auto midpoint = [&](uint32_t a, uint32_t b) {
+      auto [it, inserted] =
+          mid.try_emplace(std::minmax(a, b), static_cast<uint32_t>(m.positions.size()));
+      if (inserted) m.positions.push_back(0.5 * (m.positions[a] + m.positions[b]));
+      return it->second;
+    };
+    std::vector<Triangle> next;
+    for (const Triangle& f : m.triangles) {
+      const uint32_t ab = midpoint(f[0], f[1]), bc = midpoint(f[1], f[2]),
+                     ca = midpoint(f[2], f[0]);
+      next.insert(next.end(), {{f[0], ab, ca}, {f[1], bc, ab}, {f[2], ca, bc}, {ab, bc, ca}});
+    }
+    m.triangles = std::move(next);
+  }
+  for (Vec3& p : m.positions) p.normalize();
+  return m;
+}
+
+TriangleMesh grid(int n, const std::function<Vec3(int, int)>& position,
+                  const std::function<bool(int, int)>& long_diagonal) {
+  TriangleMesh m;
+  for (int j = 0; j <= n; ++j) {
+    for (int i = 0; i <= n; ++i) m.positions.push_back(position(i, j));
+  }
+  auto id = [n](int i, int j) { return static_cast<uint32_t>(j * (n + 1) + i); };
+  for (int j = 0; j < n; ++j) {
+    for (int i = 0; i < n; ++i) {
+      const uint32_t a = id(i, j), b = id(i + 1, j), c = id(i + 1, j + 1), d = id(i, j + 1);
+      if (long_diagonal(i, j)) {
+        m.triangles.push_back({a, b, c});
+        m.triangles.push_back({a, c, d});
+      } else {
+        m.triangles.push_back({a, b, d});
+        m.triangles.push_back({b, c, d});
+      }
+    }
+  }
+  return m;
+}
+
+namespace {
+
+std::function<Vec3(int, int)> square(int n, double size) {
+  return [n, size](int i, int j) { return Vec3(size * i / n, size * j / n, 0.0); };
+}
+
+}  // namespace
+
+TriangleMesh grid(int n, double size) {
+  return grid(n, square(n, size), [](int, int) { return true; });
+}
+
+TriangleMesh alternating_grid(int n, double size) {
+  return grid(n, square(n, size), [](int i, int j) { return (i + j) % 2 == 0; });
+}
+
+TriangleMesh sheared_grid(int n, double dx, double dy, double shear,
+                          const std::function<bool(int, int)>& long_diagonal) {
+  return grid(
+      n, [=](int i, int j) { return Vec3(i * dx + j * shear, j * dy, 0.0); }, long_diagonal);
+}
+
+TriangleMesh translated(TriangleMesh m, const Vec3& t) {
+  for (Vec3& p : m.positions) p += t;
+  return m;
+}
+
+std::string slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error("cannot open " + path);
+  std::ostringstream out;
+  out << in.rdbuf();
+  return out.str();
+}
+
+void spit(const std::filesystem::path& path, std::string_view bytes) {
+  std::ofstream out(path, std::ios::binary);
+  out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+  if (!out) throw std::runtime_error("cannot write " + path.string());
+}
+
+TriangleMesh read_shared_obj(const std::string& name) {
+  return read_mesh_file(shared_mesh(name + ".obj")).combined();
+}
+
+std::optional<TriangleMesh> shared_obj_if_present(const std::string& name) {
+  if (!std::filesystem::exists(shared_mesh(name + ".obj"))) return std::nullopt;
+  return read_shared_obj(name);
+}
+
+}  // namespace nonobtuse::test

@@ -1,0 +1,58 @@
+// What several test files (and bench/bench_surface_distance.cpp) share: procedural meshes with
+// known geometry, whole-file reads and writes, and the shared meshes through the real reader.
+// No gtest in here, so that the benchmark can link it too: failures throw.
+#pragma once
+
+#include "mesh/triangle_mesh.h"
+
+#include <filesystem>
+#include <functional>
+#include <optional>
+#include <string>
+#include <string_view>
+
+namespace nonobtuse::test {
+
+// --- procedural meshes
+
+// The icosahedron with its 12 vertices on the unit sphere, each face split into four `levels`
+// times (20 * 4^levels faces), every new vertex projected onto the sphere.
+TriangleMesh icosphere(int levels);
+
+// (n+1)^2 vertices `position(i, j)`, i, j in [0, n], stored row by row (index j * (n+1) + i);
+// cell (i, j) is split along the diagonal from (i, j) to (i+1, j+1) when `long_diagonal(i, j)`,
+// else along the other one.
+TriangleMesh grid(int n, const std::function<Vec3(int, int)>& position,
+                  const std::function<bool(int, int)>& long_diagonal);
+
+// n x n quads of the square [0, size]^2 at z = 0, each split along its (i, j)-(i+1, j+1) diagonal.
+TriangleMesh grid(int n, double size);
+
+// The same square, its cells split along alternating diagonals (so no vertex has an extreme
+// valence).
+TriangleMesh alternating_grid(int n, double size);
+
+// Vertices at (i*dx + j*shear, j*dy, 0): rectangles, or parallelograms when sheared; cells split
+// as `long_diagonal` says (see grid above).
+TriangleMesh sheared_grid(int n, double dx, double dy, double shear,
+                          const std::function<bool(int, int)>& long_diagonal);
+
+// `m` with every position moved by `t`.
+TriangleMesh translated(TriangleMesh m, const Vec3& t);
+
+// --- files
+
+// The bytes of a file; throws std::runtime_error naming it when it cannot be read.
+std::string slurp(const std::string& path);
+// Writes `bytes` to a file; throws std::runtime_error naming it when that fails.
+void spit(const std::filesystem::path& path, std::string_view bytes);
+
+// --- the shared meshes (test_paths.h)
+
+// `name`.obj of the shared meshes through the real reader (read_mesh_file, vertices in file
+// order), all units as one mesh. Throws InputError when the file is missing or bad.
+TriangleMesh read_shared_obj(const std::string& name);
+// The same, or nullopt when the file is not there (for the tests that skip without it).
+std::optional<TriangleMesh> shared_obj_if_present(const std::string& name);
+
+}  // namespace nonobtuse::test
