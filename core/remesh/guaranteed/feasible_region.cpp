@@ -1,0 +1,110 @@
+// Linearised feasible regions for nonobtuse vertex moves.
+//
+// Li & Zhang, "Guaranteed nonobtuse meshes via constrained optimizations"
+// (seed 002), Section 3: per one-ring edge, the planes U and V orthogonal to
+// the edge through its ends, and the tangent plane R of the edge's Thales
+// sphere towards v. The minimum-angle part uses the same idea: each set
+// "angle >= θmin" or "angle <= β" is a cone (or its complement) around the
+// edge, replaced by a convex polyhedral subset that contains v.
+#include "remesh/guaranteed/feasible_region.h"
+
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+
+namespace nonobtuse {
+namespace {
+
+Eigen::Vector3d to_eigen(const Vec3& p) {
+  return {p[0], p[1], p[2]};
+}
+
+// { x : n . (x - o) >= 0 } as a . x <= b with unit a.
+HalfSpace front_of(const Eigen::Vector3d& o, const Eigen::Vector3d& n) {
+  const Eigen::Vector3d u = n.normalized();
+  return {-u, -u.dot(o)};
+}
+
+double angle_between(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  return std::atan2(a.cross(b).norm(), a.dot(b));
+}
+
+// A unit vector orthogonal to `axis` pointing towards `towards` (any
+// orthogonal direction if `towards` is on the axis).
+Eigen::Vector3d radial(const Eigen::Vector3d& axis, const Eigen::Vector3d& towards) {
+  Eigen::Vector3d r = towards - towards.dot(axis) * axis;
+  if (r.norm() < 1e-12 * (1 + towards.norm())) r = axis.unitOrthogonal();
+  return r.normalized();
+}
+
+// Constraints on the angle at apex `a` of triangle (a, other, v) as v moves,
+// where the angle is measured between (x - a) and the edge direction `axis`.
+void apex_constraints(const Eigen::Vector3d& a, const Eigen::Vector3d& axis,
+                      const Eigen::Vector3d& v, double min_rad, double max_rad,
+                      std::vector<HalfSpace>& out) {
+  const Eigen::Vector3d r = radial(axis, v - a);
+  const double alpha = angle_between(v - a, axis);
+  // Outside the cone of half-angle θmin: the tangent plane along the
+  // generator at azimuth r; its normal is that generator turned by +90°.
+  if (min_rad > 0 && alpha >= min_rad) {
+    const Eigen::Vector3d n =
+        std::cos(min_rad + M_PI / 2) * axis + std::sin(min_rad + M_PI / 2) * r;
+    out.push_back(front_of(a, n));
+  }
+  // Inside the cone of half-angle β < 90°: the inscribed square pyramid with
+  // an edge at azimuth r (v lies on the diagonal towards that edge).
+  if (max_rad < M_PI / 2 - 1e-9 && alpha <= max_rad) {
+    const Eigen::Vector3d s = axis.cross(r);
+    Eigen::Vector3d edge[4];
+    for (int j = 0; j < 4; ++j) {
+      const double phi = j * M_PI / 2;
+      edge[j] =
+          std::cos(max_rad) * axis + std::sin(max_rad) * (std::cos(phi) * r + std::sin(phi) * s);
+    }
+    for (int j = 0; j < 4; ++j) {
+      Eigen::Vector3d n = edge[j].cross(edge[(j + 1) % 4]);
+      if (n.dot(axis) < 0) n = -n;  // inward: the axis is inside
+      out.push_back(front_of(a, n));
+    }
+  }
+}
+
+}  // namespace
+
+std::vector<HalfSpace> feasible_region(const Vec3& v_in, const std::vector<Vec3>& ring,
+                                       const FeasibleRegionOptions& options) {
+  assert(ring.size() >= 2);
+  assert(options.min_angle_deg >= 0 && options.min_angle_deg < 60);
+  const double min_rad = options.min_angle_deg * M_PI / 180;
+  const Eigen::Vector3d v = to_eigen(v_in);
+  std::vector<HalfSpace> out;
+  const size_t k = ring.size();
+  const size_t edges = options.closed_ring ? k : k - 1;
+  out.reserve(edges * 13);
+  for (size_t i = 0; i < edges; ++i) {
+    const Eigen::Vector3d p = to_eigen(ring[i]), q = to_eigen(ring[(i + 1) % k]);
+    const Eigen::Vector3d e = q - p;
+    // U and V: the angles at p and q stay <= 90°.
+    out.push_back(front_of(p, e));
+    out.push_back(front_of(q, -e));
+    // R: outside the Thales sphere of e, towards v.
+    const Eigen::Vector3d m = 0.5 * (p + q);
+    const Eigen::Vector3d towards_v = radial(Eigen::Vector3d(e.normalized()), v - m);
+    const Eigen::Vector3d dir =
+        (v - m).norm() > 0 ? Eigen::Vector3d((v - m).normalized()) : towards_v;
+    out.push_back(front_of(m + 0.5 * e.norm() * dir, dir));
+    if (min_rad <= 0) continue;
+    // θmin at p and q, and at v through the angles at p and q.
+    const double alpha_p = angle_between(v - p, e), alpha_q = angle_between(v - q, -e);
+    const double slack = std::max(0.0, (M_PI - min_rad) - alpha_p - alpha_q);
+    const double beta_p = std::min(M_PI / 2, alpha_p + 0.5 * slack);
+    const double beta_q = std::min(M_PI / 2, alpha_q + 0.5 * slack);
+    apex_constraints(p, e.normalized(), v, min_rad, beta_p, out);
+    apex_constraints(q, (-e).normalized(), v, min_rad, beta_q, out);
+  }
+  return out;
+}
+
+}  // namespace nonobtuse

@@ -1,0 +1,109 @@
+// Primal active-set QP in three variables (Nocedal & Wright, "Numerical
+// Optimization", 2nd ed., Algorithm 16.3). Seed 002 (Li & Zhang) solves the
+// same per-vertex QP with OOQP; three variables and a dozen half-spaces are
+// far below what an interior-point package is for, and an active-set method
+// keeps every iterate feasible, which is what guarantees the angle bound.
+#include "remesh/guaranteed/qp3.h"
+
+#include <Eigen/LU>
+
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+#include <limits>
+#include <ostream>
+
+namespace nonobtuse {
+
+Qp3Result solve_qp3(const Eigen::Matrix3d& H, const Eigen::Vector3d& g,
+                    const std::vector<HalfSpace>& constraints, const Eigen::Vector3d& x0,
+                    const Qp3Options& options) {
+  const int m = static_cast<int>(constraints.size());
+  // Tolerances scale with the data so that millimetres and metres behave alike.
+  const double scale_x = 1 + x0.norm();
+  const double tol = options.tolerance;
+  Eigen::Vector3d x = x0;
+  int working[3];
+  int k = 0;
+  std::vector<char> in_working(m, 0);
+  Qp3Result result;
+
+  // The working set starts empty: a constraint tight at x0 that the step
+  // would violate blocks with a zero step and joins then, which keeps the
+  // working set linearly independent.
+  for (int it = 0; it < options.max_iterations; ++it) {
+    result.iterations = it + 1;
+    // KKT system of the equality-constrained step; unused rows are identity.
+    Eigen::Matrix<double, 6, 6> K = Eigen::Matrix<double, 6, 6>::Zero();
+    Eigen::Matrix<double, 6, 1> rhs = Eigen::Matrix<double, 6, 1>::Zero();
+    K.topLeftCorner<3, 3>() = H;
+    rhs.head<3>() = -(H * x + g);
+    for (int r = 0; r < 3; ++r) {
+      if (r < k) {
+        const Eigen::Vector3d& a = constraints[working[r]].a;
+        K.block<1, 3>(3 + r, 0) = a.transpose();
+        K.block<3, 1>(0, 3 + r) = a;
+      } else {
+        K(3 + r, 3 + r) = 1;
+      }
+    }
+    const Eigen::Matrix<double, 6, 1> sol = K.fullPivLu().solve(rhs);
+    const Eigen::Vector3d p = sol.head<3>();
+    if (p.norm() <= tol * 1e3 * scale_x) {
+      // At the minimiser on the working set: drop the most negative multiplier.
+      int drop = -1;
+      double most_negative = -tol * 1e3 * (1 + g.norm() + (H * x).norm());
+      for (int r = 0; r < k; ++r) {
+        if (sol[3 + r] < most_negative) {
+          most_negative = sol[3 + r];
+          drop = r;
+        }
+      }
+      if (drop < 0) {
+        result.converged = true;
+        break;
+      }
+      in_working[working[drop]] = 0;
+      working[drop] = working[--k];
+      continue;
+    }
+    // Longest feasible step along p, blocked by the first constraint it meets.
+    double alpha = 1;
+    int blocking = -1;
+    for (int i = 0; i < m; ++i) {
+      if (in_working[i]) continue;
+      const double ap = constraints[i].a.dot(p);
+      if (ap <= tol * constraints[i].a.norm() * p.norm()) continue;
+      const double slack = std::max(0.0, constraints[i].b - constraints[i].a.dot(x));
+      const double step = slack / ap;
+      if (step < alpha) {
+        alpha = step;
+        blocking = i;
+      }
+    }
+    x += alpha * p;
+    if (blocking >= 0) {
+      assert(k < 3);  // a blocking a_i has a_i . p > 0 while a_w . p = 0 on the working set
+      if (k == 3) break;
+      working[k++] = blocking;
+      in_working[blocking] = 1;
+    }
+  }
+  result.x = x;
+  result.objective = 0.5 * x.dot(H * x) + g.dot(x);
+  for (int i = 0; i < m; ++i) {
+    const double slack = constraints[i].b - constraints[i].a.dot(x);
+    if (slack <= tol * 1e3 * (1 + std::abs(constraints[i].b) + constraints[i].a.norm() * scale_x))
+      result.active.push_back(i);
+  }
+  return result;
+}
+
+std::ostream& operator<<(std::ostream& os, const Qp3Result& r) {
+  os << "qp3: x = (" << r.x[0] << ", " << r.x[1] << ", " << r.x[2] << "), objective " << r.objective
+     << ", " << r.iterations << " iterations, " << (r.converged ? "converged" : "NOT converged")
+     << ", " << r.active.size() << " active";
+  return os;
+}
+
+}  // namespace nonobtuse
