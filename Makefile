@@ -2,7 +2,7 @@
 BUILD_DIR ?= build
 JOBS ?= $(shell nproc)
 
-.PHONY: deps build test asan format clean npm
+.PHONY: deps build test asan format clean npm fuzz
 
 deps:
 	@scripts/install-deps
@@ -14,8 +14,17 @@ build: deps
 	@cmake -S . -B $(BUILD_DIR) -DCMAKE_BUILD_TYPE=Release >/dev/null
 	@cmake --build $(BUILD_DIR) -j $(JOBS)
 
-test: build npm
+# The upload fuzzer (clang, libFuzzer) runs first for a bounded 60 s, so that
+# the main suite's ctest summary is what the run ends with.
+test: build npm fuzz
 	@cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS)
+
+FUZZ_DIR ?= build-fuzz
+fuzz: deps npm
+	@cmake -S . -B $(FUZZ_DIR) -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=Release \
+	  -DNONOBTUSE_BUILD_FUZZERS=ON -DNONOBTUSE_BUILD_BENCH=OFF >/dev/null
+	@cmake --build $(FUZZ_DIR) -j $(JOBS) --target fuzz_upload
+	@cd $(FUZZ_DIR) && ctest --output-on-failure -R fuzz_upload
 
 asan: deps npm
 	@cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=Asan -DNONOBTUSE_BUILD_BENCH=OFF >/dev/null
@@ -26,7 +35,7 @@ format:
 	@git ls-files '*.cpp' '*.h' | xargs clang-format -i
 
 clean:
-	rm -rf $(BUILD_DIR) build-asan
+	rm -rf $(BUILD_DIR) build-asan build-fuzz build-bench
 
 # The service with its embedded defaults (README's first command). Ctrl-C drains and stops it.
 .PHONY: serve
