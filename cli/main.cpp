@@ -47,7 +47,7 @@ remeshes every triangle primitive and writes OUTPUT in the format of its extensi
 
 options:
   -o, --output FILE        output file (required); .glb .gltf .obj .ply .off .stl
-  --method NAME            remeshing method: {methods} (default: none)
+  --method NAME            remeshing method: {methods} (default: local)
   --target-faces N         target face count for the whole file (default: keep the input's)
   --target-edge L          target edge length in mesh units (default: from the face count)
   --min-angle DEG          smallest allowed angle θmin (default: 30)

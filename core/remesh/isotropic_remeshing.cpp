@@ -162,7 +162,7 @@ struct VertexClass {
 
 class Remesher {
  public:
-  Remesher(TriMesh& mesh, const FeatureSet& features, const AabbTree& surface,
+  Remesher(TriMesh& mesh, OpenMesh::EPropHandleT<int32_t> curve, const AabbTree& surface,
            const CurveProjector& curves, const IsotropicOptions& options, IsotropicReport& report)
       : mesh_(mesh),
         surface_(surface),
@@ -171,15 +171,13 @@ class Remesher {
         length_(options.target_edge_length),
         lo2_(sqr(4.0 / 5.0 * options.target_edge_length)),
         hi2_(sqr(4.0 / 3.0 * options.target_edge_length)),
-        report_(report) {
+        report_(report),
+        curve_(curve) {
     mesh_.request_vertex_status();
     mesh_.request_edge_status();
     mesh_.request_halfedge_status();
     mesh_.request_face_status();
-    mesh_.add_property(curve_, "e:curve");
-    for (auto e : mesh_.edges()) mesh_.property(curve_, e) = features.edge_curve[e.idx()];
   }
-  ~Remesher() { mesh_.remove_property(curve_); }
   Remesher(const Remesher&) = delete;
   Remesher& operator=(const Remesher&) = delete;
 
@@ -720,8 +718,19 @@ TriangleMesh remesh_isotropic(const TriangleMesh& input, const IsotropicOptions&
       << static_cast<uint64_t>(kMaxPredictedFaces) << ")";
     throw std::invalid_argument(m.str());
   }
-  Remesher remesher(mesh, features, surface, curves, options, r);
-  remesher.reserve_for(area);
+  OpenMesh::EPropHandleT<int32_t> curve;
+  mesh.add_property(curve, "e:curve");
+  for (auto e : mesh.edges()) mesh.property(curve, e) = features.edge_curve[e.idx()];
+  remesh_isotropic_in_place(mesh, curve, surface, curves, options, progress, r, start);
+  return from_openmesh(mesh);
+}
+
+void remesh_isotropic_in_place(TriMesh& mesh, OpenMesh::EPropHandleT<int32_t> curve,
+                               const AabbTree& surface, const CurveProjector& curves,
+                               const IsotropicOptions& options, const ProgressFn& progress,
+                               IsotropicReport& r, std::chrono::steady_clock::time_point start) {
+  Remesher remesher(mesh, curve, surface, curves, options, r);
+  remesher.reserve_for(surface_area(mesh));
   for (int it = 0; it < options.iterations; ++it) {
     if (progress && !progress(static_cast<double>(it) / options.iterations, "isotropic")) {
       throw Cancelled();
@@ -738,7 +747,6 @@ TriangleMesh remesh_isotropic(const TriangleMesh& input, const IsotropicOptions&
     remesher.pass();
     r.iterations = it + 1;
   }
-  return from_openmesh(mesh);
 }
 
 double edge_length_for_faces(double area, uint64_t faces) {

@@ -2,9 +2,13 @@
 // `isotropic` method, and the initialisation of the `local` method.
 #pragma once
 
+#include "geometry/aabb_tree.h"
+#include "mesh/openmesh_convert.h"
 #include "mesh/triangle_mesh.h"
+#include "remesh/feature_detection.h"
 #include "remesh/remesh.h"
 
+#include <chrono>
 #include <cstddef>
 #include <cstdint>
 #include <iosfwd>
@@ -73,6 +77,19 @@ struct IsotropicReport {
 // gives an empty mesh. \pre finite positions, indices in range.
 TriangleMesh remesh_isotropic(const TriangleMesh& input, const IsotropicOptions& options,
                               const ProgressFn& progress = {}, IsotropicReport* report = nullptr);
+
+// The passes of remesh_isotropic on a halfedge mesh in place, for methods that
+// continue from its result (the local method). `curve` holds each edge's
+// curve id (FeatureSet::edge_curve, kNoCurve for a free edge) and is kept up
+// to date through every split, collapse and flip; `surface` and `curves` are
+// built from the input. The time budget counts from `start`. Throws Cancelled
+// like remesh_isotropic; does not validate options or check the face limit.
+// \pre mesh has no deleted elements; options.target_edge_length > 0.
+void remesh_isotropic_in_place(TriMesh& mesh, OpenMesh::EPropHandleT<int32_t> curve,
+                               const AabbTree& surface, const CurveProjector& curves,
+                               const IsotropicOptions& options, const ProgressFn& progress,
+                               IsotropicReport& report,
+                               std::chrono::steady_clock::time_point start);
 
 // The target edge length that gives about `faces` equilateral triangles on a
 // surface of this area: sqrt(4A / (sqrt(3) F)). 0 if faces == 0 or area <= 0.

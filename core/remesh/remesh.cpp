@@ -1,6 +1,8 @@
 #include "remesh/remesh.h"
 
+#include "io/input_error.h"
 #include "remesh/isotropic_remeshing.h"
+#include "remesh/local_remeshing.h"
 
 #include <cmath>
 
@@ -12,6 +14,8 @@ const char* to_string(RemeshMethod method) {
       return "none";
     case RemeshMethod::kIsotropic:
       return "isotropic";
+    case RemeshMethod::kLocal:
+      return "local";
   }
   return "unknown";
 }
@@ -19,11 +23,12 @@ const char* to_string(RemeshMethod method) {
 std::optional<RemeshMethod> parse_method(std::string_view name) {
   if (name == "none") return RemeshMethod::kNone;
   if (name == "isotropic") return RemeshMethod::kIsotropic;
+  if (name == "local") return RemeshMethod::kLocal;
   return std::nullopt;
 }
 
 std::vector<std::string> method_names() {
-  return {"none", "isotropic"};
+  return {"none", "isotropic", "local"};
 }
 
 void validate(const RemeshOptions& o) {
@@ -67,7 +72,17 @@ TriangleMesh run_isotropic(const TriangleMesh& input, const RemeshOptions& optio
   }
   if (!(iso.target_edge_length > 0)) return input;  // all faces have zero area: nothing to resample
   IsotropicReport r;
-  TriangleMesh out = remesh_isotropic(input, iso, progress, &r);
+  TriangleMesh out;
+  try {
+    out = remesh_isotropic(input, iso, progress, &r);
+  } catch (const std::invalid_argument& e) {
+    // to_openmesh's refusal is about the data, not the options: bad input
+    // (CLI exit 3, HTTP 4xx) like every other InputError.
+    if (std::string_view(e.what()).starts_with("non-manifold input")) {
+      throw InputError(InputErrorCode::kUnsupported, e.what());
+    }
+    throw;
+  }
   if (report) {
     report->warnings.insert(report->warnings.end(), r.warnings.begin(), r.warnings.end());
     report->stats["target_edge_length"] = iso.target_edge_length;
@@ -76,6 +91,57 @@ TriangleMesh run_isotropic(const TriangleMesh& input, const RemeshOptions& optio
     report->stats["collapses"] = static_cast<double>(r.collapses);
     report->stats["flips"] = static_cast<double>(r.flips);
     report->stats["feature_edges"] = static_cast<double>(r.feature_edges);
+  }
+  return out;
+}
+
+// Isotropic remeshing at L makes about this many times the faces an
+// equilateral tiling of the area would (measured on the shared meshes, after
+// the repairs): a face-count target shrinks L by its square root so that the
+// output lands near the requested count.
+constexpr double kFaceExcess = 1.13;
+
+TriangleMesh run_local(const TriangleMesh& input, const RemeshOptions& options,
+                       const ProgressFn& progress, MethodReport* report) {
+  if (input.empty()) return {};
+  LocalOptions local{.target_edge_length = options.target_edge_length,
+                     .min_angle_deg = options.min_angle_deg,
+                     .max_angle_deg = options.max_angle_deg,
+                     .feature_angle_deg = options.feature_angle_deg,
+                     .keep_size = options.keep_size,
+                     .time_budget_s = options.time_budget_s};
+  if (local.target_edge_length == 0 && !(options.keep_size && options.target_faces == 0)) {
+    const uint64_t faces = options.target_faces > 0 ? options.target_faces : input.triangles.size();
+    local.target_edge_length =
+        edge_length_for_faces(area_of(input), faces) * std::sqrt(kFaceExcess);
+    if (!(local.target_edge_length > 0)) return input;  // all faces have zero area
+  }
+  LocalReport r;
+  TriangleMesh out = remesh_local(input, local, progress, &r);
+  if (report) {
+    report->warnings.insert(report->warnings.end(), r.isotropic.warnings.begin(),
+                            r.isotropic.warnings.end());
+    report->warnings.insert(report->warnings.end(), r.warnings.begin(), r.warnings.end());
+    auto& st = report->stats;
+    st["target_edge_length"] = local.target_edge_length;
+    st["iterations"] = r.isotropic.iterations;
+    st["isotropic_splits"] = static_cast<double>(r.isotropic.splits);
+    st["isotropic_collapses"] = static_cast<double>(r.isotropic.collapses);
+    st["isotropic_flips"] = static_cast<double>(r.isotropic.flips);
+    st["feature_edges"] = static_cast<double>(r.isotropic.feature_edges);
+    st["rounds"] = r.rounds;
+    st["bad_faces_initial"] = static_cast<double>(r.bad_initial);
+    st["flips"] = static_cast<double>(r.flips);
+    st["relocations"] = static_cast<double>(r.relocations);
+    st["smoothing_moves"] = static_cast<double>(r.smoothing_moves);
+    st["splits"] = static_cast<double>(r.splits);
+    st["collapses"] = static_cast<double>(r.collapses);
+    st["repairs_evaluated"] = static_cast<double>(r.attempts);
+    st["obtuse_left"] = static_cast<double>(r.obtuse_left);
+    st["below_min_left"] = static_cast<double>(r.below_min_left);
+    st["boundary_below_min"] = static_cast<double>(r.boundary_below_min);
+    st["released_feature_edges"] = static_cast<double>(r.released_feature_edges);
+    st["stalled"] = r.stalled ? 1 : 0;
   }
   return out;
 }
@@ -93,6 +159,9 @@ TriangleMesh remesh(const TriangleMesh& input, const RemeshOptions& options,
       break;
     case RemeshMethod::kIsotropic:
       out = run_isotropic(input, options, progress, report);
+      break;
+    case RemeshMethod::kLocal:
+      out = run_local(input, options, progress, report);
       break;
   }
   if (progress && !progress(1.0, to_string(options.method))) throw Cancelled();

@@ -18,6 +18,7 @@ namespace nonobtuse {
 enum class RemeshMethod {
   kNone,       // decode, weld, report, encode: the pipeline without remeshing
   kIsotropic,  // Botsch-Kobbelt isotropic remeshing (remesh/isotropic_remeshing.h); no angle bound
+  kLocal,      // isotropic + obtuse-triangle elimination (remesh/local_remeshing.h): the default
 };
 
 const char* to_string(RemeshMethod method);
@@ -26,7 +27,7 @@ std::optional<RemeshMethod> parse_method(std::string_view name);
 std::vector<std::string> method_names();
 
 struct RemeshOptions {
-  RemeshMethod method = RemeshMethod::kNone;
+  RemeshMethod method = RemeshMethod::kLocal;
   double target_edge_length = 0;  // absolute, mesh units, > 0; 0 = from target_faces or the input
   uint64_t target_faces = 0;      // whole-document face count; 0 = keep about the input's
   double min_angle_deg = 30;      // θmin, degrees, in [0, 60]

@@ -1,0 +1,1206 @@
+// Obtuse triangle elimination by local operations, after "Obtuse Triangle
+// Elimination for Isotropic Remeshing" (seed 000: split the longest edge of
+// obtuse faces and flip to raise the new vertex's valence, collapse the edge
+// opposite small angles, valence flips and smoothing, in batches, until every
+// angle is inside (θmin, θmax)), with vertex placement inside the feasible
+// region of "Guaranteed nonobtuse remeshing" (seed 002): a vertex goes where
+// the worst angle of its star is best, not to the one-ring centroid.
+//
+// Why every repair is judged on the patch it rewrites, before it is applied:
+// a split or a collapse near faces that are already inside the bound easily
+// pushes one of them out, and the loop then chases its own tail. Accepting a
+// repair only if the worst margin of the patch does not get worse (and the
+// patch improves) makes the number of bad faces, weighted by how bad they are,
+// fall monotonically, so the rounds converge or stall, never cycle.
+//
+// Why the split is evaluated together with its flips: splitting an edge on
+// flat ground makes a valence-4 vertex whose two angles on each side sum to
+// 180°, so one of them is >= 90° whatever the position; only with one flip on
+// each side (valence 5 or 6) can the new vertex have all corners acute.
+//
+// Why positions are judged by angle margin in radians and accepted with a
+// small epsilon: the loop must make finite progress per accepted repair, or
+// a vertex could creep by 1e-15 per round until the round budget runs out.
+#include "remesh/local_remeshing.h"
+
+#include "geometry/aabb_tree.h"
+#include "io/input_error.h"
+#include "mesh/openmesh_convert.h"
+#include "remesh/feature_detection.h"
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <ostream>
+#include <sstream>
+#include <stdexcept>
+
+namespace nonobtuse {
+namespace {
+
+using OpenMesh::EdgeHandle;
+using OpenMesh::FaceHandle;
+using OpenMesh::HalfedgeHandle;
+using OpenMesh::VertexHandle;
+
+constexpr double kPi = std::numbers::pi;
+constexpr double kDegToRad = kPi / 180.0;
+constexpr double kInf = std::numeric_limits<double>::infinity();
+// A repair must raise the worst margin (or the total deficit) of its patch by
+// at least this (radians, ~6e-4°): finite progress per accepted repair.
+constexpr double kProgress = 1e-5;
+// Largest distance, in target lengths, of a rewritten face's centroid from the
+// input, unless the faces it replaces were further already: keeps the repairs
+// from cutting tips and thin parts (the Hausdorff bound).
+constexpr double kMaxFaceError = 0.25;
+// Largest distance, in target lengths, between the two diagonals of a flip
+// (the height of their tetrahedron): flipping across a bend cuts the shape.
+constexpr double kMaxFlipError = 0.1;
+// Largest distance, in target lengths, from a moved or removed vertex's old
+// place to the faces that replace its star (isotropic_remeshing's move limit).
+constexpr double kMaxMoveError = 0.1;
+// Pattern search: evaluations per placement, and the smallest step relative
+// to the first; beyond these the margin gained is below float32 noise.
+constexpr int kMaxEvaluations = 72;
+constexpr double kMinStepRatio = 1.0 / 256;
+// Seed 000 processes obtuse faces in batches of k; a round takes every bad
+// face once, and this many rounds with nothing accepted end the repairs.
+constexpr int kStallRounds = 2;
+// Radians (~0.06°): the least a round must take off the bad faces' total
+// deficit (when their number does not fall) to count as progress.
+constexpr double kRoundProgress = 1e-3;
+// Split variants (which ring edges to flip) tried with their neighbours moving.
+constexpr int kSplitVariants = 3;
+// Sweeps over a split's new vertex and its ring.
+constexpr int kRelaxSweeps = 3;
+// As remesh_isotropic: a length given in the wrong unit must fail fast.
+constexpr double kMaxPredictedFaces = 50e6;
+
+inline double sqr(double x) {
+  return x * x;
+}
+
+// Worst margin of a patch, and the sum of its faces' negative margins: the
+// second orders patches with the same worst face (e.g. the worst is stuck at
+// a boundary corner, and a repair fixes another face).
+struct Score {
+  double worst = kInf;
+  double deficit = 0;  // <= 0
+  bool valid = true;
+
+  void add(double margin) {
+    worst = std::min(worst, margin);
+    if (margin < 0) deficit += margin;
+  }
+};
+
+// Whether a is better than b by a finite step, and not worse in its worst face.
+inline bool better(const Score& a, const Score& b) {
+  if (!a.valid) return false;
+  if (!b.valid) return true;
+  if (a.worst > b.worst + kProgress) return true;
+  if (a.worst < b.worst - 1e-12) return false;
+  return a.deficit > b.deficit + kProgress;
+}
+
+// A face of the fan a repair would build around one vertex p: (p, b, c).
+struct StarFace {
+  Vec3 b, c;
+  Vec3 ref;        // unit normal the new face must agree with (the face it replaces)
+  Vec3 outer;      // normal of the face across (b, c), if it must not fold onto it
+  bool has_outer;  // false across a curve or the boundary, or if already folded
+  double lo;       // θmin + m for this face (lower near the boundary once relaxed)
+};
+
+struct VertexClass {
+  VertexKind kind = VertexKind::kFree;
+  int32_t curve = kNoCurve;
+};
+
+// Where a placed vertex may go: anywhere on the surface, along one curve, or nowhere.
+struct Site {
+  VertexKind kind = VertexKind::kFree;
+  int32_t curve = kNoCurve;
+  Vec3 normal{0, 0, 1};   // for the tangent plane of a free vertex
+  Vec3 tangent{1, 0, 0};  // along the curve of a curve vertex
+};
+
+class Repairer {
+ public:
+  Repairer(TriMesh& mesh, OpenMesh::EPropHandleT<int32_t> curve, const AabbTree& surface,
+           const CurveProjector& curves, const LocalOptions& options, double length,
+           LocalReport& report)
+      : mesh_(mesh),
+        curve_(curve),
+        surface_(surface),
+        curves_(curves),
+        length_(length),
+        hi2_(sqr(4.0 / 3.0 * length)),
+        lo_((options.min_angle_deg + options.angle_margin_deg) * kDegToRad),
+        hi_((options.max_angle_deg - options.angle_margin_deg) * kDegToRad),
+        lo_boundary_final_((std::min(options.boundary_min_angle_deg, options.min_angle_deg) +
+                            options.angle_margin_deg) *
+                           kDegToRad),
+        lo_boundary_(lo_),
+        report_(report) {
+    mesh_.request_vertex_status();
+    mesh_.request_edge_status();
+    mesh_.request_halfedge_status();
+    mesh_.request_face_status();
+  }
+
+  // Margin of face f against the current bound: < 0 means outside it.
+  double face_margin(FaceHandle f) const {
+    HalfedgeHandle h = mesh_.halfedge_handle(f);
+    const VertexHandle a = mesh_.from_vertex_handle(h), b = mesh_.to_vertex_handle(h);
+    const VertexHandle c = mesh_.to_vertex_handle(mesh_.next_halfedge_handle(h));
+    const bool boundary = mesh_.is_boundary(a) || mesh_.is_boundary(b) || mesh_.is_boundary(c);
+    return margin(point(a), point(b), point(c), boundary ? lo_boundary_ : lo_);
+  }
+
+  // Runs the repair rounds; returns false if stopped by `keep_going`.
+  template <class KeepGoing>
+  void run(int max_rounds, const KeepGoing& keep_going) {
+    candidates_.clear();
+    for (auto f : mesh_.faces()) candidates_.push_back(f);
+    int quiet_rounds = 0;
+    size_t best_count = std::numeric_limits<size_t>::max();
+    double best_deficit = -kInf;
+    for (int round = 0; round < max_rounds; ++round) {
+      collect_bad();
+      if (round == 0) report_.bad_initial = bad_.size();
+      if (bad_.empty()) return;
+      // Progress is judged on the whole set of bad faces: fewer of them, or
+      // less deficit in total. Single repairs always improve their patch, but
+      // by so little, near a face nothing can fix, that the rounds would
+      // otherwise run to the budget.
+      if (bad_.size() < best_count || deficit_ > best_deficit + kRoundProgress) {
+        best_count = std::min(best_count, bad_.size());
+        best_deficit = std::max(best_deficit, deficit_);
+        quiet_rounds = 0;
+      } else if (++quiet_rounds > kStallRounds) {
+        // Once θmin stalls next to the boundary, accept the boundary bound
+        // there and go on with what is left.
+        if (lo_boundary_ > lo_boundary_final_) {
+          lo_boundary_ = lo_boundary_final_;
+          quiet_rounds = 0;
+          best_count = std::numeric_limits<size_t>::max();
+          best_deficit = -kInf;
+          collect_bad();
+        } else if (release_features(false) > 0 || release_features(true) > 0) {
+          // A feature corner sharper than θmin (two feature lines meeting at
+          // 20°, or scan noise) cannot be triangulated within the bound along
+          // its lines: let the feature go where a face is stuck, its own
+          // feature edges first, then those around its vertices.
+          quiet_rounds = 0;
+          best_count = std::numeric_limits<size_t>::max();
+          best_deficit = -kInf;
+          collect_bad();
+        } else {
+          report_.stalled = true;
+          return;
+        }
+        if (bad_.empty()) return;
+      }
+      if (!keep_going(round, bad_.size())) {
+        report_.out_of_budget = true;
+        return;
+      }
+      report_.rounds = round + 1;
+      changed_.clear();
+      const bool deep = quiet_rounds > 0;
+      for (FaceHandle f : bad_) {
+        if (mesh_.status(f).deleted() || face_margin(f) >= 0) continue;
+        repair(f, deep);
+      }
+      // Still-bad faces, plus every face a repair rewrote, are the next
+      // round's candidates: a face no repair touched cannot have changed.
+      candidates_ = bad_;
+      candidates_.insert(candidates_.end(), changed_.begin(), changed_.end());
+    }
+    collect_bad();
+    if (!bad_.empty()) report_.out_of_budget = true;
+  }
+
+ private:
+  // Drops the feature (not boundary) edges of the bad faces, or with
+  // `around`, every feature edge at their vertices; returns how many.
+  size_t release_features(bool around) {
+    size_t released = 0;
+    auto release = [&](HalfedgeHandle g) {
+      const EdgeHandle e = mesh_.edge_handle(g);
+      if (curve(e) == kNoCurve || mesh_.is_boundary(e)) return;
+      set_curve(e, kNoCurve);
+      ++released;
+      if (!mesh_.is_boundary(g)) changed_.push_back(mesh_.face_handle(g));
+      if (!mesh_.is_boundary(opp(g))) changed_.push_back(mesh_.face_handle(opp(g)));
+    };
+    for (FaceHandle f : bad_) {
+      HalfedgeHandle h = mesh_.halfedge_handle(f);
+      for (int i = 0; i < 3; ++i, h = next(h)) {
+        if (around) {
+          for_outgoing(from(h), release);
+        } else {
+          release(h);
+        }
+      }
+    }
+    report_.released_feature_edges += released;
+    candidates_.insert(candidates_.end(), changed_.begin(), changed_.end());
+    return released;
+  }
+
+  size_t accepted() const {
+    return report_.flips + report_.relocations + report_.splits + report_.collapses +
+           report_.smoothing_moves;
+  }
+
+  const Vec3& point(VertexHandle v) const { return mesh_.point(v); }
+  int32_t curve(EdgeHandle e) const { return mesh_.property(curve_, e); }
+  int32_t curve_of(HalfedgeHandle h) const { return curve(mesh_.edge_handle(h)); }
+  void set_curve(EdgeHandle e, int32_t c) { mesh_.property(curve_, e) = c; }
+  VertexHandle to(HalfedgeHandle h) const { return mesh_.to_vertex_handle(h); }
+  VertexHandle from(HalfedgeHandle h) const { return mesh_.from_vertex_handle(h); }
+  HalfedgeHandle next(HalfedgeHandle h) const { return mesh_.next_halfedge_handle(h); }
+  HalfedgeHandle opp(HalfedgeHandle h) const { return mesh_.opposite_halfedge_handle(h); }
+
+  // Outgoing halfedges of v, in circulator order (as isotropic_remeshing's
+  // Outgoing, without the smart circulators' checks).
+  template <class F>
+  void for_outgoing(VertexHandle v, const F& f) const {
+    const HalfedgeHandle start = mesh_.halfedge_handle(v);
+    if (!start.is_valid()) return;
+    HalfedgeHandle h = start;
+    do {
+      f(h);
+      h = next(opp(h));
+    } while (h != start);
+  }
+
+  double margin(const Vec3& a, const Vec3& b, const Vec3& c, double lo) const {
+    const Vec3 ab = b - a, ac = c - a, bc = c - b;
+    const double cross = (ab % ac).norm();  // the same at every corner: 2 * area
+    const double A = std::atan2(cross, ab | ac);
+    const double B = std::atan2(cross, -(ab | bc));
+    const double C = kPi - A - B;
+    return std::min(std::min({A, B, C}) - lo, hi_ - std::max({A, B, C}));
+  }
+
+  double face_lo(bool boundary) const { return boundary ? lo_boundary_ : lo_; }
+
+  static Vec3 face_normal(const Vec3& a, const Vec3& b, const Vec3& c) { return (b - a) % (c - a); }
+  Vec3 face_normal(FaceHandle f) const {
+    const HalfedgeHandle h = mesh_.halfedge_handle(f);
+    return face_normal(point(from(h)), point(to(h)), point(to(next(h))));
+  }
+  static Vec3 unit(const Vec3& v) {
+    const double n = v.norm();
+    return n > 0 ? v / n : v;
+  }
+
+  void add_face_score(FaceHandle f, Score& s) const { s.add(face_margin(f)); }
+
+  VertexClass classify(VertexHandle v) const {
+    int count = 0;
+    int32_t first = kNoCurve;
+    bool same = true;
+    for_outgoing(v, [&](HalfedgeHandle h) {
+      const int32_t c = curve_of(h);
+      if (c == kNoCurve) return;
+      if (count++ == 0) {
+        first = c;
+      } else if (c != first) {
+        same = false;
+      }
+    });
+    if (count == 0) return {VertexKind::kFree, kNoCurve};
+    if (count == 2 && same) return {VertexKind::kCurve, first};
+    return {VertexKind::kCorner, kNoCurve};
+  }
+
+  // --- the fan of a repair and where to put its centre ----------------------
+
+  // Adds the fan face on ring halfedge g (b -> c), which today belongs to one
+  // of the faces the repair replaces.
+  void add_star_face(HalfedgeHandle g, bool centre_on_boundary) {
+    StarFace s;
+    const VertexHandle vb = from(g), vc = to(g);
+    s.b = point(vb);
+    s.c = point(vc);
+    s.ref = unit(face_normal(mesh_.face_handle(g)));
+    const HalfedgeHandle o = opp(g);
+    s.has_outer = false;
+    if (!mesh_.is_boundary(o) && curve_of(g) == kNoCurve) {
+      s.outer = face_normal(mesh_.face_handle(o));
+      s.has_outer = (s.outer | s.ref) > 0;
+    }
+    s.lo = face_lo(centre_on_boundary || mesh_.is_boundary(vb) || mesh_.is_boundary(vc));
+    star_.push_back(s);
+  }
+
+  // Score of the fan around p; invalid if a face turns over or folds onto its
+  // outer neighbour, or (max_edge2 > 0) a fan edge is longer than allowed.
+  Score evaluate(const Vec3& p, double max_edge2 = 0) const {
+    Score s;
+    for (const StarFace& f : star_) {
+      const Vec3 n = face_normal(p, f.b, f.c);
+      if ((n | f.ref) <= 0 || (f.has_outer && (n | f.outer) <= 0)) {
+        s.valid = false;
+        return s;
+      }
+      if (max_edge2 > 0 && (f.b - p).sqrnorm() > max_edge2) {
+        s.valid = false;
+        return s;
+      }
+      s.add(margin(p, f.b, f.c, f.lo));
+    }
+    return s;
+  }
+
+  Vec3 project(const Site& site, const Vec3& q, const Vec3& fallback) const {
+    switch (site.kind) {
+      case VertexKind::kCorner:
+        return fallback;
+      case VertexKind::kCurve:
+        return curves_.closest_point(site.curve, q);
+      case VertexKind::kFree:
+        break;
+    }
+    ClosestPoint cp = surface_.closest_point(q, sqr(2 * length_));
+    if (!(cp.sqr_distance < kInf)) cp = surface_.closest_point(q);
+    return cp.point;
+  }
+
+  // Pattern search for the best centre of star_, from `x` (already on its
+  // site); returns the best point and its score.
+  Vec3 place(const Site& site, Vec3 x, Score& best, double max_edge2 = 0) const {
+    best = evaluate(x, max_edge2);
+    if (site.kind == VertexKind::kCorner || star_.empty()) return x;
+    double radius = 0;
+    for (const StarFace& f : star_) radius += (f.b - x).norm();
+    radius /= static_cast<double>(star_.size());
+    // Free vertices search 8 directions of the tangent plane, turned by the
+    // golden angle at each step: a fixed compass stalls on the ridges of a
+    // max-min objective, where the improving directions form a narrow cone.
+    Vec3 t1(0, 0, 0), t2(0, 0, 0);
+    if (site.kind == VertexKind::kFree) {
+      const Vec3 n = site.normal;
+      t1 = unit(std::abs(n[0]) < 0.6 ? Vec3(1, 0, 0) % n : Vec3(0, 1, 0) % n);
+      t2 = n % t1;
+    }
+    std::array<Vec3, 8> dirs;
+    int ndirs = 0;
+    double turn = 0;
+    auto make_dirs = [&] {
+      ndirs = 0;
+      if (site.kind == VertexKind::kCurve) {
+        dirs[ndirs++] = site.tangent;
+        dirs[ndirs++] = -site.tangent;
+        return;
+      }
+      for (int i = 0; i < 8; ++i) {
+        const double phi = turn + i * (kPi / 4);
+        dirs[ndirs++] = std::cos(phi) * t1 + std::sin(phi) * t2;
+      }
+      turn += 2.399963229728653;  // the golden angle
+    };
+    double step = 0.25 * radius;
+    const double min_step = step * kMinStepRatio;
+    int evaluations = 1;
+    while (step > min_step && evaluations < kMaxEvaluations) {
+      make_dirs();
+      Vec3 best_q = x;
+      Score best_s = best;
+      for (int i = 0; i < ndirs; ++i) {
+        const Vec3 q = project(site, x + step * dirs[i], x);
+        const Score s = evaluate(q, max_edge2);
+        ++evaluations;
+        if (better(s, best_s)) {
+          best_s = s;
+          best_q = q;
+        }
+      }
+      if (better(best_s, best)) {
+        best = best_s;
+        x = best_q;
+      } else {
+        step *= 0.5;
+      }
+    }
+    return x;
+  }
+
+  // The better of the current score and the fan's centroid as a start.
+  Vec3 start_point(const Site& site, const Vec3& x, double max_edge2) const {
+    if (site.kind != VertexKind::kFree || star_.empty()) return x;
+    Vec3 centroid(0, 0, 0);
+    for (const StarFace& f : star_) centroid += f.b + f.c;
+    centroid /= 2.0 * static_cast<double>(star_.size());
+    const Vec3 q = project(site, centroid, x);
+    return better(evaluate(q, max_edge2), evaluate(x, max_edge2)) ? q : x;
+  }
+
+  // Whether the fan around p stays close to the input: every face centroid
+  // within kMaxFaceError L, or no further than the worst of `old_faces`.
+  bool close_to_input(const Vec3& p, const std::vector<FaceHandle>& old_faces) const {
+    const double limit2 = sqr(kMaxFaceError * length_);
+    double worst = 0;
+    for (const StarFace& f : star_) {
+      const Vec3 m = (p + f.b + f.c) / 3.0;
+      worst = std::max(worst, surface_.closest_point(m).sqr_distance);
+    }
+    if (worst <= limit2) return true;
+    double before = 0;
+    for (FaceHandle f : old_faces) {
+      const HalfedgeHandle h = mesh_.halfedge_handle(f);
+      const Vec3 m = (point(from(h)) + point(to(h)) + point(to(next(h)))) / 3.0;
+      before = std::max(before, surface_.closest_point(m).sqr_distance);
+    }
+    return worst <= before;
+  }
+
+  // Whether the fan around p still passes within kMaxMoveError L of `old`, a
+  // point of the input the repair moves or removes (a vertex's old place):
+  // the face check above is one-sided, and a tip whose vertex slides down
+  // stays far from the output although every new face is close to the input.
+  bool covers(const Vec3& p, const Vec3& old) const {
+    const double limit2 = sqr(kMaxMoveError * length_);
+    for (const StarFace& f : star_) {
+      if ((closest_point_on_triangle(old, p, f.b, f.c) - old).sqrnorm() <= limit2) return true;
+    }
+    return false;
+  }
+
+  Site site_of(VertexHandle v, const VertexClass& k) const {
+    Site s;
+    s.kind = k.kind;
+    s.curve = k.curve;
+    Vec3 n(0, 0, 0);
+    Vec3 ends[2];
+    int count = 0;
+    for_outgoing(v, [&](HalfedgeHandle h) {
+      if (!mesh_.is_boundary(h)) n += face_normal(mesh_.face_handle(h));
+      if (curve_of(h) != kNoCurve && count < 2) ends[count++] = point(to(h));
+    });
+    s.normal = unit(n);
+    if (k.kind == VertexKind::kCurve && count == 2) s.tangent = unit(ends[1] - ends[0]);
+    return s;
+  }
+
+  void note_changed(VertexHandle v) {
+    for_outgoing(v, [&](HalfedgeHandle h) {
+      if (!mesh_.is_boundary(h)) changed_.push_back(mesh_.face_handle(h));
+    });
+  }
+
+  // --- repairs --------------------------------------------------------------
+
+  // Moves v to the best place in its feasible region, if that improves its star.
+  bool relocate(VertexHandle v, bool smoothing = false) {
+    const VertexClass k = classify(v);
+    if (k.kind == VertexKind::kCorner) return false;
+    ++report_.attempts;
+    star_.clear();
+    old_faces_.clear();
+    const bool on_boundary = mesh_.is_boundary(v);
+    for_outgoing(v, [&](HalfedgeHandle h) {
+      if (mesh_.is_boundary(h)) return;
+      add_star_face(next(h), on_boundary);
+      old_faces_.push_back(mesh_.face_handle(h));
+    });
+    const Vec3 p = point(v);
+    const Score before = evaluate(p);
+    const Site site = site_of(v, k);
+    Score after;
+    const Vec3 x = place(site, start_point(site, p, 0), after);
+    if (!better(after, before) || !close_to_input(x, old_faces_) || !covers(x, p)) return false;
+    if (is_journaling_) journal_.emplace_back(v, p);
+    mesh_.set_point(v, x);
+    note_changed(v);
+    ++(smoothing ? report_.smoothing_moves : report_.relocations);
+    return true;
+  }
+
+  // Flips e if the two faces' worst margin improves (Delaunay-like maximin).
+  bool flip_if_better(EdgeHandle e) {
+    if (curve(e) != kNoCurve || mesh_.is_boundary(e) || !mesh_.is_flip_ok(e)) return false;
+    ++report_.attempts;
+    const HalfedgeHandle h = mesh_.halfedge_handle(e, 0), o = mesh_.halfedge_handle(e, 1);
+    const VertexHandle a = from(h), b = to(h), c = to(next(h)), d = to(next(o));
+    const Vec3 &pa = point(a), &pb = point(b), &pc = point(c), &pd = point(d);
+    Score before, after;
+    add_face_score(mesh_.face_handle(h), before);
+    add_face_score(mesh_.face_handle(o), before);
+    const bool ba = mesh_.is_boundary(a), bb = mesh_.is_boundary(b);
+    const bool bc = mesh_.is_boundary(c), bd = mesh_.is_boundary(d);
+    // Faces (a, b, c), (b, a, d) become (a, d, c), (d, b, c).
+    after.add(margin(pa, pd, pc, face_lo(ba || bd || bc)));
+    after.add(margin(pd, pb, pc, face_lo(bd || bb || bc)));
+    if (!better(after, before)) return false;
+    const Vec3 n0 = face_normal(pa, pb, pc), n1 = face_normal(pb, pa, pd);
+    const Vec3 m0 = face_normal(pa, pd, pc), m1 = face_normal(pd, pb, pc);
+    const Vec3 n = n0 + n1;
+    if ((m0 | n) <= 0 || (m1 | n) <= 0 || (m0 | m1) <= 0) return false;
+    // Height of tetrahedron (a, b, c, d) between its diagonals: what the flip
+    // takes off or adds to the shape.
+    const Vec3 cross = (pb - pa) % (pd - pc);
+    const double cn = cross.norm();
+    if (cn > 0 && std::abs((pc - pa) | cross) / cn > kMaxFlipError * length_) return false;
+    mesh_.flip(e);
+    changed_.push_back(mesh_.face_handle(h));
+    changed_.push_back(mesh_.face_handle(o));
+    ++report_.flips;
+    return true;
+  }
+
+  // Splits the longest edge of obtuse face f (the edge opposite its largest
+  // angle), flipping up to one edge of each new face pair outwards so that the
+  // new vertex gets valence 5 or 6, and places the vertex optimally; keeps the
+  // best of these variants if it beats the faces it replaces.
+  bool split_obtuse(FaceHandle f) {
+    HalfedgeHandle h = longest_halfedge(f);
+    const EdgeHandle e = mesh_.edge_handle(h);
+    const int32_t cid = curve(e);
+    const HalfedgeHandle o = opp(h);
+    const bool one_side = mesh_.is_boundary(o);
+    const VertexHandle a = from(h), b = to(h), c = to(next(h));
+    const VertexHandle d = one_side ? VertexHandle() : to(next(o));
+    // Ring halfedges of the two (or one) faces, in order around the new vertex.
+    std::array<HalfedgeHandle, 4> ring{next(h), next(next(h)), HalfedgeHandle(), HalfedgeHandle()};
+    int nring = 2;
+    if (!one_side) {
+      ring[2] = next(o);
+      ring[3] = next(next(o));
+      nring = 4;
+    }
+    std::array<bool, 4> expandable{};
+    std::array<VertexHandle, 4> outer;
+    for (int i = 0; i < nring; ++i) {
+      const HalfedgeHandle g = ring[i];
+      if (curve_of(g) != kNoCurve || mesh_.is_boundary(opp(g))) continue;
+      outer[i] = to(next(opp(g)));
+      expandable[i] = outer[i] != a && outer[i] != b && outer[i] != c && outer[i] != d;
+    }
+    const bool centre_boundary = one_side || (cid != kNoCurve && mesh_.is_boundary(e));
+    Site site;
+    site.kind = cid != kNoCurve ? VertexKind::kCurve : VertexKind::kFree;
+    site.curve = cid;
+    site.tangent = unit(point(b) - point(a));
+    site.normal =
+        unit(face_normal(f) + (one_side ? Vec3(0, 0, 0) : face_normal(mesh_.face_handle(o))));
+    const Vec3 mid = 0.5 * (point(a) + point(b));
+    const Vec3 start = project(site, mid, mid);
+
+    // Variants: a bit per ring halfedge, set = flip it outwards.
+    struct Variant {
+      unsigned mask;
+      Score score;
+    };
+    std::array<Variant, 16> variants;
+    int nvariants = 0;
+    const unsigned full = (1u << nring) - 1;
+    for (unsigned mask = 0; mask <= full; ++mask) {
+      bool ok = true;
+      for (int i = 0; i < nring && ok; ++i) {
+        if ((mask >> i & 1) == 0) continue;
+        if (!expandable[i]) ok = false;
+        for (int j = 0; j < i && ok; ++j) {
+          if ((mask >> j & 1) && outer[j] == outer[i]) ok = false;
+        }
+      }
+      if (!ok) continue;
+      build_split_star(ring, nring, mask, centre_boundary);
+      Score s;
+      place_quick(site, start, s);
+      variants[nvariants++] = {mask, s};
+    }
+    if (nvariants == 0) return false;
+    std::stable_sort(variants.begin(), variants.begin() + nvariants,
+                     [](const Variant& x, const Variant& y) { return better(x.score, y.score); });
+    Score before;
+    add_face_score(f, before);
+    if (!one_side) add_face_score(mesh_.face_handle(o), before);
+    Score best;
+    best.valid = false;
+    unsigned best_mask = 0;
+    Vec3 best_x = start;
+    for (int k = 0; k < std::min(nvariants, 3); ++k) {
+      if (!variants[k].score.valid) break;
+      build_split_star(ring, nring, variants[k].mask, centre_boundary);
+      Score var_before = before;
+      for (int i = 0; i < nring; ++i) {
+        if (variants[k].mask >> i & 1) add_face_score(mesh_.face_handle(opp(ring[i])), var_before);
+      }
+      ++report_.attempts;
+      Score s;
+      const Vec3 x = place(site, start_point(site, start, 0), s);
+      if (!better(s, var_before)) continue;
+      if (!best.valid || better(s, best)) {
+        best = s;
+        best_mask = variants[k].mask;
+        best_x = x;
+      }
+    }
+    if (best.valid) {
+      build_split_star(ring, nring, best_mask, centre_boundary);
+      old_faces_.clear();
+      old_faces_.push_back(f);
+      if (!one_side) old_faces_.push_back(mesh_.face_handle(o));
+      for (int i = 0; i < nring; ++i) {
+        if (best_mask >> i & 1) old_faces_.push_back(mesh_.face_handle(opp(ring[i])));
+      }
+      if (close_to_input(best_x, old_faces_)) {
+        const VertexHandle v = apply_split(e, cid, ring, nring, best_mask, best_x);
+        note_changed(v);
+        ++report_.splits;
+        return true;
+      }
+    }
+    // The new vertex alone cannot do it: its neighbours must give way too.
+    // Split, let the new vertex and its ring move (each move improving its
+    // own star), and keep the result only if the whole region got better;
+    // otherwise undo it exactly (flips are involutions, and collapsing the new
+    // vertex into a restores the edge).
+    std::array<std::pair<VertexHandle, VertexHandle>, 4> ring_ends;
+    for (int i = 0; i < nring; ++i) ring_ends[i] = {from(ring[i]), to(ring[i])};
+    for (int k = 0; k < std::min(nvariants, kSplitVariants); ++k) {
+      if (!variants[k].score.valid) break;
+      const unsigned mask = variants[k].mask;
+      if (k > 0) {  // an undo rebuilt the faces: find the ring again
+        for (int i = 0; i < nring; ++i) {
+          ring[i] = mesh_.find_halfedge(ring_ends[i].first, ring_ends[i].second);
+        }
+      }
+      region_.assign({a, b, c});
+      if (!one_side) region_.push_back(d);
+      for (int i = 0; i < nring; ++i) {
+        if (mask >> i & 1) region_.push_back(outer[i]);
+      }
+      const Score region_before = score_around(region_);
+      build_split_star(ring, nring, mask, centre_boundary);
+      Score s;
+      const Vec3 x = place(site, start_point(site, start, 0), s);
+      if (!s.valid) continue;
+      ++report_.attempts;
+      const size_t saved_relocations = report_.relocations;
+      journal_.clear();
+      is_journaling_ = true;
+      const VertexHandle v = apply_split(e, cid, ring, nring, mask, x);
+      for (int sweep = 0; sweep < kRelaxSweeps; ++sweep) {
+        relocate(v);
+        for (VertexHandle r : region_) relocate(r);
+      }
+      relocate(v);
+      is_journaling_ = false;
+      region_.push_back(v);
+      const Score region_after = score_around(region_);
+      if (better(region_after, region_before)) {
+        note_changed(v);
+        for (VertexHandle r : region_) note_changed(r);
+        report_.relocations = saved_relocations;
+        ++report_.splits;
+        ++report_.split_relaxations;
+        return true;
+      }
+      report_.relocations = saved_relocations;
+      undo_split(v);
+      region_.pop_back();
+      for (VertexHandle r : region_) note_changed(r);
+    }
+    return false;
+  }
+
+  // Splits e at x with the ring halfedges in `mask` flipped outwards; returns
+  // the new vertex. The flipped edges are remembered for undo_split.
+  VertexHandle apply_split(EdgeHandle e, int32_t cid, const std::array<HalfedgeHandle, 4>& ring,
+                           int nring, unsigned mask, const Vec3& x) {
+    // The edges to flip are named by their vertices, which the split keeps.
+    std::array<std::pair<VertexHandle, VertexHandle>, 4> pairs;
+    int npairs = 0;
+    for (int i = 0; i < nring; ++i) {
+      if (mask >> i & 1) pairs[npairs++] = {from(ring[i]), to(ring[i])};
+    }
+    const HalfedgeHandle h = mesh_.halfedge_handle(e, 0);
+    const VertexHandle a = from(h);
+    split_new_end_ = a;
+    const VertexHandle v = mesh_.add_vertex(x);
+    mesh_.split(e, v);  // e now joins v and to(h); a new edge joins v and a
+    for_outgoing(v, [&](HalfedgeHandle g) { set_curve(mesh_.edge_handle(g), kNoCurve); });
+    if (cid != kNoCurve) {
+      set_curve(e, cid);
+      set_curve(mesh_.edge_handle(mesh_.find_halfedge(v, a)), cid);
+    }
+    flipped_.clear();
+    for (int i = 0; i < npairs; ++i) {
+      const HalfedgeHandle g = mesh_.find_halfedge(pairs[i].first, pairs[i].second);
+      const EdgeHandle fe = mesh_.edge_handle(g);
+      if (mesh_.is_flip_ok(fe)) {
+        mesh_.flip(fe);
+        flipped_.push_back(fe);
+      }
+    }
+    return v;
+  }
+
+  // Collapsing v into the end its new edge joins removes that edge and keeps
+  // the split edge's handle (and curve) for the restored edge.
+  void undo_split(VertexHandle v) {
+    for (auto it = journal_.rbegin(); it != journal_.rend(); ++it) {
+      mesh_.set_point(it->first, it->second);
+    }
+    for (auto it = flipped_.rbegin(); it != flipped_.rend(); ++it) mesh_.flip(*it);
+    mesh_.collapse(mesh_.find_halfedge(v, split_new_end_));
+  }
+
+  Score score_around(const std::vector<VertexHandle>& vs) {
+    faces_.clear();
+    for (VertexHandle v : vs) {
+      for_outgoing(v, [&](HalfedgeHandle h) {
+        if (!mesh_.is_boundary(h)) faces_.push_back(mesh_.face_handle(h));
+      });
+    }
+    std::sort(faces_.begin(), faces_.end());
+    faces_.erase(std::unique(faces_.begin(), faces_.end()), faces_.end());
+    Score s;
+    for (FaceHandle f : faces_) add_face_score(f, s);
+    return s;
+  }
+
+  // A quick look at a variant: its score at the start point and a few steps.
+  void place_quick(const Site& site, const Vec3& start, Score& s) const {
+    s = evaluate(start);
+    const Vec3 q = start_point(site, start, 0);
+    const Score t = evaluate(q);
+    if (better(t, s)) s = t;
+  }
+
+  void build_split_star(const std::array<HalfedgeHandle, 4>& ring, int nring, unsigned mask,
+                        bool centre_boundary) {
+    star_.clear();
+    for (int i = 0; i < nring; ++i) {
+      if (mask >> i & 1) {
+        const HalfedgeHandle o = opp(ring[i]);
+        add_star_face(next(o), centre_boundary);
+        add_star_face(next(next(o)), centre_boundary);
+      } else {
+        add_star_face(ring[i], centre_boundary);
+      }
+    }
+  }
+
+  HalfedgeHandle longest_halfedge(FaceHandle f) const {
+    HalfedgeHandle h = mesh_.halfedge_handle(f), best = h;
+    double longest = -1;
+    for (int i = 0; i < 3; ++i, h = next(h)) {
+      const double l = (point(to(h)) - point(from(h))).sqrnorm();
+      if (l > longest) {
+        longest = l;
+        best = h;
+      }
+    }
+    return best;
+  }
+
+  bool may_remove(const VertexClass& k, EdgeHandle e) const {
+    if (k.kind == VertexKind::kFree) return true;
+    return k.kind == VertexKind::kCurve && curve(e) != kNoCurve;
+  }
+
+  static bool is_cap_corner(const Vec3& p, const Vec3& q, const Vec3& r) {
+    const Vec3 a = q - p, b = r - p;
+    return (a | b) < -0.8660254037844386 * a.norm() * b.norm();
+  }
+
+  // As in isotropic_remeshing: two constrained edges merge only around a cap.
+  bool merge_ok(HalfedgeHandle lost, HalfedgeHandle kept) const {
+    if (curve_of(lost) == kNoCurve || curve_of(kept) == kNoCurve) return true;
+    if (mesh_.is_boundary(mesh_.edge_handle(lost)) || mesh_.is_boundary(mesh_.edge_handle(kept))) {
+      return false;
+    }
+    return is_cap_corner(point(to(lost)), point(from(kept)), point(from(lost)));
+  }
+
+  // OpenMesh's is_collapse_ok without its allocation (as isotropic_remeshing).
+  bool link_condition_ok(HalfedgeHandle h) {
+    const HalfedgeHandle o = opp(h);
+    const VertexHandle v0 = to(o), v1 = to(h);
+    VertexHandle vl, vr;
+    if (!mesh_.is_boundary(h)) {
+      const HalfedgeHandle h1 = next(h), h2 = next(h1);
+      vl = to(h1);
+      if (mesh_.is_boundary(opp(h1)) && mesh_.is_boundary(opp(h2))) return false;
+    }
+    if (!mesh_.is_boundary(o)) {
+      const HalfedgeHandle o1 = next(o), o2 = next(o1);
+      vr = to(o1);
+      if (mesh_.is_boundary(opp(o1)) && mesh_.is_boundary(opp(o2))) return false;
+    }
+    if (vl == vr) return false;
+    ring_.clear();
+    for_outgoing(v0, [&](HalfedgeHandle g) { ring_.push_back(to(g)); });
+    bool ok = true;
+    for_outgoing(v1, [&](HalfedgeHandle g) {
+      const VertexHandle w = to(g);
+      if (w == vl || w == vr) return;
+      if (std::find(ring_.begin(), ring_.end(), w) != ring_.end()) ok = false;
+    });
+    if (!ok) return false;
+    return !(mesh_.is_boundary(v0) && mesh_.is_boundary(v1) && !mesh_.is_boundary(h) &&
+             !mesh_.is_boundary(o));
+  }
+
+  // Collapses an edge of face f (shortest first) into one optimally placed
+  // vertex, if that beats the faces of both ends.
+  bool collapse_small(FaceHandle f) {
+    std::array<HalfedgeHandle, 3> hs;
+    HalfedgeHandle h = mesh_.halfedge_handle(f);
+    for (int i = 0; i < 3; ++i, h = next(h)) hs[i] = h;
+    auto len = [&](HalfedgeHandle g) { return (point(to(g)) - point(from(g))).sqrnorm(); };
+    std::sort(hs.begin(), hs.end(), [&](HalfedgeHandle x, HalfedgeHandle y) {
+      const double lx = len(x), ly = len(y);
+      return lx != ly ? lx < ly : x.idx() < y.idx();
+    });
+    for (HalfedgeHandle g : hs) {
+      if (try_collapse(g)) return true;
+    }
+    return false;
+  }
+
+  bool try_collapse(HalfedgeHandle h) {
+    const EdgeHandle e = mesh_.edge_handle(h);
+    VertexHandle v0 = from(h), v1 = to(h);
+    const VertexClass k0 = classify(v0), k1 = classify(v1);
+    // Remove v0 into v1 (OpenMesh's collapse(h)); prefer removing the freer end.
+    if (!may_remove(k0, e)) {
+      if (!may_remove(k1, e)) return false;
+      h = opp(h);
+      std::swap(v0, v1);
+    }
+    const VertexClass kept = classify(v1);
+    if (!link_condition_ok(h)) return false;
+    const HalfedgeHandle o = opp(h);
+    if (!mesh_.is_boundary(h) && !merge_ok(mesh_.prev_halfedge_handle(h), next(h))) return false;
+    if (!mesh_.is_boundary(o) && !merge_ok(next(o), mesh_.prev_halfedge_handle(o))) return false;
+    ++report_.attempts;
+    star_.clear();
+    old_faces_.clear();
+    const bool centre_boundary = mesh_.is_boundary(v0) || mesh_.is_boundary(v1);
+    Score before;
+    for (VertexHandle w : {v0, v1}) {
+      const VertexHandle other = w == v0 ? v1 : v0;
+      for_outgoing(w, [&](HalfedgeHandle g) {
+        if (mesh_.is_boundary(g)) return;
+        const FaceHandle fg = mesh_.face_handle(g);
+        const bool shared = to(g) == other || to(next(g)) == other;
+        if (shared && w == v1) return;  // counted once, from v0
+        old_faces_.push_back(fg);
+        add_face_score(fg, before);
+        if (!shared) add_star_face(next(g), centre_boundary);
+      });
+    }
+    Site site = site_of(v1, kept);
+    if (kept.kind == VertexKind::kFree) {
+      Vec3 n(0, 0, 0);
+      for (FaceHandle fo : old_faces_) n += face_normal(fo);
+      site.normal = unit(n);
+    }
+    const Vec3 mid = kept.kind == VertexKind::kCorner
+                         ? point(v1)
+                         : project(site, 0.5 * (point(v0) + point(v1)), point(v1));
+    Score at_mid = evaluate(mid, hi2_), at_v1 = evaluate(point(v1), hi2_);
+    Vec3 x0 = better(at_mid, at_v1) ? mid : point(v1);
+    Score after;
+    const Vec3 x = place(site, start_point(site, x0, hi2_), after, hi2_);
+    if (!better(after, before) || !close_to_input(x, old_faces_)) return false;
+    if (!covers(x, point(v0)) || !covers(x, point(v1))) return false;
+    auto merge = [&](HalfedgeHandle lost, HalfedgeHandle keep) {
+      if (curve_of(keep) == kNoCurve) set_curve(mesh_.edge_handle(keep), curve_of(lost));
+    };
+    if (!mesh_.is_boundary(h)) merge(mesh_.prev_halfedge_handle(h), next(h));
+    if (!mesh_.is_boundary(o)) merge(next(o), mesh_.prev_halfedge_handle(o));
+    mesh_.collapse(h);
+    mesh_.set_point(v1, x);
+    note_changed(v1);
+    ++report_.collapses;
+    return true;
+  }
+
+  // Seed 000's order for one bad face: cheap flips and moves first, then the
+  // split (obtuse) or collapse (small angle); in a deep round, first move the
+  // vertices around the face to make room.
+  void repair(FaceHandle f, bool deep) {
+    std::array<VertexHandle, 3> vs;
+    std::array<EdgeHandle, 3> es;
+    HalfedgeHandle h = mesh_.halfedge_handle(f);
+    for (int i = 0; i < 3; ++i, h = next(h)) {
+      vs[i] = from(h);
+      es[i] = mesh_.edge_handle(h);
+    }
+    const bool obtuse = is_obtuse_face(f);
+    if (obtuse) {
+      if (flip_if_better(mesh_.edge_handle(longest_halfedge(f)))) return;
+    } else {
+      for (EdgeHandle e : es) {
+        if (flip_if_better(e)) return;
+      }
+    }
+    if (deep) {
+      // Neighbours of the face's vertices give way first (their stars may only
+      // get better), so the face's own vertices have room to move.
+      neighbours_.clear();
+      for (VertexHandle v : vs) {
+        for_outgoing(v, [&](HalfedgeHandle g) { neighbours_.push_back(to(g)); });
+      }
+      std::sort(neighbours_.begin(), neighbours_.end());
+      neighbours_.erase(std::unique(neighbours_.begin(), neighbours_.end()), neighbours_.end());
+      for (VertexHandle n : neighbours_) {
+        if (n != vs[0] && n != vs[1] && n != vs[2]) relocate(n, true);
+      }
+    }
+    bool moved = false;
+    for (VertexHandle v : vs) {
+      if (mesh_.status(f).deleted()) return;
+      if (relocate(v)) moved = true;
+      if (face_margin(f) >= 0) return;
+    }
+    if (moved && !deep) return;
+    if (obtuse) {
+      split_obtuse(f);
+    } else if (!collapse_small(f)) {
+      // A small angle in a face that is also nearly obtuse can still go by
+      // splitting the long edge.
+      split_obtuse(f);
+    }
+  }
+
+  bool is_obtuse_face(FaceHandle f) const {
+    const HalfedgeHandle h = mesh_.halfedge_handle(f);
+    const Vec3 &a = point(from(h)), &b = point(to(h)), &c = point(to(next(h)));
+    return margin(a, b, c, -kInf) < 0;
+  }
+
+  void collect_bad() {
+    std::sort(candidates_.begin(), candidates_.end());
+    candidates_.erase(std::unique(candidates_.begin(), candidates_.end()), candidates_.end());
+    bad_.clear();
+    deficit_ = 0;
+    for (FaceHandle f : candidates_) {
+      if (mesh_.status(f).deleted()) continue;
+      const double m = face_margin(f);
+      if (m < 0) {
+        bad_.push_back(f);
+        deficit_ += m;
+      }
+    }
+  }
+
+  TriMesh& mesh_;
+  OpenMesh::EPropHandleT<int32_t> curve_;
+  const AabbTree& surface_;
+  const CurveProjector& curves_;
+  const double length_, hi2_;
+  const double lo_, hi_, lo_boundary_final_;
+  double lo_boundary_;
+  LocalReport& report_;
+  std::vector<StarFace> star_;
+  std::vector<FaceHandle> old_faces_, candidates_, bad_, changed_, faces_;
+  std::vector<VertexHandle> ring_, neighbours_, region_;
+  std::vector<EdgeHandle> flipped_;
+  std::vector<std::pair<VertexHandle, Vec3>> journal_;
+  bool is_journaling_ = false;
+  double deficit_ = 0;  // sum of the bad faces' margins, from collect_bad
+  VertexHandle split_new_end_;
+};
+
+void validate(const LocalOptions& o) {
+  auto require = [](bool ok, const char* what) {
+    if (!ok) throw std::invalid_argument(std::string("local remeshing: ") + what);
+  };
+  require(std::isfinite(o.target_edge_length) && o.target_edge_length >= 0 &&
+              (o.keep_size || o.target_edge_length > 0),
+          "target edge length must be a finite number > 0");
+  require(o.min_angle_deg >= 0 && o.min_angle_deg <= 60, "min angle must be in [0, 60] degrees");
+  require(o.max_angle_deg >= 60 && o.max_angle_deg <= 180,
+          "max angle must be in [60, 180] degrees");
+  require(o.feature_angle_deg >= 0 && o.feature_angle_deg <= 180,
+          "feature angle must be in [0, 180] degrees");
+  require(o.isotropic_iterations >= 0, "isotropic iterations must be >= 0");
+  require(o.max_rounds >= 0, "rounds must be >= 0");
+  require(o.time_budget_s >= 0 && std::isfinite(o.time_budget_s),
+          "time budget must be >= 0 seconds");
+  require(o.angle_margin_deg >= 0 && o.angle_margin_deg <= 1,
+          "angle margin must be in [0, 1] degrees");
+  require(o.boundary_min_angle_deg >= 0 && o.boundary_min_angle_deg <= 60,
+          "boundary min angle must be in [0, 60] degrees");
+}
+
+double mean_edge_length(const TriMesh& mesh) {
+  double sum = 0;
+  size_t n = 0;
+  for (auto e : mesh.edges()) {
+    const HalfedgeHandle h = mesh.halfedge_handle(e, 0);
+    sum += (mesh.point(mesh.to_vertex_handle(h)) - mesh.point(mesh.from_vertex_handle(h))).norm();
+    ++n;
+  }
+  return n > 0 ? sum / static_cast<double>(n) : 0;
+}
+
+double angle_deg(const Vec3& p, const Vec3& q, const Vec3& r) {
+  const Vec3 a = q - p, b = r - p;
+  return std::atan2((a % b).norm(), a | b) / kDegToRad;
+}
+
+// Final counts against the working bound, per face.
+void count_left(const TriMesh& mesh, const LocalOptions& o, LocalReport& r) {
+  const double lo = o.min_angle_deg + o.angle_margin_deg;
+  const double hi = o.max_angle_deg - o.angle_margin_deg;
+  const double lo_b = std::min(o.boundary_min_angle_deg, o.min_angle_deg) + o.angle_margin_deg;
+  r.obtuse_left = r.below_min_left = r.boundary_below_min = r.below_boundary_min = 0;
+  r.min_angle_deg = 180;
+  r.max_angle_deg = 0;
+  for (auto f : mesh.faces()) {
+    const auto h = mesh.halfedge_handle(f);
+    const auto a = mesh.from_vertex_handle(h), b = mesh.to_vertex_handle(h);
+    const auto c = mesh.to_vertex_handle(mesh.next_halfedge_handle(h));
+    const Vec3 &pa = mesh.point(a), &pb = mesh.point(b), &pc = mesh.point(c);
+    const double A = angle_deg(pa, pb, pc), B = angle_deg(pb, pc, pa), C = angle_deg(pc, pa, pb);
+    const double mn = std::min({A, B, C}), mx = std::max({A, B, C});
+    r.min_angle_deg = std::min(r.min_angle_deg, mn);
+    r.max_angle_deg = std::max(r.max_angle_deg, mx);
+    if (mx > hi) ++r.obtuse_left;
+    if (mn < lo) {
+      ++r.below_min_left;
+      if (mesh.is_boundary(a) || mesh.is_boundary(b) || mesh.is_boundary(c)) {
+        ++r.boundary_below_min;
+        if (mn < lo_b) ++r.below_boundary_min;
+      }
+    }
+  }
+  if (mesh.n_faces() == 0) r.min_angle_deg = r.max_angle_deg = 0;
+  r.bound_met =
+      r.obtuse_left == 0 && r.below_min_left == r.boundary_below_min && r.below_boundary_min == 0;
+}
+
+}  // namespace
+
+TriangleMesh remesh_local(const TriangleMesh& input, const LocalOptions& options,
+                          const ProgressFn& progress, LocalReport* report) {
+  const auto start = std::chrono::steady_clock::now();
+  validate(options);
+  LocalReport local;
+  LocalReport& r = report ? *report : local;
+  r = {};
+  if (input.triangles.empty()) return {};
+
+  ConversionReport conversion;
+  TriMesh mesh;
+  try {
+    mesh = to_openmesh(input, &conversion);
+  } catch (const std::invalid_argument& e) {
+    throw InputError(InputErrorCode::kUnsupported, e.what());
+  }
+  if (conversion.unreferenced_vertices > 0) {
+    r.warnings.push_back(std::to_string(conversion.unreferenced_vertices) +
+                         " unreferenced vertices dropped");
+  }
+  if (conversion.repeated_index_faces > 0) {
+    r.warnings.push_back(std::to_string(conversion.repeated_index_faces) +
+                         " faces with a repeated vertex index dropped");
+  }
+  if (mesh.n_faces() == 0) return {};
+
+  double length = options.target_edge_length;
+  if (length == 0) length = mean_edge_length(mesh);
+  if (!(length > 0)) return from_openmesh(mesh);  // every edge has zero length
+
+  const double area = [&] {
+    double sum = 0;
+    for (const Triangle& t : input.triangles) {
+      const Vec3& a = input.positions[t[0]];
+      sum += 0.5 * ((input.positions[t[1]] - a) % (input.positions[t[2]] - a)).norm();
+    }
+    return sum;
+  }();
+  if (area / (std::sqrt(3.0) / 4.0 * length * length) > kMaxPredictedFaces) {
+    std::ostringstream m;
+    m << "local remeshing: target edge length " << length << " would make more than "
+      << static_cast<uint64_t>(kMaxPredictedFaces) << " faces";
+    throw std::invalid_argument(m.str());
+  }
+
+  const FeatureSet features = detect_features(
+      mesh, {.feature_angle_deg = options.feature_angle_deg, .min_curve_length = length});
+  const CurveProjector curves(mesh, features);
+  const AabbTree surface(input);
+  OpenMesh::EPropHandleT<int32_t> curve;
+  mesh.add_property(curve, "e:curve");
+  for (auto e : mesh.edges()) mesh.property(curve, e) = features.edge_curve[e.idx()];
+
+  auto elapsed = [&] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  };
+  if (!options.keep_size && options.isotropic_iterations > 0) {
+    const IsotropicOptions iso{.target_edge_length = length,
+                               .iterations = options.isotropic_iterations,
+                               .feature_angle_deg = options.feature_angle_deg,
+                               .time_budget_s = options.time_budget_s};
+    ProgressFn iso_progress;
+    if (progress) {
+      iso_progress = [&](double f, std::string_view stage) { return progress(0.5 * f, stage); };
+    }
+    r.isotropic.feature_edges = features.feature_edges;
+    r.isotropic.pruned_feature_edges = features.pruned_edges;
+    r.isotropic.boundary_edges = features.boundary_edges;
+    r.isotropic.corners = features.corners;
+    remesh_isotropic_in_place(mesh, curve, surface, curves, iso, iso_progress, r.isotropic, start);
+  }
+
+  if (progress && !progress(0.5, "local")) throw Cancelled();
+  Repairer repairer(mesh, curve, surface, curves, options, length, r);
+  repairer.run(options.max_rounds, [&](int round, size_t bad) {
+    if (progress) {
+      // Bad faces fall roughly geometrically; report rounds on a saturating scale.
+      const double f = 0.5 + 0.5 * (1.0 - 1.0 / (1.0 + 0.1 * round));
+      if (!progress(f, "local")) throw Cancelled();
+    }
+    (void)bad;
+    return !(options.time_budget_s > 0 && elapsed() > options.time_budget_s);
+  });
+  count_left(mesh, options, r);
+  if (!r.bound_met) {
+    std::ostringstream w;
+    w << "angle bound not met: " << r.obtuse_left << " faces over "
+      << options.max_angle_deg - options.angle_margin_deg << "°, " << r.below_min_left << " below "
+      << options.min_angle_deg + options.angle_margin_deg << "° (" << r.boundary_below_min
+      << " touching the boundary, " << r.below_boundary_min << " of them below "
+      << options.boundary_min_angle_deg << "°) after " << r.rounds << " rounds"
+      << (r.out_of_budget ? " (budget ran out)"
+          : r.stalled     ? " (stalled)"
+                          : "");
+    r.warnings.push_back(w.str());
+  } else if (r.boundary_below_min > 0) {
+    std::ostringstream w;
+    w << r.boundary_below_min << " faces touching the boundary have an angle below "
+      << options.min_angle_deg << "° (all >= " << options.boundary_min_angle_deg << "°)";
+    r.warnings.push_back(w.str());
+  }
+  return from_openmesh(mesh);
+}
+
+std::ostream& operator<<(std::ostream& os, const LocalReport& r) {
+  os << r.isotropic << "; local: " << r.rounds << " rounds, " << r.bad_initial
+     << " bad faces at start, " << r.flips << " flips, " << r.relocations << " relocations, "
+     << r.smoothing_moves << " smoothing moves, " << r.splits << " splits, " << r.collapses
+     << " collapses (" << r.attempts << " evaluated); left: " << r.obtuse_left << " obtuse, "
+     << r.below_min_left << " below min (" << r.boundary_below_min << " at the boundary, "
+     << r.below_boundary_min << " below the boundary bound); angles [" << r.min_angle_deg << "°, "
+     << r.max_angle_deg << "°]" << (r.stalled ? ", stalled" : "")
+     << (r.out_of_budget ? ", out of budget" : "");
+  for (const std::string& w : r.warnings) os << "; " << w;
+  return os;
+}
+
+}  // namespace nonobtuse

@@ -1,0 +1,103 @@
+// The `local` method: isotropic remeshing followed by obtuse-triangle
+// elimination by local operations (seed 000), so that every angle of the
+// output lies inside [θmin, θmax] (default [30°, 90°]).
+#pragma once
+
+#include "mesh/triangle_mesh.h"
+#include "remesh/isotropic_remeshing.h"
+#include "remesh/remesh.h"
+
+#include <cstddef>
+#include <iosfwd>
+#include <string>
+#include <vector>
+
+namespace nonobtuse {
+
+struct LocalOptions {
+  // Absolute, mesh units, > 0; no default unless keep_size, where 0 means the
+  // input's mean edge length (it bounds collapses and scales tolerances).
+  double target_edge_length = 0;
+  double min_angle_deg = 30;      // θmin, degrees, [0, 60]; default 30
+  double max_angle_deg = 90;      // θmax, degrees, [60, 180]; default 90
+  double feature_angle_deg = 60;  // degrees, [0, 180]: dihedral > this => feature; 180 = none
+  // Start from the input itself (post-process another tool's mesh) instead of
+  // an isotropic remesh at the target length; default off.
+  bool keep_size = false;
+  int isotropic_iterations = 5;  // passes of the initialisation, >= 0; default 5
+  int max_rounds = 200;          // repair rounds, >= 0; default 200
+  double time_budget_s = 0;      // wall clock for the whole call, seconds, >= 0; 0 = none
+  // Degrees, [0, 1], default 0.01: the repairs aim at [θmin + m, θmax - m], so
+  // that rounding positions to float32 (~1e-5° on these meshes) cannot push
+  // an angle across the bound.
+  double angle_margin_deg = 0.01;
+  // Degrees, [0, θmin], default 20: the smallest angle accepted, once the
+  // repairs stall, in a face with a vertex on the boundary (a boundary that
+  // turns sharply cannot always be met at θmin without leaving it).
+  double boundary_min_angle_deg = 20;
+};
+
+struct LocalReport {
+  IsotropicReport isotropic;  // the initialisation (empty with keep_size)
+  int rounds = 0;             // repair rounds run
+  size_t bad_initial = 0;     // faces outside the working bound before the repairs
+  size_t flips = 0, relocations = 0, splits = 0, collapses = 0;  // accepted repairs
+  size_t split_relaxations = 0;  // splits kept only together with moves of their ring
+  size_t smoothing_moves = 0;    // neighbours moved to make room for a stalled face
+  size_t attempts = 0;           // repairs evaluated (accepted or not)
+  // Feature edges given up where a face stayed outside the bound (a feature
+  // corner sharper than θmin, noise curves on scans); never boundary edges.
+  size_t released_feature_edges = 0;
+  // What is left, against the working bound [θmin + m, θmax - m]:
+  size_t obtuse_left = 0;         // faces with an angle over θmax - m
+  size_t below_min_left = 0;      // faces with an angle below θmin + m
+  size_t boundary_below_min = 0;  // ... of which touch the boundary (accepted down to 20°)
+  size_t below_boundary_min = 0;  // boundary faces below boundary_min_angle_deg + m
+  double min_angle_deg = 0, max_angle_deg = 0;  // over the output, double precision
+  bool bound_met = false;      // no face over θmax - m, none below θmin + m off the boundary,
+                               // none below boundary_min_angle_deg + m on it
+  bool stalled = false;        // the last round changed nothing and faces were left
+  bool out_of_budget = false;  // rounds or time ran out first
+  std::vector<std::string> warnings;
+};
+
+// Remeshes `input` (seed 000): an isotropic remesh at target_edge_length
+// (remesh_isotropic), or the input itself with keep_size, then rounds of
+// targeted repairs of the faces outside [θmin + m, θmax - m] until none is
+// left, a round changes nothing, or the rounds or the time budget run out:
+// - an obtuse face: flip its longest edge, else move one of its vertices,
+//   else split its longest edge and flip one or two edges of the new vertex's
+//   star (raising its valence) with the new vertex placed optimally;
+// - a face with a small angle: flip, move, else collapse one of its edges
+//   into an optimally placed vertex;
+// - a face none of these helps: move the vertices around it first (making room
+//   in their feasible regions, seed 002), then retry.
+// A move places a vertex where the worst margin min(angle - θmin, θmax - angle)
+// over its star is largest (pattern search in the tangent plane, every
+// candidate projected onto the input surface, or onto its curve). Every
+// repair is evaluated before it is applied and kept only if the worst margin
+// of the faces it replaces does not get worse and the patch gets better; it
+// never turns a face over, folds two faces onto each other, breaks
+// manifoldness, moves a curve (feature or boundary) off itself, moves a corner,
+// makes an edge longer than 4/3 L by collapsing, or takes a face further than
+// 0.1 L off the input (unless it was already). So faces that are inside the
+// bound stay inside it, and the repairs converge.
+//
+// Features and boundaries are kept exactly as remesh_isotropic keeps them.
+// Where the repairs stall (a feature corner sharper than θmin, a boundary
+// that turns too sharply), faces outside the bound are left and listed in the
+// report's counts, with a warning. Same input and options, same output, bit
+// for bit.
+//
+// Throws std::invalid_argument for options out of range or a target length
+// that would make more than 50 million faces; InputError (kUnsupported) for
+// input that is not an oriented 2-manifold (see to_openmesh: edges with more
+// than two faces, bow-tie vertices, inconsistent orientation); throws Cancelled when `progress`
+// (called between rounds) returns false. Empty input gives an empty mesh. \pre finite positions,
+// indices in range.
+TriangleMesh remesh_local(const TriangleMesh& input, const LocalOptions& options,
+                          const ProgressFn& progress = {}, LocalReport* report = nullptr);
+
+std::ostream& operator<<(std::ostream& os, const LocalReport& r);
+
+}  // namespace nonobtuse
