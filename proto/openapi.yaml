@@ -336,7 +336,7 @@ components:
     Method:
       name: method
       in: query
-      schema: {type: string, default: none}
+      schema: {type: string, default: local}
       description: remeshing method; GET /readyz lists the methods this server knows
     TargetFaces:
       name: target_faces
