@@ -31,6 +31,7 @@
 #include "remesh/isotropic_remeshing.h"
 
 #include "geometry/aabb_tree.h"
+#include "io/input_error.h"
 #include "mesh/openmesh_convert.h"
 #include "remesh/feature_detection.h"
 
@@ -729,6 +730,21 @@ void remesh_isotropic_in_place(TriMesh& mesh, OpenMesh::EPropHandleT<int32_t> cu
                                const AabbTree& surface, const CurveProjector& curves,
                                const IsotropicOptions& options, const ProgressFn& progress,
                                IsotropicReport& r, std::chrono::steady_clock::time_point start) {
+  if (options.iterations > 0) {
+    // Splitting long edges down to 4/3 L adds about len / L vertices per edge
+    // before any collapse runs: on a needle (an edge far longer than the
+    // surface is wide, e.g. one corrupt coordinate) that is unbounded even
+    // when the area predicts few faces.
+    double splits = 0;
+    for (auto e : mesh.edges()) splits += mesh.calc_edge_length(e) / options.target_edge_length;
+    if (!(2 * splits <= kMaxPredictedFaces)) {
+      std::ostringstream m;
+      m << "the input's edges are too long for target edge length " << options.target_edge_length
+        << ": splitting them would make about " << 2 * splits << " faces (limit "
+        << static_cast<uint64_t>(kMaxPredictedFaces) << "); is a coordinate corrupt?";
+      throw InputError(InputErrorCode::kTooLarge, m.str());
+    }
+  }
   Remesher remesher(mesh, curve, surface, curves, options, r);
   remesher.reserve_for(surface_area(mesh));
   for (int it = 0; it < options.iterations; ++it) {

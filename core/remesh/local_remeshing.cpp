@@ -1029,6 +1029,7 @@ void validate(const LocalOptions& o) {
           "feature angle must be in [0, 180] degrees");
   require(o.isotropic_iterations >= 0, "isotropic iterations must be >= 0");
   require(o.max_rounds >= 0, "rounds must be >= 0");
+  require(o.max_attempts_per_face > 0, "repair attempts per face must be > 0");
   require(o.time_budget_s >= 0 && std::isfinite(o.time_budget_s),
           "time budget must be >= 0 seconds");
   require(o.angle_margin_deg >= 0 && o.angle_margin_deg <= 1,
@@ -1159,6 +1160,8 @@ TriangleMesh remesh_local(const TriangleMesh& input, const LocalOptions& options
   }
 
   if (progress && !progress(0.5, "local")) throw Cancelled();
+  const double attempt_budget =
+      std::max(50000.0, options.max_attempts_per_face * static_cast<double>(mesh.n_faces()));
   Repairer repairer(mesh, curve, surface, curves, options, length, r);
   repairer.run(options.max_rounds, [&](int round, size_t bad) {
     if (progress) {
@@ -1167,6 +1170,7 @@ TriangleMesh remesh_local(const TriangleMesh& input, const LocalOptions& options
       if (!progress(f, "local")) throw Cancelled();
     }
     (void)bad;
+    if (r.attempts > attempt_budget) return false;
     return !(options.time_budget_s > 0 && elapsed() > options.time_budget_s);
   });
   count_left(mesh, options, r);

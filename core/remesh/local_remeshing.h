@@ -26,7 +26,12 @@ struct LocalOptions {
   bool keep_size = false;
   int isotropic_iterations = 5;  // passes of the initialisation, >= 0; default 5
   int max_rounds = 200;          // repair rounds, >= 0; default 200
-  double time_budget_s = 0;      // wall clock for the whole call, seconds, >= 0; 0 = none
+  // Repairs evaluated per face of the mesh the repairs start from, > 0;
+  // default 20, and at least 50,000 in all (the shared meshes need at most 2
+  // per face): bounds the work on inputs nothing can fix, e.g. needles whose
+  // apex is far below θmin.
+  double max_attempts_per_face = 20;
+  double time_budget_s = 0;  // wall clock for the whole call, seconds, >= 0; 0 = none
   // Degrees, [0, 1], default 0.01: the repairs aim at [θmin + m, θmax - m], so
   // that rounding positions to float32 (~1e-5° on these meshes) cannot push
   // an angle across the bound.

@@ -194,7 +194,7 @@ TEST(LocalRemeshing, RightTrianglesOfAFlatGridAreFixedInPlace) {
   const TriangleMesh out = remesh_local(in, {.keep_size = true}, {}, &r);
   EXPECT_EQ(r.bad_initial, in.triangles.size());
   // Every face within [30°, 90°]; a few along the straight boundary keep an
-  // exact 90° (outside the working margin, see the disabled test below).
+  // exact 90° (outside the working margin).
   EXPECT_EQ(count_outside(out), 0u) << r;
   const MeshQuality qi = measure_quality(in), qo = measure_quality(out);
   expect_valid_topology(qi, qo);
@@ -203,12 +203,12 @@ TEST(LocalRemeshing, RightTrianglesOfAFlatGridAreFixedInPlace) {
   EXPECT_NEAR(qo.bbox_max[1], 1, 1e-12);
 }
 
-// Known stall: a 90° corner of the boundary held by a single face (its angle
-// there is the corner's, exactly 90°, outside [30.01°, 89.99°]). Splitting the
-// diagonal opposite it gives the corner two faces, but the new vertex and its
-// ring then get stuck at about -0.015° of margin; the same happens at the
-// sharp corners of the bunny's base (see the report).
-TEST(LocalRemeshing, DISABLED_SingleFaceRightCornerOfTheBoundaryIsFixed) {
+// A 90° corner of the boundary held by a single face (its angle there is the
+// corner's, exactly 90°, outside [30.01°, 89.99°]): splitting the diagonal
+// opposite it gives the corner two faces, and the new vertex and its ring move
+// until every face is inside the bound. (The bunny's base still stalls: there
+// a 23.6° corner sits 0.25 L from a reflex one, see the bunny case below.)
+TEST(LocalRemeshing, SingleFaceRightCornerOfTheBoundaryIsFixed) {
   const TriangleMesh in = right_grid(8, 1.0, true);
   LocalReport r;
   const TriangleMesh out = remesh_local(in, {.keep_size = true}, {}, &r);
@@ -296,6 +296,8 @@ struct SharedCase {
 // grows linearly with it near tips and creases), i.e. 1.25 x CGAL x scale.
 std::vector<SharedCase> shared_cases() {
   return {
+      // Not the bound: a 23.6° corner of the base 0.25 L from a reflex corner
+      // leaves one face at 90.006° (a boundary vertex between them has two faces).
       {"stanford-bunny", 1, 1.25 * 0.280, false},
       {"spot", 1, 1.25 * 1.156},
       {"fandisk", 1, 0.3},

@@ -123,7 +123,11 @@ describe('jobs', () => {
     assert.ok(done.finished_at >= done.started_at && done.started_at >= done.created_at);
     assert.ok(done.expires_at > done.finished_at);
     assert.deepEqual(validate('run_report', done.report), []);
-    assert.equal(done.report.output.faces, 5856);
+    // The default method is local: the input's face count within 10 %, every angle in bound.
+    assert.equal(done.report.method, 'local');
+    assert.equal(done.report.bound_met, true);
+    assert.equal(done.report.output.obtuse_triangles, 0);
+    assert.ok(Math.abs(done.report.output.faces - 5856) <= 586, `${done.report.output.faces} faces`);
 
     const rep = await request(`${server.url}${done.links.report}`);
     assert.equal(rep.status, 200);

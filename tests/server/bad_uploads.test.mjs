@@ -106,7 +106,9 @@ test('a thousand mutated GLBs never get a 5xx', async () => {
     const flips = 1 + Math.floor(rand() * 4);
     for (let k = 0; k < flips; ++k) b[Math.floor(rand() * b.length)] = Math.floor(rand() * 256);
     const cut = rand() < 0.2 ? Math.floor(rand() * b.length) : b.length;
-    const r = await submit(server, b.subarray(0, cut), { type: 'application/octet-stream' });
+    // method=none: this is about the decoders; how long the remeshers may take on
+    // hostile geometry is bounded by the per-job time limit, tested in lifecycle.
+    const r = await submit(server, b.subarray(0, cut), { type: 'application/octet-stream', query: 'method=none' });
     counts[r.status] = (counts[r.status] ?? 0) + 1;
     assert.ok(r.status === 202 || (r.status >= 400 && r.status < 500), `mutation ${i}: ${r.status} ${r.text().slice(0, 200)}`);
     if (r.status === 202) {

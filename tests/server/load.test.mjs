@@ -41,7 +41,8 @@ test('8 clients x 25 uploads of spot.draco.glb: every accepted job succeeds and 
       jobIds.add(accepted.id);
       const done = await waitJob(server, accepted.id, { timeoutMs: 60_000 });
       assert.equal(done.status, 'succeeded', JSON.stringify(done.error));
-      assert.equal(done.report.output.faces, 5856);
+      assert.equal(done.report.bound_met, true, `client ${c} upload ${i}: bound not met`);
+      assert.ok(Math.abs(done.report.output.faces - 5856) <= 586, `${done.report.output.faces} faces`);
       const res = await request(`${server.url}/v1/jobs/${accepted.id}/result`);
       assert.equal(res.status, 200);
       const f = path.join(dir, `${c}-${i}.glb`);
