@@ -9,7 +9,7 @@ inline std::string shared_mesh(const std::string& name) {
   return std::string(NONOBTUSE_SHARED_MESHES) + "/" + name;
 }
 
-inline const char* kSharedModels[] = {"stanford-bunny", "spot",   "fandisk",
-                                      "rocker-arm",     "homer",  "cheburashka"};
+inline const char* kSharedModels[] = {"stanford-bunny", "spot",  "fandisk",
+                                      "rocker-arm",     "homer", "cheburashka"};
 
 }  // namespace nonobtuse::test
