@@ -6,6 +6,7 @@
 // writes them.
 #include "remesh/local_remeshing.h"
 
+#include "fixtures.h"
 #include "geometry/aabb_tree.h"
 #include "io/input_error.h"
 #include "io/mesh_document.h"
@@ -30,34 +31,7 @@
 namespace nonobtuse {
 namespace {
 
-TriangleMesh icosphere(int levels) {
-  const double t = (1 + std::sqrt(5.0)) / 2;
-  TriangleMesh m;
-  m.positions = {{-1, t, 0},  {1, t, 0},  {-1, -t, 0}, {1, -t, 0}, {0, -1, t},  {0, 1, t},
-                 {0, -1, -t}, {0, 1, -t}, {t, 0, -1},  {t, 0, 1},  {-t, 0, -1}, {-t, 0, 1}};
-  m.triangles = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11},
-                 {1, 5, 9},  {5, 11, 4}, {11, 10, 2}, {10, 7, 6}, {7, 1, 8},
-                 {3, 9, 4},  {3, 4, 2},  {3, 2, 6},   {3, 6, 8},  {3, 8, 9},
-                 {4, 9, 5},  {2, 4, 11}, {6, 2, 10},  {8, 6, 7},  {9, 8, 1}};
-  for (int l = 0; l < levels; ++l) {
-    std::map<std::pair<uint32_t, uint32_t>, uint32_t> mid;
-    auto midpoint = [&](uint32_t a, uint32_t b) {
-      auto [it, inserted] =
-          mid.try_emplace(std::minmax(a, b), static_cast<uint32_t>(m.positions.size()));
-      if (inserted) m.positions.push_back(0.5 * (m.positions[a] + m.positions[b]));
-      return it->second;
-    };
-    std::vector<Triangle> next;
-    for (const Triangle& f : m.triangles) {
-      const uint32_t ab = midpoint(f[0], f[1]), bc = midpoint(f[1], f[2]),
-                     ca = midpoint(f[2], f[0]);
-      next.insert(next.end(), {{f[0], ab, ca}, {f[1], bc, ab}, {f[2], ca, bc}, {ab, bc, ca}});
-    }
-    m.triangles = std::move(next);
-  }
-  for (Vec3& p : m.positions) p.normalize();
-  return m;
-}
+using test::icosphere;
 
 // n x n cells of [0, size]^2 at z = 0, all split along the same diagonal
 // (but for the two cells at the square's corners that the diagonal misses,
