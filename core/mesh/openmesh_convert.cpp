@@ -6,6 +6,8 @@
 // pass, every add_face succeeds whatever the face order.
 #include "mesh/openmesh_convert.h"
 
+#include "io/input_error.h"
+
 #include <algorithm>
 #include <cassert>
 #include <cstdint>
@@ -21,9 +23,10 @@ namespace {
 constexpr uint32_t kUnused = std::numeric_limits<uint32_t>::max();
 
 [[noreturn]] void refuse(const std::string& what) {
-  throw std::invalid_argument(
-      "non-manifold input: " + what +
-      "; remeshing needs an oriented 2-manifold (with or without boundary)");
+  // Bad data, not a bad call: the CLI exits 3 and the server answers 4xx.
+  throw InputError(InputErrorCode::kUnsupported,
+                   "non-manifold input: " + what +
+                       "; remeshing needs an oriented 2-manifold (with or without boundary)");
 }
 
 std::string pair_name(uint32_t a, uint32_t b) {

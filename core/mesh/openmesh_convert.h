@@ -24,7 +24,7 @@ struct ConversionReport {
 // Builds the halfedge mesh of `mesh`. Vertices keep their relative order (the
 // i-th referenced position becomes vertex i) and faces keep theirs, minus the
 // dropped ones above. Zero-area faces with three distinct vertices are kept.
-// Throws std::invalid_argument, naming the first offending element, when the
+// Throws InputError (kUnsupported), naming the first offending element, when the
 // mesh is not an oriented 2-manifold with boundary, which OpenMesh cannot
 // represent: an edge with more than two faces, two faces traversing an edge
 // the same way (inconsistent orientation or a duplicated face), or a vertex

@@ -69,10 +69,11 @@ struct IsotropicReport {
 // with a warning. Small feature curves on noisy scans can leave a few slivers
 // between curves that no operation here may touch.
 //
-// Throws std::invalid_argument for options out of range, for a target length
-// that would make more than 50 million faces, and for input that is
-// not an oriented 2-manifold (see to_openmesh: edges with more than two faces,
-// bow-tie vertices, inconsistent orientation), naming the problem; throws
+// Throws std::invalid_argument for options out of range and for a target
+// length that would make more than 50 million faces by area; InputError for
+// input that is not an oriented 2-manifold (see to_openmesh: edges with more
+// than two faces, bow-tie vertices, inconsistent orientation) and for edges
+// whose splitting down to the target would exceed that limit; throws
 // Cancelled when `progress` (called between passes) returns false. Empty input
 // gives an empty mesh. \pre finite positions, indices in range.
 TriangleMesh remesh_isotropic(const TriangleMesh& input, const IsotropicOptions& options,

@@ -1097,12 +1097,7 @@ TriangleMesh remesh_local(const TriangleMesh& input, const LocalOptions& options
   if (input.triangles.empty()) return {};
 
   ConversionReport conversion;
-  TriMesh mesh;
-  try {
-    mesh = to_openmesh(input, &conversion);
-  } catch (const std::invalid_argument& e) {
-    throw InputError(InputErrorCode::kUnsupported, e.what());
-  }
+  TriMesh mesh = to_openmesh(input, &conversion);
   if (conversion.unreferenced_vertices > 0) {
     r.warnings.push_back(std::to_string(conversion.unreferenced_vertices) +
                          " unreferenced vertices dropped");

@@ -72,17 +72,7 @@ TriangleMesh run_isotropic(const TriangleMesh& input, const RemeshOptions& optio
   }
   if (!(iso.target_edge_length > 0)) return input;  // all faces have zero area: nothing to resample
   IsotropicReport r;
-  TriangleMesh out;
-  try {
-    out = remesh_isotropic(input, iso, progress, &r);
-  } catch (const std::invalid_argument& e) {
-    // to_openmesh's refusal is about the data, not the options: bad input
-    // (CLI exit 3, HTTP 4xx) like every other InputError.
-    if (std::string_view(e.what()).starts_with("non-manifold input")) {
-      throw InputError(InputErrorCode::kUnsupported, e.what());
-    }
-    throw;
-  }
+  TriangleMesh out = remesh_isotropic(input, iso, progress, &r);
   if (report) {
     report->warnings.insert(report->warnings.end(), r.warnings.begin(), r.warnings.end());
     report->stats["target_edge_length"] = iso.target_edge_length;

@@ -6,6 +6,7 @@
 
 #include "fixtures.h"
 #include "geometry/aabb_tree.h"
+#include "io/input_error.h"
 #include "mesh/openmesh_convert.h"
 #include "quality/mesh_quality.h"
 #include "quality/surface_distance.h"
@@ -160,7 +161,7 @@ TEST(IsotropicOpenMeshConvert, RefusesNonManifoldInputNamingTheProblem) {
   auto message = [](const TriangleMesh& m) {
     try {
       (void)to_openmesh(m);
-    } catch (const std::invalid_argument& e) {
+    } catch (const InputError& e) {
       return std::string(e.what());
     }
     return std::string("no error");
@@ -179,7 +180,7 @@ TEST(IsotropicOpenMeshConvert, RefusesNonManifoldInputNamingTheProblem) {
   bad.triangles[1] = {0, 3, 2};
   EXPECT_EQ(message(flipped), "no error");
   EXPECT_NE(message(bad).find("orientation"), std::string::npos) << message(bad);
-  EXPECT_THROW(remesh_isotropic(fin, {.target_edge_length = 0.3}), std::invalid_argument);
+  EXPECT_THROW(remesh_isotropic(fin, {.target_edge_length = 0.3}), InputError);
 }
 
 // --- feature detection -----------------------------------------------------
