@@ -23,7 +23,9 @@ test('8 clients x 25 uploads of spot.draco.glb: every accepted job succeeds and 
     for (let i = 0; i < 25; ++i) {
       let accepted;
       for (let attempt = 0; attempt < 50 && !accepted; ++attempt) {
-        const r = await submit(server, spot);
+        // method=none: this measures the service (queue, workers, storage), and must
+        // stay bounded under the sanitizers too; the default method is tested in api.
+        const r = await submit(server, spot, { query: 'method=none' });
         if (r.status === 202) {
           accepted = assertJob(r, 202);
           counts.accepted++;
@@ -41,8 +43,7 @@ test('8 clients x 25 uploads of spot.draco.glb: every accepted job succeeds and 
       jobIds.add(accepted.id);
       const done = await waitJob(server, accepted.id, { timeoutMs: 60_000 });
       assert.equal(done.status, 'succeeded', JSON.stringify(done.error));
-      assert.equal(done.report.bound_met, true, `client ${c} upload ${i}: bound not met`);
-      assert.ok(Math.abs(done.report.output.faces - 5856) <= 586, `${done.report.output.faces} faces`);
+      assert.equal(done.report.output.faces, 5856);
       const res = await request(`${server.url}/v1/jobs/${accepted.id}/result`);
       assert.equal(res.status, 200);
       const f = path.join(dir, `${c}-${i}.glb`);
