@@ -22,19 +22,6 @@ const char* to_string(JobStatus status) {
 
 namespace {
 
-const char* format_name(MeshFormat f) {
-  switch (f) {
-    case MeshFormat::kGlb:
-      return "glb";
-    case MeshFormat::kGltf:
-      return "gltf";
-    case MeshFormat::kDraco:
-      return "drc";
-    default:
-      return to_string(f);
-  }
-}
-
 const char* callback_name(CallbackState s) {
   switch (s) {
     case CallbackState::kPending:
@@ -84,13 +71,13 @@ nlohmann::ordered_json to_json(const Job& job) {
       {"expires_at", time_or_null(job.expires_at)},
       {"cancel_requested", job.cancel_requested.load()},
       {"input",
-       {{"format", format_name(job.input_format)},
+       {{"format", to_string(job.input_format)},
         {"bytes", job.input_bytes},
         {"faces", job.input_faces},
         {"units", job.input_units}}},
       {"options", nonobtuse::to_json(job.spec.options.remesh)},
       {"output",
-       {{"format", format_name(w.format)},
+       {{"format", to_string(w.format)},
         {"draco", w.draco},
         {"draco_bits", w.draco_position_bits},
         {"bytes", job.result ? json(job.result->size()) : json(nullptr)}}},
