@@ -1,6 +1,7 @@
 #include "remesh/remesh.h"
 
 #include "io/input_error.h"
+#include "remesh/guaranteed/guaranteed_remeshing.h"
 #include "remesh/isotropic_remeshing.h"
 #include "remesh/local_remeshing.h"
 
@@ -16,6 +17,8 @@ const char* to_string(RemeshMethod method) {
       return "isotropic";
     case RemeshMethod::kLocal:
       return "local";
+    case RemeshMethod::kGuaranteed:
+      return "guaranteed";
   }
   return "unknown";
 }
@@ -24,11 +27,12 @@ std::optional<RemeshMethod> parse_method(std::string_view name) {
   if (name == "none") return RemeshMethod::kNone;
   if (name == "isotropic") return RemeshMethod::kIsotropic;
   if (name == "local") return RemeshMethod::kLocal;
+  if (name == "guaranteed") return RemeshMethod::kGuaranteed;
   return std::nullopt;
 }
 
 std::vector<std::string> method_names() {
-  return {"none", "isotropic", "local"};
+  return {"none", "isotropic", "local", "guaranteed"};
 }
 
 void validate(const RemeshOptions& o) {
@@ -136,6 +140,51 @@ TriangleMesh run_local(const TriangleMesh& input, const RemeshOptions& options,
   return out;
 }
 
+TriangleMesh run_guaranteed(const TriangleMesh& input, const RemeshOptions& options,
+                            const ProgressFn& progress, MethodReport* report) {
+  if (input.empty()) return {};
+  if (options.max_angle_deg < 90) {
+    throw std::invalid_argument(
+        "method guaranteed bounds angles by 90 degrees: max angle must be >= 90");
+  }
+  if (options.min_angle_deg > 35) {
+    throw std::invalid_argument(
+        "method guaranteed bounds angles from below by at most 35 degrees: min angle must be <= "
+        "35");
+  }
+  GuaranteedOptions g{.target_edge_length = options.target_edge_length,
+                      .min_angle_deg = options.min_angle_deg,
+                      .time_budget_s = options.time_budget_s};
+  if (g.target_edge_length == 0) {
+    g.target_faces = options.target_faces > 0 ? options.target_faces : input.triangles.size();
+    g.target_edge_length = edge_length_for_faces(area_of(input), g.target_faces);
+    if (!(g.target_edge_length > 0)) return input;  // all faces have zero area
+  }
+  GuaranteedReport r;
+  TriangleMesh out = remesh_guaranteed(input, g, progress, &r);
+  if (report) {
+    report->warnings.insert(report->warnings.end(), r.warnings.begin(), r.warnings.end());
+    auto& st = report->stats;
+    st["target_edge_length"] = g.target_edge_length;
+    st["cell_size"] = r.grid.h;
+    st["grid_samples"] = static_cast<double>(r.grid.samples);
+    st["winding_evaluations"] = static_cast<double>(r.grid.evaluated_samples);
+    st["initial_faces"] = static_cast<double>(r.cubes.faces);
+    st["centre_vertices"] = static_cast<double>(r.cubes.centre_vertices);
+    st["fit_moves"] = static_cast<double>(r.fit.moves);
+    st["fit_rejected"] = static_cast<double>(r.fit.rejected);
+    st["fit_evaluations"] = static_cast<double>(r.fit.evaluations);
+    st["fit_passes"] = r.fit.passes;
+    st["seconds_grid"] = r.seconds_grid;
+    st["seconds_fit"] = r.seconds_fit;
+    st["seconds_decimate"] = r.seconds_decimate;
+    st["collapses"] = static_cast<double>(r.decimation.collapses);
+    st["collapse_evaluations"] = static_cast<double>(r.decimation.evaluations);
+    st["collapses_infeasible"] = static_cast<double>(r.decimation.infeasible);
+  }
+  return out;
+}
+
 }  // namespace
 
 TriangleMesh remesh(const TriangleMesh& input, const RemeshOptions& options,
@@ -152,6 +201,9 @@ TriangleMesh remesh(const TriangleMesh& input, const RemeshOptions& options,
       break;
     case RemeshMethod::kLocal:
       out = run_local(input, options, progress, report);
+      break;
+    case RemeshMethod::kGuaranteed:
+      out = run_guaranteed(input, options, progress, report);
       break;
   }
   if (progress && !progress(1.0, to_string(options.method))) throw Cancelled();

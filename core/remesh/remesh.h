@@ -16,9 +16,10 @@
 namespace nonobtuse {
 
 enum class RemeshMethod {
-  kNone,       // decode, weld, report, encode: the pipeline without remeshing
-  kIsotropic,  // Botsch-Kobbelt isotropic remeshing (remesh/isotropic_remeshing.h); no angle bound
-  kLocal,      // isotropic + obtuse-triangle elimination (remesh/local_remeshing.h): the default
+  kNone,        // decode, weld, report, encode: the pipeline without remeshing
+  kIsotropic,   // Botsch-Kobbelt isotropic remeshing (remesh/isotropic_remeshing.h); no angle bound
+  kLocal,       // isotropic + obtuse-triangle elimination (remesh/local_remeshing.h): the default
+  kGuaranteed,  // [θmin, 90°] by construction (remesh/guaranteed/guaranteed_remeshing.h)
 };
 
 const char* to_string(RemeshMethod method);

@@ -97,6 +97,19 @@ double signed_volume(const TriangleMesh& mesh) {
   return v / 6;
 }
 
+// The lattice quantum q: a power of two with every coordinate the grid can
+// produce below 2^23 q, so that multiples of q are floats with a spare bit.
+// h becomes a multiple of 2q (midpoints at multiples of q) and the origin a
+// multiple of q.
+void snap_to_float_lattice(Vec3& origin, double& h, const std::array<int, 3>& dims) {
+  double extent = 0;
+  for (int a = 0; a < 3; ++a)
+    extent = std::max({extent, std::abs(origin[a]), std::abs(origin[a] + h * dims[a])});
+  const double q = std::ldexp(1.0, std::ilogb(std::max(extent, 1e-300)) - 22);
+  h = std::max(2 * q, 2 * q * std::round(h / (2 * q)));
+  for (int a = 0; a < 3; ++a) origin[a] = q * std::round(origin[a] / q);
+}
+
 }  // namespace
 
 size_t repair_orientation(TriangleMesh& mesh) {
@@ -531,7 +544,8 @@ VoxelGrid classify_inside_outside(const TriangleMesh& input, const InsideOutside
   // at whole cells from it (flat CAD faces, a flat sheet), where the winding
   // number is exactly 1/2 and its side would be decided by the sign of a zero.
   const Vec3 shift = h * Vec3(0.0123581, 0.0213455, 0.0171237);
-  const Vec3 origin = centre - 0.5 * h * Vec3(dims[0] - 1, dims[1] - 1, dims[2] - 1) + shift;
+  Vec3 origin = centre - 0.5 * h * Vec3(dims[0] - 1, dims[1] - 1, dims[2] - 1) + shift;
+  if (options.float_exact) snap_to_float_lattice(origin, h, dims);
   VoxelGrid grid(origin, h, dims);
   rep.dims = dims;
   rep.h = h;

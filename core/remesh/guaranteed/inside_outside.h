@@ -27,6 +27,12 @@ struct InsideOutsideOptions {
   // for samples farther than β r from its centre, >= 1; larger is slower and
   // more accurate (max error ~0.02 at 2.5 on the shared meshes); default 2.5
   double far_field_ratio = 2.5;
+  // Snap h and the origin to multiples of a power of two so that every grid
+  // point and cube-edge midpoint is exactly a float32 (what glTF stores) and
+  // differences of them multiply exactly in double: the midpoint surface's
+  // angles then survive storage exactly (its right angles stay 90°). Moves
+  // the grid by ~1e-7 of its extent at most; default off.
+  bool float_exact = false;
   size_t max_samples = 100'000'000;  // hard limit; beyond it h grows (with a warning); default 1e8
 };
 

@@ -1,0 +1,177 @@
+// Seed 002 moves the vertex of highest gain first with a global priority
+// queue. Here each pass ranks the vertices once by the gain they reached in
+// the previous pass and recomputes each move fresh when its turn comes: the
+// same greedy order up to staleness within a pass, at one QP per visit
+// instead of one per neighbour of every move.
+#include "remesh/guaranteed/deform_to_fit.h"
+
+#include "remesh/guaranteed/feasible_region.h"
+#include "remesh/guaranteed/qp3.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <ostream>
+
+namespace nonobtuse {
+namespace {
+
+Eigen::Vector3d E(const Vec3& p) {
+  return {p[0], p[1], p[2]};
+}
+Vec3 V(const Eigen::Vector3d& p) {
+  return {p[0], p[1], p[2]};
+}
+
+struct Ring {
+  std::vector<Vec3> points;
+  Vec3 centroid{0, 0, 0};
+  Vec3 normal{0, 0, 0};  // area-weighted, unit (zero if degenerate)
+  double mean_edge = 0;
+};
+
+bool gather_ring(const TriMesh& mesh, TriMesh::VertexHandle v, Ring& ring) {
+  ring.points.clear();
+  if (mesh.is_boundary(v)) return false;
+  for (auto w : mesh.vv_range(v)) ring.points.push_back(mesh.point(w));
+  const size_t k = ring.points.size();
+  if (k < 3) return false;
+  const Vec3& c = mesh.point(v);
+  ring.centroid = Vec3(0, 0, 0);
+  ring.normal = Vec3(0, 0, 0);
+  ring.mean_edge = 0;
+  for (size_t i = 0; i < k; ++i) {
+    ring.centroid += ring.points[i];
+    ring.mean_edge += (ring.points[i] - c).norm();
+    ring.normal += (ring.points[i] - c) % (ring.points[(i + 1) % k] - c);
+  }
+  ring.centroid /= double(k);
+  ring.mean_edge /= double(k);
+  const double len = ring.normal.norm();
+  ring.normal = len > 0 ? Vec3(ring.normal / len) : Vec3(0, 0, 0);
+  return true;
+}
+
+// Minimises 0.5 d^T H d + g^T d over the feasible region of `from`'s ring
+// (d = x - from), then rounds and checks the move exactly, backing off
+// along the step when rounding or the linearisation's limits bite. Returns
+// the gain of the applied move (0 if none).
+double constrained_move(TriMesh& mesh, TriMesh::VertexHandle v, const Ring& ring,
+                        const Eigen::Matrix3d& H, const Eigen::Vector3d& g, double min_gain,
+                        const DeformOptions& o, DeformReport& r) {
+  const Vec3 from = mesh.point(v);
+  const Eigen::Vector3d x0 = E(from);
+  std::vector<HalfSpace> region = feasible_region(
+      from, ring.points, {.min_angle_deg = o.bound.min_angle_deg, .closed_ring = true});
+  for (HalfSpace& h : region) h.b -= h.a.dot(x0);  // relative to the vertex: better conditioned
+  for (HalfSpace& h : region) h.b = std::max(h.b, 0.0);  // `from` is feasible by construction
+  ++r.evaluations;
+  const Qp3Result qp = solve_qp3(H, g, region, Eigen::Vector3d::Zero());
+  const Eigen::Vector3d d = qp.x;
+  for (double t : {1.0, 0.5, 0.25}) {
+    const Eigen::Vector3d dt = t * d;
+    const double gain = -(0.5 * dt.dot(H * dt) + g.dot(dt));
+    if (!(gain > min_gain)) return 0;
+    const Vec3 to = round_to_float(from + V(dt));
+    if (to == from) return 0;
+    if (fan_move_ok(from, to, ring.points, true, o.bound)) {
+      mesh.set_point(v, to);
+      ++r.moves;
+      return gain;
+    }
+  }
+  ++r.rejected;
+  return 0;
+}
+
+}  // namespace
+
+DeformReport& DeformReport::operator+=(const DeformReport& o) {
+  moves += o.moves;
+  rejected += o.rejected;
+  evaluations += o.evaluations;
+  passes += o.passes;
+  stopped = stopped || o.stopped;
+  return *this;
+}
+
+void deform_to_fit(TriMesh& mesh, const SurfaceFit& fit, const DeformOptions& o,
+                   DeformReport* report) {
+  DeformReport r;
+  const size_t n = mesh.n_vertices();
+  std::vector<double> priority(n, std::numeric_limits<double>::infinity());
+  std::vector<char> active(n, 1), next(n, 0);
+  std::vector<uint32_t> order;
+  Ring ring;
+  const double alpha = o.alpha;
+  for (int pass = 0; pass < o.max_passes; ++pass) {
+    order.clear();
+    for (uint32_t i = 0; i < n; ++i)
+      if (active[i]) order.push_back(i);
+    if (order.empty()) break;
+    std::stable_sort(order.begin(), order.end(),
+                     [&](uint32_t a, uint32_t b) { return priority[a] > priority[b]; });
+    std::fill(next.begin(), next.end(), 0);
+    ++r.passes;
+    for (size_t i = 0; i < order.size(); ++i) {
+      if (o.keep_going && (i & 1023) == 0 && !o.keep_going()) {
+        r.stopped = true;
+        break;
+      }
+      const TriMesh::VertexHandle v(order[i]);
+      priority[v.idx()] = 0;
+      if (!gather_ring(mesh, v, ring)) continue;
+      const Eigen::Vector3d x = E(mesh.point(v));
+      const Quadric q = fit.quadric_near(mesh.point(v));
+      // Smoothness acts tangentially only (seed 002's |x - C|^2 also pulls
+      // towards the centroid along the normal, which shrinks curved parts and
+      // fights the fit); a small isotropic part keeps H definite.
+      const Eigen::Vector3d n = E(ring.normal);
+      const Eigen::Matrix3d P =
+          Eigen::Matrix3d::Identity() - n * n.transpose() + 1e-3 * Eigen::Matrix3d::Identity();
+      const Eigen::Matrix3d H = 2 * (alpha * q.A + (1 - alpha) * P);
+      const Eigen::Vector3d g =
+          2 * (alpha * (q.A * x - q.b) + (1 - alpha) * P * (x - E(ring.centroid)));
+      const double gain =
+          constrained_move(mesh, v, ring, H, g, o.min_gain * ring.mean_edge * ring.mean_edge, o, r);
+      if (gain > 0) {
+        priority[v.idx()] = gain;
+        next[v.idx()] = 1;
+        for (auto w : mesh.vv_range(v)) next[w.idx()] = 1;
+      }
+    }
+    if (r.stopped) break;
+    active.swap(next);
+  }
+  if (report) *report += r;
+}
+
+void constrained_smoothing(TriMesh& mesh, const DeformOptions& o, DeformReport* report) {
+  DeformReport r;
+  Ring ring;
+  ++r.passes;
+  for (auto v : mesh.vertices()) {
+    if (o.keep_going && (v.idx() & 1023) == 0 && !o.keep_going()) {
+      r.stopped = true;
+      break;
+    }
+    if (!gather_ring(mesh, v, ring)) continue;
+    const Vec3& x = mesh.point(v);
+    Vec3 t = ring.centroid - x;
+    t -= (t | ring.normal) * ring.normal;
+    const Eigen::Vector3d n = E(ring.normal);
+    const Eigen::Matrix3d H =
+        2 * (Eigen::Matrix3d::Identity() + o.smooth_normal_stiffness * n * n.transpose());
+    const Eigen::Vector3d g = -2 * E(t);
+    constrained_move(mesh, v, ring, H, g, o.min_gain * ring.mean_edge * ring.mean_edge, o, r);
+  }
+  if (report) *report += r;
+}
+
+std::ostream& operator<<(std::ostream& os, const DeformReport& r) {
+  return os << "{moves " << r.moves << ", rejected " << r.rejected << ", evaluations "
+            << r.evaluations << ", passes " << r.passes << (r.stopped ? ", stopped" : "") << "}";
+}
+
+}  // namespace nonobtuse

@@ -1,0 +1,55 @@
+// Deform-to-fit (seed 002, Section 3): moves the vertices of a mesh whose
+// triangles are all inside [θmin, 90°] towards the input surface, one vertex
+// at a time inside the linearised feasible region of its one-ring, so that
+// the bound holds after every single move; alternated with constrained
+// tangential smoothing, which spreads the vertices and enlarges the regions.
+#pragma once
+
+#include "mesh/openmesh_convert.h"
+#include "remesh/guaranteed/ring_check.h"
+#include "remesh/guaranteed/surface_fit.h"
+
+#include <cstddef>
+#include <functional>
+#include <iosfwd>
+
+namespace nonobtuse {
+
+struct DeformOptions {
+  double alpha = 0.5;      // weight of the fit term against the smoothness term, in (0, 1]
+  int max_passes = 8;      // greedy passes over the vertices per fit call, >= 1; default 8
+  double min_gain = 1e-5;  // a move must gain this x (mean ring edge)^2; default 1e-5
+  double smooth_normal_stiffness = 10;  // smoothing: weight of normal motion vs tangential
+  RingCheckOptions bound = {};          // θmin, θmax (90 only: the region is seed 002's), margin
+  // Called between vertex batches; returning false stops early (the mesh is
+  // valid at every point: each move keeps the bound).
+  std::function<bool()> keep_going = {};
+};
+
+struct DeformReport {
+  size_t moves = 0;        // accepted vertex moves
+  size_t rejected = 0;     // QP optima the exact check refused at every step length
+  size_t evaluations = 0;  // QPs solved
+  int passes = 0;
+  bool stopped = false;  // keep_going returned false
+  DeformReport& operator+=(const DeformReport& o);
+};
+
+// Greedy constrained fit: each pass visits the vertices whose neighbourhood
+// changed, best expected gain first, and moves each to the minimiser of
+// alpha * D(x) + (1 - alpha) * |x - C|^2 in its feasible region, where D is the
+// mean squared distance to the planes around the closest input triangle
+// (SurfaceFit) and C the ring's centroid. Boundary vertices stay. Positions
+// are kept float32-representable. \pre every triangle within the bound.
+void deform_to_fit(TriMesh& mesh, const SurfaceFit& fit, const DeformOptions& options,
+                   DeformReport* report = nullptr);
+
+// One pass of constrained smoothing: each vertex, in index order, moves
+// towards its ring centroid projected onto its tangent plane, inside its
+// feasible region (normal motion penalised by smooth_normal_stiffness).
+void constrained_smoothing(TriMesh& mesh, const DeformOptions& options,
+                           DeformReport* report = nullptr);
+
+std::ostream& operator<<(std::ostream& os, const DeformReport& r);
+
+}  // namespace nonobtuse

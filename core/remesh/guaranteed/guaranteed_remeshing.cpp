@@ -1,0 +1,146 @@
+#include "remesh/guaranteed/guaranteed_remeshing.h"
+
+#include "geometry/aabb_tree.h"
+#include "io/input_error.h"
+#include "mesh/openmesh_convert.h"
+#include "quality/mesh_quality.h"
+#include "remesh/guaranteed/surface_fit.h"
+
+#include <chrono>
+#include <cmath>
+#include <sstream>
+
+namespace nonobtuse {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t) {
+  return std::chrono::duration<double>(Clock::now() - t).count();
+}
+
+}  // namespace
+
+TriangleMesh remesh_guaranteed(const TriangleMesh& input, const GuaranteedOptions& o,
+                               const ProgressFn& progress, GuaranteedReport* report) {
+  if (!(o.target_edge_length > 0) || !std::isfinite(o.target_edge_length))
+    throw std::invalid_argument("guaranteed: target edge length must be > 0");
+  if (!(o.min_angle_deg >= 0 && o.min_angle_deg <= 35))
+    throw std::invalid_argument(
+        "guaranteed: min angle must be in [0, 35] degrees (the midpoint cubes table's bound)");
+  GuaranteedReport local;
+  GuaranteedReport& r = report ? *report : local;
+  r = {};
+  if (input.empty()) return {};
+  const auto start = Clock::now();
+  double area = 0;
+  for (const Triangle& tri : input.triangles) {
+    const Vec3& a = input.positions[tri[0]];
+    area += 0.5 * ((input.positions[tri[1]] - a) % (input.positions[tri[2]] - a)).norm();
+  }
+  constexpr double kIsotropicFaceExcess = 1.13;
+  const size_t target_faces =
+      o.target_faces > 0
+          ? o.target_faces
+          : size_t(std::ceil(kIsotropicFaceExcess * area /
+                             (std::sqrt(3.0) / 4 * o.target_edge_length * o.target_edge_length)));
+  auto check = [&](double fraction, const char* stage) {
+    if (progress && !progress(fraction, stage)) throw Cancelled();
+  };
+
+  // Stage 1: inside/outside. The sample limit bounds memory (8 bytes per
+  // sample while classifying); beyond it the cells grow, with a warning.
+  InsideOutsideOptions grid_options{.cell_size = o.cell_factor * o.target_edge_length,
+                                    .absolute_cell_size = true,
+                                    .float_exact = true,
+                                    .max_samples = 40'000'000};
+  auto t = Clock::now();
+  VoxelGrid grid = classify_inside_outside(input, grid_options, &r.grid);
+  TriangleMesh initial = extract_midpoint_surface(grid, {}, &r.cubes);
+  // The midpoint surface's face count scales as 1 / h^2 but its constant
+  // depends on the shape (curvature, flat axis-aligned parts): one more grid
+  // at the corrected size lands within a few percent of the target.
+  const double excess = double(initial.triangles.size()) / double(target_faces);
+  if (r.grid.inside_samples > 0 && std::abs(excess - 1) > 0.04) {
+    grid_options.cell_size *= std::sqrt(excess);
+    grid = classify_inside_outside(input, grid_options, &r.grid);
+    initial = extract_midpoint_surface(grid, {}, &r.cubes);
+  }
+  r.seconds_grid = seconds_since(t);
+  r.warnings.insert(r.warnings.end(), r.grid.warnings.begin(), r.grid.warnings.end());
+  if (r.grid.inside_samples == 0) {
+    std::ostringstream msg;
+    msg << "guaranteed: the input encloses no volume at cell size " << r.grid.h
+        << " (open surface with " << r.grid.open_edges
+        << " open edges?); the method needs a closed or nearly closed surface";
+    throw InputError(InputErrorCode::kUnsupported, msg.str());
+  }
+  if (r.grid.open_edges > 0) {
+    r.warnings.push_back("input has " + std::to_string(r.grid.open_edges) +
+                         " open edges: holes were closed where the winding number is >= 1/2");
+  }
+  check(0.3, "guaranteed: grid and midpoint cubes");
+
+  // Stage 3: deform-to-fit, alternating with constrained smoothing.
+  t = Clock::now();
+  TriMesh mesh = to_openmesh(initial);
+  initial = {};
+  const AabbTree tree(input);
+  const SurfaceFit fit(input, tree);
+  DeformOptions deform{.alpha = o.alpha, .max_passes = o.fit_passes};
+  deform.bound.min_angle_deg = o.min_angle_deg;
+  const auto deadline = start + std::chrono::duration_cast<Clock::duration>(
+                                    std::chrono::duration<double>(o.time_budget_s));
+  deform.keep_going = [&] { return o.time_budget_s <= 0 || Clock::now() < deadline; };
+  // Fit the fine midpoint surface first, so that decimation's quadrics see
+  // the input's shape, then decimate to the target and fit again.
+  deform_to_fit(mesh, fit, deform, &r.fit);
+  check(0.45, "guaranteed: deform-to-fit");
+  r.seconds_fit = seconds_since(t);
+
+  t = Clock::now();
+  DecimationOptions decimation{.target_faces = target_faces,
+                               .alpha = o.alpha,
+                               .bound = deform.bound,
+                               .keep_going = deform.keep_going};
+  // Only a clear excess is worth the collapse queue: at θmin = 30° few
+  // collapses of a fitted midpoint surface keep the bound.
+  if (mesh.n_faces() > 1.1 * double(target_faces)) {
+    decimate_nonobtuse(mesh, fit, decimation, &r.decimation);
+    if (!r.decimation.reached_target && !r.decimation.stopped) {
+      r.warnings.push_back("nonobtuse decimation stopped at " +
+                           std::to_string(r.decimation.faces_after) + " faces (target " +
+                           std::to_string(target_faces) + "): no further collapse keeps the bound");
+    }
+  }
+  r.seconds_decimate = seconds_since(t);
+  check(0.7, "guaranteed: decimation");
+
+  t = Clock::now();
+  for (int round = 0; round < o.fit_rounds && !r.fit.stopped; ++round) {
+    constrained_smoothing(mesh, deform, &r.fit);
+    deform_to_fit(mesh, fit, deform, &r.fit);
+    check(0.7 + 0.3 * (round + 1) / o.fit_rounds, "guaranteed: smoothing and fit");
+  }
+  if (r.fit.stopped || r.decimation.stopped)
+    r.warnings.push_back(
+        "time budget reached: the fit stopped early (every angle is still in bound)");
+  r.seconds_fit += seconds_since(t);
+  TriangleMesh out = from_openmesh(mesh);
+  // The grid resolves topology only down to its cell size: say so when the
+  // result's differs from a closed input's.
+  const MeshQuality in_q = measure_quality(input), out_q = measure_quality(out);
+  if (in_q.boundary_edges == 0 && (in_q.components != out_q.components ||
+                                   in_q.euler_characteristic != out_q.euler_characteristic)) {
+    std::ostringstream msg;
+    msg << "topology changed at cell size " << r.grid.h << ": " << in_q.components
+        << " component(s), Euler characteristic " << in_q.euler_characteristic << " in, "
+        << out_q.components << " and " << out_q.euler_characteristic
+        << " out (parts thinner than about a cell split or vanish; a smaller target edge length "
+           "resolves them)";
+    r.warnings.push_back(msg.str());
+  }
+  return out;
+}
+
+}  // namespace nonobtuse

@@ -1,0 +1,48 @@
+// Nonobtuse decimation (seed 002, Section 4): edge collapses in order of
+// quadric cost, the merged vertex placed by the same constrained QP as
+// deform-to-fit over the merged one-ring's feasible region, so that every
+// triangle stays inside the bound after every collapse.
+#pragma once
+
+#include "mesh/openmesh_convert.h"
+#include "remesh/guaranteed/ring_check.h"
+#include "remesh/guaranteed/surface_fit.h"
+
+#include <cstddef>
+#include <functional>
+#include <iosfwd>
+
+namespace nonobtuse {
+
+struct DecimationOptions {
+  size_t target_faces = 0;  // stop at or below this many faces
+  double alpha = 0.5;       // fit (quadric) vs smoothness weight of the placement, in (0, 1]
+  RingCheckOptions bound = {};
+  std::function<bool()> keep_going = {};  // checked every few hundred collapses
+};
+
+struct DecimationReport {
+  size_t collapses = 0;
+  size_t evaluations = 0;  // candidate collapses placed by the QP
+  size_t infeasible = 0;   // evaluations with no in-bound placement (cost infinite)
+  size_t faces_before = 0, faces_after = 0;
+  bool reached_target = false;
+  bool stopped = false;  // keep_going returned false
+};
+
+// Collapses edges, cheapest first, until the mesh has at most target_faces
+// faces or no collapse can keep the bound. The cost of collapsing (u, v) into
+// w is the mean squared distance of w to the input planes near u and near v
+// (SurfaceFit); w minimises alpha * that + (1 - alpha) * |w - centroid|^2 over
+// the linearised feasible region of the merged ring, built around an in-bound
+// start (the edge's midpoint or an end), and is checked exactly as stored
+// (float32). Boundary edges and vertices are kept. Costs are lazy: an edge is
+// re-placed when it reaches the front of the queue and re-queued if its cost
+// rose past the next one. Collects garbage at the end.
+// \pre every triangle within the bound.
+void decimate_nonobtuse(TriMesh& mesh, const SurfaceFit& fit, const DecimationOptions& options,
+                        DecimationReport* report = nullptr);
+
+std::ostream& operator<<(std::ostream& os, const DecimationReport& r);
+
+}  // namespace nonobtuse

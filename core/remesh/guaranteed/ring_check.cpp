@@ -1,0 +1,64 @@
+#include "remesh/guaranteed/ring_check.h"
+
+#include "quality/mesh_quality.h"
+
+#include <cmath>
+
+namespace nonobtuse {
+
+Vec3 round_to_float(const Vec3& p) {
+  Vec3 r;
+  for (int c = 0; c < 3; ++c) {
+    // Through a volatile: g++ 12's SLP vectorizer can fold a plain
+    // double -> float -> double round trip away.
+    volatile float f = static_cast<float>(p[c]);
+    r[c] = f;
+  }
+  return r;
+}
+
+namespace {
+
+bool in_bound(const TriangleAngles& a, const RingCheckOptions& o) {
+  return a.min_deg >= o.min_angle_deg + o.margin_deg && a.max_deg <= o.max_angle_deg - o.margin_deg;
+}
+
+}  // namespace
+
+bool fan_move_ok(const Vec3& from, const Vec3& to, const std::vector<Vec3>& ring, bool closed,
+                 const RingCheckOptions& o) {
+  const size_t k = ring.size();
+  const size_t n = closed ? k : k - 1;
+  const double cos_turn = std::cos(o.max_normal_turn_deg * M_PI / 180);
+  for (size_t i = 0; i < n; ++i) {
+    const Vec3& p = ring[i];
+    const Vec3& q = ring[(i + 1) % k];
+    const TriangleAngles after = triangle_angles(to, p, q);
+    if (!in_bound(after, o)) {
+      const TriangleAngles before = triangle_angles(from, p, q);
+      // Already near the bound: it may stay there, but only without getting
+      // worse (up to a drift far below the report's 1e-6° tolerance).
+      constexpr double kDrift = 1e-10;
+      if (after.max_deg > std::max(before.max_deg + kDrift, o.max_angle_deg - o.margin_deg) ||
+          after.min_deg < std::min(before.min_deg - kDrift, o.min_angle_deg + o.margin_deg) ||
+          after.max_deg > o.max_angle_deg + kDrift * 10 ||
+          after.min_deg < o.min_angle_deg - kDrift * 10)
+        return false;
+    }
+    const Vec3 n0 = (p - from) % (q - from), n1 = (p - to) % (q - to);
+    if ((n0 | n1) <= cos_turn * n0.norm() * n1.norm()) return false;
+  }
+  return true;
+}
+
+bool fan_in_bound(const Vec3& centre, const std::vector<Vec3>& ring, bool closed,
+                  const RingCheckOptions& o) {
+  const size_t k = ring.size();
+  const size_t n = closed ? k : k - 1;
+  for (size_t i = 0; i < n; ++i) {
+    if (!in_bound(triangle_angles(centre, ring[i], ring[(i + 1) % k]), o)) return false;
+  }
+  return true;
+}
+
+}  // namespace nonobtuse

@@ -1,0 +1,67 @@
+#include "remesh/guaranteed/surface_fit.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace nonobtuse {
+
+SurfaceFit::SurfaceFit(const TriangleMesh& input, const AabbTree& tree)
+    : input_(input), tree_(tree) {
+  const size_t n = input.positions.size();
+  first_face_.assign(n + 1, 0);
+  for (const Triangle& t : input.triangles)
+    for (uint32_t v : t) ++first_face_[v + 1];
+  for (size_t i = 0; i < n; ++i) first_face_[i + 1] += first_face_[i];
+  faces_.resize(first_face_[n]);
+  std::vector<uint32_t> fill(first_face_.begin(), first_face_.end() - 1);
+  planes_.resize(input.triangles.size(), Eigen::Vector4d::Zero());
+  for (uint32_t f = 0; f < input.triangles.size(); ++f) {
+    const Triangle& t = input.triangles[f];
+    for (uint32_t v : t) faces_[fill[v]++] = f;
+    const Vec3 &a = input.positions[t[0]], &b = input.positions[t[1]], &c = input.positions[t[2]];
+    const Vec3 normal = (b - a) % (c - a);
+    const double len = normal.norm();
+    if (len > 0 && std::isfinite(len)) {
+      const Vec3 u = normal / len;
+      planes_[f] = {u[0], u[1], u[2], -(u | a)};
+    }
+  }
+}
+
+Quadric SurfaceFit::quadric_near(const Vec3& x, ClosestPoint* closest) const {
+  Quadric q;
+  if (tree_.empty()) return q;
+  const ClosestPoint cp = tree_.closest_point(x);
+  if (closest) *closest = cp;
+  // The triangle's corner fans overlap: a face is counted once.
+  uint32_t near[96];
+  int k = 0;
+  for (uint32_t v : input_.triangles[cp.triangle]) {
+    for (uint32_t i = first_face_[v]; i < first_face_[v + 1] && k < 96; ++i) near[k++] = faces_[i];
+  }
+  std::sort(near, near + k);
+  k = static_cast<int>(std::unique(near, near + k) - near);
+  int planes = 0;
+  for (int i = 0; i < k; ++i) {
+    const Eigen::Vector4d& p = planes_[near[i]];
+    if (p.head<3>().squaredNorm() == 0) continue;
+    const Eigen::Vector3d n = p.head<3>();
+    q.A += n * n.transpose();
+    q.b -= p[3] * n;
+    q.c += p[3] * p[3];
+    ++planes;
+  }
+  if (planes == 0) {  // only degenerate faces around: the closest point itself
+    const Eigen::Vector3d c(cp.point[0], cp.point[1], cp.point[2]);
+    q.A = Eigen::Matrix3d::Identity();
+    q.b = c;
+    q.c = c.squaredNorm();
+    return q;
+  }
+  q.A /= planes;
+  q.b /= planes;
+  q.c /= planes;
+  return q;
+}
+
+}  // namespace nonobtuse

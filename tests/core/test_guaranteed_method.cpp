@@ -1,0 +1,263 @@
+// The guaranteed method's last stages and the whole method: deform-to-fit,
+// constrained smoothing and nonobtuse decimation never leave [θmin, 90°] (as
+// stored in float32) while they move the midpoint surface onto the input, and
+// remesh_guaranteed gives closed in-bound meshes of the shared models at the
+// requested size.
+#include "remesh/guaranteed/guaranteed_remeshing.h"
+
+#include "fixtures.h"
+#include "geometry/aabb_tree.h"
+#include "io/input_error.h"
+#include "io/mesh_document.h"
+#include "quality/mesh_quality.h"
+#include "quality/surface_distance.h"
+#include "remesh/guaranteed/deform_to_fit.h"
+#include "remesh/guaranteed/nonobtuse_decimation.h"
+#include "remesh/guaranteed/ring_check.h"
+#include "remesh/isotropic_remeshing.h"
+#include "test_paths.h"
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+
+namespace nonobtuse {
+namespace {
+
+// Every position already a float32, so that the angles measured are the
+// angles a glTF file stores.
+void expect_float_exact(const TriangleMesh& m) {
+  size_t off = 0;
+  for (const Vec3& p : m.positions) off += round_to_float(p) != p;
+  EXPECT_EQ(off, 0u) << "positions that are not float32";
+}
+
+void expect_closed_in_bound(const TriangleMesh& m, double min_angle_deg, const char* what) {
+  const MeshQuality q = measure_quality(m, {.min_angle_deg = min_angle_deg});
+  EXPECT_GT(q.faces, 0u) << what;
+  EXPECT_EQ(q.boundary_edges, 0u) << what;
+  EXPECT_EQ(q.non_manifold_edges, 0u) << what;
+  EXPECT_EQ(q.non_manifold_vertices, 0u) << what;
+  EXPECT_EQ(q.inconsistently_oriented_edges, 0u) << what;
+  EXPECT_EQ(q.degenerate_faces, 0u) << what;
+  EXPECT_EQ(q.triangles_outside_bound, 0u) << what << ": " << q;
+  EXPECT_LE(q.max_angle_deg, 90 + kAngleToleranceDeg) << what;
+  EXPECT_GE(q.min_angle_deg, min_angle_deg - kAngleToleranceDeg) << what;
+  expect_float_exact(m);
+}
+
+double mean_radius_error(const TriangleMesh& m) {
+  double e = 0;
+  for (const Vec3& p : m.positions) e += std::abs(p.norm() - 1);
+  return e / double(m.positions.size());
+}
+
+double max_radius_error(const TriangleMesh& m) {
+  double e = 0;
+  for (const Vec3& p : m.positions) e = std::max(e, std::abs(p.norm() - 1));
+  return e;
+}
+
+// The unit sphere as input, and its float-exact midpoint surface at cell h.
+struct SphereCase {
+  TriangleMesh input = test::icosphere(5);
+  TriangleMesh initial;
+  explicit SphereCase(double h) {
+    const VoxelGrid grid = classify_inside_outside(
+        input, {.cell_size = h, .absolute_cell_size = true, .float_exact = true});
+    initial = extract_midpoint_surface(grid);
+  }
+};
+
+TEST(GuaranteedFloatExactGrid, MidpointSurfaceIsStoredExactly) {
+  const SphereCase s(0.137);
+  expect_closed_in_bound(s.initial, 30, "midpoint surface");
+  // Rounding to float32 changes nothing, so the table's right angles stay right.
+  const MeshQuality q = measure_quality(s.initial);
+  EXPECT_LE(q.max_angle_deg, 90.0);
+}
+
+TEST(GuaranteedDeformToFit, MovesOntoTheSurfaceInsideTheBound) {
+  const SphereCase s(0.15);
+  const AabbTree tree(s.input);
+  const SurfaceFit fit(s.input, tree);
+  TriMesh mesh = to_openmesh(s.initial);
+  DeformReport r;
+  deform_to_fit(mesh, fit, {}, &r);
+  const TriangleMesh out = from_openmesh(mesh);
+  expect_closed_in_bound(out, 30, "after deform-to-fit");
+  EXPECT_GT(r.moves, out.positions.size()) << r;
+  const double before = mean_radius_error(s.initial), after = mean_radius_error(out);
+  std::printf("  sphere, h 0.15: mean |r - 1| %.4f -> %.4f, max %.4f -> %.4f, %s\n", before, after,
+              max_radius_error(s.initial), max_radius_error(out),
+              (std::ostringstream() << r).str().c_str());
+  EXPECT_LT(after, 0.5 * before);
+  EXPECT_LT(max_radius_error(out), max_radius_error(s.initial));
+}
+
+TEST(GuaranteedDeformToFit, SmoothingAndFitAlternateInsideTheBound) {
+  const SphereCase s(0.2);
+  const AabbTree tree(s.input);
+  const SurfaceFit fit(s.input, tree);
+  TriMesh mesh = to_openmesh(s.initial);
+  DeformReport r;
+  for (int round = 0; round < 3; ++round) {
+    deform_to_fit(mesh, fit, {}, &r);
+    constrained_smoothing(mesh, {}, &r);
+    expect_closed_in_bound(from_openmesh(mesh), 30, "smoothing round");
+  }
+  EXPECT_GT(r.moves, 0u);
+}
+
+TEST(GuaranteedDeformToFit, StopsWhenAskedAndStaysValid) {
+  const SphereCase s(0.15);
+  const AabbTree tree(s.input);
+  const SurfaceFit fit(s.input, tree);
+  TriMesh mesh = to_openmesh(s.initial);
+  DeformReport r;
+  DeformOptions o;
+  o.keep_going = [] { return false; };
+  deform_to_fit(mesh, fit, o, &r);
+  EXPECT_TRUE(r.stopped);
+  expect_closed_in_bound(from_openmesh(mesh), 30, "stopped fit");
+}
+
+TEST(GuaranteedRingCheck, RefusesAMoveThatMakesAnObtuseAngle) {
+  // A regular hexagon around the origin: moving the centre most of the way
+  // to a corner makes the angles at the centre obtuse.
+  std::vector<Vec3> ring;
+  for (int i = 0; i < 6; ++i) ring.emplace_back(std::cos(i * M_PI / 3), std::sin(i * M_PI / 3), 0);
+  const Vec3 centre(0, 0, 0);
+  EXPECT_TRUE(fan_in_bound(centre, ring, true));
+  EXPECT_TRUE(fan_move_ok(centre, Vec3(0.01, 0, 0), ring, true));
+  EXPECT_FALSE(fan_move_ok(centre, Vec3(0.6, 0, 0), ring, true));
+  EXPECT_FALSE(fan_move_ok(centre, Vec3(0, 0, 2), ring, true));  // normals turn by > 60°
+}
+
+TEST(GuaranteedDecimation, NonobtuseCollapsesNeverLeaveTheBound) {
+  // Seed 002's setting: the 90° bound alone (θmin = 0) leaves room to collapse.
+  const SphereCase s(0.1);
+  const AabbTree tree(s.input);
+  const SurfaceFit fit(s.input, tree);
+  TriMesh mesh = to_openmesh(s.initial);
+  DeformOptions deform;
+  deform.bound.min_angle_deg = 0;
+  deform_to_fit(mesh, fit, deform, nullptr);
+  const size_t before = mesh.n_faces();
+  DecimationReport r;
+  decimate_nonobtuse(mesh, fit, {.target_faces = before / 2, .bound = deform.bound}, &r);
+  const TriangleMesh out = from_openmesh(mesh);
+  std::printf("  sphere, h 0.1, θmin 0: %s\n", (std::ostringstream() << r).str().c_str());
+  EXPECT_GT(r.collapses, before / 20) << r;
+  EXPECT_EQ(out.triangles.size(), r.faces_after);
+  expect_closed_in_bound(out, 0, "after nonobtuse decimation");
+  EXPECT_EQ(measure_quality(out).euler_characteristic, 2);
+  EXPECT_LT(surface_distance(out, s.input).hausdorff, 0.1);
+}
+
+TEST(GuaranteedDecimation, ThirtyDegreeBoundHoldsWhateverCollapses) {
+  const SphereCase s(0.1);
+  const AabbTree tree(s.input);
+  const SurfaceFit fit(s.input, tree);
+  TriMesh mesh = to_openmesh(s.initial);
+  deform_to_fit(mesh, fit, {}, nullptr);
+  DecimationReport r;
+  decimate_nonobtuse(mesh, fit, {.target_faces = mesh.n_faces() / 2}, &r);
+  expect_closed_in_bound(from_openmesh(mesh), 30, "after decimation at [30°, 90°]");
+  EXPECT_EQ(r.faces_after + 2 * r.collapses, r.faces_before);
+}
+
+TEST(GuaranteedMethod, RefusesAFlatSheet) {
+  const TriangleMesh sheet = test::grid(8, 1.0);
+  try {
+    remesh_guaranteed(sheet, {.target_edge_length = 0.1});
+    FAIL() << "a single sheet encloses nothing";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.code(), InputErrorCode::kUnsupported);
+    EXPECT_NE(std::string(e.what()).find("encloses no volume"), std::string::npos) << e.what();
+  }
+}
+
+TEST(GuaranteedMethod, SameInputSameOutput) {
+  const TriangleMesh in = test::icosphere(4);
+  const TriangleMesh a = remesh_guaranteed(in, {.target_edge_length = 0.15});
+  const TriangleMesh b = remesh_guaranteed(in, {.target_edge_length = 0.15});
+  ASSERT_EQ(a.positions.size(), b.positions.size());
+  EXPECT_TRUE(a.positions == b.positions);
+  EXPECT_TRUE(a.triangles == b.triangles);
+}
+
+// --- the shared meshes at the PEERS protocol length -------------------------
+
+struct SharedCase {
+  const char* model;
+  double scale;          // of the PEERS length L
+  double max_hausdorff;  // % of the bbox diagonal
+};
+
+// Hausdorff: what the method reaches today with margin (a regression guard),
+// NOT issue 4's target of 1.25 x CGAL's (spot 1.45, fandisk 1.33, rocker-arm
+// 0.60, homer 0.82, cheburashka 0.98): the midpoint surface at the target
+// size loses parts thinner than a cell, and the fit leaves the worst spots
+// ~2x CGAL's. The angle bound and topology checks are the guarantee.
+std::vector<SharedCase> shared_cases() {
+  return {
+      {"spot", 1, 3.0},    {"fandisk", 1, 2.0},     {"rocker-arm", 1, 1.5},
+      {"homer", 1, 2.5},   {"cheburashka", 1, 4.0}, {"spot", 2, 5.0},
+      {"homer", 0.5, 1.5}, {"fandisk", 0.5, 1.0},   {"stanford-bunny", 1, 6.0},
+  };
+}
+
+class GuaranteedSharedMesh : public ::testing::TestWithParam<SharedCase> {};
+
+TEST_P(GuaranteedSharedMesh, EveryTriangleInBoundAtTheRequestedSize) {
+  const SharedCase c = GetParam();
+  const std::string path = test::shared_mesh(std::string(c.model) + ".obj");
+  if (!std::filesystem::exists(path)) GTEST_SKIP() << "no shared meshes";
+  const TriangleMesh in = read_mesh_file(path).combined();
+  const MeshQuality qi = measure_quality(in);
+  const uint64_t F = qi.faces > 100000 ? 50000 : qi.faces;
+  const double L = edge_length_for_faces(qi.area, F) * c.scale;
+  GuaranteedReport r;
+  const auto start = std::chrono::steady_clock::now();
+  const TriangleMesh out = remesh_guaranteed(in, {.target_edge_length = L}, {}, &r);
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const MeshQuality qo = measure_quality(out);
+  const SurfaceDistance d = surface_distance(out, in);
+  const double target = 1.13 * qi.area / (std::sqrt(3.0) / 4 * L * L);
+  std::printf(
+      "  %s at %.2g L: %zu faces (target %.0f), angles [%.3f°, %.3f°], Hausdorff %.3f%%, "
+      "%.2f s (grid %.2f, fit %.2f), %zu moves, %zu components, χ %ld (input %zu, %ld)\n",
+      c.model, c.scale, qo.faces, target, qo.min_angle_deg, qo.max_angle_deg,
+      d.hausdorff_percent_bbox, s, r.seconds_grid, r.seconds_fit, r.fit.moves, qo.components,
+      qo.euler_characteristic, qi.components, qi.euler_characteristic);
+  for (const auto& w : r.warnings) std::printf("    warning: %s\n", w.c_str());
+  expect_closed_in_bound(out, 30, c.model);
+  EXPECT_NEAR(double(qo.faces), target, 0.1 * target);
+  EXPECT_LE(d.hausdorff_percent_bbox, c.max_hausdorff);
+  if (qi.boundary_edges == 0 &&
+      (qo.components != qi.components || qo.euler_characteristic != qi.euler_characteristic)) {
+    bool warned = false;
+    for (const auto& w : r.warnings)
+      warned = warned || w.find("topology changed") != std::string::npos;
+    EXPECT_TRUE(warned) << "a topology change must be reported";
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(GuaranteedPeers, GuaranteedSharedMesh, ::testing::ValuesIn(shared_cases()),
+                         [](const ::testing::TestParamInfo<SharedCase>& info) {
+                           std::string name = info.param.model;
+                           for (char& ch : name) {
+                             if (ch == '-') ch = '_';
+                           }
+                           return name + (info.param.scale == 1  ? "_L"
+                                          : info.param.scale < 1 ? "_halfL"
+                                                                 : "_2L");
+                         });
+
+}  // namespace
+}  // namespace nonobtuse
