@@ -369,7 +369,16 @@ class Repairer {
       case VertexKind::kFree:
         break;
     }
-    ClosestPoint cp = surface_.closest_point(q, sqr(2 * length_));
+    // The search bound only prunes: any bound above the true distance gives
+    // the same point, and a query that finds nothing falls back to a wider
+    // one. `fallback` is usually a point on the surface next to q (the
+    // pattern search's current point), so |q - fallback| almost always
+    // bounds the distance, and prunes far more of the tree than 2 L.
+    const double near = (q - fallback).norm() + 1e-6 * length_;
+    ClosestPoint cp = surface_.closest_point(q, sqr(near));
+    if (!(cp.sqr_distance < kInf) && near < 2 * length_) {
+      cp = surface_.closest_point(q, sqr(2 * length_));
+    }
     if (!(cp.sqr_distance < kInf)) cp = surface_.closest_point(q);
     return cp.point;
   }
