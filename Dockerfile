@@ -19,10 +19,14 @@ RUN apt-get update \
       nlohmann-json3-dev \
       libcpp-httplib-dev \
       libeigen3-dev \
+      nodejs \
+      npm \
  && rm -rf /var/lib/apt/lists/*
 WORKDIR /src
 COPY . .
-RUN cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DNONOBTUSE_BUILD_TESTS=OFF -DNONOBTUSE_BUILD_BENCH=OFF \
+# The page at / is bundled from web/'s npm packages and compiled into the binary.
+RUN scripts/install-npm web \
+ && cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DNONOBTUSE_BUILD_TESTS=OFF -DNONOBTUSE_BUILD_BENCH=OFF \
  && cmake --build build -j"$(nproc)" --target nonobtuse-server nonobtuse \
  && strip build/bin/nonobtuse-server build/bin/nonobtuse
 

@@ -10,7 +10,8 @@ deps:
 npm: deps
 	@scripts/install-npm
 
-build: deps
+# npm first: the build bundles web/ (the page at /) from web/node_modules.
+build: deps npm
 	@cmake -S . -B $(BUILD_DIR) -DCMAKE_BUILD_TYPE=Release >/dev/null
 	@cmake --build $(BUILD_DIR) -j $(JOBS)
 
@@ -49,7 +50,7 @@ serve: build
 BENCH_DIR ?= build-bench
 BENCH_ARGS ?=
 .PHONY: bench
-bench: deps
+bench: deps npm
 	@cmake -S . -B $(BENCH_DIR) -DCMAKE_BUILD_TYPE=Release -DNONOBTUSE_BUILD_CGAL_BENCH=ON -DNONOBTUSE_BUILD_TESTS=OFF >/dev/null
 	@cmake --build $(BENCH_DIR) -j $(JOBS) --target bench_remesh >&2
 	@$(BENCH_DIR)/bin/bench_remesh $(BENCH_ARGS)

@@ -14,11 +14,31 @@ file(GLOB NONOBTUSE_SCHEMA_FILES CONFIGURE_DEPENDS ${NONOBTUSE_PROTO_DIR}/schema
 set(NONOBTUSE_EMBEDDED_CPP ${CMAKE_CURRENT_BINARY_DIR}/embedded_files.cpp)
 add_custom_command(
   OUTPUT ${NONOBTUSE_EMBEDDED_CPP}
-  COMMAND ${CMAKE_COMMAND} -DOUT=${NONOBTUSE_EMBEDDED_CPP} -DPROTO_DIR=${NONOBTUSE_PROTO_DIR}
+  COMMAND ${CMAKE_COMMAND} -DOUT=${NONOBTUSE_EMBEDDED_CPP} -DDIR=${NONOBTUSE_PROTO_DIR}
+          -DFILES=openapi.yaml,schemas/*.schema.json -DFUNCTION=embedded_file
           -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_files.cmake
   DEPENDS ${NONOBTUSE_PROTO_DIR}/openapi.yaml ${NONOBTUSE_SCHEMA_FILES}
           ${CMAKE_CURRENT_SOURCE_DIR}/embed_files.cmake
-  COMMENT "Embedding proto/openapi.yaml and proto/schemas into the server")
+  COMMENT "Embedding proto/openapi.yaml and proto/schemas into the server"
+  VERBATIM)
+
+# The web page at / (web/): bundled by esbuild from web/node_modules (installed
+# by scripts/install-npm; web/build.mjs says so when they are missing) into the
+# build tree, then compiled in like proto/, so the binary alone serves it.
+find_program(NODE_EXECUTABLE node REQUIRED)
+set(NONOBTUSE_WEB_DIR ${PROJECT_SOURCE_DIR}/web)
+set(NONOBTUSE_WEB_DIST ${CMAKE_CURRENT_BINARY_DIR}/web-dist)
+file(GLOB NONOBTUSE_WEB_SOURCES CONFIGURE_DEPENDS ${NONOBTUSE_WEB_DIR}/src/*)
+set(NONOBTUSE_WEB_CPP ${CMAKE_CURRENT_BINARY_DIR}/web_files.cpp)
+add_custom_command(
+  OUTPUT ${NONOBTUSE_WEB_CPP}
+  COMMAND ${NODE_EXECUTABLE} ${NONOBTUSE_WEB_DIR}/build.mjs ${NONOBTUSE_WEB_DIST}
+  COMMAND ${CMAKE_COMMAND} -DOUT=${NONOBTUSE_WEB_CPP} -DDIR=${NONOBTUSE_WEB_DIST} -DFILES=*
+          -DFUNCTION=embedded_web_file -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_files.cmake
+  DEPENDS ${NONOBTUSE_WEB_SOURCES} ${NONOBTUSE_WEB_DIR}/index.html ${NONOBTUSE_WEB_DIR}/build.mjs
+          ${NONOBTUSE_WEB_DIR}/package-lock.json ${CMAKE_CURRENT_SOURCE_DIR}/embed_files.cmake
+  COMMENT "Building web/ and embedding it into the server"
+  VERBATIM)
 
 add_library(nonobtuse_server_lib STATIC
   config.cpp
@@ -28,10 +48,12 @@ add_library(nonobtuse_server_lib STATIC
   service.cpp
   upload.cpp
   util.cpp
+  web_page.cpp
   jobs/job.cpp
   jobs/job_store.cpp
   jobs/webhook.cpp
-  ${NONOBTUSE_EMBEDDED_CPP})
+  ${NONOBTUSE_EMBEDDED_CPP}
+  ${NONOBTUSE_WEB_CPP})
 target_include_directories(nonobtuse_server_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(nonobtuse_server_lib
   PUBLIC remesh_core nonobtuse_proto nlohmann_json::nlohmann_json PkgConfig::HTTPLIB

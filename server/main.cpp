@@ -7,6 +7,7 @@
 #include "log.h"
 #include "routes.h"
 #include "service.h"
+#include "web_page.h"
 
 #include <httplib.h>
 #include <signal.h>
@@ -43,6 +44,7 @@ int serve(const Config& config) {
   // Short, because stop() waits for idle keep-alive connections to time out.
   http.set_keep_alive_timeout(2);
   install_routes(http, service);
+  install_web_page(http);
 
   int port = config.port;
   if (port == 0) {

@@ -200,6 +200,8 @@ const std::vector<Route>& known_routes() {
       {std::regex("/healthz"), "GET"},
       {std::regex("/readyz"), "GET"},
       {std::regex("/metrics"), "GET"},
+      {std::regex("/"), "GET"},
+      {std::regex("/assets/.*"), "GET"},
   };
   return routes;
 }
@@ -458,14 +460,14 @@ void install_routes(httplib::Server& http, Service& service) {
 
   http.Get("/v1/openapi.yaml", guarded([](const Request&, Response& res) {
              res.status = 200;
-             res.set_content(std::string(*embedded_file("openapi.yaml")), "application/yaml");
+             res.set_content(std::string(embedded_file("openapi.yaml")->bytes), "application/yaml");
            }));
   http.Get(R"(/v1/schemas/([^/]+))", guarded([](const Request& req, Response& res) {
              const std::string name = req.matches[1];
              const auto* file = embedded_file("schemas/" + name);
              if (!file) throw ApiError(404, "not_found", "no schema '" + name + "'");
              res.status = 200;
-             res.set_content(std::string(*file), "application/schema+json");
+             res.set_content(std::string(file->bytes), "application/schema+json");
            }));
 
   http.Get("/healthz", guarded([&service](const Request&, Response& res) {

@@ -19,8 +19,9 @@ const packages = readFileSync(path.join(root, 'packages.txt'), 'utf8').split('\n
 const runtimeList = packages.filter(([, tag]) => tag === 'runtime').map(([p]) => p);
 // Needed to test, fuzz or benchmark on a developer machine, not to build the server image
 // (a new packages.txt line must be added here or to the Dockerfile: this test says which).
+// nodejs and npm are not: the build bundles the web page with them.
 const devOnly = new Set(['clang-format', 'clang', 'libclang-rt-14-dev', 'libgtest-dev', 'libgmock-dev',
-  'libbenchmark-dev', 'libcgal-dev', 'nodejs', 'npm']);
+  'libbenchmark-dev', 'libcgal-dev', 'chromium', 'chromium-driver']);
 const buildList = packages.filter(([p, tag]) => tag !== 'runtime' && !devOnly.has(p)).map(([p]) => p);
 
 // The Dockerfile's stages, each with its base image and apt-get install packages.

@@ -1,0 +1,164 @@
+// The page: pick a mesh, submit it as a job, follow it, show both meshes and the report.
+import { ApiError, formatOf, getReportText, getResult, serverInfo, setApiKey, submitJob, waitJob } from './api.js';
+import { angleChart, valenceChart } from './charts.js';
+import { angleBounds, jobOptions, setMethods, wireSizeField } from './form.js';
+import { loadTriangles } from './geometry.js';
+import { classColours, classifyTriangles } from './quality.js';
+import { clearReportTable, fillReportTable } from './report_table.js';
+import { Viewer } from './viewer.js';
+
+const $ = (id) => document.getElementById(id);
+const viewer = new Viewer($('canvas'));
+const state = { file: null, input: null, output: null, downloads: {} };
+
+function showError(err) {
+  const box = $('error');
+  if (!err) {
+    box.hidden = true;
+    box.textContent = '';
+    return;
+  }
+  const code = err instanceof ApiError && err.code ? ` (${err.code})` : '';
+  box.textContent = `${err.message}${code}`;
+  box.hidden = false;
+}
+
+function setStatus(progress, text) {
+  $('progress').value = progress;
+  $('stage').textContent = text;
+}
+
+function labelOf(side, q) {
+  const box = $(`label-${side}`);
+  if (!q) {
+    box.textContent = '';
+    return;
+  }
+  box.dataset.faces = q.faces;
+  box.dataset.obtuse = q.obtuse;
+  box.dataset.belowMin = q.belowMin;
+  box.textContent = `${side}: ${q.faces.toLocaleString('en-US')} faces · ${q.obtuse.toLocaleString('en-US')} obtuse · ${q.belowMin.toLocaleString('en-US')} below θmin`;
+}
+
+// Classifies and draws one side; bounds are the form's for the input, the job's for the output.
+function draw(side, soup, bounds) {
+  const q = classifyTriangles(soup, bounds.min, bounds.max);
+  state[side] = { soup, bounds, q };
+  viewer.show(side, soup, classColours(q.classes));
+  labelOf(side, q);
+}
+
+function setDownload(id, blob, name) {
+  const button = $(id);
+  state.downloads[id] = blob && { blob, name };
+  button.disabled = !blob;
+}
+
+function download(id) {
+  const d = state.downloads[id];
+  if (!d) return;
+  const a = document.createElement('a');
+  a.href = URL.createObjectURL(d.blob);
+  a.download = d.name;
+  a.click();
+  setTimeout(() => URL.revokeObjectURL(a.href), 10_000);
+}
+
+function resetResult() {
+  state.output = null;
+  viewer.show('output', null);
+  labelOf('output', null);
+  clearReportTable($('report'));
+  $('angle-chart').replaceChildren();
+  $('valence-chart').replaceChildren();
+  setDownload('download-mesh', null);
+  setDownload('download-report', null);
+}
+
+async function pick(file) {
+  showError(null);
+  resetResult();
+  state.file = null;
+  $('start').disabled = true;
+  $('drop-text').textContent = file.name;
+  const format = formatOf(file.name);
+  if (!format) {
+    showError(new Error(`${file.name}: not a .glb, .gltf or .drc file`));
+    return;
+  }
+  state.file = file;
+  $('start').disabled = false;
+  setStatus(0, `${file.name}: ${(file.size / 1024).toFixed(0)} KiB, ready to remesh.`);
+  try {
+    draw('input', await loadTriangles(await file.arrayBuffer(), format), angleBounds());
+    viewer.frame('input');
+  } catch (err) {
+    // The server decides whether the file is usable; the preview is a courtesy.
+    viewer.show('input', null);
+    labelOf('input', null);
+    $('label-input').textContent = `input: no preview (${err.message})`;
+  }
+}
+
+async function run() {
+  if (!state.file) return;
+  showError(null);
+  resetResult();
+  $('start').disabled = true;
+  setApiKey($('api-key').value);
+  const name = state.file.name.replace(/\.[^.]+$/, '');
+  try {
+    setStatus(0, 'Uploading…');
+    const submitted = await submitJob(state.file, jobOptions());
+    const job = await waitJob(submitted.id, (j) => setStatus(j.progress, `${j.status}: ${j.stage} (${Math.round(j.progress * 100)}%)`));
+    setStatus(1, 'Downloading the result…');
+    const [glb, reportText] = await Promise.all([getResult(job), getReportText(job)]);
+    const report = JSON.parse(reportText);
+    setDownload('download-mesh', new Blob([glb], { type: 'model/gltf-binary' }), `${name}.remeshed.glb`);
+    setDownload('download-report', new Blob([reportText], { type: 'application/json' }), `${name}.report.json`);
+    fillReportTable($('report'), report);
+    angleChart($('angle-chart'), report);
+    valenceChart($('valence-chart'), report);
+    const [lo, hi] = report.output.angle_bound_deg;
+    draw('output', await loadTriangles(glb, 'glb'), { min: lo, max: hi });
+    if (!state.input) viewer.frame('output');
+    setStatus(1, `Done: ${report.output.faces.toLocaleString('en-US')} faces, bound ${report.bound_met ? 'met' : 'not met'}.`);
+    document.body.dataset.job = 'succeeded';
+  } catch (err) {
+    setStatus(0, 'Failed.');
+    showError(err);
+    document.body.dataset.job = 'failed';
+  } finally {
+    $('start').disabled = !state.file;
+  }
+}
+
+function wire() {
+  const drop = $('drop');
+  $('file').addEventListener('change', (e) => e.target.files[0] && pick(e.target.files[0]));
+  drop.addEventListener('dragover', (e) => {
+    e.preventDefault();
+    drop.classList.add('over');
+  });
+  drop.addEventListener('dragleave', () => drop.classList.remove('over'));
+  drop.addEventListener('drop', (e) => {
+    e.preventDefault();
+    drop.classList.remove('over');
+    if (e.dataTransfer.files[0]) pick(e.dataTransfer.files[0]);
+  });
+  $('job-form').addEventListener('submit', (e) => {
+    e.preventDefault();
+    run();
+  });
+  for (const id of ['min-angle', 'max-angle']) {
+    $(id).addEventListener('input', () => state.input && draw('input', state.input.soup, angleBounds()));
+  }
+  $('view-mode').addEventListener('change', (e) => viewer.setMode(e.target.value));
+  $('wireframe').addEventListener('change', (e) => viewer.setWireframe(e.target.checked));
+  $('download-mesh').addEventListener('click', () => download('download-mesh'));
+  $('download-report').addEventListener('click', () => download('download-report'));
+  wireSizeField();
+}
+
+wire();
+serverInfo().then((info) => setMethods(info?.methods));
