@@ -25,6 +25,9 @@ info:
     When the server runs with `--api-key-file`, every `/v1` route needs
     `Authorization: Bearer KEY` (401 otherwise); `/healthz`, `/readyz` and `/metrics` never do.
 
+    The server also serves a browser page at `/` (its files under `/assets/`), which is not
+    part of this contract: it is a client of the routes below like any other.
+
     The JSON Schemas referenced here are in `proto/schemas/` of the repository and are
     served at `/v1/schemas/{name}.schema.json`; they reference each other by their `$id`
     (`urn:nonobtuse:schema:NAME`).

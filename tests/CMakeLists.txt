@@ -26,3 +26,6 @@ add_test(NAME proto_schemas COMMAND ${NODE_EXECUTABLE} --test ${CMAKE_CURRENT_SO
 
 # The HTTP service: unit tests, loopback end-to-end suites, the upload fuzzer.
 add_subdirectory(server)
+
+# The web page the server serves at /.
+add_subdirectory(web)

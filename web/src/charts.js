@@ -5,7 +5,7 @@
 const SVG = 'http://www.w3.org/2000/svg';
 const W = 560;
 const H = 220;
-const M = { left: 44, right: 10, top: 12, bottom: 38 };
+const M = { left: 44, right: 10, top: 26, bottom: 38 };
 
 function el(name, attrs = {}, text) {
   const e = document.createElementNS(SVG, name);
@@ -14,14 +14,23 @@ function el(name, attrs = {}, text) {
   return e;
 }
 
-// bins: [{label, shaded?}], series: [{name, cls, counts: number[]}].
-function barChart(figure, { bins, series, xLabel, yLabel }) {
+// A round step for about `n` grid lines up to `top`: 1, 2 or 5 times a power of ten.
+function niceStep(top, n = 4) {
+  const raw = top / n;
+  const p = 10 ** Math.floor(Math.log10(raw));
+  return [1, 2, 5, 10].map((m) => m * p).find((s) => s >= raw);
+}
+
+// bins: [{label, shaded?}], series: [{name, cls, counts: number[]}]; with
+// edges, bins[i].label names the left edge of bin i (and endLabel the right end).
+function barChart(figure, { bins, series, xLabel, yLabel, edges = false, endLabel }) {
   const svg = el('svg', { viewBox: `0 0 ${W} ${H}`, role: 'img', 'aria-label': `${yLabel} by ${xLabel}` });
   const shares = series.map((s) => {
     const total = s.counts.reduce((a, b) => a + b, 0) || 1;
     return s.counts.map((c) => (100 * c) / total);
   });
-  const top = Math.max(1, ...shares.flat());
+  const step = niceStep(Math.max(1, ...shares.flat()));
+  const top = step * Math.ceil(Math.max(1, ...shares.flat()) / step);
   const plotW = W - M.left - M.right;
   const plotH = H - M.top - M.bottom;
   const slot = plotW / bins.length;
@@ -31,10 +40,9 @@ function barChart(figure, { bins, series, xLabel, yLabel }) {
   bins.forEach((b, i) => {
     if (b.shaded) svg.append(el('rect', { class: 'shade', x: M.left + i * slot, y: M.top, width: slot, height: plotH }));
   });
-  for (const t of [0, 0.5, 1]) {
-    const v = t * top;
+  for (let v = 0; v <= top + step / 2; v += step) {
     svg.append(el('line', { class: 'grid', x1: M.left, x2: W - M.right, y1: y(v), y2: y(v) }));
-    svg.append(el('text', { class: 'tick', x: M.left - 4, y: y(v) + 4, 'text-anchor': 'end' }, `${v.toFixed(v < 10 ? 1 : 0)}%`));
+    svg.append(el('text', { class: 'tick', x: M.left - 4, y: y(v) + 4, 'text-anchor': 'end' }, `${+v.toFixed(3)}%`));
   }
   series.forEach((s, k) => {
     shares[k].forEach((v, i) => {
@@ -44,14 +52,16 @@ function barChart(figure, { bins, series, xLabel, yLabel }) {
     });
   });
   const every = Math.ceil(bins.length / 12);
-  bins.forEach((b, i) => {
-    if (i % every === 0) svg.append(el('text', { class: 'tick', x: M.left + (i + 0.5) * slot, y: H - M.bottom + 14, 'text-anchor': 'middle' }, b.label));
+  const labels = edges ? [...bins.map((b) => b.label), endLabel] : bins.map((b) => b.label);
+  labels.forEach((label, i) => {
+    const x = M.left + (i + (edges ? 0 : 0.5)) * slot;
+    if (i % every === 0) svg.append(el('text', { class: 'tick', x, y: H - M.bottom + 14, 'text-anchor': 'middle' }, label));
   });
   svg.append(el('text', { class: 'axis', x: M.left + plotW / 2, y: H - 6, 'text-anchor': 'middle' }, xLabel));
   series.forEach((s, k) => {
     const x = W - M.right - 150 + k * 75;
-    svg.append(el('rect', { class: `bar ${s.cls}`, x, y: M.top, width: 10, height: 10 }));
-    svg.append(el('text', { class: 'tick', x: x + 14, y: M.top + 9 }, s.name));
+    svg.append(el('rect', { class: `bar ${s.cls}`, x, y: 4, width: 10, height: 10 }));
+    svg.append(el('text', { class: 'tick', x: x + 14, y: 13 }, s.name));
   });
   figure.replaceChildren(svg);
 }
@@ -67,6 +77,8 @@ export function angleChart(figure, report) {
     ],
     xLabel: `corner angle (°), shaded outside [${lo}°, ${hi}°]`,
     yLabel: 'share of angles',
+    edges: true,
+    endLabel: `${report.input.angle_histogram.at(-1).to_deg}`,
   });
 }
 

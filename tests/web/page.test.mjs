@@ -1,0 +1,155 @@
+// The page in a real browser (Debian's chromium, headless, WebGL on SwiftShader,
+// driven by playwright-core): upload a shared mesh, follow the job to its end,
+// check the report table and the pixels the viewer drew, save a screenshot;
+// and a garbage upload shows the API's error message.
+import assert from 'node:assert/strict';
+import { mkdirSync, mkdtempSync, rmSync } from 'node:fs';
+import os from 'node:os';
+import path from 'node:path';
+import { after, before, test } from 'node:test';
+import { chromium } from '../tools/node_modules/playwright-core/index.mjs';
+import { meshes, request, root, startServer } from '../server/helpers.mjs';
+
+const chromiumBin = process.env.NONOBTUSE_CHROMIUM ?? '/usr/bin/chromium';
+const artifacts = process.env.NONOBTUSE_TEST_ARTIFACTS ?? path.join(root, 'build/test-artifacts');
+const JOB_TIMEOUT_MS = 120_000;
+
+// The viewer's clear colour (web/src/viewer.js BACKGROUND) and the obtuse pink
+// (web/src/quality.js), shaded by at most the factor the fragment shader applies.
+const BACKGROUND = [244, 244, 240];
+const isPink = (r, g, b) => r > 60 && r - g > 0.45 * r && b - g > 0.2 * r;
+
+let server;
+let context;
+let userDataDir;
+before(async () => {
+  server = await startServer();
+  userDataDir = mkdtempSync(path.join(os.tmpdir(), 'nonobtuse-chromium-'));
+  context = await chromium.launchPersistentContext(userDataDir, {
+    executablePath: chromiumBin,
+    headless: true,
+    viewport: { width: 1280, height: 1000 },
+    timeout: 30_000,
+    args: [
+      '--no-sandbox',
+      '--disable-gpu',
+      // WebGL without a GPU: ANGLE on SwiftShader, the software rasteriser chromium ships.
+      '--use-angle=swiftshader',
+      '--enable-unsafe-swiftshader',
+      '--disable-background-networking',
+      '--disable-component-update',
+      '--disable-default-apps',
+      '--disable-sync',
+      '--disable-extensions',
+      '--disable-breakpad',
+      '--disable-domain-reliability',
+      '--no-first-run',
+      '--no-default-browser-check',
+      '--metrics-recording-only',
+      '--disable-features=Translate,OptimizationHints,MediaRouter,AutofillServerCommunication',
+    ],
+  });
+});
+after(async () => {
+  await context?.close();
+  if (userDataDir) rmSync(userDataDir, { recursive: true, force: true });
+  assert.equal((await server.stop()).code, 0);
+});
+
+async function openPage() {
+  const page = await context.newPage();
+  const problems = [];
+  page.on('pageerror', (e) => problems.push(`page error: ${e.message}`));
+  page.on('console', (m) => m.type() === 'error' && problems.push(`console: ${m.text()}`));
+  await page.goto(`${server.url}/`, { waitUntil: 'load', timeout: 30_000 });
+  return { page, problems };
+}
+
+// Pixels of the viewer's canvas, by half: how many differ from the background, how many are pink.
+function canvasPixels(page) {
+  return page.evaluate(() => {
+    const canvas = document.getElementById('canvas');
+    const copy = document.createElement('canvas');
+    copy.width = canvas.width;
+    copy.height = canvas.height;
+    const g = copy.getContext('2d');
+    g.drawImage(canvas, 0, 0);
+    const { data } = g.getImageData(0, 0, copy.width, copy.height);
+    const half = Math.floor(copy.width / 2);
+    const sides = [{ total: 0, drawn: 0, pink: 0 }, { total: 0, drawn: 0, pink: 0 }];
+    for (let i = 0; i < data.length; i += 4) {
+      const side = sides[(i / 4) % copy.width < half ? 0 : 1];
+      const [r, gr, b] = [data[i], data[i + 1], data[i + 2]];
+      ++side.total;
+      if (Math.abs(r - 244) + Math.abs(gr - 244) + Math.abs(b - 240) > 12) ++side.drawn;
+      if (r > 60 && r - gr > 0.45 * r && b - gr > 0.2 * r) ++side.pink;
+    }
+    return { width: copy.width, height: copy.height, input: sides[0], output: sides[1] };
+  });
+}
+
+const cell = (page, key, side) => page.locator(`#report td[data-key="${key}"][data-side="${side}"]`).textContent();
+
+test('upload spot, remesh, 0 obtuse in the report and in the output view; the canvas drew both meshes', async () => {
+  const { page, problems } = await openPage();
+  await page.setInputFiles('#file', path.join(meshes, 'spot.draco.glb'));
+  // The input preview is decoded in the browser (Draco, in three's wasm decoder).
+  await page.waitForFunction(() => document.getElementById('label-input').dataset.faces > 0, null, { timeout: 30_000 });
+  await page.selectOption('#method', 'local');
+  await page.click('#start');
+  await page.waitForFunction(() => document.body.dataset.job, null, { timeout: JOB_TIMEOUT_MS });
+  const state = await page.evaluate(() => document.body.dataset.job);
+  assert.equal(state, 'succeeded', await page.locator('#error').textContent());
+
+  assert.equal(await cell(page, 'obtuse', 'output'), '0');
+  assert.equal(await cell(page, 'below_min', 'output'), '0');
+  const inputObtuse = Number((await cell(page, 'obtuse', 'input')).replace(/,/g, ''));
+  assert.ok(inputObtuse > 0, 'spot has obtuse triangles before');
+  // The page's own count over the downloaded GLB agrees with the server's report.
+  const labels = await page.evaluate(() => ({
+    input: { ...document.getElementById('label-input').dataset },
+    output: { ...document.getElementById('label-output').dataset },
+  }));
+  assert.equal(labels.output.obtuse, '0');
+  assert.equal(Number(labels.output.faces), Number((await cell(page, 'faces', 'output')).replace(/,/g, '')));
+  assert.equal(Number(labels.input.obtuse), inputObtuse);
+  assert.ok(await page.locator('#angle-chart svg rect.bar.output').count() >= 18, 'angle histogram drawn');
+  assert.ok(await page.locator('#valence-chart svg rect.bar.input').count() >= 3, 'valence histogram drawn');
+  assert.equal(await page.locator('#download-mesh').isEnabled(), true);
+  assert.equal(await page.locator('#download-report').isEnabled(), true);
+
+  // Both meshes were drawn; pink (obtuse) shows on the input side only.
+  await page.waitForFunction(() => Number(document.getElementById('canvas').dataset.frames) > 0);
+  await page.evaluate(() => new Promise((resolve) => requestAnimationFrame(() => requestAnimationFrame(resolve))));
+  const px = await canvasPixels(page);
+  for (const side of ['input', 'output']) {
+    assert.ok(px[side].drawn > 0.05 * px[side].total, `${side} half drew the mesh: ${JSON.stringify(px)}`);
+  }
+  assert.ok(px.input.pink > 50, `obtuse triangles in pink on the input: ${JSON.stringify(px)}`);
+  assert.equal(px.output.pink, 0, 'no pink on the output');
+
+  mkdirSync(artifacts, { recursive: true });
+  const shot = path.join(artifacts, 'web.png');
+  await page.screenshot({ path: shot, fullPage: true });
+  console.log(`screenshot: ${shot} (canvas ${px.width}x${px.height}, drawn ${px.input.drawn}/${px.output.drawn} px, pink ${px.input.pink}/${px.output.pink})`);
+  assert.deepEqual(problems, []);
+  await page.close();
+});
+
+test('a garbage upload shows the API error message on the page', async () => {
+  const { page, problems } = await openPage();
+  const garbage = Buffer.from('glTF this is not a mesh, just some bytes that start like one'.repeat(4));
+  await page.setInputFiles('#file', { name: 'garbage.glb', mimeType: 'model/gltf-binary', buffer: garbage });
+  await page.click('#start');
+  await page.locator('#error').waitFor({ state: 'visible', timeout: 30_000 });
+  const shown = await page.locator('#error').textContent();
+  // The same upload through the API directly: the page shows its message and code.
+  const direct = await request(`${server.url}/v1/jobs`, { method: 'POST', headers: { 'content-type': 'model/gltf-binary' }, body: garbage });
+  assert.ok(direct.status >= 400 && direct.status < 500, `${direct.status}`);
+  assert.ok(shown.includes(direct.json.error.message), `page shows "${shown}", the API said "${direct.json.error.message}"`);
+  assert.ok(shown.includes(direct.json.error.code));
+  assert.equal(await page.evaluate(() => document.body.dataset.job), 'failed');
+  // The browser's own preview failed too, as a note and not as an uncaught error.
+  assert.deepEqual(problems.filter((p) => p.startsWith('page error')), []);
+  await page.close();
+});
