@@ -14,10 +14,10 @@ const chromiumBin = process.env.NONOBTUSE_CHROMIUM ?? '/usr/bin/chromium';
 const artifacts = process.env.NONOBTUSE_TEST_ARTIFACTS ?? path.join(root, 'build/test-artifacts');
 const JOB_TIMEOUT_MS = 120_000;
 
-// The viewer's clear colour (web/src/viewer.js BACKGROUND) and the obtuse pink
-// (web/src/quality.js), shaded by at most the factor the fragment shader applies.
+// The viewer's clear colour (web/src/viewer.js BACKGROUND), and a test for the
+// obtuse pink of web/src/quality.js under any shading factor the shader applies.
 const BACKGROUND = [244, 244, 240];
-const isPink = (r, g, b) => r > 60 && r - g > 0.45 * r && b - g > 0.2 * r;
+const PINK = { minRed: 60, redOverGreen: 0.45, blueOverGreen: 0.2 };
 
 let server;
 let context;
@@ -67,7 +67,7 @@ async function openPage() {
 
 // Pixels of the viewer's canvas, by half: how many differ from the background, how many are pink.
 function canvasPixels(page) {
-  return page.evaluate(() => {
+  return page.evaluate(([bg, pink]) => {
     const canvas = document.getElementById('canvas');
     const copy = document.createElement('canvas');
     copy.width = canvas.width;
@@ -81,11 +81,11 @@ function canvasPixels(page) {
       const side = sides[(i / 4) % copy.width < half ? 0 : 1];
       const [r, gr, b] = [data[i], data[i + 1], data[i + 2]];
       ++side.total;
-      if (Math.abs(r - 244) + Math.abs(gr - 244) + Math.abs(b - 240) > 12) ++side.drawn;
-      if (r > 60 && r - gr > 0.45 * r && b - gr > 0.2 * r) ++side.pink;
+      if (Math.abs(r - bg[0]) + Math.abs(gr - bg[1]) + Math.abs(b - bg[2]) > 12) ++side.drawn;
+      if (r > pink.minRed && r - gr > pink.redOverGreen * r && b - gr > pink.blueOverGreen * r) ++side.pink;
     }
     return { width: copy.width, height: copy.height, input: sides[0], output: sides[1] };
-  });
+  }, [BACKGROUND, PINK]);
 }
 
 const cell = (page, key, side) => page.locator(`#report td[data-key="${key}"][data-side="${side}"]`).textContent();

@@ -81,7 +81,7 @@ export async function getReportText(job) {
 
 // Polls the job until it is finished, reporting each state; a failed or
 // cancelled job is thrown as its error.
-export async function waitJob(id, onUpdate, { intervalMs = 250, signal } = {}) {
+export async function waitJob(id, onUpdate, { intervalMs = 250 } = {}) {
   for (;;) {
     const job = await getJob(id);
     onUpdate(job);
@@ -89,7 +89,6 @@ export async function waitJob(id, onUpdate, { intervalMs = 250, signal } = {}) {
     if (job.status === 'failed' || job.status === 'cancelled') {
       throw new ApiError(200, job.error?.code ?? job.status, job.error?.message ?? `the job ${job.status}`);
     }
-    if (signal?.aborted) throw new ApiError(0, 'aborted', 'stopped following the job');
     await new Promise((resolve) => setTimeout(resolve, intervalMs));
   }
 }

@@ -32,6 +32,7 @@ function labelOf(side, q) {
   const box = $(`label-${side}`);
   if (!q) {
     box.textContent = '';
+    for (const k of ['faces', 'obtuse', 'belowMin']) delete box.dataset[k];
     return;
   }
   box.dataset.faces = q.faces;
@@ -46,6 +47,18 @@ function draw(side, soup, bounds) {
   state[side] = { soup, bounds, q };
   viewer.show(side, soup, classColours(q.classes));
   labelOf(side, q);
+}
+
+// The input again under the form's bounds as they are edited: colours only, same geometry.
+function reclassifyInput() {
+  const input = state.input;
+  if (!input) return;
+  const bounds = angleBounds();
+  if (!Number.isFinite(bounds.min) || !Number.isFinite(bounds.max)) return;
+  input.q = classifyTriangles(input.soup, bounds.min, bounds.max);
+  input.bounds = bounds;
+  viewer.recolour('input', classColours(input.q.classes));
+  labelOf('input', input.q);
 }
 
 function setDownload(id, blob, name) {
@@ -79,6 +92,7 @@ async function pick(file) {
   showError(null);
   resetResult();
   state.file = null;
+  state.input = null;
   $('start').disabled = true;
   $('drop-text').textContent = file.name;
   const format = formatOf(file.name);
@@ -151,9 +165,13 @@ function wire() {
     run();
   });
   for (const id of ['min-angle', 'max-angle']) {
-    $(id).addEventListener('input', () => state.input && draw('input', state.input.soup, angleBounds()));
+    $(id).addEventListener('input', reclassifyInput);
   }
-  $('view-mode').addEventListener('change', (e) => viewer.setMode(e.target.value));
+  $('view-mode').addEventListener('change', (e) => {
+    viewer.setMode(e.target.value);
+    $('label-input').hidden = e.target.value === 'output';
+    $('label-output').hidden = e.target.value === 'input';
+  });
   $('wireframe').addEventListener('change', (e) => viewer.setWireframe(e.target.checked));
   $('download-mesh').addEventListener('click', () => download('download-mesh'));
   $('download-report').addEventListener('click', () => download('download-report'));
