@@ -4,6 +4,7 @@
 
 #include <array>
 #include <string>
+#include <string_view>
 #include <utility>
 
 namespace nonobtuse::server {
@@ -16,6 +17,25 @@ constexpr const char* kPagePolicy =
     "default-src 'self'; script-src 'self' 'wasm-unsafe-eval'; worker-src blob:; "
     "img-src 'self' data: blob:; connect-src 'self'; style-src 'self'; object-src 'none'; "
     "base-uri 'none'; form-action 'none'; frame-ancestors 'none'";
+
+// By extension; what web/build.mjs writes, and octet-stream for anything else.
+std::string_view web_media_type(std::string_view name) {
+  static constexpr std::array<std::pair<std::string_view, std::string_view>, 9> kTypes = {{
+      {".html", "text/html; charset=utf-8"},
+      {".js", "text/javascript; charset=utf-8"},
+      {".css", "text/css; charset=utf-8"},
+      {".wasm", "application/wasm"},
+      {".json", "application/json"},
+      {".svg", "image/svg+xml"},
+      {".png", "image/png"},
+      {".txt", "text/plain; charset=utf-8"},
+      {".map", "application/json"},
+  }};
+  for (const auto& [ext, type] : kTypes) {
+    if (name.ends_with(ext)) return type;
+  }
+  return "application/octet-stream";
+}
 
 void serve(const httplib::Request& req, httplib::Response& res, std::string_view name) {
   // A lookup in the compiled-in table, never a file system path: "..", "%2e"
@@ -46,24 +66,6 @@ void serve(const httplib::Request& req, httplib::Response& res, std::string_view
 }
 
 }  // namespace
-
-std::string_view web_media_type(std::string_view name) {
-  static constexpr std::array<std::pair<std::string_view, std::string_view>, 9> kTypes = {{
-      {".html", "text/html; charset=utf-8"},
-      {".js", "text/javascript; charset=utf-8"},
-      {".css", "text/css; charset=utf-8"},
-      {".wasm", "application/wasm"},
-      {".json", "application/json"},
-      {".svg", "image/svg+xml"},
-      {".png", "image/png"},
-      {".txt", "text/plain; charset=utf-8"},
-      {".map", "application/json"},
-  }};
-  for (const auto& [ext, type] : kTypes) {
-    if (name.ends_with(ext)) return type;
-  }
-  return "application/octet-stream";
-}
 
 void install_web_page(httplib::Server& http) {
   http.Get("/", [](const httplib::Request& req, httplib::Response& res) {

@@ -5,13 +5,8 @@
 
 #include <httplib.h>
 
-#include <string_view>
-
 namespace nonobtuse::server {
 
 void install_web_page(httplib::Server& http);
-
-// Media type of a page file by its extension (application/octet-stream if unknown).
-std::string_view web_media_type(std::string_view name);
 
 }  // namespace nonobtuse::server
