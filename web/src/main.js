@@ -9,7 +9,9 @@ import { Viewer } from './viewer.js';
 
 const $ = (id) => document.getElementById(id);
 const viewer = new Viewer($('canvas'));
-const state = { file: null, input: null, output: null, downloads: {} };
+// generation: bumped by each pick, so a preview or a job of a file that was
+// replaced since does not draw over the new one when it finally answers.
+const state = { file: null, input: null, output: null, downloads: {}, generation: 0 };
 
 function showError(err) {
   const box = $('error');
@@ -89,6 +91,7 @@ function resetResult() {
 }
 
 async function pick(file) {
+  const generation = ++state.generation;
   showError(null);
   resetResult();
   state.file = null;
@@ -104,9 +107,12 @@ async function pick(file) {
   $('start').disabled = false;
   setStatus(0, `${file.name}: ${(file.size / 1024).toFixed(0)} KiB, ready to remesh.`);
   try {
-    draw('input', await loadTriangles(await file.arrayBuffer(), format), angleBounds());
+    const soup = await loadTriangles(await file.arrayBuffer(), format);
+    if (generation !== state.generation) return;
+    draw('input', soup, angleBounds());
     viewer.frame('input');
   } catch (err) {
+    if (generation !== state.generation) return;
     // The server decides whether the file is usable; the preview is a courtesy.
     viewer.show('input', null);
     labelOf('input', null);
@@ -116,6 +122,9 @@ async function pick(file) {
 
 async function run() {
   if (!state.file) return;
+  const generation = state.generation;
+  const current = () => generation === state.generation;
+  delete document.body.dataset.job;
   showError(null);
   resetResult();
   $('start').disabled = true;
@@ -124,9 +133,11 @@ async function run() {
   try {
     setStatus(0, 'Uploading…');
     const submitted = await submitJob(state.file, jobOptions());
-    const job = await waitJob(submitted.id, (j) => setStatus(j.progress, `${j.status}: ${j.stage} (${Math.round(j.progress * 100)}%)`));
+    const job = await waitJob(submitted.id, (j) => current() && setStatus(j.progress, `${j.status}: ${j.stage} (${Math.round(j.progress * 100)}%)`));
+    if (!current()) return;
     setStatus(1, 'Downloading the result…');
     const [glb, reportText] = await Promise.all([getResult(job), getReportText(job)]);
+    if (!current()) return;
     const report = JSON.parse(reportText);
     setDownload('download-mesh', new Blob([glb], { type: 'model/gltf-binary' }), `${name}.remeshed.glb`);
     setDownload('download-report', new Blob([reportText], { type: 'application/json' }), `${name}.report.json`);
@@ -134,11 +145,14 @@ async function run() {
     angleChart($('angle-chart'), report);
     valenceChart($('valence-chart'), report);
     const [lo, hi] = report.output.angle_bound_deg;
-    draw('output', await loadTriangles(glb, 'glb'), { min: lo, max: hi });
+    const soup = await loadTriangles(glb, 'glb');
+    if (!current()) return;
+    draw('output', soup, { min: lo, max: hi });
     if (!state.input) viewer.frame('output');
     setStatus(1, `Done: ${report.output.faces.toLocaleString('en-US')} faces, bound ${report.bound_met ? 'met' : 'not met'}.`);
     document.body.dataset.job = 'succeeded';
   } catch (err) {
+    if (!current()) return;
     setStatus(0, 'Failed.');
     showError(err);
     document.body.dataset.job = 'failed';
