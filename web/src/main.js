@@ -21,7 +21,8 @@ function showError(err) {
     return;
   }
   const code = err instanceof ApiError && err.code ? ` (${err.code})` : '';
-  box.textContent = `${err.message}${code}`;
+  const hint = err.code === 'unauthorized' ? ' Enter the key under “API key”.' : '';
+  box.textContent = `${err.message}${code}${hint}`;
   box.hidden = false;
 }
 
