@@ -154,6 +154,7 @@ TriangleMesh run_guaranteed(const TriangleMesh& input, const RemeshOptions& opti
   }
   GuaranteedOptions g{.target_edge_length = options.target_edge_length,
                       .min_angle_deg = options.min_angle_deg,
+                      .feature_angle_deg = options.feature_angle_deg,
                       .time_budget_s = options.time_budget_s};
   if (g.target_edge_length == 0) {
     g.target_faces = options.target_faces > 0 ? options.target_faces : input.triangles.size();
@@ -171,6 +172,11 @@ TriangleMesh run_guaranteed(const TriangleMesh& input, const RemeshOptions& opti
     st["winding_evaluations"] = static_cast<double>(r.grid.evaluated_samples);
     st["initial_faces"] = static_cast<double>(r.cubes.faces);
     st["centre_vertices"] = static_cast<double>(r.cubes.centre_vertices);
+    st["feature_edges"] = static_cast<double>(r.feature_edges);
+    st["feature_corners"] = static_cast<double>(r.feature_corners);
+    st["feature_vertices"] = static_cast<double>(r.feature_vertices);
+    st["feature_mean_distance"] = r.feature_mean_distance;
+    st["flips"] = static_cast<double>(r.flips);
     st["fit_moves"] = static_cast<double>(r.fit.moves);
     st["fit_rejected"] = static_cast<double>(r.fit.rejected);
     st["fit_evaluations"] = static_cast<double>(r.fit.evaluations);

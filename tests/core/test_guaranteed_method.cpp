@@ -23,6 +23,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <map>
 #include <string>
 
 namespace nonobtuse {
@@ -169,6 +170,73 @@ TEST(GuaranteedDecimation, ThirtyDegreeBoundHoldsWhateverCollapses) {
   decimate_nonobtuse(mesh, fit, {.target_faces = mesh.n_faces() / 2}, &r);
   expect_closed_in_bound(from_openmesh(mesh), 30, "after decimation at [30°, 90°]");
   EXPECT_EQ(r.faces_after + 2 * r.collapses, r.faces_before);
+}
+
+// The cube [0, 1]^3 with each face an n x n grid, counter-clockwise from outside.
+TriangleMesh cube(int n) {
+  TriangleMesh m;
+  for (int axis = 0; axis < 3; ++axis) {
+    for (int side = 0; side < 2; ++side) {
+      const int u = (axis + 1) % 3, v = (axis + 2) % 3;
+      const uint32_t base = uint32_t(m.positions.size());
+      for (int j = 0; j <= n; ++j)
+        for (int i = 0; i <= n; ++i) {
+          Vec3 p(0, 0, 0);
+          p[axis] = side;
+          p[u] = double(i) / n;
+          p[v] = double(j) / n;
+          m.positions.push_back(p);
+        }
+      auto id = [&](int i, int j) { return base + uint32_t(j * (n + 1) + i); };
+      for (int j = 0; j < n; ++j)
+        for (int i = 0; i < n; ++i) {
+          Triangle t0{id(i, j), id(i + 1, j), id(i + 1, j + 1)};
+          Triangle t1{id(i, j), id(i + 1, j + 1), id(i, j + 1)};
+          if (side == 0) {
+            std::swap(t0[1], t0[2]);
+            std::swap(t1[1], t1[2]);
+          }
+          m.triangles.push_back(t0);
+          m.triangles.push_back(t1);
+        }
+    }
+  }
+  return m;  // the 12 edges' vertices are duplicated per face: weld
+}
+
+TEST(GuaranteedMethod, SharpEdgesAreSnappedTo) {
+  TriangleMesh box = cube(8);
+  // Weld the duplicated edge vertices (exact copies).
+  std::map<std::array<double, 3>, uint32_t> index;
+  TriangleMesh welded;
+  std::vector<uint32_t> remap(box.positions.size());
+  for (size_t i = 0; i < box.positions.size(); ++i) {
+    const Vec3& p = box.positions[i];
+    auto [it, is_new] = index.try_emplace({p[0], p[1], p[2]}, uint32_t(welded.positions.size()));
+    if (is_new) welded.positions.push_back(p);
+    remap[i] = it->second;
+  }
+  for (const Triangle& t : box.triangles)
+    welded.triangles.push_back({remap[t[0]], remap[t[1]], remap[t[2]]});
+  ASSERT_EQ(measure_quality(welded).boundary_edges, 0u);
+  GuaranteedReport with, without;
+  const TriangleMesh a = remesh_guaranteed(welded, {.target_edge_length = 0.1}, {}, &with);
+  const TriangleMesh b = remesh_guaranteed(
+      welded, {.target_edge_length = 0.1, .feature_angle_deg = 180}, {}, &without);
+  expect_closed_in_bound(a, 30, "cube with features");
+  expect_closed_in_bound(b, 30, "cube without features");
+  EXPECT_EQ(with.feature_edges, 12u * 8);
+  EXPECT_EQ(with.feature_corners, 8u);
+  EXPECT_GT(with.feature_vertices, 12u * 8);
+  EXPECT_EQ(without.feature_vertices, 0u);
+  // The matched vertices end on the cube's edges (the feasible regions hold
+  // a few corner ones back), and the result is no worse for it.
+  EXPECT_LT(with.feature_mean_distance, 0.1 * with.grid.h);
+  const SurfaceDistance da = surface_distance(a, welded), db = surface_distance(b, welded);
+  std::printf(
+      "  cube, L 0.1: Hausdorff %.4f with features, %.4f without; RMS %.5f, %.5f; %zu flips\n",
+      da.hausdorff, db.hausdorff, da.rms, db.rms, with.flips);
+  EXPECT_LT(da.hausdorff, 1.1 * db.hausdorff);
 }
 
 TEST(GuaranteedMethod, RefusesAFlatSheet) {

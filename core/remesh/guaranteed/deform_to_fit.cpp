@@ -123,7 +123,15 @@ void deform_to_fit(TriMesh& mesh, const SurfaceFit& fit, const DeformOptions& o,
       priority[v.idx()] = 0;
       if (!gather_ring(mesh, v, ring)) continue;
       const Eigen::Vector3d x = E(mesh.point(v));
-      const Quadric q = fit.quadric_near(mesh.point(v));
+      Quadric q;
+      Vec3 target;
+      if (o.feature_target && o.feature_target(v.idx(), mesh.point(v), &target)) {
+        q.A = Eigen::Matrix3d::Identity();
+        q.b = E(target);
+        q.c = q.b.squaredNorm();
+      } else {
+        q = fit.quadric_near(mesh.point(v));
+      }
       // Smoothness acts tangentially only (seed 002's |x - C|^2 also pulls
       // towards the centroid along the normal, which shrinks curved parts and
       // fights the fit); a small isotropic part keeps H definite.
@@ -147,6 +155,43 @@ void deform_to_fit(TriMesh& mesh, const SurfaceFit& fit, const DeformOptions& o,
   if (report) *report += r;
 }
 
+size_t fit_flips(TriMesh& mesh, const SurfaceFit& fit, const DeformOptions& o, int passes) {
+  size_t flips = 0;
+  const AabbTree& tree = fit.tree();
+  auto sqr_distance = [&](const Vec3& p) { return tree.closest_point(p).sqr_distance; };
+  for (int pass = 0; pass < passes; ++pass) {
+    size_t flipped = 0;
+    for (auto e : mesh.edges()) {
+      if (mesh.is_boundary(e) || !mesh.is_flip_ok(e)) continue;
+      const auto h0 = mesh.halfedge_handle(e, 0), h1 = mesh.halfedge_handle(e, 1);
+      // Faces (b, a, c) and (a, b, d), counter-clockwise.
+      const Vec3 a = mesh.point(mesh.to_vertex_handle(h0)),
+                 b = mesh.point(mesh.to_vertex_handle(h1));
+      const Vec3 c = mesh.point(mesh.to_vertex_handle(mesh.next_halfedge_handle(h0)));
+      const Vec3 d = mesh.point(mesh.to_vertex_handle(mesh.next_halfedge_handle(h1)));
+      const double now = sqr_distance(0.5 * (a + b));
+      if (now == 0) continue;
+      // A clear gain only (a factor 2 in squared distance), so that flips
+      // never cycle within a pass and noise-level differences do nothing.
+      if (!(sqr_distance(0.5 * (c + d)) < 0.5 * now)) continue;
+      const std::vector<Vec3> t1{c, b, d}, t2{d, a, c};
+      if (!fan_in_bound(t1[0], {t1[1], t1[2]}, false, o.bound) ||
+          !fan_in_bound(t2[0], {t2[1], t2[2]}, false, o.bound))
+        continue;
+      const Vec3 n_old = (a - b) % (c - b) + (b - a) % (d - a);
+      const Vec3 n1 = (b - c) % (d - c), n2 = (a - d) % (c - d);
+      if ((n1 | n_old) <= 0.5 * n1.norm() * n_old.norm() ||
+          (n2 | n_old) <= 0.5 * n2.norm() * n_old.norm())
+        continue;
+      mesh.flip(e);
+      ++flipped;
+    }
+    flips += flipped;
+    if (flipped == 0) break;
+  }
+  return flips;
+}
+
 void constrained_smoothing(TriMesh& mesh, const DeformOptions& o, DeformReport* report) {
   DeformReport r;
   Ring ring;
@@ -156,6 +201,8 @@ void constrained_smoothing(TriMesh& mesh, const DeformOptions& o, DeformReport* 
       r.stopped = true;
       break;
     }
+    Vec3 target;
+    if (o.feature_target && o.feature_target(v.idx(), mesh.point(v), &target)) continue;
     if (!gather_ring(mesh, v, ring)) continue;
     const Vec3& x = mesh.point(v);
     Vec3 t = ring.centroid - x;

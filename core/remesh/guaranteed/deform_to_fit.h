@@ -21,6 +21,10 @@ struct DeformOptions {
   double min_gain = 1e-5;  // a move must gain this x (mean ring edge)^2; default 1e-5
   double smooth_normal_stiffness = 10;  // smoothing: weight of normal motion vs tangential
   RingCheckOptions bound = {};          // θmin, θmax (90 only: the region is seed 002's), margin
+  // Sharp features: true (and the point) for a vertex that should go onto
+  // an input feature curve or corner instead of onto the surface's planes;
+  // smoothing leaves such vertices alone.
+  std::function<bool(int vertex, const Vec3& x, Vec3* target)> feature_target = {};
   // Called between vertex batches; returning false stops early (the mesh is
   // valid at every point: each move keeps the bound).
   std::function<bool()> keep_going = {};
@@ -43,6 +47,14 @@ struct DeformReport {
 // are kept float32-representable. \pre every triangle within the bound.
 void deform_to_fit(TriMesh& mesh, const SurfaceFit& fit, const DeformOptions& options,
                    DeformReport* report = nullptr);
+
+// Edge flips towards the input: an edge whose midpoint is far from the input
+// surface is flipped when the other diagonal's midpoint is much closer and
+// both new triangles are inside the bound (shrunk by the margin) and keep
+// the old orientation. The midpoint surface's connectivity crosses the
+// input's creases; these flips let edges follow them once the crease
+// vertices are on. `passes` sweeps over the edges; returns the flips made.
+size_t fit_flips(TriMesh& mesh, const SurfaceFit& fit, const DeformOptions& options, int passes);
 
 // One pass of constrained smoothing: each vertex, in index order, moves
 // towards its ring centroid projected onto its tangent plane, inside its

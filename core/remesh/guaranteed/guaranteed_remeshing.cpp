@@ -4,6 +4,7 @@
 #include "io/input_error.h"
 #include "mesh/openmesh_convert.h"
 #include "quality/mesh_quality.h"
+#include "remesh/guaranteed/feature_snapping.h"
 #include "remesh/guaranteed/surface_fit.h"
 
 #include <chrono>
@@ -50,17 +51,19 @@ TriangleMesh remesh_guaranteed(const TriangleMesh& input, const GuaranteedOption
 
   // Stage 1: inside/outside. The sample limit bounds memory (8 bytes per
   // sample while classifying); beyond it the cells grow, with a warning.
-  InsideOutsideOptions grid_options{.cell_size = o.cell_factor * o.target_edge_length,
-                                    .absolute_cell_size = true,
-                                    .float_exact = true,
-                                    .max_samples = 40'000'000};
+  const double grid_faces = double(target_faces) * o.oversampling;
+  InsideOutsideOptions grid_options{
+      .cell_size = o.cell_factor * o.target_edge_length / std::sqrt(o.oversampling),
+      .absolute_cell_size = true,
+      .float_exact = true,
+      .max_samples = 40'000'000};
   auto t = Clock::now();
   VoxelGrid grid = classify_inside_outside(input, grid_options, &r.grid);
   TriangleMesh initial = extract_midpoint_surface(grid, {}, &r.cubes);
   // The midpoint surface's face count scales as 1 / h^2 but its constant
   // depends on the shape (curvature, flat axis-aligned parts): one more grid
   // at the corrected size lands within a few percent of the target.
-  const double excess = double(initial.triangles.size()) / double(target_faces);
+  const double excess = double(initial.triangles.size()) / grid_faces;
   if (r.grid.inside_samples > 0 && std::abs(excess - 1) > 0.04) {
     grid_options.cell_size *= std::sqrt(excess);
     grid = classify_inside_outside(input, grid_options, &r.grid);
@@ -95,7 +98,32 @@ TriangleMesh remesh_guaranteed(const TriangleMesh& input, const GuaranteedOption
   // Fit the fine midpoint surface first, so that decimation's quadrics see
   // the input's shape, then decimate to the target and fit again.
   deform_to_fit(mesh, fit, deform, &r.fit);
-  check(0.45, "guaranteed: deform-to-fit");
+  check(0.4, "guaranteed: deform-to-fit");
+  // Once the surface is close, vertices next to the input's creases are
+  // matched to them and pulled on.
+  FeatureSnapping snapping(input, o.feature_angle_deg);
+  r.feature_edges = snapping.feature_edges();
+  r.feature_corners = snapping.corners();
+  if (snapping.feature_edges() > 0) {
+    r.feature_vertices = snapping.match(mesh, 0.5 * r.grid.h, 0.75 * r.grid.h);
+    deform.feature_target = [&snapping](int v, const Vec3& x, Vec3* t) {
+      return snapping.target(v, x, t);
+    };
+    deform_to_fit(mesh, fit, deform, &r.fit);
+  }
+  r.flips = fit_flips(mesh, fit, deform, 3);
+  if (r.flips > 0) deform_to_fit(mesh, fit, deform, &r.fit);
+  // How close the matched vertices came to their curves: the feasible
+  // regions can hold some back.
+  size_t matched = 0;
+  for (auto v : mesh.vertices()) {
+    Vec3 target;
+    if (!snapping.target(v.idx(), mesh.point(v), &target)) continue;
+    r.feature_mean_distance += (target - mesh.point(v)).norm();
+    ++matched;
+  }
+  if (matched > 0) r.feature_mean_distance /= double(matched);
+  check(0.45, "guaranteed: features");
   r.seconds_fit = seconds_since(t);
 
   t = Clock::now();

@@ -23,10 +23,14 @@ struct GuaranteedOptions {
   double target_edge_length = 0;  // mesh units, > 0
   double min_angle_deg = 30;      // θmin, in [0, 35]; the table's own minimum is 35.26°
   double alpha = 0.5;             // fit vs smoothness weight of deform-to-fit (seed 002)
+  double feature_angle_deg = 60;  // input edges sharper than this are snapped to; 180 = none
   // First grid cube size as a multiple of the target edge length (the grid
   // is redone once at the size that gives target_faces); default 1.29, which
   // lands within 10% on the shared meshes.
   double cell_factor = 1.29;
+  // The grid is sized for this many times target_faces, and decimation takes
+  // the excess off; default 1 (no decimation).
+  double oversampling = 1.0;
   // Output face count: the nonobtuse decimation stops there; 0 = what an
   // isotropic remesher makes at target_edge_length (1.13 A / (sqrt(3)/4 L^2)).
   uint64_t target_faces = 0;
@@ -40,6 +44,10 @@ struct GuaranteedReport {
   MidpointCubesReport cubes;
   DeformReport fit;
   DecimationReport decimation;
+  size_t feature_edges = 0, feature_corners = 0;  // of the input
+  size_t feature_vertices = 0;                    // output vertices matched to them
+  double feature_mean_distance = 0;  // from a matched vertex to its curve or corner, at the end
+  size_t flips = 0;                  // edge flips towards the input
   double seconds_grid = 0, seconds_fit = 0, seconds_decimate = 0;
   std::vector<std::string> warnings;
 };

@@ -25,28 +25,33 @@ bool in_bound(const TriangleAngles& a, const RingCheckOptions& o) {
 
 }  // namespace
 
+bool triangle_change_ok(const Vec3& a0, const Vec3& b0, const Vec3& c0, const Vec3& a1,
+                        const Vec3& b1, const Vec3& c1, const RingCheckOptions& o) {
+  const TriangleAngles after = triangle_angles(a1, b1, c1);
+  if (!in_bound(after, o)) {
+    const TriangleAngles before = triangle_angles(a0, b0, c0);
+    // Already near the bound: it may stay there, but only without getting
+    // worse (up to a drift far below the report's 1e-6° tolerance).
+    constexpr double kDrift = 1e-10;
+    if (after.max_deg > std::max(before.max_deg + kDrift, o.max_angle_deg - o.margin_deg) ||
+        after.min_deg < std::min(before.min_deg - kDrift, o.min_angle_deg + o.margin_deg) ||
+        after.max_deg > o.max_angle_deg + kDrift * 10 ||
+        after.min_deg < o.min_angle_deg - kDrift * 10)
+      return false;
+  }
+  const double cos_turn = std::cos(o.max_normal_turn_deg * M_PI / 180);
+  const Vec3 n0 = (b0 - a0) % (c0 - a0), n1 = (b1 - a1) % (c1 - a1);
+  return (n0 | n1) > cos_turn * n0.norm() * n1.norm();
+}
+
 bool fan_move_ok(const Vec3& from, const Vec3& to, const std::vector<Vec3>& ring, bool closed,
                  const RingCheckOptions& o) {
   const size_t k = ring.size();
   const size_t n = closed ? k : k - 1;
-  const double cos_turn = std::cos(o.max_normal_turn_deg * M_PI / 180);
   for (size_t i = 0; i < n; ++i) {
     const Vec3& p = ring[i];
     const Vec3& q = ring[(i + 1) % k];
-    const TriangleAngles after = triangle_angles(to, p, q);
-    if (!in_bound(after, o)) {
-      const TriangleAngles before = triangle_angles(from, p, q);
-      // Already near the bound: it may stay there, but only without getting
-      // worse (up to a drift far below the report's 1e-6° tolerance).
-      constexpr double kDrift = 1e-10;
-      if (after.max_deg > std::max(before.max_deg + kDrift, o.max_angle_deg - o.margin_deg) ||
-          after.min_deg < std::min(before.min_deg - kDrift, o.min_angle_deg + o.margin_deg) ||
-          after.max_deg > o.max_angle_deg + kDrift * 10 ||
-          after.min_deg < o.min_angle_deg - kDrift * 10)
-        return false;
-    }
-    const Vec3 n0 = (p - from) % (q - from), n1 = (p - to) % (q - to);
-    if ((n0 | n1) <= cos_turn * n0.norm() * n1.norm()) return false;
+    if (!triangle_change_ok(from, p, q, to, p, q, o)) return false;
   }
   return true;
 }

@@ -23,6 +23,12 @@ struct RingCheckOptions {
 // The nearest float32-representable point (what the writers store).
 Vec3 round_to_float(const Vec3& p);
 
+// True if triangle (a0, b0, c0) may become (a1, b1, c1): within the bound
+// (or, when it was already within the margin of it, not worse), its normal
+// turned by at most the limit.
+bool triangle_change_ok(const Vec3& a0, const Vec3& b0, const Vec3& c0, const Vec3& a1,
+                        const Vec3& b1, const Vec3& c1, const RingCheckOptions& options = {});
+
 // True if moving the centre of the fan (v, ring[i], ring[i + 1]) from `from`
 // to `to` keeps each triangle within the bound (or, when it was already
 // within the margin of it, not worse) and does not turn its normal by more

@@ -1,0 +1,98 @@
+#include "remesh/guaranteed/feature_snapping.h"
+
+#include "io/input_error.h"
+
+#include <cmath>
+
+namespace nonobtuse {
+
+FeatureSnapping::FeatureSnapping(const TriangleMesh& input, double feature_angle_deg) {
+  if (feature_angle_deg >= 180) return;
+  TriMesh mesh;
+  try {
+    mesh = to_openmesh(input);
+  } catch (const InputError&) {
+    return;  // non-manifold input: no halfedge structure to find creases on
+  }
+  const FeatureSet features = detect_features(mesh, {.feature_angle_deg = feature_angle_deg});
+  curves_ = std::make_unique<CurveProjector>(mesh, features);
+  // A corner: a vertex where the number of feature edges is not two, or
+  // where two different curves meet (detect_features splits curves there).
+  struct VertexUse {
+    int edges = 0;
+    int32_t curve = kNoCurve;
+    bool mixed = false;  // on two different curves
+  };
+  std::vector<VertexUse> use(mesh.n_vertices());
+  for (auto e : mesh.edges()) {
+    const int32_t c = features.edge_curve[e.idx()];
+    if (c == kNoCurve || mesh.is_boundary(e)) continue;
+    ++feature_edges_;
+    const auto h = e.halfedge(0);
+    segments_.push_back({mesh.point(h.from()), mesh.point(h.to()), c});
+    for (auto v : {h.from(), h.to()}) {
+      VertexUse& u = use[v.idx()];
+      ++u.edges;
+      if (u.curve == kNoCurve) u.curve = c;
+      u.mixed = u.mixed || u.curve != c;
+    }
+  }
+  for (auto v : mesh.vertices()) {
+    const VertexUse& u = use[v.idx()];
+    if (u.edges > 0 && (u.edges != 2 || u.mixed)) corner_points_.push_back(mesh.point(v));
+  }
+}
+
+FeatureSnapping::~FeatureSnapping() = default;
+
+size_t FeatureSnapping::match(const TriMesh& mesh, double spacing, double radius) {
+  match_.assign(mesh.n_vertices(), kNoCurve);
+  if (segments_.empty()) return 0;
+  const TriangleMesh flat = from_openmesh(mesh);
+  const AabbTree tree(flat);
+  const double r2 = radius * radius;
+  size_t matched = 0;
+  auto nearest_vertex = [&](const Vec3& p) -> int {
+    const ClosestPoint cp = tree.closest_point(p, r2);
+    if (!(cp.sqr_distance <= r2)) return -1;
+    int best = -1;
+    double best_d = r2;
+    for (uint32_t v : flat.triangles[cp.triangle]) {
+      const double d = (flat.positions[v] - p).sqrnorm();
+      if (d <= best_d) {
+        best_d = d;
+        best = int(v);
+      }
+    }
+    return best;
+  };
+  for (size_t i = 0; i < corner_points_.size(); ++i) {
+    const int v = nearest_vertex(corner_points_[i]);
+    if (v >= 0 && match_[v] == kNoCurve) {
+      match_[v] = -2 - int32_t(i);
+      ++matched;
+    }
+  }
+  for (const Segment& s : segments_) {
+    const double len = (s.b - s.a).norm();
+    const int steps = std::max(1, int(std::ceil(len / spacing)));
+    for (int k = 0; k <= steps; ++k) {
+      const Vec3 p = s.a + (s.b - s.a) * (double(k) / steps);
+      const int v = nearest_vertex(p);
+      if (v >= 0 && match_[v] == kNoCurve) {
+        match_[v] = s.curve;
+        ++matched;
+      }
+    }
+  }
+  return matched;
+}
+
+bool FeatureSnapping::target(int vertex, const Vec3& x, Vec3* point) const {
+  if (vertex < 0 || size_t(vertex) >= match_.size() || match_[vertex] == kNoCurve) return false;
+  const int32_t m = match_[vertex];
+  *point = m <= -2 ? corner_points_[size_t(-2 - m)] : curves_->closest_point(m, x);
+  return true;
+}
+
+}  // namespace nonobtuse
