@@ -8,7 +8,6 @@
 #include <Eigen/LU>
 
 #include <algorithm>
-#include <cassert>
 #include <cmath>
 #include <limits>
 #include <ostream>
@@ -83,7 +82,10 @@ Qp3Result solve_qp3(const Eigen::Matrix3d& H, const Eigen::Vector3d& g,
     }
     x += alpha * p;
     if (blocking >= 0) {
-      assert(k < 3);  // a blocking a_i has a_i . p > 0 while a_w . p = 0 on the working set
+      // With three independent constraints working, p is zero in exact
+      // arithmetic; nearly dependent ones (seen on deform-to-fit's regions)
+      // leave a rounding-sized p that a fourth constraint blocks. x is still
+      // feasible: stop there, unconverged, rather than grow the working set.
       if (k == 3) break;
       working[k++] = blocking;
       in_working[blocking] = 1;
