@@ -250,6 +250,13 @@ TEST(GuaranteedMethod, RefusesAFlatSheet) {
   }
 }
 
+TEST(GuaranteedMethod, RefusesAnAbsurdTargetBeforeAllocating) {
+  const TriangleMesh in = test::icosphere(2);
+  EXPECT_THROW(remesh_guaranteed(in, {.target_edge_length = 1e-30}), std::invalid_argument);
+  EXPECT_THROW(remesh_guaranteed(in, {.target_edge_length = 0.1, .target_faces = uint64_t(1e12)}),
+               std::invalid_argument);
+}
+
 TEST(GuaranteedMethod, SameInputSameOutput) {
   const TriangleMesh in = test::icosphere(4);
   const TriangleMesh a = remesh_guaranteed(in, {.target_edge_length = 0.15});

@@ -97,11 +97,18 @@ DeformReport& DeformReport::operator+=(const DeformReport& o) {
 }
 
 void deform_to_fit(TriMesh& mesh, const SurfaceFit& fit, const DeformOptions& o,
-                   DeformReport* report) {
+                   DeformReport* report, const std::vector<uint32_t>* seeds) {
   DeformReport r;
   const size_t n = mesh.n_vertices();
   std::vector<double> priority(n, std::numeric_limits<double>::infinity());
-  std::vector<char> active(n, 1), next(n, 0);
+  std::vector<char> active(n, seeds ? 0 : 1), next(n, 0);
+  if (seeds) {
+    for (uint32_t s : *seeds) {
+      const TriMesh::VertexHandle v{int(s)};
+      active[s] = 1;
+      for (auto w : mesh.vv_range(v)) active[w.idx()] = 1;
+    }
+  }
   std::vector<uint32_t> order;
   Ring ring;
   const double alpha = o.alpha;
@@ -155,7 +162,8 @@ void deform_to_fit(TriMesh& mesh, const SurfaceFit& fit, const DeformOptions& o,
   if (report) *report += r;
 }
 
-size_t fit_flips(TriMesh& mesh, const SurfaceFit& fit, const DeformOptions& o, int passes) {
+size_t fit_flips(TriMesh& mesh, const SurfaceFit& fit, const DeformOptions& o, int passes,
+                 std::vector<uint32_t>* touched) {
   size_t flips = 0;
   const AabbTree& tree = fit.tree();
   auto sqr_distance = [&](const Vec3& p) { return tree.closest_point(p).sqr_distance; };
@@ -183,6 +191,12 @@ size_t fit_flips(TriMesh& mesh, const SurfaceFit& fit, const DeformOptions& o, i
       if ((n1 | n_old) <= 0.5 * n1.norm() * n_old.norm() ||
           (n2 | n_old) <= 0.5 * n2.norm() * n_old.norm())
         continue;
+      if (touched) {
+        for (auto h : {h0, h1}) {
+          touched->push_back(uint32_t(mesh.to_vertex_handle(h).idx()));
+          touched->push_back(uint32_t(mesh.to_vertex_handle(mesh.next_halfedge_handle(h)).idx()));
+        }
+      }
       mesh.flip(e);
       ++flipped;
     }

@@ -12,6 +12,7 @@
 #include <cstddef>
 #include <functional>
 #include <iosfwd>
+#include <vector>
 
 namespace nonobtuse {
 
@@ -45,8 +46,10 @@ struct DeformReport {
 // mean squared distance to the planes around the closest input triangle
 // (SurfaceFit) and C the ring's centroid. Boundary vertices stay. Positions
 // are kept float32-representable. \pre every triangle within the bound.
+// With `seeds`, the first pass visits only those vertices and their rings
+// (after a local change); later passes follow the moves as always.
 void deform_to_fit(TriMesh& mesh, const SurfaceFit& fit, const DeformOptions& options,
-                   DeformReport* report = nullptr);
+                   DeformReport* report = nullptr, const std::vector<uint32_t>* seeds = nullptr);
 
 // Edge flips towards the input: an edge whose midpoint is far from the input
 // surface is flipped when the other diagonal's midpoint is much closer and
@@ -54,7 +57,9 @@ void deform_to_fit(TriMesh& mesh, const SurfaceFit& fit, const DeformOptions& op
 // the old orientation. The midpoint surface's connectivity crosses the
 // input's creases; these flips let edges follow them once the crease
 // vertices are on. `passes` sweeps over the edges; returns the flips made.
-size_t fit_flips(TriMesh& mesh, const SurfaceFit& fit, const DeformOptions& options, int passes);
+// `touched` (if given) receives the vertices of the flipped edges' quads.
+size_t fit_flips(TriMesh& mesh, const SurfaceFit& fit, const DeformOptions& options, int passes,
+                 std::vector<uint32_t>* touched = nullptr);
 
 // One pass of constrained smoothing: each vertex, in index order, moves
 // towards its ring centroid projected onto its tangent plane, inside its

@@ -88,6 +88,13 @@ size_t FeatureSnapping::match(const TriMesh& mesh, double spacing, double radius
   return matched;
 }
 
+std::vector<uint32_t> FeatureSnapping::matched() const {
+  std::vector<uint32_t> out;
+  for (size_t v = 0; v < match_.size(); ++v)
+    if (match_[v] != kNoCurve) out.push_back(uint32_t(v));
+  return out;
+}
+
 bool FeatureSnapping::target(int vertex, const Vec3& x, Vec3* point) const {
   if (vertex < 0 || size_t(vertex) >= match_.size() || match_[vertex] == kNoCurve) return false;
   const int32_t m = match_[vertex];

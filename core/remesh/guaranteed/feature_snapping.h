@@ -33,6 +33,8 @@ class FeatureSnapping {
   // `spacing` apart along each curve, within `radius`), each vertex once.
   // Returns the number of vertices matched.
   size_t match(const TriMesh& mesh, double spacing, double radius);
+  // The vertices the last match() matched, in increasing order.
+  std::vector<uint32_t> matched() const;
 
   // Where matched vertex v at x should go: the corner, or the closest point
   // of its curve. False for an unmatched vertex.

@@ -40,11 +40,20 @@ TriangleMesh remesh_guaranteed(const TriangleMesh& input, const GuaranteedOption
     area += 0.5 * ((input.positions[tri[1]] - a) % (input.positions[tri[2]] - a)).norm();
   }
   constexpr double kIsotropicFaceExcess = 1.13;
-  const size_t target_faces =
+  const double wanted =
       o.target_faces > 0
-          ? o.target_faces
-          : size_t(std::ceil(kIsotropicFaceExcess * area /
-                             (std::sqrt(3.0) / 4 * o.target_edge_length * o.target_edge_length)));
+          ? double(o.target_faces)
+          : std::ceil(kIsotropicFaceExcess * area /
+                      (std::sqrt(3.0) / 4 * o.target_edge_length * o.target_edge_length));
+  // The grid's sample limit (40M) could not give more faces than this anyway.
+  constexpr double kMaxFaces = 10e6;
+  if (!(wanted <= kMaxFaces)) {
+    std::ostringstream m;
+    m << "guaranteed: target edge length " << o.target_edge_length << " would make about " << wanted
+      << " faces (limit " << uint64_t(kMaxFaces) << ")";
+    throw std::invalid_argument(m.str());
+  }
+  const size_t target_faces = std::max<size_t>(1, size_t(wanted));
   auto check = [&](double fraction, const char* stage) {
     if (progress && !progress(fraction, stage)) throw Cancelled();
   };
@@ -109,10 +118,12 @@ TriangleMesh remesh_guaranteed(const TriangleMesh& input, const GuaranteedOption
     deform.feature_target = [&snapping](int v, const Vec3& x, Vec3* t) {
       return snapping.target(v, x, t);
     };
-    deform_to_fit(mesh, fit, deform, &r.fit);
+    const std::vector<uint32_t> seeds = snapping.matched();
+    deform_to_fit(mesh, fit, deform, &r.fit, &seeds);
   }
-  r.flips = fit_flips(mesh, fit, deform, 3);
-  if (r.flips > 0) deform_to_fit(mesh, fit, deform, &r.fit);
+  std::vector<uint32_t> flipped;
+  r.flips = fit_flips(mesh, fit, deform, 3, &flipped);
+  if (r.flips > 0) deform_to_fit(mesh, fit, deform, &r.fit, &flipped);
   // How close the matched vertices came to their curves: the feasible
   // regions can hold some back.
   size_t matched = 0;
