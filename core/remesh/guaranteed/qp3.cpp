@@ -14,6 +14,54 @@
 
 namespace nonobtuse {
 
+namespace {
+
+// The step p of the equality-constrained subproblem (min 0.5 p^T H p +
+// grad^T p, a_w . p = 0 over the working set) and its multipliers, as
+// (p, lambda). Through the Schur complement A H^-1 A^T (k <= 3): ~5x cheaper
+// than LU of the 6x6 KKT matrix, which remains the fallback when the
+// complement is near singular (nearly dependent working constraints).
+Eigen::Matrix<double, 6, 1> equality_step(const Eigen::Matrix3d& H, const Eigen::Matrix3d& Hinv,
+                                          const Eigen::Vector3d& grad,
+                                          const std::vector<HalfSpace>& constraints,
+                                          const int* working, int k) {
+  Eigen::Matrix<double, 6, 1> sol = Eigen::Matrix<double, 6, 1>::Zero();
+  const Eigen::Vector3d q = Hinv * grad;
+  if (k == 0) {
+    sol.head<3>() = -q;
+    return sol;
+  }
+  Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
+  for (int r = 0; r < k; ++r) A.row(r) = constraints[working[r]].a.transpose();
+  const Eigen::Matrix3d B = Hinv * A.transpose();
+  Eigen::Matrix3d S = A * B;
+  for (int r = k; r < 3; ++r) S(r, r) = 1;
+  const Eigen::Vector3d rhs = -(A * q);
+  const double det = S.determinant();
+  if (std::abs(det) > 1e-6 * std::pow(S.norm(), 3)) {
+    const Eigen::Vector3d mu = S.inverse() * rhs;
+    sol.head<3>() = -(q + B * mu);
+    for (int r = 0; r < k; ++r) sol[3 + r] = mu[r];
+    return sol;
+  }
+  Eigen::Matrix<double, 6, 6> K = Eigen::Matrix<double, 6, 6>::Zero();
+  Eigen::Matrix<double, 6, 1> b = Eigen::Matrix<double, 6, 1>::Zero();
+  K.topLeftCorner<3, 3>() = H;
+  b.head<3>() = -grad;
+  for (int r = 0; r < 3; ++r) {
+    if (r < k) {
+      const Eigen::Vector3d& a = constraints[working[r]].a;
+      K.block<1, 3>(3 + r, 0) = a.transpose();
+      K.block<3, 1>(0, 3 + r) = a;
+    } else {
+      K(3 + r, 3 + r) = 1;
+    }
+  }
+  return K.fullPivLu().solve(b);
+}
+
+}  // namespace
+
 Qp3Result solve_qp3(const Eigen::Matrix3d& H, const Eigen::Vector3d& g,
                     const std::vector<HalfSpace>& constraints, const Eigen::Vector3d& x0,
                     const Qp3Options& options) {
@@ -26,27 +74,15 @@ Qp3Result solve_qp3(const Eigen::Matrix3d& H, const Eigen::Vector3d& g,
   int k = 0;
   std::vector<char> in_working(m, 0);
   Qp3Result result;
+  const Eigen::Matrix3d Hinv = H.inverse();
 
   // The working set starts empty: a constraint tight at x0 that the step
   // would violate blocks with a zero step and joins then, which keeps the
   // working set linearly independent.
   for (int it = 0; it < options.max_iterations; ++it) {
     result.iterations = it + 1;
-    // KKT system of the equality-constrained step; unused rows are identity.
-    Eigen::Matrix<double, 6, 6> K = Eigen::Matrix<double, 6, 6>::Zero();
-    Eigen::Matrix<double, 6, 1> rhs = Eigen::Matrix<double, 6, 1>::Zero();
-    K.topLeftCorner<3, 3>() = H;
-    rhs.head<3>() = -(H * x + g);
-    for (int r = 0; r < 3; ++r) {
-      if (r < k) {
-        const Eigen::Vector3d& a = constraints[working[r]].a;
-        K.block<1, 3>(3 + r, 0) = a.transpose();
-        K.block<3, 1>(0, 3 + r) = a;
-      } else {
-        K(3 + r, 3 + r) = 1;
-      }
-    }
-    const Eigen::Matrix<double, 6, 1> sol = K.fullPivLu().solve(rhs);
+    const Eigen::Matrix<double, 6, 1> sol =
+        equality_step(H, Hinv, H * x + g, constraints, working, k);
     const Eigen::Vector3d p = sol.head<3>();
     if (p.norm() <= tol * 1e3 * scale_x) {
       // At the minimiser on the working set: drop the most negative multiplier.
