@@ -23,12 +23,29 @@ bool in_bound(const TriangleAngles& a, const RingCheckOptions& o) {
   return a.min_deg >= o.min_angle_deg + o.margin_deg && a.max_deg <= o.max_angle_deg - o.margin_deg;
 }
 
+// A cheap sufficient test: every corner's cosine clearly inside the cosines
+// of the shrunk bound (1e-12 of slack, far beyond the rounding of either
+// computation), so triangle_angles' atan2 is needed only near the bound.
+bool clearly_in_bound(const Vec3& a, const Vec3& b, const Vec3& c, const RingCheckOptions& o) {
+  const double cos_hi = std::cos((o.max_angle_deg - o.margin_deg) * M_PI / 180) + 1e-12;
+  const double cos_lo = std::cos((o.min_angle_deg + o.margin_deg) * M_PI / 180) - 1e-12;
+  const Vec3 ab = b - a, bc = c - b, ca = a - c;
+  const double lab = ab.norm(), lbc = bc.norm(), lca = ca.norm();
+  if (!(lab > 0 && lbc > 0 && lca > 0)) return false;
+  const double cos_a = -(ab | ca) / (lab * lca), cos_b = -(ab | bc) / (lab * lbc),
+               cos_c = -(bc | ca) / (lbc * lca);
+  for (double x : {cos_a, cos_b, cos_c})
+    if (!(x >= cos_hi && x <= cos_lo)) return false;
+  return true;
+}
+
 }  // namespace
 
 bool triangle_change_ok(const Vec3& a0, const Vec3& b0, const Vec3& c0, const Vec3& a1,
                         const Vec3& b1, const Vec3& c1, const RingCheckOptions& o) {
-  const TriangleAngles after = triangle_angles(a1, b1, c1);
-  if (!in_bound(after, o)) {
+  if (clearly_in_bound(a1, b1, c1, o)) {
+    // in bound; only the normal's turn is left to check
+  } else if (const TriangleAngles after = triangle_angles(a1, b1, c1); !in_bound(after, o)) {
     const TriangleAngles before = triangle_angles(a0, b0, c0);
     // Already near the bound: it may stay there, but only without getting
     // worse (up to a drift far below the report's 1e-6° tolerance).
@@ -61,7 +78,9 @@ bool fan_in_bound(const Vec3& centre, const std::vector<Vec3>& ring, bool closed
   const size_t k = ring.size();
   const size_t n = closed ? k : k - 1;
   for (size_t i = 0; i < n; ++i) {
-    if (!in_bound(triangle_angles(centre, ring[i], ring[(i + 1) % k]), o)) return false;
+    const Vec3 &p = ring[i], &q = ring[(i + 1) % k];
+    if (!clearly_in_bound(centre, p, q, o) && !in_bound(triangle_angles(centre, p, q), o))
+      return false;
   }
   return true;
 }
