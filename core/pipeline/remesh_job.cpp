@@ -82,6 +82,24 @@ JobResult run_remesh_job(const std::function<MeshDocument()>& read, const JobOpt
   for (const TriangleMesh& mesh : outputs) append(before_encoding, mesh);
   const MeshQuality before = measure_quality(before_encoding, bounds);
   report.output = measure_quality(written.decoded, bounds);
+  // The angle bound is the product's promise: when Draco's quantisation
+  // breaks a bound the remesher met, finer quantisation is tried (the
+  // requested bits are a minimum) before the result is given up as is.
+  if (write.draco && before.bound_met() && !report.output.bound_met() &&
+      options.keep_bound_when_quantising) {
+    const int asked = write.draco_position_bits;
+    const size_t outside = report.output.triangles_outside_bound;
+    while (write.draco_position_bits < 30 && !report.output.bound_met()) {
+      write.draco_position_bits = std::min(30, write.draco_position_bits + 2);
+      written = write_mesh(doc, outputs, write);
+      report.output = measure_quality(written.decoded, bounds);
+    }
+    report.warnings.push_back("Draco position quantisation raised from " + std::to_string(asked) +
+                              " to " + std::to_string(write.draco_position_bits) + " bits: at " +
+                              std::to_string(asked) + " bits " + std::to_string(outside) +
+                              " triangles left the angle bound" +
+                              (report.output.bound_met() ? "" : " (and some still do at 30 bits)"));
+  }
   report.bound_met = report.output.bound_met();
   report.encoding.draco =
       write.draco && (write.format == MeshFormat::kGlb || write.format == MeshFormat::kGltf);

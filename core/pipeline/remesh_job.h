@@ -41,6 +41,9 @@ struct JobOptions {
   RemeshOptions remesh;
   WriteOptions write;
   bool measure_distance = true;
+  // Draco output: raise the position bits (2 at a time, up to 30) while the
+  // quantised mesh breaks an angle bound the remesher met; default on.
+  bool keep_bound_when_quantising = true;
   // Serialises the report for embedding into the glTF asset extras (empty: not embedded).
   std::function<std::string(const RunReport&)> embed_report;
 };

@@ -82,3 +82,30 @@ test('--draco-bits trades size for accuracy, and the report says what it did to 
   assert.notEqual(reports['8'].output.max_angle_deg, reports['8'].encoding.before.max_angle_deg);
   assert.equal(reports['8'].encoding.before.obtuse_triangles, 2831);
 });
+
+test('--method guaranteed --draco: quantisation is refined until the bound holds as decoded', (t) => {
+  const dir = tempDir(t);
+  const out = path.join(dir, 'g.glb');
+  const rep = path.join(dir, 'g.json');
+  const r = run('remesh', '--method', 'guaranteed', mesh('spot.draco.glb'), '-o', out, '--draco', '--report', rep, '-q', '--no-distance');
+  assert.equal(r.code, 0, r.stderr);
+  const report = JSON.parse(readFileSync(rep, 'utf8'));
+  assert.deepEqual(validate('run_report', report), []);
+  assert.equal(report.method, 'guaranteed');
+  assert.equal(report.encoding.draco, true);
+  assert.equal(report.encoding.before.obtuse_triangles, 0);
+  assert.equal(report.bound_met, true);
+  assert.equal(report.output.obtuse_triangles, 0);
+  assert.equal(report.output.triangles_below_min_angle, 0);
+  // The default 16 bits moves the guaranteed method's near-90° angles across the bound.
+  assert.ok(report.encoding.position_bits > 16, `bits ${report.encoding.position_bits}`);
+  assert.ok(report.warnings.some((w) => /raised from 16 to \d+ bits/.test(w)), report.warnings.join('\n'));
+  // An independent read of the written file agrees: Draco-decoded, every angle in bound.
+  const check = run('report', out);
+  assert.equal(check.code, 0, check.stderr);
+  const q = JSON.parse(check.stdout);
+  assert.equal(q.obtuse_triangles, 0);
+  assert.equal(q.triangles_below_min_angle, 0);
+  assert.equal(q.boundary_edges, 0);
+  assert.equal(validateGltf([out])[out].errors, 0);
+});
