@@ -368,7 +368,11 @@ Service::Result Service::result(const std::shared_ptr<Job>& job, const WriteOpti
   for (const MeshUnit& unit : doc.units) outputs.push_back(unit.mesh);
   WriteOptions w = wanted;
   if (report) w.report_json = json::parse(*report).dump();
-  WriteResult written = write_mesh(doc, outputs, w);
+  // A stored result that met the bound keeps it in the new encoding too.
+  const RemeshOptions& asked = job->spec.options.remesh;
+  WriteResult written = write_mesh_keeping_bound(
+      doc, outputs, {.min_angle_deg = asked.min_angle_deg, .max_angle_deg = asked.max_angle_deg},
+      w);
   return {std::make_shared<const std::string>(std::move(written.bytes)), w.format, true};
 }
 

@@ -37,6 +37,27 @@ struct RunReport {
   std::vector<std::string> units;  // names of the remeshed units
 };
 
+struct QuantisationRefinement {
+  int raised_from = 0;  // the requested bits when they were raised, else 0
+  std::string warning;  // what was done, for the report
+};
+
+// With Draco in `write`: when `written` (write_mesh of `outputs`) decodes to
+// a mesh that breaks `bounds` although `before` (the outputs as remeshed) met
+// them, rewrites with the position bits raised 2 at a time (up to 30) until
+// the decoded mesh meets them; `write` and `written` end as the last try.
+QuantisationRefinement refine_quantisation(const MeshDocument& doc,
+                                           const std::vector<TriangleMesh>& outputs,
+                                           const MeshQuality& before, const QualityOptions& bounds,
+                                           WriteOptions& write, WriteResult& written);
+
+// write_mesh, then refine_quantisation against `bounds` with the outputs'
+// own quality as `before` (for re-encoding a stored result in another form).
+WriteResult write_mesh_keeping_bound(const MeshDocument& doc,
+                                     const std::vector<TriangleMesh>& outputs,
+                                     const QualityOptions& bounds, WriteOptions& write,
+                                     QuantisationRefinement* refinement = nullptr);
+
 struct JobOptions {
   RemeshOptions remesh;
   WriteOptions write;

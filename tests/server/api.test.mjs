@@ -170,6 +170,26 @@ describe('jobs', () => {
     assert.deepEqual(strip(done.report), strip(JSON.parse(readFileSync(rep, 'utf8'))));
   });
 
+  test('method guaranteed: 0 obtuse, also in a Draco re-encoding of the result at fewer bits', async () => {
+    const job = assertJob(await submit(server, spotDraco, { query: 'method=guaranteed&measure_distance=false' }), 202);
+    const done = await waitJob(server, job.id, { timeoutMs: 60_000 });
+    assert.equal(done.status, 'succeeded', JSON.stringify(done.error));
+    assert.equal(done.report.method, 'guaranteed');
+    assert.equal(done.report.bound_met, true);
+    assert.equal(done.report.output.obtuse_triangles, 0);
+    // Re-encoded at 12 bits, the server refines the quantisation rather than
+    // hand out a file whose angles left the bound.
+    const draco = await request(`${server.url}${done.links.result}?draco=true&draco_bits=12`);
+    assert.equal(draco.status, 200);
+    const file = path.join(dir, 'guaranteed12.glb');
+    writeFileSync(file, draco.buf);
+    const r = spawnSync(process.env.NONOBTUSE_BIN ?? path.join(root, 'build/bin/nonobtuse'), ['report', file], { encoding: 'utf8' });
+    assert.equal(r.status, 0, r.stderr);
+    const q = JSON.parse(r.stdout);
+    assert.equal(q.obtuse_triangles, 0);
+    assert.equal(q.triangles_below_min_angle, 0);
+  });
+
   test('formats: .gltf, raw .drc, octet-stream and untyped bodies are sniffed', async () => {
     const drc = dracoBitstream(spotDraco);
     const cases = [
