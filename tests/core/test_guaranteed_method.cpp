@@ -250,6 +250,19 @@ TEST(GuaranteedMethod, RefusesAFlatSheet) {
   }
 }
 
+TEST(GuaranteedMethod, ATargetCoarserThanTheShapeStillMeshesIt) {
+  const TriangleMesh tetra{{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}},
+                           {{0, 2, 1}, {0, 1, 3}, {0, 3, 2}, {1, 2, 3}}};
+  GuaranteedReport r;
+  const TriangleMesh out = remesh_guaranteed(tetra, {.target_edge_length = 3}, {}, &r);
+  expect_closed_in_bound(out, 30, "tetrahedron at a coarse target");
+  EXPECT_GE(out.triangles.size(), 8u);
+  bool warned = false;
+  for (const auto& w : r.warnings)
+    warned = warned || w.find("coarser than the input") != std::string::npos;
+  EXPECT_TRUE(warned);
+}
+
 TEST(GuaranteedMethod, RefusesAnAbsurdTargetBeforeAllocating) {
   const TriangleMesh in = test::icosphere(2);
   EXPECT_THROW(remesh_guaranteed(in, {.target_edge_length = 1e-30}), std::invalid_argument);

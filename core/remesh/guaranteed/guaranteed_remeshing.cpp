@@ -78,13 +78,28 @@ TriangleMesh remesh_guaranteed(const TriangleMesh& input, const GuaranteedOption
     grid = classify_inside_outside(input, grid_options, &r.grid);
     initial = extract_midpoint_surface(grid, {}, &r.cubes);
   }
+  // A closed input smaller than a cell (a target coarser than the shape)
+  // still has a volume: finer cells find it; the smallest midpoint surface
+  // is an octahedron of 8 faces.
+  for (int halvings = 0; r.grid.inside_samples == 0 && r.grid.open_edges == 0 && halvings < 12;
+       ++halvings) {
+    grid_options.cell_size *= 0.5;
+    grid = classify_inside_outside(input, grid_options, &r.grid);
+    initial = extract_midpoint_surface(grid, {}, &r.cubes);
+    if (r.grid.inside_samples > 0) {
+      r.warnings.push_back("target size coarser than the input: cell size reduced to " +
+                           std::to_string(r.grid.h) + " to resolve it");
+    }
+  }
   r.seconds_grid = seconds_since(t);
   r.warnings.insert(r.warnings.end(), r.grid.warnings.begin(), r.grid.warnings.end());
   if (r.grid.inside_samples == 0) {
     std::ostringstream msg;
-    msg << "guaranteed: the input encloses no volume at cell size " << r.grid.h
-        << " (open surface with " << r.grid.open_edges
-        << " open edges?); the method needs a closed or nearly closed surface";
+    msg << "guaranteed: the input encloses no volume";
+    if (r.grid.open_edges > 0) msg << " (it is open: " << r.grid.open_edges << " open edges)";
+    msg << " at cell size " << r.grid.h
+        << "; the method meshes the boundary of a volume, so it needs a closed or nearly "
+           "closed surface";
     throw InputError(InputErrorCode::kUnsupported, msg.str());
   }
   if (r.grid.open_edges > 0) {
@@ -146,7 +161,7 @@ TriangleMesh remesh_guaranteed(const TriangleMesh& input, const GuaranteedOption
   // collapses of a fitted midpoint surface keep the bound.
   if (mesh.n_faces() > 1.1 * double(target_faces)) {
     decimate_nonobtuse(mesh, fit, decimation, &r.decimation);
-    if (!r.decimation.reached_target && !r.decimation.stopped) {
+    if (!r.decimation.stopped && double(r.decimation.faces_after) > 1.1 * double(target_faces)) {
       r.warnings.push_back("nonobtuse decimation stopped at " +
                            std::to_string(r.decimation.faces_after) + " faces (target " +
                            std::to_string(target_faces) + "): no further collapse keeps the bound");
