@@ -263,6 +263,36 @@ TEST(GuaranteedMethod, ATargetCoarserThanTheShapeStillMeshesIt) {
   EXPECT_TRUE(warned);
 }
 
+// Hostile uploads (found by mutating spot.glb): one coordinate turned into
+// 1e18 makes a needle whose volume would need millions of faces at any
+// cell size that resolves it; coordinates at +-1e308 overflow the extent.
+TEST(GuaranteedMethod, RefusesANeedleAndAnOverflowingExtentQuickly) {
+  TriangleMesh spike = test::icosphere(3);
+  spike.positions[7][0] = 1.4e18;
+  double area = 0;
+  for (const Triangle& t : spike.triangles)
+    area += 0.5 * ((spike.positions[t[1]] - spike.positions[t[0]]) %
+                   (spike.positions[t[2]] - spike.positions[t[0]]))
+                      .norm();
+  const double L = edge_length_for_faces(area, 1280);
+  try {
+    remesh_guaranteed(spike, {.target_edge_length = L, .target_faces = 1280});
+    FAIL() << "a needle 1e18 long was meshed";
+  } catch (const InputError& e) {
+    EXPECT_TRUE(e.code() == InputErrorCode::kTooLarge || e.code() == InputErrorCode::kUnsupported)
+        << e.what();
+  }
+  TriangleMesh wide = test::icosphere(1);
+  wide.positions[0] = Vec3(1e308, 0, 0);
+  wide.positions[1] = Vec3(-1e308, 0, 0);
+  try {
+    remesh_guaranteed(wide, {.target_edge_length = 0.1});
+    FAIL() << "an extent of 2e308 was meshed";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.code(), InputErrorCode::kOutOfRange) << e.what();
+  }
+}
+
 TEST(GuaranteedMethod, RefusesAnAbsurdTargetBeforeAllocating) {
   const TriangleMesh in = test::icosphere(2);
   EXPECT_THROW(remesh_guaranteed(in, {.target_edge_length = 1e-30}), std::invalid_argument);

@@ -170,6 +170,7 @@ size_t fit_flips(TriMesh& mesh, const SurfaceFit& fit, const DeformOptions& o, i
   for (int pass = 0; pass < passes; ++pass) {
     size_t flipped = 0;
     for (auto e : mesh.edges()) {
+      if (o.keep_going && (e.idx() & 1023) == 0 && !o.keep_going()) return flips + flipped;
       if (mesh.is_boundary(e) || !mesh.is_flip_ok(e)) continue;
       const auto h0 = mesh.halfedge_handle(e, 0), h1 = mesh.halfedge_handle(e, 1);
       // Faces (b, a, c) and (a, b, d), counter-clockwise.
@@ -181,7 +182,8 @@ size_t fit_flips(TriMesh& mesh, const SurfaceFit& fit, const DeformOptions& o, i
       if (now == 0) continue;
       // A clear gain only (a factor 2 in squared distance), so that flips
       // never cycle within a pass and noise-level differences do nothing.
-      if (!(sqr_distance(0.5 * (c + d)) < 0.5 * now)) continue;
+      // Bounded by what would count as a gain: the search stops early.
+      if (!(tree.closest_point(0.5 * (c + d), 0.5 * now).sqr_distance < 0.5 * now)) continue;
       const std::vector<Vec3> t1{c, b, d}, t2{d, a, c};
       if (!fan_in_bound(t1[0], {t1[1], t1[2]}, false, o.bound) ||
           !fan_in_bound(t2[0], {t2[1], t2[2]}, false, o.bound))

@@ -9,6 +9,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 namespace nonobtuse {
@@ -34,6 +35,16 @@ TriangleMesh remesh_guaranteed(const TriangleMesh& input, const GuaranteedOption
   r = {};
   if (input.empty()) return {};
   const auto start = Clock::now();
+  Vec3 lo(std::numeric_limits<double>::infinity()), hi(-std::numeric_limits<double>::infinity());
+  for (const Triangle& tri : input.triangles)
+    for (uint32_t v : tri) {
+      lo.minimize(input.positions[v]);
+      hi.maximize(input.positions[v]);
+    }
+  if (!std::isfinite((hi - lo).norm())) {
+    throw InputError(InputErrorCode::kOutOfRange,
+                     "guaranteed: the input's coordinates span more than a double can measure");
+  }
   double area = 0;
   for (const Triangle& tri : input.triangles) {
     const Vec3& a = input.positions[tri[0]];
@@ -66,30 +77,53 @@ TriangleMesh remesh_guaranteed(const TriangleMesh& input, const GuaranteedOption
       .absolute_cell_size = true,
       .float_exact = true,
       .max_samples = 40'000'000};
+  // Beyond this the result is refused (below): extraction stops there
+  // rather than build a mesh of millions of faces first.
+  const size_t face_limit = size_t(4 * grid_faces) + 10000;
+  const MidpointCubesOptions cubes_options{.max_faces = face_limit};
   auto t = Clock::now();
   VoxelGrid grid = classify_inside_outside(input, grid_options, &r.grid);
-  TriangleMesh initial = extract_midpoint_surface(grid, {}, &r.cubes);
-  // The midpoint surface's face count scales as 1 / h^2 but its constant
-  // depends on the shape (curvature, flat axis-aligned parts): one more grid
-  // at the corrected size lands within a few percent of the target.
-  const double excess = double(initial.triangles.size()) / grid_faces;
-  if (r.grid.inside_samples > 0 && std::abs(excess - 1) > 0.04) {
-    grid_options.cell_size *= std::sqrt(excess);
-    grid = classify_inside_outside(input, grid_options, &r.grid);
-    initial = extract_midpoint_surface(grid, {}, &r.cubes);
-  }
+  TriangleMesh initial = extract_midpoint_surface(grid, cubes_options, &r.cubes);
   // A closed input smaller than a cell (a target coarser than the shape)
   // still has a volume: finer cells find it; the smallest midpoint surface
   // is an octahedron of 8 faces.
-  for (int halvings = 0; r.grid.inside_samples == 0 && r.grid.open_edges == 0 && halvings < 12;
+  auto grid_limited = [&] {
+    for (const std::string& w : r.grid.warnings)
+      if (w.rfind("grid limited", 0) == 0) return true;
+    return false;
+  };
+  for (int halvings = 0;
+       r.grid.inside_samples == 0 && r.grid.open_edges == 0 && !grid_limited() && halvings < 12;
        ++halvings) {
     grid_options.cell_size *= 0.5;
     grid = classify_inside_outside(input, grid_options, &r.grid);
-    initial = extract_midpoint_surface(grid, {}, &r.cubes);
+    initial = extract_midpoint_surface(grid, cubes_options, &r.cubes);
     if (r.grid.inside_samples > 0) {
       r.warnings.push_back("target size coarser than the input: cell size reduced to " +
                            std::to_string(r.grid.h) + " to resolve it");
     }
+  }
+  // The midpoint surface's face count scales as 1 / h^2 but its constant
+  // depends on the shape (curvature, flat axis-aligned parts): one more grid
+  // at the corrected size lands within a few percent of the target.
+  // Shapes far from a closed surface's 1 / h^2 (a needle grows as 1 / h)
+  // take a few more rounds.
+  for (int round = 0; round < 4 && r.grid.inside_samples > 0; ++round) {
+    // A truncated surface has more faces than the limit: cells at least 4x larger.
+    const double excess = r.cubes.truncated ? 4 * double(face_limit) / grid_faces
+                                            : double(r.cubes.faces) / grid_faces;
+    if (std::abs(excess - 1) <= 0.04) break;
+    InsideOutsideOptions next = grid_options;
+    next.cell_size *= std::sqrt(excess);
+    InsideOutsideReport next_report;
+    VoxelGrid next_grid = classify_inside_outside(input, next, &next_report);
+    // Cells so large that nothing is inside: the smallest surface it had is it.
+    if (next_report.inside_samples == 0) break;
+    MidpointCubesReport next_cubes;
+    initial = extract_midpoint_surface(next_grid, cubes_options, &next_cubes);
+    grid_options = next;
+    r.grid = next_report;
+    r.cubes = next_cubes;
   }
   r.seconds_grid = seconds_since(t);
   r.warnings.insert(r.warnings.end(), r.grid.warnings.begin(), r.grid.warnings.end());
@@ -97,14 +131,26 @@ TriangleMesh remesh_guaranteed(const TriangleMesh& input, const GuaranteedOption
     std::ostringstream msg;
     msg << "guaranteed: the input encloses no volume";
     if (r.grid.open_edges > 0) msg << " (it is open: " << r.grid.open_edges << " open edges)";
-    msg << " at cell size " << r.grid.h
-        << "; the method meshes the boundary of a volume, so it needs a closed or nearly "
+    msg << " at cell size " << r.grid.h;
+    for (const std::string& w : r.grid.warnings)
+      if (w.rfind("grid limited", 0) == 0) msg << " (" << w << ")";
+    msg << "; the method meshes the boundary of a volume, so it needs a closed or nearly "
            "closed surface";
     throw InputError(InputErrorCode::kUnsupported, msg.str());
   }
   if (r.grid.open_edges > 0) {
     r.warnings.push_back("input has " + std::to_string(r.grid.open_edges) +
                          " open edges: holes were closed where the winding number is >= 1/2");
+  }
+  // What no later stage can undo (decimation keeps the bound, so it takes
+  // off little): a midpoint surface far above the target is refused before
+  // it costs gigabytes.
+  if (r.cubes.truncated) {
+    std::ostringstream msg;
+    msg << "guaranteed: the input's volume needs more than " << face_limit
+        << " faces at the grid's cell size " << r.grid.h << " (target " << target_faces
+        << "): a part far thinner or longer than the rest (a needle or spike?)";
+    throw InputError(InputErrorCode::kTooLarge, msg.str());
   }
   check(0.3, "guaranteed: grid and midpoint cubes");
 

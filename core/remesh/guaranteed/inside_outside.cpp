@@ -526,16 +526,32 @@ VoxelGrid classify_inside_outside(const TriangleMesh& input, const InsideOutside
       hi = vmax(hi, input.positions[v]);
     }
   const double diagonal = (hi - lo).norm();
+  if (!std::isfinite(diagonal)) {  // finite corners whose difference overflows
+    rep.warnings.push_back("the input's extent overflows a double: no grid");
+    return {};
+  }
   double h = options.absolute_cell_size ? options.cell_size : options.cell_size * diagonal;
   if (!(h > 0)) h = diagonal > 0 ? diagonal : 1;
   std::array<int, 3> dims;
+  // In double: an extent of 1e30 cells must not overflow an int on its way
+  // to being refused (dims are set only once the product fits the limit).
   auto size_for = [&](double cell) {
-    for (int a = 0; a < 3; ++a)
-      dims[a] = int(std::ceil((hi[a] - lo[a]) / cell)) + 1 + 2 * options.padding;
-    return double(dims[0]) * dims[1] * dims[2];
+    double total = 1;
+    std::array<double, 3> d;
+    for (int a = 0; a < 3; ++a) {
+      d[a] = std::ceil((hi[a] - lo[a]) / cell) + 1 + 2 * options.padding;
+      total *= d[a];
+    }
+    if (total <= double(options.max_samples))
+      for (int a = 0; a < 3; ++a) dims[a] = int(d[a]);
+    return total;
   };
-  if (size_for(h) > double(options.max_samples)) {
-    while (size_for(h) > double(options.max_samples)) h *= 1.05;
+  if (!(size_for(h) <= double(options.max_samples))) {
+    // Straight to about the right size, then the last few percent.
+    const double total = size_for(h);
+    if (std::isfinite(total) && total > 0)
+      h *= 0.99 * std::cbrt(total / double(options.max_samples));
+    while (!(size_for(h) <= double(options.max_samples))) h *= 1.05;
     rep.warnings.push_back("grid limited to " + std::to_string(options.max_samples) +
                            " samples: cell size raised to " + std::to_string(h));
   }

@@ -389,6 +389,11 @@ TriangleMesh extract_midpoint_surface(const VoxelGrid& grid, const MidpointCubes
         for (const auto& t : cs.triangles)
           mesh.triangles.push_back({vertex(t[0]), vertex(t[1]), vertex(t[2])});
       }
+      if (options.max_faces > 0 && mesh.triangles.size() > options.max_faces) {
+        rep.truncated = true;
+        rep.faces = mesh.triangles.size();
+        return {};
+      }
     }
   }
   rep.vertices = mesh.positions.size();

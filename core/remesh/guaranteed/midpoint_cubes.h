@@ -82,6 +82,10 @@ struct MidpointCubesOptions {
   // Default: best minimum angle (more centre vertices, angles in [35.26°, 90°]
   // with fewer triangles near 35°); kFewestVertices keeps the mesh smaller.
   TriangulationPolicy policy = TriangulationPolicy::kBestMinAngle;
+  // Stop (and return an empty mesh, report.truncated) once the surface has
+  // more faces than this: a caller's guard against shapes that would need
+  // far more faces than it wants; 0 = no limit (default).
+  size_t max_faces = 0;
 };
 
 struct MidpointCubesReport {
@@ -89,6 +93,7 @@ struct MidpointCubesReport {
   size_t surface_cubes = 0;    // cubes the surface passes through
   size_t centre_vertices = 0;  // vertices placed at cube centres
   size_t vertices = 0, faces = 0;
+  bool truncated = false;  // options.max_faces was reached: the mesh is empty
   double min_angle_deg = 0,
          max_angle_deg = 0;  // table angles of the cases used (exact up to rounding)
   std::vector<std::string> warnings;

@@ -143,7 +143,14 @@ class Decimator {
       return;
     }
     queued_.assign(mesh_.n_edges(), kInfinite);
-    for (auto e : mesh_.edges()) push(e.halfedge(0));
+    for (auto e : mesh_.edges()) {
+      if (o_.keep_going && (e.idx() & 1023) == 0 && !o_.keep_going()) {
+        r_.stopped = true;
+        r_.faces_after = faces;
+        return;
+      }
+      push(e.halfedge(0));
+    }
     size_t since_check = 0;
     while (faces > o_.target_faces && !heap_.empty()) {
       const Entry top = heap_.top();
