@@ -49,6 +49,7 @@ using OpenMesh::VertexHandle;
 constexpr double kPi = std::numbers::pi;
 constexpr double kDegToRad = kPi / 180.0;
 constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 // A repair must raise the worst margin (or the total deficit) of its patch by
 // at least this (radians, ~6e-4°): finite progress per accepted repair.
 constexpr double kProgress = 1e-5;
@@ -90,6 +91,7 @@ struct Score {
   double worst = kInf;
   double deficit = 0;  // <= 0
   bool valid = true;
+  int worst_face = 0;  // index in the fan, where evaluate() finds it
 
   void add(double margin) {
     worst = std::min(worst, margin);
@@ -341,21 +343,55 @@ class Repairer {
     star_.push_back(s);
   }
 
-  // Score of the fan around p; invalid if a face turns over or folds onto its
-  // outer neighbour, or (max_edge2 > 0) a fan edge is longer than allowed.
+  // Margin of fan face f around p, or NaN if it turns over, folds onto its
+  // outer neighbour, or (max_edge2 > 0) has a fan edge longer than allowed.
+  double fan_margin(const Vec3& p, const StarFace& f, double max_edge2) const {
+    const Vec3 n = face_normal(p, f.b, f.c);
+    if ((n | f.ref) <= 0 || (f.has_outer && (n | f.outer) <= 0)) return kNaN;
+    if (max_edge2 > 0 && (f.b - p).sqrnorm() > max_edge2) return kNaN;
+    return margin(p, f.b, f.c, f.lo);
+  }
+
+  // Score of the fan around p; invalid if a face is (see fan_margin).
   Score evaluate(const Vec3& p, double max_edge2 = 0) const {
     Score s;
-    for (const StarFace& f : star_) {
-      const Vec3 n = face_normal(p, f.b, f.c);
-      if ((n | f.ref) <= 0 || (f.has_outer && (n | f.outer) <= 0)) {
+    for (size_t i = 0; i < star_.size(); ++i) {
+      const double m = fan_margin(p, star_[i], max_edge2);
+      if (std::isnan(m)) {
         s.valid = false;
         return s;
       }
-      if (max_edge2 > 0 && (f.b - p).sqrnorm() > max_edge2) {
+      if (m < s.worst) s.worst_face = static_cast<int>(i);
+      s.add(m);
+    }
+    return s;
+  }
+
+  // evaluate(p), or an invalid score if p cannot be better() than `rival`.
+  // Most of a pattern search's candidates are worse than its current point,
+  // nearly always in the face that is worst there: that face's margin alone
+  // tells, and saves the other faces' angles (atan2 is most of the cost of
+  // a placement after the projection). The rest are summed in fan order, so
+  // the score is bit for bit evaluate()'s.
+  Score evaluate_against(const Vec3& p, const Score& rival, double max_edge2) const {
+    if (!rival.valid || star_.empty()) return evaluate(p, max_edge2);
+    // better() refuses a worst margin below this, whatever the deficit.
+    const double cutoff = rival.worst - 1e-12;
+    const size_t first = static_cast<size_t>(rival.worst_face);
+    const double m_first = fan_margin(p, star_[first], max_edge2);
+    Score s;
+    if (std::isnan(m_first) || m_first < cutoff) {
+      s.valid = false;
+      return s;
+    }
+    for (size_t i = 0; i < star_.size(); ++i) {
+      const double m = i == first ? m_first : fan_margin(p, star_[i], max_edge2);
+      if (std::isnan(m) || m < cutoff) {
         s.valid = false;
         return s;
       }
-      s.add(margin(p, f.b, f.c, f.lo));
+      if (m < s.worst) s.worst_face = static_cast<int>(i);
+      s.add(m);
     }
     return s;
   }
@@ -425,7 +461,7 @@ class Repairer {
       Score best_s = best;
       for (int i = 0; i < ndirs; ++i) {
         const Vec3 q = project(site, x + step * dirs[i], x);
-        const Score s = evaluate(q, max_edge2);
+        const Score s = evaluate_against(q, best_s, max_edge2);
         ++evaluations;
         if (better(s, best_s)) {
           best_s = s;
