@@ -201,6 +201,13 @@ class Repairer {
           best_count = std::numeric_limits<size_t>::max();
           best_deficit = -kInf;
           collect_bad();
+        } else if (!patient_) {
+          // The last few faces may only need a wider relaxation than the
+          // rounds could afford on every bad face: give them that.
+          patient_ = true;
+          quiet_rounds = 0;
+          best_count = std::numeric_limits<size_t>::max();
+          best_deficit = -kInf;
         } else {
           report_.stalled = true;
           return;
@@ -711,7 +718,8 @@ class Repairer {
     // vertex into a restores the edge).
     std::array<std::pair<VertexHandle, VertexHandle>, 4> ring_ends;
     for (int i = 0; i < nring; ++i) ring_ends[i] = {from(ring[i]), to(ring[i])};
-    for (int k = 0; k < std::min(nvariants, kSplitVariants); ++k) {
+    const int tried = patient_ ? nvariants : std::min(nvariants, kSplitVariants);
+    for (int k = 0; k < tried; ++k) {
       if (!variants[k].score.valid) break;
       const unsigned mask = variants[k].mask;
       if (k > 0) {  // an undo rebuilt the faces: find the ring again
@@ -723,6 +731,17 @@ class Repairer {
       if (!one_side) region_.push_back(d);
       for (int i = 0; i < nring; ++i) {
         if (mask >> i & 1) region_.push_back(outer[i]);
+      }
+      if (patient_) {
+        // After the stall, the region's own ring gives way too.
+        const size_t inner = region_.size();
+        for (size_t i = 0; i < inner; ++i) {
+          for_outgoing(region_[i], [&](HalfedgeHandle g) {
+            if (std::find(region_.begin(), region_.end(), to(g)) == region_.end()) {
+              region_.push_back(to(g));
+            }
+          });
+        }
       }
       const Score region_before = score_around(region_);
       build_split_star(ring, nring, mask, centre_boundary);
@@ -1013,7 +1032,16 @@ class Repairer {
     }
     if (moved && !deep) return;
     if (obtuse) {
-      split_obtuse(f);
+      if (split_obtuse(f) || !patient_ || mesh_.status(f).deleted()) return;
+      // A boundary vertex with two faces on a straight stretch of boundary has
+      // one of them >= 90° wherever it moves, and a split next to it only
+      // moves the problem to the new vertex: remove it instead.
+      const VertexHandle apex = to(next(longest_halfedge(f)));
+      outgoing_.clear();
+      for_outgoing(apex, [&](HalfedgeHandle g) { outgoing_.push_back(g); });
+      for (HalfedgeHandle g : outgoing_) {
+        if (try_collapse(g)) return;
+      }
     } else if (!collapse_small(f)) {
       // A small angle in a face that is also nearly obtuse can still go by
       // splitting the long edge.
@@ -1054,9 +1082,11 @@ class Repairer {
   std::vector<FaceHandle> old_faces_, candidates_, bad_, changed_, faces_;
   std::vector<VertexHandle> ring_, neighbours_, region_;
   std::vector<EdgeHandle> flipped_;
+  std::vector<HalfedgeHandle> outgoing_;
   std::vector<std::pair<VertexHandle, Vec3>> journal_;
   bool is_journaling_ = false;
-  double deficit_ = 0;  // sum of the bad faces' margins, from collect_bad
+  bool patient_ = false;  // after the stall: every split variant, a wider region
+  double deficit_ = 0;    // sum of the bad faces' margins, from collect_bad
   VertexHandle split_new_end_;
 };
 
