@@ -73,6 +73,9 @@ constexpr int kStallRounds = 2;
 // Radians (~0.06°): the least a round must take off the bad faces' total
 // deficit (when their number does not fall) to count as progress.
 constexpr double kRoundProgress = 1e-3;
+// Rounds a bad face may stay as it is before its relaxed splits wait for
+// the deep rounds.
+constexpr int kStuckRounds = 3;
 // Split variants (which ring edges to flip) tried with their neighbours moving.
 constexpr int kSplitVariants = 3;
 // Sweeps over a split's new vertex and its ring.
@@ -116,6 +119,18 @@ struct StarFace {
   bool has_outer;  // false across a curve or the boundary, or if already folded
   double lo;       // θmin + m for this face (lower near the boundary once relaxed)
 };
+
+// A bad face as seen at the start of a round: how many rounds in a row it
+// has been bad with these vertices and no better than `margin`.
+struct StuckFace {
+  std::array<int, 3> key;
+  double margin;
+  int rounds;
+};
+
+inline bool by_key(const StuckFace& x, const StuckFace& y) {
+  return x.key < y.key;
+}
 
 struct VertexClass {
   VertexKind kind = VertexKind::kFree;
@@ -168,6 +183,16 @@ class Repairer {
   void run(int max_rounds, const KeepGoing& keep_going) {
     candidates_.clear();
     for (auto f : mesh_.faces()) candidates_.push_back(f);
+    // Without a boundary the boundary bound is never looked at: relaxing it
+    // at the first stall would only cost that stall's rounds.
+    bool has_boundary = false;
+    for (auto h : mesh_.halfedges()) {
+      if (mesh_.is_boundary(h)) {
+        has_boundary = true;
+        break;
+      }
+    }
+    if (!has_boundary) lo_boundary_ = lo_boundary_final_;
     int quiet_rounds = 0;
     size_t best_count = std::numeric_limits<size_t>::max();
     double best_deficit = -kInf;
@@ -175,6 +200,7 @@ class Repairer {
       collect_bad();
       if (round == 0) report_.bad_initial = bad_.size();
       if (bad_.empty()) return;
+      triage_stuck();
       // Progress is judged on the whole set of bad faces: fewer of them, or
       // less deficit in total. Single repairs always improve their patch, but
       // by so little, near a face nothing can fix, that the rounds would
@@ -260,6 +286,85 @@ class Repairer {
     report_.released_feature_edges += released;
     candidates_.insert(candidates_.end(), changed_.begin(), changed_.end());
     return released;
+  }
+
+  // A face whose corner at a fixed vertex lies between two of its own
+  // feature edges, at an angle below θmin, stays below it whatever is split,
+  // flipped or moved around it: the vertex stays and the lines keep their
+  // directions. Only releasing the face's feature edges can fix it, which the
+  // stall would do anyway, but only after every round until then has spent
+  // its costliest repairs (splits relaxed with their neighbours) on it.
+  //
+  // A bad face that keeps its vertices and its margin round after round (e.g.
+  // a free vertex facing a chain of short feature edges between corners) is
+  // not provably stuck, so it waits for the stall as before, but after
+  // kStuckRounds such rounds it gets the relaxed splits only in the deep
+  // rounds: they are nearly all the repair time, and spent on it in vain.
+  void triage_stuck() {
+    size_t released = 0;
+    stuck_next_.clear();
+    for (FaceHandle f : bad_) {
+      const bool release = hopeless(f);
+      if (!release) {
+        const StuckFace now{face_key(f), face_margin(f), 1};
+        const auto it = std::lower_bound(stuck_.begin(), stuck_.end(), now, by_key);
+        StuckFace next = now;
+        if (it != stuck_.end() && it->key == now.key && now.margin < it->margin + kProgress) {
+          next.rounds = it->rounds + 1;
+          next.margin = std::max(now.margin, it->margin);
+        }
+        stuck_next_.push_back(next);
+      }
+      if (!release) continue;
+      HalfedgeHandle h = mesh_.halfedge_handle(f);
+      for (int i = 0; i < 3; ++i, h = next(h)) {
+        const EdgeHandle e = mesh_.edge_handle(h);
+        if (curve(e) == kNoCurve || mesh_.is_boundary(e)) continue;
+        set_curve(e, kNoCurve);
+        ++released;
+      }
+    }
+    std::sort(stuck_next_.begin(), stuck_next_.end(), by_key);
+    stuck_.swap(stuck_next_);
+    report_.released_feature_edges += released;
+  }
+
+  bool is_stuck(FaceHandle f) const {
+    const StuckFace key{face_key(f), 0, 0};
+    const auto it = std::lower_bound(stuck_.begin(), stuck_.end(), key, by_key);
+    return it != stuck_.end() && it->key == key.key && it->rounds >= kStuckRounds;
+  }
+
+  // A face by its vertices, which outlive the face handles that splits
+  // undone and collapses recycle.
+  std::array<int, 3> face_key(FaceHandle f) const {
+    HalfedgeHandle h = mesh_.halfedge_handle(f);
+    std::array<int, 3> k{};
+    for (int i = 0; i < 3; ++i, h = next(h)) k[i] = from(h).idx();
+    std::sort(k.begin(), k.end());
+    return k;
+  }
+
+  bool hopeless(FaceHandle f) const {
+    const HalfedgeHandle first = mesh_.halfedge_handle(f);
+    HalfedgeHandle h = first;
+    bool boundary = false;
+    for (int i = 0; i < 3; ++i, h = next(h)) boundary = boundary || mesh_.is_boundary(from(h));
+    const double lo = boundary ? lo_boundary_final_ : lo_;
+    h = first;
+    for (int i = 0; i < 3; ++i, h = next(h)) {
+      const HalfedgeHandle in = mesh_.prev_halfedge_handle(h);
+      if (curve_of(h) == kNoCurve || curve_of(in) == kNoCurve) continue;
+      // Boundary edges are never released: nothing to gain.
+      if (mesh_.is_boundary(mesh_.edge_handle(h)) && mesh_.is_boundary(mesh_.edge_handle(in))) {
+        continue;
+      }
+      const VertexHandle v = from(h);
+      if (classify(v).kind != VertexKind::kCorner) continue;
+      const Vec3 u = point(to(h)) - point(v), w = point(from(in)) - point(v);
+      if (std::atan2((u % w).norm(), u | w) < lo) return true;
+    }
+    return false;
   }
 
   size_t accepted() const {
@@ -612,7 +717,7 @@ class Repairer {
   // angle), flipping up to one edge of each new face pair outwards so that the
   // new vertex gets valence 5 or 6, and places the vertex optimally; keeps the
   // best of these variants if it beats the faces it replaces.
-  bool split_obtuse(FaceHandle f) {
+  bool split_obtuse(FaceHandle f, bool relax = true) {
     HalfedgeHandle h = longest_halfedge(f);
     const EdgeHandle e = mesh_.edge_handle(h);
     const int32_t cid = curve(e);
@@ -711,6 +816,7 @@ class Repairer {
         return true;
       }
     }
+    if (!relax) return false;
     // The new vertex alone cannot do it: its neighbours must give way too.
     // Split, let the new vertex and its ring move (each move improving its
     // own star), and keep the result only if the whole region got better;
@@ -1031,8 +1137,9 @@ class Repairer {
       if (face_margin(f) >= 0) return;
     }
     if (moved && !deep) return;
+    const bool relax = deep || !is_stuck(f);
     if (obtuse) {
-      if (split_obtuse(f) || !patient_ || mesh_.status(f).deleted()) return;
+      if (split_obtuse(f, relax) || !patient_ || mesh_.status(f).deleted()) return;
       // A boundary vertex with two faces on a straight stretch of boundary has
       // one of them >= 90° wherever it moves, and a split next to it only
       // moves the problem to the new vertex: remove it instead.
@@ -1045,7 +1152,7 @@ class Repairer {
     } else if (!collapse_small(f)) {
       // A small angle in a face that is also nearly obtuse can still go by
       // splitting the long edge.
-      split_obtuse(f);
+      split_obtuse(f, relax);
     }
   }
 
@@ -1083,6 +1190,7 @@ class Repairer {
   std::vector<VertexHandle> ring_, neighbours_, region_;
   std::vector<EdgeHandle> flipped_;
   std::vector<HalfedgeHandle> outgoing_;
+  std::vector<StuckFace> stuck_, stuck_next_;  // sorted by key
   std::vector<std::pair<VertexHandle, Vec3>> journal_;
   bool is_journaling_ = false;
   bool patient_ = false;  // after the stall: every split variant, a wider region
