@@ -681,6 +681,63 @@ class Repairer {
     return true;
   }
 
+  // Whether flipping e keeps its two faces' orientation and stays within
+  // kMaxFlipError of the shape.
+  bool flip_geometry_ok(EdgeHandle e) const {
+    const HalfedgeHandle h = mesh_.halfedge_handle(e, 0), o = mesh_.halfedge_handle(e, 1);
+    const Vec3 &pa = point(from(h)), &pb = point(to(h));
+    const Vec3 &pc = point(to(next(h))), &pd = point(to(next(o)));
+    const Vec3 n = face_normal(pa, pb, pc) + face_normal(pb, pa, pd);
+    const Vec3 m0 = face_normal(pa, pd, pc), m1 = face_normal(pd, pb, pc);
+    if ((m0 | n) <= 0 || (m1 | n) <= 0 || (m0 | m1) <= 0) return false;
+    // Height of tetrahedron (a, b, c, d) between its diagonals: what the flip
+    // takes off or adds to the shape.
+    const Vec3 cross = (pb - pa) % (pd - pc);
+    const double cn = cross.norm();
+    return !(cn > 0 && std::abs((pc - pa) | cross) / cn > kMaxFlipError * length_);
+  }
+
+  // After the stall: flips e even if that makes its faces worse, lets the
+  // four vertices and their ring move, and keeps the result only if the
+  // whole region got better; otherwise undoes it exactly. E.g. a boundary
+  // vertex on a straight stretch, at the foot of a right triangle's altitude,
+  // needs a third face from across the hypotenuse's other end before any
+  // position of it can make both its faces acute.
+  bool flip_relaxed(EdgeHandle e) {
+    if (curve(e) != kNoCurve || mesh_.is_boundary(e) || !mesh_.is_flip_ok(e)) return false;
+    if (!flip_geometry_ok(e)) return false;
+    ++report_.attempts;
+    const HalfedgeHandle h = mesh_.halfedge_handle(e, 0), o = mesh_.halfedge_handle(e, 1);
+    region_.assign({from(h), to(h), to(next(h)), to(next(o))});
+    for (size_t i = 0; i < 4; ++i) {
+      for_outgoing(region_[i], [&](HalfedgeHandle g) {
+        if (std::find(region_.begin(), region_.end(), to(g)) == region_.end()) {
+          region_.push_back(to(g));
+        }
+      });
+    }
+    const Score before = score_around(region_);
+    const size_t saved_relocations = report_.relocations;
+    journal_.clear();
+    is_journaling_ = true;
+    mesh_.flip(e);
+    for (int sweep = 0; sweep < kRelaxSweeps; ++sweep) {
+      for (VertexHandle r : region_) relocate(r);
+    }
+    is_journaling_ = false;
+    report_.relocations = saved_relocations;
+    for (VertexHandle r : region_) note_changed(r);
+    if (better(score_around(region_), before)) {
+      ++report_.flips;
+      return true;
+    }
+    for (auto it = journal_.rbegin(); it != journal_.rend(); ++it) {
+      mesh_.set_point(it->first, it->second);
+    }
+    mesh_.flip(e);
+    return false;
+  }
+
   // Flips e if the two faces' worst margin improves (Delaunay-like maximin).
   bool flip_if_better(EdgeHandle e) {
     if (curve(e) != kNoCurve || mesh_.is_boundary(e) || !mesh_.is_flip_ok(e)) return false;
@@ -696,16 +753,7 @@ class Repairer {
     // Faces (a, b, c), (b, a, d) become (a, d, c), (d, b, c).
     after.add(margin(pa, pd, pc, face_lo(ba || bd || bc)));
     after.add(margin(pd, pb, pc, face_lo(bd || bb || bc)));
-    if (!better(after, before)) return false;
-    const Vec3 n0 = face_normal(pa, pb, pc), n1 = face_normal(pb, pa, pd);
-    const Vec3 m0 = face_normal(pa, pd, pc), m1 = face_normal(pd, pb, pc);
-    const Vec3 n = n0 + n1;
-    if ((m0 | n) <= 0 || (m1 | n) <= 0 || (m0 | m1) <= 0) return false;
-    // Height of tetrahedron (a, b, c, d) between its diagonals: what the flip
-    // takes off or adds to the shape.
-    const Vec3 cross = (pb - pa) % (pd - pc);
-    const double cn = cross.norm();
-    if (cn > 0 && std::abs((pc - pa) | cross) / cn > kMaxFlipError * length_) return false;
+    if (!better(after, before) || !flip_geometry_ok(e)) return false;
     mesh_.flip(e);
     changed_.push_back(mesh_.face_handle(h));
     changed_.push_back(mesh_.face_handle(o));
@@ -1148,6 +1196,9 @@ class Repairer {
       for_outgoing(apex, [&](HalfedgeHandle g) { outgoing_.push_back(g); });
       for (HalfedgeHandle g : outgoing_) {
         if (try_collapse(g)) return;
+      }
+      for (EdgeHandle e : es) {
+        if (flip_relaxed(e)) return;
       }
     } else if (!collapse_small(f)) {
       // A small angle in a face that is also nearly obtuse can still go by
