@@ -532,9 +532,9 @@ class Repairer {
   }
 
   // Pattern search for the best centre of star_, from `x` (already on its
-  // site); returns the best point and its score.
-  Vec3 place(const Site& site, Vec3 x, Score& best, double max_edge2 = 0) const {
-    best = evaluate(x, max_edge2);
+  // site, with score `at_x`); returns the best point and its score.
+  Vec3 place(const Site& site, Vec3 x, const Score& at_x, Score& best, double max_edge2 = 0) const {
+    best = at_x;
     if (site.kind == VertexKind::kCorner || star_.empty()) return x;
     double radius = 0;
     for (const StarFace& f : star_) radius += (f.b - x).norm();
@@ -590,14 +590,18 @@ class Repairer {
     return x;
   }
 
-  // The better of the current score and the fan's centroid as a start.
-  Vec3 start_point(const Site& site, const Vec3& x, double max_edge2) const {
+  // The better of x (whose score is `score`) and the fan's centroid as a
+  // start; `score` becomes the start's.
+  Vec3 start_point(const Site& site, const Vec3& x, double max_edge2, Score& score) const {
     if (site.kind != VertexKind::kFree || star_.empty()) return x;
     Vec3 centroid(0, 0, 0);
     for (const StarFace& f : star_) centroid += f.b + f.c;
     centroid /= 2.0 * static_cast<double>(star_.size());
     const Vec3 q = project(site, centroid, x);
-    return better(evaluate(q, max_edge2), evaluate(x, max_edge2)) ? q : x;
+    const Score at_q = evaluate(q, max_edge2);
+    if (!better(at_q, score)) return x;
+    score = at_q;
+    return q;
   }
 
   // Whether the fan around p stays close to the input: every face centroid
@@ -607,7 +611,12 @@ class Repairer {
     double worst = 0;
     for (const StarFace& f : star_) {
       const Vec3 m = (p + f.b + f.c) / 3.0;
-      worst = std::max(worst, surface_.closest_point(m).sqr_distance);
+      // Within the limit is all that matters, unless a face is beyond it:
+      // the bounded search prunes most of the tree, and finds the same
+      // distance whenever it is below the bound.
+      double d2 = surface_.closest_point(m, limit2).sqr_distance;
+      if (!(d2 < kInf)) d2 = surface_.closest_point(m).sqr_distance;
+      worst = std::max(worst, d2);
     }
     if (worst <= limit2) return true;
     double before = 0;
@@ -671,8 +680,9 @@ class Repairer {
     const Vec3 p = point(v);
     const Score before = evaluate(p);
     const Site site = site_of(v, k);
-    Score after;
-    const Vec3 x = place(site, start_point(site, p, 0), after);
+    Score at_start = before, after;
+    const Vec3 start = start_point(site, p, 0, at_start);
+    const Vec3 x = place(site, start, at_start, after);
     if (!better(after, before) || !close_to_input(x, old_faces_) || !covers(x, p)) return false;
     if (is_journaling_) journal_.emplace_back(v, p);
     mesh_.set_point(v, x);
@@ -840,8 +850,9 @@ class Repairer {
         if (variants[k].mask >> i & 1) add_face_score(mesh_.face_handle(opp(ring[i])), var_before);
       }
       ++report_.attempts;
-      Score s;
-      const Vec3 x = place(site, start_point(site, start, 0), s);
+      Score at_start = evaluate(start), s;
+      const Vec3 from_start = start_point(site, start, 0, at_start);
+      const Vec3 x = place(site, from_start, at_start, s);
       if (!better(s, var_before)) continue;
       if (!best.valid || better(s, best)) {
         best = s;
@@ -899,8 +910,9 @@ class Repairer {
       }
       const Score region_before = score_around(region_);
       build_split_star(ring, nring, mask, centre_boundary);
-      Score s;
-      const Vec3 x = place(site, start_point(site, start, 0), s);
+      Score at_start = evaluate(start), s;
+      const Vec3 from_start = start_point(site, start, 0, at_start);
+      const Vec3 x = place(site, from_start, at_start, s);
       if (!s.valid) continue;
       ++report_.attempts;
       const size_t saved_relocations = report_.relocations;
@@ -990,8 +1002,8 @@ class Repairer {
   // A quick look at a variant: its score at the start point and a few steps.
   void place_quick(const Site& site, const Vec3& start, Score& s) const {
     s = evaluate(start);
-    const Vec3 q = start_point(site, start, 0);
-    const Score t = evaluate(q);
+    Score t = s;
+    start_point(site, start, 0, t);
     if (better(t, s)) s = t;
   }
 
@@ -1129,9 +1141,10 @@ class Repairer {
                          ? point(v1)
                          : project(site, 0.5 * (point(v0) + point(v1)), point(v1));
     Score at_mid = evaluate(mid, hi2_), at_v1 = evaluate(point(v1), hi2_);
-    Vec3 x0 = better(at_mid, at_v1) ? mid : point(v1);
-    Score after;
-    const Vec3 x = place(site, start_point(site, x0, hi2_), after, hi2_);
+    const bool from_mid = better(at_mid, at_v1);
+    Score at_start = from_mid ? at_mid : at_v1, after;
+    const Vec3 start = start_point(site, from_mid ? mid : point(v1), hi2_, at_start);
+    const Vec3 x = place(site, start, at_start, after, hi2_);
     if (!better(after, before) || !close_to_input(x, old_faces_)) return false;
     if (!covers(x, point(v0)) || !covers(x, point(v1))) return false;
     auto merge = [&](HalfedgeHandle lost, HalfedgeHandle keep) {
