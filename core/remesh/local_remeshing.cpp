@@ -49,6 +49,7 @@ using OpenMesh::VertexHandle;
 constexpr double kPi = std::numbers::pi;
 constexpr double kDegToRad = kPi / 180.0;
 constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 // A repair must raise the worst margin (or the total deficit) of its patch by
 // at least this (radians, ~6e-4°): finite progress per accepted repair.
 constexpr double kProgress = 1e-5;
@@ -72,6 +73,9 @@ constexpr int kStallRounds = 2;
 // Radians (~0.06°): the least a round must take off the bad faces' total
 // deficit (when their number does not fall) to count as progress.
 constexpr double kRoundProgress = 1e-3;
+// Rounds a bad face may stay as it is before its relaxed splits wait for
+// the deep rounds.
+constexpr int kStuckRounds = 3;
 // Split variants (which ring edges to flip) tried with their neighbours moving.
 constexpr int kSplitVariants = 3;
 // Sweeps over a split's new vertex and its ring.
@@ -90,6 +94,7 @@ struct Score {
   double worst = kInf;
   double deficit = 0;  // <= 0
   bool valid = true;
+  int worst_face = 0;  // index in the fan, where evaluate() finds it
 
   void add(double margin) {
     worst = std::min(worst, margin);
@@ -114,6 +119,18 @@ struct StarFace {
   bool has_outer;  // false across a curve or the boundary, or if already folded
   double lo;       // θmin + m for this face (lower near the boundary once relaxed)
 };
+
+// A bad face as seen at the start of a round: how many rounds in a row it
+// has been bad with these vertices and no better than `margin`.
+struct StuckFace {
+  std::array<int, 3> key;
+  double margin;
+  int rounds;
+};
+
+inline bool by_key(const StuckFace& x, const StuckFace& y) {
+  return x.key < y.key;
+}
 
 struct VertexClass {
   VertexKind kind = VertexKind::kFree;
@@ -166,6 +183,16 @@ class Repairer {
   void run(int max_rounds, const KeepGoing& keep_going) {
     candidates_.clear();
     for (auto f : mesh_.faces()) candidates_.push_back(f);
+    // Without a boundary the boundary bound is never looked at: relaxing it
+    // at the first stall would only cost that stall's rounds.
+    bool has_boundary = false;
+    for (auto h : mesh_.halfedges()) {
+      if (mesh_.is_boundary(h)) {
+        has_boundary = true;
+        break;
+      }
+    }
+    if (!has_boundary) lo_boundary_ = lo_boundary_final_;
     int quiet_rounds = 0;
     size_t best_count = std::numeric_limits<size_t>::max();
     double best_deficit = -kInf;
@@ -173,6 +200,7 @@ class Repairer {
       collect_bad();
       if (round == 0) report_.bad_initial = bad_.size();
       if (bad_.empty()) return;
+      triage_stuck();
       // Progress is judged on the whole set of bad faces: fewer of them, or
       // less deficit in total. Single repairs always improve their patch, but
       // by so little, near a face nothing can fix, that the rounds would
@@ -199,6 +227,13 @@ class Repairer {
           best_count = std::numeric_limits<size_t>::max();
           best_deficit = -kInf;
           collect_bad();
+        } else if (!patient_) {
+          // The last few faces may only need a wider relaxation than the
+          // rounds could afford on every bad face: give them that.
+          patient_ = true;
+          quiet_rounds = 0;
+          best_count = std::numeric_limits<size_t>::max();
+          best_deficit = -kInf;
         } else {
           report_.stalled = true;
           return;
@@ -251,6 +286,85 @@ class Repairer {
     report_.released_feature_edges += released;
     candidates_.insert(candidates_.end(), changed_.begin(), changed_.end());
     return released;
+  }
+
+  // A face whose corner at a fixed vertex lies between two of its own
+  // feature edges, at an angle below θmin, stays below it whatever is split,
+  // flipped or moved around it: the vertex stays and the lines keep their
+  // directions. Only releasing the face's feature edges can fix it, which the
+  // stall would do anyway, but only after every round until then has spent
+  // its costliest repairs (splits relaxed with their neighbours) on it.
+  //
+  // A bad face that keeps its vertices and its margin round after round (e.g.
+  // a free vertex facing a chain of short feature edges between corners) is
+  // not provably stuck, so it waits for the stall as before, but after
+  // kStuckRounds such rounds it gets the relaxed splits only in the deep
+  // rounds: they are nearly all the repair time, and spent on it in vain.
+  void triage_stuck() {
+    size_t released = 0;
+    stuck_next_.clear();
+    for (FaceHandle f : bad_) {
+      const bool release = hopeless(f);
+      if (!release) {
+        const StuckFace now{face_key(f), face_margin(f), 1};
+        const auto it = std::lower_bound(stuck_.begin(), stuck_.end(), now, by_key);
+        StuckFace next = now;
+        if (it != stuck_.end() && it->key == now.key && now.margin < it->margin + kProgress) {
+          next.rounds = it->rounds + 1;
+          next.margin = std::max(now.margin, it->margin);
+        }
+        stuck_next_.push_back(next);
+      }
+      if (!release) continue;
+      HalfedgeHandle h = mesh_.halfedge_handle(f);
+      for (int i = 0; i < 3; ++i, h = next(h)) {
+        const EdgeHandle e = mesh_.edge_handle(h);
+        if (curve(e) == kNoCurve || mesh_.is_boundary(e)) continue;
+        set_curve(e, kNoCurve);
+        ++released;
+      }
+    }
+    std::sort(stuck_next_.begin(), stuck_next_.end(), by_key);
+    stuck_.swap(stuck_next_);
+    report_.released_feature_edges += released;
+  }
+
+  bool is_stuck(FaceHandle f) const {
+    const StuckFace key{face_key(f), 0, 0};
+    const auto it = std::lower_bound(stuck_.begin(), stuck_.end(), key, by_key);
+    return it != stuck_.end() && it->key == key.key && it->rounds >= kStuckRounds;
+  }
+
+  // A face by its vertices, which outlive the face handles that splits
+  // undone and collapses recycle.
+  std::array<int, 3> face_key(FaceHandle f) const {
+    HalfedgeHandle h = mesh_.halfedge_handle(f);
+    std::array<int, 3> k{};
+    for (int i = 0; i < 3; ++i, h = next(h)) k[i] = from(h).idx();
+    std::sort(k.begin(), k.end());
+    return k;
+  }
+
+  bool hopeless(FaceHandle f) const {
+    const HalfedgeHandle first = mesh_.halfedge_handle(f);
+    HalfedgeHandle h = first;
+    bool boundary = false;
+    for (int i = 0; i < 3; ++i, h = next(h)) boundary = boundary || mesh_.is_boundary(from(h));
+    const double lo = boundary ? lo_boundary_final_ : lo_;
+    h = first;
+    for (int i = 0; i < 3; ++i, h = next(h)) {
+      const HalfedgeHandle in = mesh_.prev_halfedge_handle(h);
+      if (curve_of(h) == kNoCurve || curve_of(in) == kNoCurve) continue;
+      // Boundary edges are never released: nothing to gain.
+      if (mesh_.is_boundary(mesh_.edge_handle(h)) && mesh_.is_boundary(mesh_.edge_handle(in))) {
+        continue;
+      }
+      const VertexHandle v = from(h);
+      if (classify(v).kind != VertexKind::kCorner) continue;
+      const Vec3 u = point(to(h)) - point(v), w = point(from(in)) - point(v);
+      if (std::atan2((u % w).norm(), u | w) < lo) return true;
+    }
+    return false;
   }
 
   size_t accepted() const {
@@ -341,21 +455,55 @@ class Repairer {
     star_.push_back(s);
   }
 
-  // Score of the fan around p; invalid if a face turns over or folds onto its
-  // outer neighbour, or (max_edge2 > 0) a fan edge is longer than allowed.
+  // Margin of fan face f around p, or NaN if it turns over, folds onto its
+  // outer neighbour, or (max_edge2 > 0) has a fan edge longer than allowed.
+  double fan_margin(const Vec3& p, const StarFace& f, double max_edge2) const {
+    const Vec3 n = face_normal(p, f.b, f.c);
+    if ((n | f.ref) <= 0 || (f.has_outer && (n | f.outer) <= 0)) return kNaN;
+    if (max_edge2 > 0 && (f.b - p).sqrnorm() > max_edge2) return kNaN;
+    return margin(p, f.b, f.c, f.lo);
+  }
+
+  // Score of the fan around p; invalid if a face is (see fan_margin).
   Score evaluate(const Vec3& p, double max_edge2 = 0) const {
     Score s;
-    for (const StarFace& f : star_) {
-      const Vec3 n = face_normal(p, f.b, f.c);
-      if ((n | f.ref) <= 0 || (f.has_outer && (n | f.outer) <= 0)) {
+    for (size_t i = 0; i < star_.size(); ++i) {
+      const double m = fan_margin(p, star_[i], max_edge2);
+      if (std::isnan(m)) {
         s.valid = false;
         return s;
       }
-      if (max_edge2 > 0 && (f.b - p).sqrnorm() > max_edge2) {
+      if (m < s.worst) s.worst_face = static_cast<int>(i);
+      s.add(m);
+    }
+    return s;
+  }
+
+  // evaluate(p), or an invalid score if p cannot be better() than `rival`.
+  // Most of a pattern search's candidates are worse than its current point,
+  // nearly always in the face that is worst there: that face's margin alone
+  // tells, and saves the other faces' angles (atan2 is most of the cost of
+  // a placement after the projection). The rest are summed in fan order, so
+  // the score is bit for bit evaluate()'s.
+  Score evaluate_against(const Vec3& p, const Score& rival, double max_edge2) const {
+    if (!rival.valid || star_.empty()) return evaluate(p, max_edge2);
+    // better() refuses a worst margin below this, whatever the deficit.
+    const double cutoff = rival.worst - 1e-12;
+    const size_t first = static_cast<size_t>(rival.worst_face);
+    const double m_first = fan_margin(p, star_[first], max_edge2);
+    Score s;
+    if (std::isnan(m_first) || m_first < cutoff) {
+      s.valid = false;
+      return s;
+    }
+    for (size_t i = 0; i < star_.size(); ++i) {
+      const double m = i == first ? m_first : fan_margin(p, star_[i], max_edge2);
+      if (std::isnan(m) || m < cutoff) {
         s.valid = false;
         return s;
       }
-      s.add(margin(p, f.b, f.c, f.lo));
+      if (m < s.worst) s.worst_face = static_cast<int>(i);
+      s.add(m);
     }
     return s;
   }
@@ -384,9 +532,9 @@ class Repairer {
   }
 
   // Pattern search for the best centre of star_, from `x` (already on its
-  // site); returns the best point and its score.
-  Vec3 place(const Site& site, Vec3 x, Score& best, double max_edge2 = 0) const {
-    best = evaluate(x, max_edge2);
+  // site, with score `at_x`); returns the best point and its score.
+  Vec3 place(const Site& site, Vec3 x, const Score& at_x, Score& best, double max_edge2 = 0) const {
+    best = at_x;
     if (site.kind == VertexKind::kCorner || star_.empty()) return x;
     double radius = 0;
     for (const StarFace& f : star_) radius += (f.b - x).norm();
@@ -425,7 +573,7 @@ class Repairer {
       Score best_s = best;
       for (int i = 0; i < ndirs; ++i) {
         const Vec3 q = project(site, x + step * dirs[i], x);
-        const Score s = evaluate(q, max_edge2);
+        const Score s = evaluate_against(q, best_s, max_edge2);
         ++evaluations;
         if (better(s, best_s)) {
           best_s = s;
@@ -442,14 +590,18 @@ class Repairer {
     return x;
   }
 
-  // The better of the current score and the fan's centroid as a start.
-  Vec3 start_point(const Site& site, const Vec3& x, double max_edge2) const {
+  // The better of x (whose score is `score`) and the fan's centroid as a
+  // start; `score` becomes the start's.
+  Vec3 start_point(const Site& site, const Vec3& x, double max_edge2, Score& score) const {
     if (site.kind != VertexKind::kFree || star_.empty()) return x;
     Vec3 centroid(0, 0, 0);
     for (const StarFace& f : star_) centroid += f.b + f.c;
     centroid /= 2.0 * static_cast<double>(star_.size());
     const Vec3 q = project(site, centroid, x);
-    return better(evaluate(q, max_edge2), evaluate(x, max_edge2)) ? q : x;
+    const Score at_q = evaluate(q, max_edge2);
+    if (!better(at_q, score)) return x;
+    score = at_q;
+    return q;
   }
 
   // Whether the fan around p stays close to the input: every face centroid
@@ -459,7 +611,12 @@ class Repairer {
     double worst = 0;
     for (const StarFace& f : star_) {
       const Vec3 m = (p + f.b + f.c) / 3.0;
-      worst = std::max(worst, surface_.closest_point(m).sqr_distance);
+      // Within the limit is all that matters, unless a face is beyond it:
+      // the bounded search prunes most of the tree, and finds the same
+      // distance whenever it is below the bound.
+      double d2 = surface_.closest_point(m, limit2).sqr_distance;
+      if (!(d2 < kInf)) d2 = surface_.closest_point(m).sqr_distance;
+      worst = std::max(worst, d2);
     }
     if (worst <= limit2) return true;
     double before = 0;
@@ -523,14 +680,72 @@ class Repairer {
     const Vec3 p = point(v);
     const Score before = evaluate(p);
     const Site site = site_of(v, k);
-    Score after;
-    const Vec3 x = place(site, start_point(site, p, 0), after);
+    Score at_start = before, after;
+    const Vec3 start = start_point(site, p, 0, at_start);
+    const Vec3 x = place(site, start, at_start, after);
     if (!better(after, before) || !close_to_input(x, old_faces_) || !covers(x, p)) return false;
     if (is_journaling_) journal_.emplace_back(v, p);
     mesh_.set_point(v, x);
     note_changed(v);
     ++(smoothing ? report_.smoothing_moves : report_.relocations);
     return true;
+  }
+
+  // Whether flipping e keeps its two faces' orientation and stays within
+  // kMaxFlipError of the shape.
+  bool flip_geometry_ok(EdgeHandle e) const {
+    const HalfedgeHandle h = mesh_.halfedge_handle(e, 0), o = mesh_.halfedge_handle(e, 1);
+    const Vec3 &pa = point(from(h)), &pb = point(to(h));
+    const Vec3 &pc = point(to(next(h))), &pd = point(to(next(o)));
+    const Vec3 n = face_normal(pa, pb, pc) + face_normal(pb, pa, pd);
+    const Vec3 m0 = face_normal(pa, pd, pc), m1 = face_normal(pd, pb, pc);
+    if ((m0 | n) <= 0 || (m1 | n) <= 0 || (m0 | m1) <= 0) return false;
+    // Height of tetrahedron (a, b, c, d) between its diagonals: what the flip
+    // takes off or adds to the shape.
+    const Vec3 cross = (pb - pa) % (pd - pc);
+    const double cn = cross.norm();
+    return !(cn > 0 && std::abs((pc - pa) | cross) / cn > kMaxFlipError * length_);
+  }
+
+  // After the stall: flips e even if that makes its faces worse, lets the
+  // four vertices and their ring move, and keeps the result only if the
+  // whole region got better; otherwise undoes it exactly. E.g. a boundary
+  // vertex on a straight stretch, at the foot of a right triangle's altitude,
+  // needs a third face from across the hypotenuse's other end before any
+  // position of it can make both its faces acute.
+  bool flip_relaxed(EdgeHandle e) {
+    if (curve(e) != kNoCurve || mesh_.is_boundary(e) || !mesh_.is_flip_ok(e)) return false;
+    if (!flip_geometry_ok(e)) return false;
+    ++report_.attempts;
+    const HalfedgeHandle h = mesh_.halfedge_handle(e, 0), o = mesh_.halfedge_handle(e, 1);
+    region_.assign({from(h), to(h), to(next(h)), to(next(o))});
+    for (size_t i = 0; i < 4; ++i) {
+      for_outgoing(region_[i], [&](HalfedgeHandle g) {
+        if (std::find(region_.begin(), region_.end(), to(g)) == region_.end()) {
+          region_.push_back(to(g));
+        }
+      });
+    }
+    const Score before = score_around(region_);
+    const size_t saved_relocations = report_.relocations;
+    journal_.clear();
+    is_journaling_ = true;
+    mesh_.flip(e);
+    for (int sweep = 0; sweep < kRelaxSweeps; ++sweep) {
+      for (VertexHandle r : region_) relocate(r);
+    }
+    is_journaling_ = false;
+    report_.relocations = saved_relocations;
+    for (VertexHandle r : region_) note_changed(r);
+    if (better(score_around(region_), before)) {
+      ++report_.flips;
+      return true;
+    }
+    for (auto it = journal_.rbegin(); it != journal_.rend(); ++it) {
+      mesh_.set_point(it->first, it->second);
+    }
+    mesh_.flip(e);
+    return false;
   }
 
   // Flips e if the two faces' worst margin improves (Delaunay-like maximin).
@@ -548,16 +763,7 @@ class Repairer {
     // Faces (a, b, c), (b, a, d) become (a, d, c), (d, b, c).
     after.add(margin(pa, pd, pc, face_lo(ba || bd || bc)));
     after.add(margin(pd, pb, pc, face_lo(bd || bb || bc)));
-    if (!better(after, before)) return false;
-    const Vec3 n0 = face_normal(pa, pb, pc), n1 = face_normal(pb, pa, pd);
-    const Vec3 m0 = face_normal(pa, pd, pc), m1 = face_normal(pd, pb, pc);
-    const Vec3 n = n0 + n1;
-    if ((m0 | n) <= 0 || (m1 | n) <= 0 || (m0 | m1) <= 0) return false;
-    // Height of tetrahedron (a, b, c, d) between its diagonals: what the flip
-    // takes off or adds to the shape.
-    const Vec3 cross = (pb - pa) % (pd - pc);
-    const double cn = cross.norm();
-    if (cn > 0 && std::abs((pc - pa) | cross) / cn > kMaxFlipError * length_) return false;
+    if (!better(after, before) || !flip_geometry_ok(e)) return false;
     mesh_.flip(e);
     changed_.push_back(mesh_.face_handle(h));
     changed_.push_back(mesh_.face_handle(o));
@@ -569,7 +775,7 @@ class Repairer {
   // angle), flipping up to one edge of each new face pair outwards so that the
   // new vertex gets valence 5 or 6, and places the vertex optimally; keeps the
   // best of these variants if it beats the faces it replaces.
-  bool split_obtuse(FaceHandle f) {
+  bool split_obtuse(FaceHandle f, bool relax = true) {
     HalfedgeHandle h = longest_halfedge(f);
     const EdgeHandle e = mesh_.edge_handle(h);
     const int32_t cid = curve(e);
@@ -644,8 +850,9 @@ class Repairer {
         if (variants[k].mask >> i & 1) add_face_score(mesh_.face_handle(opp(ring[i])), var_before);
       }
       ++report_.attempts;
-      Score s;
-      const Vec3 x = place(site, start_point(site, start, 0), s);
+      Score at_start = evaluate(start), s;
+      const Vec3 from_start = start_point(site, start, 0, at_start);
+      const Vec3 x = place(site, from_start, at_start, s);
       if (!better(s, var_before)) continue;
       if (!best.valid || better(s, best)) {
         best = s;
@@ -668,6 +875,7 @@ class Repairer {
         return true;
       }
     }
+    if (!relax) return false;
     // The new vertex alone cannot do it: its neighbours must give way too.
     // Split, let the new vertex and its ring move (each move improving its
     // own star), and keep the result only if the whole region got better;
@@ -675,7 +883,8 @@ class Repairer {
     // vertex into a restores the edge).
     std::array<std::pair<VertexHandle, VertexHandle>, 4> ring_ends;
     for (int i = 0; i < nring; ++i) ring_ends[i] = {from(ring[i]), to(ring[i])};
-    for (int k = 0; k < std::min(nvariants, kSplitVariants); ++k) {
+    const int tried = patient_ ? nvariants : std::min(nvariants, kSplitVariants);
+    for (int k = 0; k < tried; ++k) {
       if (!variants[k].score.valid) break;
       const unsigned mask = variants[k].mask;
       if (k > 0) {  // an undo rebuilt the faces: find the ring again
@@ -688,10 +897,22 @@ class Repairer {
       for (int i = 0; i < nring; ++i) {
         if (mask >> i & 1) region_.push_back(outer[i]);
       }
+      if (patient_) {
+        // After the stall, the region's own ring gives way too.
+        const size_t inner = region_.size();
+        for (size_t i = 0; i < inner; ++i) {
+          for_outgoing(region_[i], [&](HalfedgeHandle g) {
+            if (std::find(region_.begin(), region_.end(), to(g)) == region_.end()) {
+              region_.push_back(to(g));
+            }
+          });
+        }
+      }
       const Score region_before = score_around(region_);
       build_split_star(ring, nring, mask, centre_boundary);
-      Score s;
-      const Vec3 x = place(site, start_point(site, start, 0), s);
+      Score at_start = evaluate(start), s;
+      const Vec3 from_start = start_point(site, start, 0, at_start);
+      const Vec3 x = place(site, from_start, at_start, s);
       if (!s.valid) continue;
       ++report_.attempts;
       const size_t saved_relocations = report_.relocations;
@@ -781,8 +1002,8 @@ class Repairer {
   // A quick look at a variant: its score at the start point and a few steps.
   void place_quick(const Site& site, const Vec3& start, Score& s) const {
     s = evaluate(start);
-    const Vec3 q = start_point(site, start, 0);
-    const Score t = evaluate(q);
+    Score t = s;
+    start_point(site, start, 0, t);
     if (better(t, s)) s = t;
   }
 
@@ -920,9 +1141,10 @@ class Repairer {
                          ? point(v1)
                          : project(site, 0.5 * (point(v0) + point(v1)), point(v1));
     Score at_mid = evaluate(mid, hi2_), at_v1 = evaluate(point(v1), hi2_);
-    Vec3 x0 = better(at_mid, at_v1) ? mid : point(v1);
-    Score after;
-    const Vec3 x = place(site, start_point(site, x0, hi2_), after, hi2_);
+    const bool from_mid = better(at_mid, at_v1);
+    Score at_start = from_mid ? at_mid : at_v1, after;
+    const Vec3 start = start_point(site, from_mid ? mid : point(v1), hi2_, at_start);
+    const Vec3 x = place(site, start, at_start, after, hi2_);
     if (!better(after, before) || !close_to_input(x, old_faces_)) return false;
     if (!covers(x, point(v0)) || !covers(x, point(v1))) return false;
     auto merge = [&](HalfedgeHandle lost, HalfedgeHandle keep) {
@@ -976,12 +1198,25 @@ class Repairer {
       if (face_margin(f) >= 0) return;
     }
     if (moved && !deep) return;
+    const bool relax = deep || !is_stuck(f);
     if (obtuse) {
-      split_obtuse(f);
+      if (split_obtuse(f, relax) || !patient_ || mesh_.status(f).deleted()) return;
+      // A boundary vertex with two faces on a straight stretch of boundary has
+      // one of them >= 90° wherever it moves, and a split next to it only
+      // moves the problem to the new vertex: remove it instead.
+      const VertexHandle apex = to(next(longest_halfedge(f)));
+      outgoing_.clear();
+      for_outgoing(apex, [&](HalfedgeHandle g) { outgoing_.push_back(g); });
+      for (HalfedgeHandle g : outgoing_) {
+        if (try_collapse(g)) return;
+      }
+      for (EdgeHandle e : es) {
+        if (flip_relaxed(e)) return;
+      }
     } else if (!collapse_small(f)) {
       // A small angle in a face that is also nearly obtuse can still go by
       // splitting the long edge.
-      split_obtuse(f);
+      split_obtuse(f, relax);
     }
   }
 
@@ -1018,9 +1253,12 @@ class Repairer {
   std::vector<FaceHandle> old_faces_, candidates_, bad_, changed_, faces_;
   std::vector<VertexHandle> ring_, neighbours_, region_;
   std::vector<EdgeHandle> flipped_;
+  std::vector<HalfedgeHandle> outgoing_;
+  std::vector<StuckFace> stuck_, stuck_next_;  // sorted by key
   std::vector<std::pair<VertexHandle, Vec3>> journal_;
   bool is_journaling_ = false;
-  double deficit_ = 0;  // sum of the bad faces' margins, from collect_bad
+  bool patient_ = false;  // after the stall: every split variant, a wider region
+  double deficit_ = 0;    // sum of the bad faces' margins, from collect_bad
   VertexHandle split_new_end_;
 };
 
