@@ -189,6 +189,13 @@ class Remesher {
     const double cap = 1.25 * std::min(faces, kMaxPredictedFaces);
     const auto nf = std::max(mesh_.n_faces(), static_cast<size_t>(cap));
     mesh_.reserve(nf / 2 + mesh_.n_vertices() / 8 + 16, 3 * nf / 2 + 16, nf + 16);
+    // Splitting never needs much more than the area predicts, except on
+    // needles (a vertex pulled 1e7 away: splits along a strip narrower than
+    // an edge, which collapses cannot keep up with). Such input is refused
+    // before it takes the machine's memory.
+    predicted_faces_ = faces;
+    max_faces_ =
+        std::min(1.25 * kMaxPredictedFaces, std::max(4 * faces, double(mesh_.n_faces()) + 1e6));
   }
 
   void pass() {
@@ -316,6 +323,14 @@ class Remesher {
           }
         }
         ++report_.splits;
+        if ((report_.splits & 4095) == 0 && double(mesh_.n_faces()) > max_faces_) {
+          std::ostringstream m;
+          m << "isotropic remeshing: splitting long edges passed " << mesh_.n_faces()
+            << " faces (limit " << uint64_t(max_faces_) << "; the area predicts "
+            << uint64_t(predicted_faces_) << " at target edge length " << length_ << ")"
+            << ": the input has a needle or spike much longer than it is wide";
+          throw InputError(InputErrorCode::kTooLarge, m.str());
+        }
       }
     }
   }
@@ -643,6 +658,8 @@ class Remesher {
   const CurveProjector& curves_;
   const bool project_;
   const double length_, lo2_, hi2_;
+  double max_faces_ = 1.25 * kMaxPredictedFaces;  // split_long_edges refuses beyond this
+  double predicted_faces_ = 0;                    // by the area, at the target length
   IsotropicReport& report_;
   OpenMesh::EPropHandleT<int32_t> curve_;
   std::vector<VertexHandle> ring_;

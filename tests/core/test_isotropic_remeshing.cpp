@@ -534,3 +534,29 @@ TEST(IsotropicSharedMeshes, BunnyBoundaryStaysOnTheInputBoundary) {
 
 }  // namespace
 }  // namespace nonobtuse
+
+namespace nonobtuse {
+namespace {
+
+// A hostile upload (a mutated spot.glb with one coordinate at -1.1e7): the
+// needle's split strip outgrew 24 GiB before splitting was bounded.
+TEST(IsotropicHostileInput, ANeedleIsRefusedBeforeItTakesTheMemory) {
+  TriangleMesh spike = test::icosphere(3);
+  spike.positions[5][0] = -1.1e7;
+  double area = 0;
+  for (const Triangle& t : spike.triangles)
+    area += 0.5 * ((spike.positions[t[1]] - spike.positions[t[0]]) %
+                   (spike.positions[t[2]] - spike.positions[t[0]]))
+                      .norm();
+  const double L = edge_length_for_faces(area, spike.triangles.size());
+  try {
+    remesh_isotropic(spike, {.target_edge_length = L});
+    FAIL() << "the needle was remeshed";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.code(), InputErrorCode::kTooLarge) << e.what();
+    EXPECT_NE(std::string(e.what()).find("needle"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace nonobtuse
