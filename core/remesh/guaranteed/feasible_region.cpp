@@ -49,20 +49,18 @@ void apex_constraints(const Eigen::Vector3d& a, const Eigen::Vector3d& axis,
   // Outside the cone of half-angle θmin: the tangent plane along the
   // generator at azimuth r; its normal is that generator turned by +90°.
   if (min_rad > 0 && alpha >= min_rad) {
-    const Eigen::Vector3d n =
-        std::cos(min_rad + M_PI / 2) * axis + std::sin(min_rad + M_PI / 2) * r;
+    // cos(θ + 90°) = -sin θ, sin(θ + 90°) = cos θ.
+    const Eigen::Vector3d n = -std::sin(min_rad) * axis + std::cos(min_rad) * r;
     out.push_back(front_of(a, n));
   }
   // Inside the cone of half-angle β < 90°: the inscribed square pyramid with
   // an edge at azimuth r (v lies on the diagonal towards that edge).
   if (max_rad < M_PI / 2 - 1e-9 && alpha <= max_rad) {
     const Eigen::Vector3d s = axis.cross(r);
-    Eigen::Vector3d edge[4];
-    for (int j = 0; j < 4; ++j) {
-      const double phi = j * M_PI / 2;
-      edge[j] =
-          std::cos(max_rad) * axis + std::sin(max_rad) * (std::cos(phi) * r + std::sin(phi) * s);
-    }
+    // The pyramid's edges at azimuths 0°, 90°, 180°, 270° from r.
+    const double c = std::cos(max_rad), sn = std::sin(max_rad);
+    const Eigen::Vector3d edge[4] = {c * axis + sn * r, c * axis + sn * s, c * axis - sn * r,
+                                     c * axis - sn * s};
     for (int j = 0; j < 4; ++j) {
       Eigen::Vector3d n = edge[j].cross(edge[(j + 1) % 4]);
       if (n.dot(axis) < 0) n = -n;  // inward: the axis is inside
