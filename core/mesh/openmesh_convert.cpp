@@ -182,4 +182,15 @@ TriangleMesh from_openmesh(const TriMesh& mesh) {
   return out;
 }
 
+void append_warnings(const ConversionReport& report, std::vector<std::string>& warnings) {
+  if (report.unreferenced_vertices > 0) {
+    warnings.push_back(std::to_string(report.unreferenced_vertices) +
+                       " unreferenced vertices dropped");
+  }
+  if (report.repeated_index_faces > 0) {
+    warnings.push_back(std::to_string(report.repeated_index_faces) +
+                       " faces with a repeated vertex index dropped");
+  }
+}
+
 }  // namespace nonobtuse

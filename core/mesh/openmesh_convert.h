@@ -7,6 +7,8 @@
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
 
 #include <cstddef>
+#include <string>
+#include <vector>
 
 namespace nonobtuse {
 
@@ -31,6 +33,9 @@ struct ConversionReport {
 // whose faces form more than one fan (bow-tie).
 // \pre every index < mesh.positions.size() (asserted).
 TriMesh to_openmesh(const TriangleMesh& mesh, ConversionReport* report = nullptr);
+
+// What the conversion dropped, as warnings for a method's report (none if nothing).
+void append_warnings(const ConversionReport& report, std::vector<std::string>& warnings);
 
 // Indexed copy of `mesh`: live vertices in handle order, live faces in handle
 // order. Deleted elements are skipped, so garbage collection is not required.

@@ -706,14 +706,7 @@ TriangleMesh remesh_isotropic(const TriangleMesh& input, const IsotropicOptions&
 
   ConversionReport conversion;
   TriMesh mesh = to_openmesh(input, &conversion);
-  if (conversion.unreferenced_vertices > 0) {
-    r.warnings.push_back(std::to_string(conversion.unreferenced_vertices) +
-                         " unreferenced vertices dropped");
-  }
-  if (conversion.repeated_index_faces > 0) {
-    r.warnings.push_back(std::to_string(conversion.repeated_index_faces) +
-                         " faces with a repeated vertex index dropped");
-  }
+  append_warnings(conversion, r.warnings);
   if (mesh.n_faces() == 0) return {};
 
   const FeatureSet features =

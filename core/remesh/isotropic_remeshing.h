@@ -96,6 +96,12 @@ void remesh_isotropic_in_place(TriMesh& mesh, OpenMesh::EPropHandleT<int32_t> cu
 // surface of this area: sqrt(4A / (sqrt(3) F)). 0 if faces == 0 or area <= 0.
 double edge_length_for_faces(double area, uint64_t faces);
 
+// Isotropic remeshing at L makes about this many times the faces an
+// equilateral tiling of the area would (measured on the shared meshes, after
+// local's repairs): methods aiming at a face count shrink L by its square
+// root, and the guaranteed method aims at this many faces for a given L.
+inline constexpr double kIsotropicFaceExcess = 1.13;
+
 std::ostream& operator<<(std::ostream& os, const IsotropicReport& r);
 
 }  // namespace nonobtuse

@@ -1345,14 +1345,7 @@ TriangleMesh remesh_local(const TriangleMesh& input, const LocalOptions& options
 
   ConversionReport conversion;
   TriMesh mesh = to_openmesh(input, &conversion);
-  if (conversion.unreferenced_vertices > 0) {
-    r.warnings.push_back(std::to_string(conversion.unreferenced_vertices) +
-                         " unreferenced vertices dropped");
-  }
-  if (conversion.repeated_index_faces > 0) {
-    r.warnings.push_back(std::to_string(conversion.repeated_index_faces) +
-                         " faces with a repeated vertex index dropped");
-  }
+  append_warnings(conversion, r.warnings);
   if (mesh.n_faces() == 0) return {};
 
   double length = options.target_edge_length;

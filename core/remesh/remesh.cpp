@@ -89,12 +89,6 @@ TriangleMesh run_isotropic(const TriangleMesh& input, const RemeshOptions& optio
   return out;
 }
 
-// Isotropic remeshing at L makes about this many times the faces an
-// equilateral tiling of the area would (measured on the shared meshes, after
-// the repairs): a face-count target shrinks L by its square root so that the
-// output lands near the requested count.
-constexpr double kFaceExcess = 1.13;
-
 TriangleMesh run_local(const TriangleMesh& input, const RemeshOptions& options,
                        const ProgressFn& progress, MethodReport* report) {
   if (input.empty()) return {};
@@ -107,7 +101,7 @@ TriangleMesh run_local(const TriangleMesh& input, const RemeshOptions& options,
   if (local.target_edge_length == 0 && !(options.keep_size && options.target_faces == 0)) {
     const uint64_t faces = options.target_faces > 0 ? options.target_faces : input.triangles.size();
     local.target_edge_length =
-        edge_length_for_faces(area_of(input), faces) * std::sqrt(kFaceExcess);
+        edge_length_for_faces(area_of(input), faces) * std::sqrt(kIsotropicFaceExcess);
     if (!(local.target_edge_length > 0)) return input;  // all faces have zero area
   }
   LocalReport r;

@@ -5,6 +5,7 @@
 // instead of one per neighbour of every move.
 #include "remesh/guaranteed/deform_to_fit.h"
 
+#include "remesh/guaranteed/eigen_convert.h"
 #include "remesh/guaranteed/feasible_region.h"
 #include "remesh/guaranteed/qp3.h"
 
@@ -16,13 +17,6 @@
 
 namespace nonobtuse {
 namespace {
-
-Eigen::Vector3d E(const Vec3& p) {
-  return {p[0], p[1], p[2]};
-}
-Vec3 V(const Eigen::Vector3d& p) {
-  return {p[0], p[1], p[2]};
-}
 
 struct Ring {
   std::vector<Vec3> points;
@@ -61,7 +55,7 @@ double constrained_move(TriMesh& mesh, TriMesh::VertexHandle v, const Ring& ring
                         const Eigen::Matrix3d& H, const Eigen::Vector3d& g, double min_gain,
                         const DeformOptions& o, DeformReport& r) {
   const Vec3 from = mesh.point(v);
-  const Eigen::Vector3d x0 = E(from);
+  const Eigen::Vector3d x0 = to_eigen(from);
   std::vector<HalfSpace> region = feasible_region(
       from, ring.points, {.min_angle_deg = o.bound.min_angle_deg, .closed_ring = true});
   for (HalfSpace& h : region) h.b -= h.a.dot(x0);  // relative to the vertex: better conditioned
@@ -73,7 +67,7 @@ double constrained_move(TriMesh& mesh, TriMesh::VertexHandle v, const Ring& ring
     const Eigen::Vector3d dt = t * d;
     const double gain = -(0.5 * dt.dot(H * dt) + g.dot(dt));
     if (!(gain > min_gain)) return 0;
-    const Vec3 to = round_to_float(from + V(dt));
+    const Vec3 to = round_to_float(from + to_vec3(dt));
     if (to == from) return 0;
     if (fan_move_ok(from, to, ring.points, true, o.bound)) {
       mesh.set_point(v, to);
@@ -129,12 +123,12 @@ void deform_to_fit(TriMesh& mesh, const SurfaceFit& fit, const DeformOptions& o,
       const TriMesh::VertexHandle v(order[i]);
       priority[v.idx()] = 0;
       if (!gather_ring(mesh, v, ring)) continue;
-      const Eigen::Vector3d x = E(mesh.point(v));
+      const Eigen::Vector3d x = to_eigen(mesh.point(v));
       Quadric q;
       Vec3 target;
       if (o.feature_target && o.feature_target(v.idx(), mesh.point(v), &target)) {
         q.A = Eigen::Matrix3d::Identity();
-        q.b = E(target);
+        q.b = to_eigen(target);
         q.c = q.b.squaredNorm();
       } else {
         q = fit.quadric_near(mesh.point(v));
@@ -142,12 +136,12 @@ void deform_to_fit(TriMesh& mesh, const SurfaceFit& fit, const DeformOptions& o,
       // Smoothness acts tangentially only (seed 002's |x - C|^2 also pulls
       // towards the centroid along the normal, which shrinks curved parts and
       // fights the fit); a small isotropic part keeps H definite.
-      const Eigen::Vector3d n = E(ring.normal);
+      const Eigen::Vector3d n = to_eigen(ring.normal);
       const Eigen::Matrix3d P =
           Eigen::Matrix3d::Identity() - n * n.transpose() + 1e-3 * Eigen::Matrix3d::Identity();
       const Eigen::Matrix3d H = 2 * (alpha * q.A + (1 - alpha) * P);
       const Eigen::Vector3d g =
-          2 * (alpha * (q.A * x - q.b) + (1 - alpha) * P * (x - E(ring.centroid)));
+          2 * (alpha * (q.A * x - q.b) + (1 - alpha) * P * (x - to_eigen(ring.centroid)));
       const double gain =
           constrained_move(mesh, v, ring, H, g, o.min_gain * ring.mean_edge * ring.mean_edge, o, r);
       if (gain > 0) {
@@ -223,10 +217,10 @@ void constrained_smoothing(TriMesh& mesh, const DeformOptions& o, DeformReport* 
     const Vec3& x = mesh.point(v);
     Vec3 t = ring.centroid - x;
     t -= (t | ring.normal) * ring.normal;
-    const Eigen::Vector3d n = E(ring.normal);
+    const Eigen::Vector3d n = to_eigen(ring.normal);
     const Eigen::Matrix3d H =
         2 * (Eigen::Matrix3d::Identity() + o.smooth_normal_stiffness * n * n.transpose());
-    const Eigen::Vector3d g = -2 * E(t);
+    const Eigen::Vector3d g = -2 * to_eigen(t);
     constrained_move(mesh, v, ring, H, g, o.min_gain * ring.mean_edge * ring.mean_edge, o, r);
   }
   if (report) *report += r;

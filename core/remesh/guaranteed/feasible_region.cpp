@@ -8,6 +8,8 @@
 // edge, replaced by a convex polyhedral subset that contains v.
 #include "remesh/guaranteed/feasible_region.h"
 
+#include "remesh/guaranteed/eigen_convert.h"
+
 #include <Eigen/Geometry>
 
 #include <algorithm>
@@ -16,10 +18,6 @@
 
 namespace nonobtuse {
 namespace {
-
-Eigen::Vector3d to_eigen(const Vec3& p) {
-  return {p[0], p[1], p[2]};
-}
 
 // { x : n . (x - o) >= 0 } as a . x <= b with unit a.
 HalfSpace front_of(const Eigen::Vector3d& o, const Eigen::Vector3d& n) {

@@ -6,10 +6,10 @@
 #include "quality/mesh_quality.h"
 #include "remesh/guaranteed/feature_snapping.h"
 #include "remesh/guaranteed/surface_fit.h"
+#include "remesh/isotropic_remeshing.h"
 
 #include <chrono>
 #include <cmath>
-#include <limits>
 #include <sstream>
 
 namespace nonobtuse {
@@ -35,26 +35,17 @@ TriangleMesh remesh_guaranteed(const TriangleMesh& input, const GuaranteedOption
   r = {};
   if (input.empty()) return {};
   const auto start = Clock::now();
-  Vec3 lo(std::numeric_limits<double>::infinity()), hi(-std::numeric_limits<double>::infinity());
-  for (const Triangle& tri : input.triangles)
-    for (uint32_t v : tri) {
-      lo.minimize(input.positions[v]);
-      hi.maximize(input.positions[v]);
-    }
-  if (!std::isfinite((hi - lo).norm())) {
+  // Measured once: its area sizes the target, its box guards the grid, and
+  // its topology is what the result is compared with at the end.
+  const MeshQuality in_q = measure_quality(input);
+  if (!std::isfinite(in_q.bbox_diagonal)) {
     throw InputError(InputErrorCode::kOutOfRange,
                      "guaranteed: the input's coordinates span more than a double can measure");
   }
-  double area = 0;
-  for (const Triangle& tri : input.triangles) {
-    const Vec3& a = input.positions[tri[0]];
-    area += 0.5 * ((input.positions[tri[1]] - a) % (input.positions[tri[2]] - a)).norm();
-  }
-  constexpr double kIsotropicFaceExcess = 1.13;
   const double wanted =
       o.target_faces > 0
           ? double(o.target_faces)
-          : std::ceil(kIsotropicFaceExcess * area /
+          : std::ceil(kIsotropicFaceExcess * in_q.area /
                       (std::sqrt(3.0) / 4 * o.target_edge_length * o.target_edge_length));
   // The grid's sample limit (40M) could not give more faces than this anyway.
   constexpr double kMaxFaces = 10e6;
@@ -229,7 +220,7 @@ TriangleMesh remesh_guaranteed(const TriangleMesh& input, const GuaranteedOption
   TriangleMesh out = from_openmesh(mesh);
   // The grid resolves topology only down to its cell size: say so when the
   // result's differs from a closed input's.
-  const MeshQuality in_q = measure_quality(input), out_q = measure_quality(out);
+  const MeshQuality out_q = measure_quality(out);
   if (in_q.boundary_edges == 0 && (in_q.components != out_q.components ||
                                    in_q.euler_characteristic != out_q.euler_characteristic)) {
     std::ostringstream msg;

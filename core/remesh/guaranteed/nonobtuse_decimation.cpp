@@ -1,5 +1,6 @@
 #include "remesh/guaranteed/nonobtuse_decimation.h"
 
+#include "remesh/guaranteed/eigen_convert.h"
 #include "remesh/guaranteed/feasible_region.h"
 #include "remesh/guaranteed/qp3.h"
 
@@ -16,13 +17,6 @@ using HalfedgeHandle = TriMesh::HalfedgeHandle;
 using VertexHandle = TriMesh::VertexHandle;
 
 constexpr double kInfinite = std::numeric_limits<double>::infinity();
-
-Eigen::Vector3d E(const Vec3& p) {
-  return {p[0], p[1], p[2]};
-}
-Vec3 V(const Eigen::Vector3d& p) {
-  return {p[0], p[1], p[2]};
-}
 
 // Ring of `centre` in circulator order, rotated to start at `first`.
 bool ring_from(const TriMesh& mesh, VertexHandle centre, VertexHandle first,
@@ -115,19 +109,20 @@ class Decimator {
     q.A *= 0.5;
     q.b *= 0.5;
     q.c *= 0.5;
-    const Eigen::Vector3d x = E(start);
+    const Eigen::Vector3d x = to_eigen(start);
     const double alpha = o_.alpha;
     const Eigen::Matrix3d H = 2 * (alpha * q.A + (1 - alpha) * Eigen::Matrix3d::Identity());
-    const Eigen::Vector3d g = 2 * (alpha * (q.A * x - q.b) + (1 - alpha) * (x - E(centroid)));
+    const Eigen::Vector3d g =
+        2 * (alpha * (q.A * x - q.b) + (1 - alpha) * (x - to_eigen(centroid)));
     std::vector<HalfSpace> region =
         feasible_region(start, points_, {.min_angle_deg = o_.bound.min_angle_deg});
     for (HalfSpace& hs : region) hs.b = std::max(0.0, hs.b - hs.a.dot(x));
     const Eigen::Vector3d d = solve_qp3(H, g, region, Eigen::Vector3d::Zero()).x;
     for (double t : {1.0, 0.5, 0.25, 0.0}) {
-      const Vec3 w = t > 0 ? round_to_float(start + V(t * d)) : start;
+      const Vec3 w = t > 0 ? round_to_float(start + to_vec3(t * d)) : start;
       if (t == 0 || (fan_in_bound(w, points_, true, o_.bound) && faces_agree(w))) {
         best.position = w;
-        best.cost = q(E(w));
+        best.cost = q(to_eigen(w));
         return best;
       }
     }
