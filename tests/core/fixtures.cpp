@@ -3,6 +3,8 @@
 #include "io/mesh_document.h"
 #include "test_paths.h"
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <fstream>
 #include <map>
@@ -71,6 +73,46 @@ std::function<Vec3(int, int)> square(int n, double size) {
 }
 
 }  // namespace
+
+TriangleMesh cube(int n) {
+  TriangleMesh m;
+  std::map<std::array<int, 3>, uint32_t> index;
+  auto vertex = [&](std::array<int, 3> c) {
+    auto [it, inserted] = index.try_emplace(c, static_cast<uint32_t>(m.positions.size()));
+    if (inserted) m.positions.emplace_back(double(c[0]) / n, double(c[1]) / n, double(c[2]) / n);
+    return it->second;
+  };
+  for (int axis = 0; axis < 3; ++axis) {
+    const int u = (axis + 1) % 3, v = (axis + 2) % 3;  // e_u x e_v = e_axis
+    for (int side = 0; side < 2; ++side) {
+      for (int i = 0; i < n; ++i) {
+        for (int j = 0; j < n; ++j) {
+          auto at = [&](int di, int dj) {
+            std::array<int, 3> c{};
+            c[axis] = side * n;
+            c[u] = i + di;
+            c[v] = j + dj;
+            return vertex(c);
+          };
+          const uint32_t a = at(0, 0), b = at(1, 0), c = at(1, 1), d = at(0, 1);
+          if (side == 1) {
+            m.triangles.push_back({a, b, c});
+            m.triangles.push_back({a, c, d});
+          } else {
+            m.triangles.push_back({a, c, b});
+            m.triangles.push_back({a, d, c});
+          }
+        }
+      }
+    }
+  }
+  return m;
+}
+
+std::string peer_case_name(std::string model, double scale) {
+  std::replace(model.begin(), model.end(), '-', '_');
+  return model + (scale == 1 ? "_L" : scale < 1 ? "_halfL" : "_2L");
+}
 
 TriangleMesh grid(int n, double size) {
   return grid(n, square(n, size), [](int, int) { return true; });

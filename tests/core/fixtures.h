@@ -19,6 +19,9 @@ namespace nonobtuse::test {
 // times (20 * 4^levels faces), every new vertex projected onto the sphere.
 TriangleMesh icosphere(int levels);
 
+// The unit cube [0, 1]^3 with n x n cells on each face, welded, outward oriented.
+TriangleMesh cube(int n);
+
 // (n+1)^2 vertices `position(i, j)`, i, j in [0, n], stored row by row (index j * (n+1) + i);
 // cell (i, j) is split along the diagonal from (i, j) to (i+1, j+1) when `long_diagonal(i, j)`,
 // else along the other one.
@@ -39,6 +42,10 @@ TriangleMesh sheared_grid(int n, double dx, double dy, double shear,
 
 // `m` with every position moved by `t`.
 TriangleMesh translated(TriangleMesh m, const Vec3& t);
+
+// A gtest name for a shared mesh at a multiple of the PEERS length:
+// "stanford_bunny_L", "spot_halfL", "homer_2L".
+std::string peer_case_name(std::string model, double scale);
 
 // --- files
 

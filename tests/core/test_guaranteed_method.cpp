@@ -23,7 +23,6 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <map>
 #include <string>
 
 namespace nonobtuse {
@@ -63,10 +62,13 @@ double max_radius_error(const TriangleMesh& m) {
   return e;
 }
 
-// The unit sphere as input, and its float-exact midpoint surface at cell h.
+// The unit sphere as input, its float-exact midpoint surface at cell h, and
+// what the stages fit it to.
 struct SphereCase {
   TriangleMesh input = test::icosphere(5);
   TriangleMesh initial;
+  AabbTree tree{input};
+  SurfaceFit fit{input, tree};
   explicit SphereCase(double h) {
     const VoxelGrid grid = classify_inside_outside(
         input, {.cell_size = h, .absolute_cell_size = true, .float_exact = true});
@@ -84,11 +86,9 @@ TEST(GuaranteedFloatExactGrid, MidpointSurfaceIsStoredExactly) {
 
 TEST(GuaranteedDeformToFit, MovesOntoTheSurfaceInsideTheBound) {
   const SphereCase s(0.15);
-  const AabbTree tree(s.input);
-  const SurfaceFit fit(s.input, tree);
   TriMesh mesh = to_openmesh(s.initial);
   DeformReport r;
-  deform_to_fit(mesh, fit, {}, &r);
+  deform_to_fit(mesh, s.fit, {}, &r);
   const TriangleMesh out = from_openmesh(mesh);
   expect_closed_in_bound(out, 30, "after deform-to-fit");
   EXPECT_GT(r.moves, out.positions.size()) << r;
@@ -102,12 +102,10 @@ TEST(GuaranteedDeformToFit, MovesOntoTheSurfaceInsideTheBound) {
 
 TEST(GuaranteedDeformToFit, SmoothingAndFitAlternateInsideTheBound) {
   const SphereCase s(0.2);
-  const AabbTree tree(s.input);
-  const SurfaceFit fit(s.input, tree);
   TriMesh mesh = to_openmesh(s.initial);
   DeformReport r;
   for (int round = 0; round < 3; ++round) {
-    deform_to_fit(mesh, fit, {}, &r);
+    deform_to_fit(mesh, s.fit, {}, &r);
     constrained_smoothing(mesh, {}, &r);
     expect_closed_in_bound(from_openmesh(mesh), 30, "smoothing round");
   }
@@ -116,13 +114,11 @@ TEST(GuaranteedDeformToFit, SmoothingAndFitAlternateInsideTheBound) {
 
 TEST(GuaranteedDeformToFit, StopsWhenAskedAndStaysValid) {
   const SphereCase s(0.15);
-  const AabbTree tree(s.input);
-  const SurfaceFit fit(s.input, tree);
   TriMesh mesh = to_openmesh(s.initial);
   DeformReport r;
   DeformOptions o;
   o.keep_going = [] { return false; };
-  deform_to_fit(mesh, fit, o, &r);
+  deform_to_fit(mesh, s.fit, o, &r);
   EXPECT_TRUE(r.stopped);
   expect_closed_in_bound(from_openmesh(mesh), 30, "stopped fit");
 }
@@ -142,15 +138,13 @@ TEST(GuaranteedRingCheck, RefusesAMoveThatMakesAnObtuseAngle) {
 TEST(GuaranteedDecimation, NonobtuseCollapsesNeverLeaveTheBound) {
   // Seed 002's setting: the 90° bound alone (θmin = 0) leaves room to collapse.
   const SphereCase s(0.1);
-  const AabbTree tree(s.input);
-  const SurfaceFit fit(s.input, tree);
   TriMesh mesh = to_openmesh(s.initial);
   DeformOptions deform;
   deform.bound.min_angle_deg = 0;
-  deform_to_fit(mesh, fit, deform, nullptr);
+  deform_to_fit(mesh, s.fit, deform, nullptr);
   const size_t before = mesh.n_faces();
   DecimationReport r;
-  decimate_nonobtuse(mesh, fit, {.target_faces = before / 2, .bound = deform.bound}, &r);
+  decimate_nonobtuse(mesh, s.fit, {.target_faces = before / 2, .bound = deform.bound}, &r);
   const TriangleMesh out = from_openmesh(mesh);
   std::printf("  sphere, h 0.1, θmin 0: %s\n", (std::ostringstream() << r).str().c_str());
   EXPECT_GT(r.collapses, before / 20) << r;
@@ -162,62 +156,16 @@ TEST(GuaranteedDecimation, NonobtuseCollapsesNeverLeaveTheBound) {
 
 TEST(GuaranteedDecimation, ThirtyDegreeBoundHoldsWhateverCollapses) {
   const SphereCase s(0.1);
-  const AabbTree tree(s.input);
-  const SurfaceFit fit(s.input, tree);
   TriMesh mesh = to_openmesh(s.initial);
-  deform_to_fit(mesh, fit, {}, nullptr);
+  deform_to_fit(mesh, s.fit, {}, nullptr);
   DecimationReport r;
-  decimate_nonobtuse(mesh, fit, {.target_faces = mesh.n_faces() / 2}, &r);
+  decimate_nonobtuse(mesh, s.fit, {.target_faces = mesh.n_faces() / 2}, &r);
   expect_closed_in_bound(from_openmesh(mesh), 30, "after decimation at [30°, 90°]");
   EXPECT_EQ(r.faces_after + 2 * r.collapses, r.faces_before);
 }
 
-// The cube [0, 1]^3 with each face an n x n grid, counter-clockwise from outside.
-TriangleMesh cube(int n) {
-  TriangleMesh m;
-  for (int axis = 0; axis < 3; ++axis) {
-    for (int side = 0; side < 2; ++side) {
-      const int u = (axis + 1) % 3, v = (axis + 2) % 3;
-      const uint32_t base = uint32_t(m.positions.size());
-      for (int j = 0; j <= n; ++j)
-        for (int i = 0; i <= n; ++i) {
-          Vec3 p(0, 0, 0);
-          p[axis] = side;
-          p[u] = double(i) / n;
-          p[v] = double(j) / n;
-          m.positions.push_back(p);
-        }
-      auto id = [&](int i, int j) { return base + uint32_t(j * (n + 1) + i); };
-      for (int j = 0; j < n; ++j)
-        for (int i = 0; i < n; ++i) {
-          Triangle t0{id(i, j), id(i + 1, j), id(i + 1, j + 1)};
-          Triangle t1{id(i, j), id(i + 1, j + 1), id(i, j + 1)};
-          if (side == 0) {
-            std::swap(t0[1], t0[2]);
-            std::swap(t1[1], t1[2]);
-          }
-          m.triangles.push_back(t0);
-          m.triangles.push_back(t1);
-        }
-    }
-  }
-  return m;  // the 12 edges' vertices are duplicated per face: weld
-}
-
 TEST(GuaranteedMethod, SharpEdgesAreSnappedTo) {
-  TriangleMesh box = cube(8);
-  // Weld the duplicated edge vertices (exact copies).
-  std::map<std::array<double, 3>, uint32_t> index;
-  TriangleMesh welded;
-  std::vector<uint32_t> remap(box.positions.size());
-  for (size_t i = 0; i < box.positions.size(); ++i) {
-    const Vec3& p = box.positions[i];
-    auto [it, is_new] = index.try_emplace({p[0], p[1], p[2]}, uint32_t(welded.positions.size()));
-    if (is_new) welded.positions.push_back(p);
-    remap[i] = it->second;
-  }
-  for (const Triangle& t : box.triangles)
-    welded.triangles.push_back({remap[t[0]], remap[t[1]], remap[t[2]]});
+  const TriangleMesh welded = test::cube(8);
   ASSERT_EQ(measure_quality(welded).boundary_edges, 0u);
   GuaranteedReport with, without;
   const TriangleMesh a = remesh_guaranteed(welded, {.target_edge_length = 0.1}, {}, &with);
@@ -368,13 +316,7 @@ TEST_P(GuaranteedSharedMesh, EveryTriangleInBoundAtTheRequestedSize) {
 
 INSTANTIATE_TEST_SUITE_P(GuaranteedPeers, GuaranteedSharedMesh, ::testing::ValuesIn(shared_cases()),
                          [](const ::testing::TestParamInfo<SharedCase>& info) {
-                           std::string name = info.param.model;
-                           for (char& ch : name) {
-                             if (ch == '-') ch = '_';
-                           }
-                           return name + (info.param.scale == 1  ? "_L"
-                                          : info.param.scale < 1 ? "_halfL"
-                                                                 : "_2L");
+                           return test::peer_case_name(info.param.model, info.param.scale);
                          });
 
 }  // namespace

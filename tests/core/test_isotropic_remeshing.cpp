@@ -35,42 +35,6 @@ using namespace test;
 
 constexpr double kPi = std::numbers::pi;
 
-// The unit cube [0, 1]^3 with n x n cells on each face, outward oriented.
-TriangleMesh cube(int n) {
-  TriangleMesh m;
-  std::map<std::array<int, 3>, uint32_t> index;
-  auto vertex = [&](std::array<int, 3> c) {
-    auto [it, inserted] = index.try_emplace(c, static_cast<uint32_t>(m.positions.size()));
-    if (inserted) m.positions.emplace_back(double(c[0]) / n, double(c[1]) / n, double(c[2]) / n);
-    return it->second;
-  };
-  for (int axis = 0; axis < 3; ++axis) {
-    const int u = (axis + 1) % 3, v = (axis + 2) % 3;  // e_u x e_v = e_axis
-    for (int side = 0; side < 2; ++side) {
-      for (int i = 0; i < n; ++i) {
-        for (int j = 0; j < n; ++j) {
-          auto at = [&](int di, int dj) {
-            std::array<int, 3> c{};
-            c[axis] = side * n;
-            c[u] = i + di;
-            c[v] = j + dj;
-            return vertex(c);
-          };
-          const uint32_t a = at(0, 0), b = at(1, 0), c = at(1, 1), d = at(0, 1);
-          if (side == 1) {
-            m.triangles.push_back({a, b, c});
-            m.triangles.push_back({a, c, d});
-          } else {
-            m.triangles.push_back({a, c, b});
-            m.triangles.push_back({a, d, c});
-          }
-        }
-      }
-    }
-  }
-  return m;
-}
-
 // The boundary edges of a mesh as segments, for "stays on the input's boundary".
 TriangleMesh boundary_segments(const TriangleMesh& m) {
   std::map<std::pair<uint32_t, uint32_t>, int> count;

@@ -327,13 +327,7 @@ TEST_P(LocalSharedMesh, MeetsTheBoundOnEveryTriangle) {
 
 INSTANTIATE_TEST_SUITE_P(LocalPeers, LocalSharedMesh, ::testing::ValuesIn(shared_cases()),
                          [](const ::testing::TestParamInfo<SharedCase>& info) {
-                           std::string name = info.param.model;
-                           for (char& ch : name) {
-                             if (ch == '-') ch = '_';
-                           }
-                           return name + (info.param.scale == 1  ? "_L"
-                                          : info.param.scale < 1 ? "_halfL"
-                                                                 : "_2L");
+                           return test::peer_case_name(info.param.model, info.param.scale);
                          });
 
 TEST(LocalSharedMeshes, SameInputSameOutputBitForBit) {
