@@ -1,6 +1,7 @@
 #include "fixtures.h"
 
 #include "io/mesh_document.h"
+#include "remesh/isotropic_remeshing.h"
 #include "test_paths.h"
 
 #include <algorithm>
@@ -107,6 +108,26 @@ TriangleMesh cube(int n) {
     }
   }
   return m;
+}
+
+double peer_length(const MeshQuality& input, double scale) {
+  const uint64_t faces = input.faces > 100000 ? 50000 : input.faces;
+  return edge_length_for_faces(input.area, faces) * scale;
+}
+
+std::set<uint32_t> boundary_vertices(const TriangleMesh& m) {
+  std::map<std::pair<uint32_t, uint32_t>, int> count;
+  for (const Triangle& t : m.triangles) {
+    for (int i = 0; i < 3; ++i) ++count[std::minmax(t[i], t[(i + 1) % 3])];
+  }
+  std::set<uint32_t> out;
+  for (const auto& [e, n] : count) {
+    if (n == 1) {
+      out.insert(e.first);
+      out.insert(e.second);
+    }
+  }
+  return out;
 }
 
 std::string peer_case_name(std::string model, double scale) {

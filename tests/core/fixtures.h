@@ -4,10 +4,12 @@
 #pragma once
 
 #include "mesh/triangle_mesh.h"
+#include "quality/mesh_quality.h"
 
 #include <filesystem>
 #include <functional>
 #include <optional>
+#include <set>
 #include <string>
 #include <string_view>
 
@@ -42,6 +44,13 @@ TriangleMesh sheared_grid(int n, double dx, double dy, double shear,
 
 // `m` with every position moved by `t`.
 TriangleMesh translated(TriangleMesh m, const Vec3& t);
+
+// The PEERS protocol length for `input`'s area A and face count F (F = 50,000
+// above 100k faces): sqrt(4A / (sqrt(3) F)), times `scale`.
+double peer_length(const MeshQuality& input, double scale = 1);
+
+// The vertices on boundary edges (edges of one face), in increasing order.
+std::set<uint32_t> boundary_vertices(const TriangleMesh& m);
 
 // A gtest name for a shared mesh at a multiple of the PEERS length:
 // "stanford_bunny_L", "spot_halfL", "homer_2L".

@@ -217,12 +217,8 @@ TEST(GuaranteedMethod, ATargetCoarserThanTheShapeStillMeshesIt) {
 TEST(GuaranteedMethod, RefusesANeedleAndAnOverflowingExtentQuickly) {
   TriangleMesh spike = test::icosphere(3);
   spike.positions[7][0] = 1.4e18;
-  double area = 0;
-  for (const Triangle& t : spike.triangles)
-    area += 0.5 * ((spike.positions[t[1]] - spike.positions[t[0]]) %
-                   (spike.positions[t[2]] - spike.positions[t[0]]))
-                      .norm();
-  const double L = edge_length_for_faces(area, 1280);
+  // The PEERS length at its own face count, as the CLI would pick.
+  const double L = test::peer_length(measure_quality(spike));
   try {
     remesh_guaranteed(spike, {.target_edge_length = L, .target_faces = 1280});
     FAIL() << "a needle 1e18 long was meshed";
@@ -286,15 +282,14 @@ TEST_P(GuaranteedSharedMesh, EveryTriangleInBoundAtTheRequestedSize) {
   if (!std::filesystem::exists(path)) GTEST_SKIP() << "no shared meshes";
   const TriangleMesh in = read_mesh_file(path).combined();
   const MeshQuality qi = measure_quality(in);
-  const uint64_t F = qi.faces > 100000 ? 50000 : qi.faces;
-  const double L = edge_length_for_faces(qi.area, F) * c.scale;
+  const double L = test::peer_length(qi, c.scale);
   GuaranteedReport r;
   const auto start = std::chrono::steady_clock::now();
   const TriangleMesh out = remesh_guaranteed(in, {.target_edge_length = L}, {}, &r);
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const MeshQuality qo = measure_quality(out);
   const SurfaceDistance d = surface_distance(out, in);
-  const double target = 1.13 * qi.area / (std::sqrt(3.0) / 4 * L * L);
+  const double target = kIsotropicFaceExcess * qi.area / (std::sqrt(3.0) / 4 * L * L);
   std::printf(
       "  %s at %.2g L: %zu faces (target %.0f), angles [%.3f°, %.3f°], Hausdorff %.3f%%, "
       "%.2f s (grid %.2f, fit %.2f), %zu moves, %zu components, χ %ld (input %zu, %ld)\n",

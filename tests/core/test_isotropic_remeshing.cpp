@@ -52,21 +52,6 @@ TriangleMesh boundary_segments(const TriangleMesh& m) {
   return s;
 }
 
-std::vector<uint32_t> boundary_vertices(const TriangleMesh& m) {
-  std::map<std::pair<uint32_t, uint32_t>, int> count;
-  for (const Triangle& t : m.triangles) {
-    for (int i = 0; i < 3; ++i) ++count[std::minmax(t[i], t[(i + 1) % 3])];
-  }
-  std::set<uint32_t> out;
-  for (const auto& [e, n] : count) {
-    if (n == 1) {
-      out.insert(e.first);
-      out.insert(e.second);
-    }
-  }
-  return {out.begin(), out.end()};
-}
-
 bool has_position(const TriangleMesh& m, const Vec3& p) {
   return std::find(m.positions.begin(), m.positions.end(), p) != m.positions.end();
 }
@@ -421,8 +406,8 @@ TEST_P(IsotropicSharedMesh, MeetsTheInvariantsAtThePeersLength) {
   if (!shared) GTEST_SKIP() << "no shared meshes";
   const TriangleMesh& in = *shared;
   const MeshQuality q_in = measure_quality(in);
-  const uint64_t F = q_in.faces > 100000 ? 50000 : q_in.faces;
-  const double L = edge_length_for_faces(q_in.area, F);
+  const uint64_t F = q_in.faces > 100000 ? 50000 : q_in.faces;  // peer_length's face count
+  const double L = peer_length(q_in);
 
   IsotropicReport r;
   const TriangleMesh out = remesh_isotropic(in, {.target_edge_length = L}, {}, &r);
@@ -489,7 +474,7 @@ TEST(IsotropicSharedMeshes, BunnyBoundaryStaysOnTheInputBoundary) {
   EXPECT_NE(r.warnings[0].find("1113 unreferenced"), std::string::npos) << r.warnings[0];
   const AabbTree boundary(boundary_segments(in));
   const double tol = 1e-9 * q_in.bbox_diagonal;
-  const std::vector<uint32_t> on_boundary = boundary_vertices(out);
+  const std::set<uint32_t> on_boundary = boundary_vertices(out);
   EXPECT_GT(on_boundary.size(), 100u);
   for (uint32_t v : on_boundary) {
     EXPECT_LT(std::sqrt(boundary.closest_point(out.positions[v]).sqr_distance), tol);
@@ -507,12 +492,8 @@ namespace {
 TEST(IsotropicHostileInput, ANeedleIsRefusedBeforeItTakesTheMemory) {
   TriangleMesh spike = test::icosphere(3);
   spike.positions[5][0] = -1.1e7;
-  double area = 0;
-  for (const Triangle& t : spike.triangles)
-    area += 0.5 * ((spike.positions[t[1]] - spike.positions[t[0]]) %
-                   (spike.positions[t[2]] - spike.positions[t[0]]))
-                      .norm();
-  const double L = edge_length_for_faces(area, spike.triangles.size());
+  // The PEERS length at its own face count, as the CLI would pick.
+  const double L = test::peer_length(measure_quality(spike));
   try {
     remesh_isotropic(spike, {.target_edge_length = L});
     FAIL() << "the needle was remeshed";

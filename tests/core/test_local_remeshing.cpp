@@ -31,6 +31,7 @@
 namespace nonobtuse {
 namespace {
 
+using test::boundary_vertices;
 using test::icosphere;
 
 // n x n cells of [0, size]^2 at z = 0, all split along the same diagonal
@@ -68,21 +69,6 @@ TriangleMesh rounded_to_float(TriangleMesh m) {
 
 bool touches_boundary(const Triangle& t, const std::set<uint32_t>& boundary) {
   return boundary.count(t[0]) || boundary.count(t[1]) || boundary.count(t[2]);
-}
-
-std::set<uint32_t> boundary_vertices(const TriangleMesh& m) {
-  std::map<std::pair<uint32_t, uint32_t>, int> count;
-  for (const Triangle& t : m.triangles) {
-    for (int i = 0; i < 3; ++i) ++count[std::minmax(t[i], t[(i + 1) % 3])];
-  }
-  std::set<uint32_t> out;
-  for (const auto& [e, n] : count) {
-    if (n == 1) {
-      out.insert(e.first);
-      out.insert(e.second);
-    }
-  }
-  return out;
 }
 
 // Every triangle: no angle over 90° (is_obtuse's 1e-6° tolerance), none
@@ -298,8 +284,7 @@ TEST_P(LocalSharedMesh, MeetsTheBoundOnEveryTriangle) {
   if (!std::filesystem::exists(path)) GTEST_SKIP() << "no shared meshes";
   const TriangleMesh in = read_mesh_file(path).combined();
   const MeshQuality qi = measure_quality(in);
-  const uint64_t F = qi.faces > 100000 ? 50000 : qi.faces;
-  const double L = edge_length_for_faces(qi.area, F) * c.scale;
+  const double L = test::peer_length(qi, c.scale);
   LocalReport r;
   const auto start = std::chrono::steady_clock::now();
   const TriangleMesh raw = remesh_local(in, {.target_edge_length = L}, {}, &r);
