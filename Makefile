@@ -17,7 +17,7 @@ build: deps npm
 
 # The upload fuzzer (clang, libFuzzer) runs first for a bounded 60 s, so that
 # the main suite's ctest summary is what the run ends with.
-test: build npm fuzz
+test: build fuzz
 	@cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS)
 
 FUZZ_DIR ?= build-fuzz

@@ -29,25 +29,24 @@ class Stopwatch {
 QuantisationRefinement refine_quantisation(const MeshDocument& doc,
                                            const std::vector<TriangleMesh>& outputs,
                                            const MeshQuality& before, const QualityOptions& bounds,
-                                           WriteOptions& write, WriteResult& written) {
+                                           WriteOptions& write, WriteResult& written,
+                                           MeshQuality& output) {
   QuantisationRefinement r;
-  if (!write.draco || !before.bound_met()) return r;
-  MeshQuality q = measure_quality(written.decoded, bounds);
-  if (q.bound_met()) return r;
+  if (!write.draco || !before.bound_met() || output.bound_met()) return r;
   // The angle bound is the product's promise: finer quantisation is tried
   // (the requested bits are a minimum) before the result is given up as is.
   const int asked = write.draco_position_bits;
-  const size_t outside = q.triangles_outside_bound;
-  while (write.draco_position_bits < 30 && !q.bound_met()) {
+  const size_t outside = output.triangles_outside_bound;
+  while (write.draco_position_bits < 30 && !output.bound_met()) {
     write.draco_position_bits = std::min(30, write.draco_position_bits + 2);
     written = write_mesh(doc, outputs, write);
-    q = measure_quality(written.decoded, bounds);
+    output = measure_quality(written.decoded, bounds);
   }
   r.raised_from = asked;
   r.warning = "Draco position quantisation raised from " + std::to_string(asked) + " to " +
               std::to_string(write.draco_position_bits) + " bits: at " + std::to_string(asked) +
               " bits " + std::to_string(outside) + " triangles left the angle bound" +
-              (q.bound_met() ? "" : " (and some still do at 30 bits)");
+              (output.bound_met() ? "" : " (and some still do at 30 bits)");
   return r;
 }
 
@@ -57,10 +56,12 @@ WriteResult write_mesh_keeping_bound(const MeshDocument& doc,
                                      QuantisationRefinement* refinement) {
   WriteResult written = write_mesh(doc, outputs, write);
   if (!write.draco) return written;
+  MeshQuality output = measure_quality(written.decoded, bounds);
+  if (output.bound_met()) return written;  // the usual case: no need to measure the outputs
   TriangleMesh all;
   for (const TriangleMesh& mesh : outputs) append(all, mesh);
-  const QuantisationRefinement r =
-      refine_quantisation(doc, outputs, measure_quality(all, bounds), bounds, write, written);
+  const QuantisationRefinement r = refine_quantisation(doc, outputs, measure_quality(all, bounds),
+                                                       bounds, write, written, output);
   if (refinement) *refinement = r;
   return written;
 }
@@ -123,11 +124,8 @@ JobResult run_remesh_job(const std::function<MeshDocument()>& read, const JobOpt
   report.output = measure_quality(written.decoded, bounds);
   if (options.keep_bound_when_quantising) {
     const QuantisationRefinement refined =
-        refine_quantisation(doc, outputs, before, bounds, write, written);
-    if (refined.raised_from > 0) {
-      report.warnings.push_back(refined.warning);
-      report.output = measure_quality(written.decoded, bounds);
-    }
+        refine_quantisation(doc, outputs, before, bounds, write, written, report.output);
+    if (refined.raised_from > 0) report.warnings.push_back(refined.warning);
   }
   report.bound_met = report.output.bound_met();
   report.encoding.draco =

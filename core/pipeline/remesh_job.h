@@ -42,14 +42,16 @@ struct QuantisationRefinement {
   std::string warning;  // what was done, for the report
 };
 
-// With Draco in `write`: when `written` (write_mesh of `outputs`) decodes to
-// a mesh that breaks `bounds` although `before` (the outputs as remeshed) met
-// them, rewrites with the position bits raised 2 at a time (up to 30) until
-// the decoded mesh meets them; `write` and `written` end as the last try.
+// With Draco in `write`: when `written` (write_mesh of `outputs`, whose
+// decoded mesh measures `output`) breaks `bounds` although `before` (the
+// outputs as remeshed) met them, rewrites with the position bits raised 2 at
+// a time (up to 30) until the decoded mesh meets them; `write`, `written`
+// and `output` end as the last try.
 QuantisationRefinement refine_quantisation(const MeshDocument& doc,
                                            const std::vector<TriangleMesh>& outputs,
                                            const MeshQuality& before, const QualityOptions& bounds,
-                                           WriteOptions& write, WriteResult& written);
+                                           WriteOptions& write, WriteResult& written,
+                                           MeshQuality& output);
 
 // write_mesh, then refine_quantisation against `bounds` with the outputs'
 // own quality as `before` (for re-encoding a stored result in another form).
