@@ -7,7 +7,6 @@
 
 #include "remesh/guaranteed/eigen_convert.h"
 #include "remesh/guaranteed/feasible_region.h"
-#include "remesh/guaranteed/qp3.h"
 
 #include <algorithm>
 #include <cmath>
@@ -55,14 +54,9 @@ double constrained_move(TriMesh& mesh, TriMesh::VertexHandle v, const Ring& ring
                         const Eigen::Matrix3d& H, const Eigen::Vector3d& g, double min_gain,
                         const DeformOptions& o, DeformReport& r) {
   const Vec3 from = mesh.point(v);
-  const Eigen::Vector3d x0 = to_eigen(from);
-  std::vector<HalfSpace> region = feasible_region(
-      from, ring.points, {.min_angle_deg = o.bound.min_angle_deg, .closed_ring = true});
-  for (HalfSpace& h : region) h.b -= h.a.dot(x0);  // relative to the vertex: better conditioned
-  for (HalfSpace& h : region) h.b = std::max(h.b, 0.0);  // `from` is feasible by construction
   ++r.evaluations;
-  const Qp3Result qp = solve_qp3(H, g, region, Eigen::Vector3d::Zero());
-  const Eigen::Vector3d d = qp.x;
+  const Eigen::Vector3d d =
+      feasible_step(from, ring.points, H, g, {.min_angle_deg = o.bound.min_angle_deg});
   for (double t : {1.0, 0.5, 0.25}) {
     const Eigen::Vector3d dt = t * d;
     const double gain = -(0.5 * dt.dot(H * dt) + g.dot(dt));

@@ -103,4 +103,13 @@ std::vector<HalfSpace> feasible_region(const Vec3& v_in, const std::vector<Vec3>
   return out;
 }
 
+Eigen::Vector3d feasible_step(const Vec3& v, const std::vector<Vec3>& ring,
+                              const Eigen::Matrix3d& H, const Eigen::Vector3d& g,
+                              const FeasibleRegionOptions& options) {
+  std::vector<HalfSpace> region = feasible_region(v, ring, options);
+  const Eigen::Vector3d x = to_eigen(v);
+  for (HalfSpace& h : region) h.b = std::max(0.0, h.b - h.a.dot(x));
+  return solve_qp3(H, g, region, Eigen::Vector3d::Zero()).x;
+}
+
 }  // namespace nonobtuse

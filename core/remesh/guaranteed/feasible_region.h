@@ -39,4 +39,12 @@ struct FeasibleRegionOptions {
 std::vector<HalfSpace> feasible_region(const Vec3& v, const std::vector<Vec3>& ring,
                                        const FeasibleRegionOptions& options = {});
 
+// The step d minimising 0.5 d^T H d + g^T d with v + d inside v's feasible
+// region (relative to v, which is better conditioned far from the origin).
+// The region contains v by construction; rounding that leaves v a hair
+// outside one of its planes is absorbed, so the QP starts feasible at d = 0.
+Eigen::Vector3d feasible_step(const Vec3& v, const std::vector<Vec3>& ring,
+                              const Eigen::Matrix3d& H, const Eigen::Vector3d& g,
+                              const FeasibleRegionOptions& options = {});
+
 }  // namespace nonobtuse

@@ -2,7 +2,6 @@
 
 #include "remesh/guaranteed/eigen_convert.h"
 #include "remesh/guaranteed/feasible_region.h"
-#include "remesh/guaranteed/qp3.h"
 
 #include <algorithm>
 #include <cmath>
@@ -114,10 +113,8 @@ class Decimator {
     const Eigen::Matrix3d H = 2 * (alpha * q.A + (1 - alpha) * Eigen::Matrix3d::Identity());
     const Eigen::Vector3d g =
         2 * (alpha * (q.A * x - q.b) + (1 - alpha) * (x - to_eigen(centroid)));
-    std::vector<HalfSpace> region =
-        feasible_region(start, points_, {.min_angle_deg = o_.bound.min_angle_deg});
-    for (HalfSpace& hs : region) hs.b = std::max(0.0, hs.b - hs.a.dot(x));
-    const Eigen::Vector3d d = solve_qp3(H, g, region, Eigen::Vector3d::Zero()).x;
+    const Eigen::Vector3d d =
+        feasible_step(start, points_, H, g, {.min_angle_deg = o_.bound.min_angle_deg});
     for (double t : {1.0, 0.5, 0.25, 0.0}) {
       const Vec3 w = t > 0 ? round_to_float(start + to_vec3(t * d)) : start;
       if (t == 0 || (fan_in_bound(w, points_, true, o_.bound) && faces_agree(w))) {
