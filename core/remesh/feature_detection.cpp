@@ -167,6 +167,7 @@ FeatureSet detect_features(const TriMesh& mesh, const FeatureOptions& options) {
   out.curves = curves.size();
   out.feature_edges = over_angle - out.pruned_edges;
   for (auto v : mesh.vertices()) out.corners += is_corner[v.idx()];
+  out.vertex_is_corner = std::move(is_corner);
   return out;
 }
 

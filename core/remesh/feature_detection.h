@@ -43,6 +43,7 @@ struct FeatureSet {
   size_t pruned_edges = 0;          // over the angle but on a curve dropped as too short
   size_t boundary_edges = 0;        // every boundary edge is constrained
   size_t corners = 0;  // vertices with 1 or >= 3 constrained edges, or where a curve bends
+  std::vector<uint8_t> vertex_is_corner;  // per vertex index: 1 for those corners
 };
 
 // Marks the feature and boundary edges of `mesh` and chains them into curves,

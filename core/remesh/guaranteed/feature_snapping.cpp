@@ -16,31 +16,20 @@ FeatureSnapping::FeatureSnapping(const TriangleMesh& input, double feature_angle
   }
   const FeatureSet features = detect_features(mesh, {.feature_angle_deg = feature_angle_deg});
   curves_ = std::make_unique<CurveProjector>(mesh, features);
-  // A corner: a vertex where the number of feature edges is not two, or
-  // where two different curves meet (detect_features splits curves there).
-  struct VertexUse {
-    int edges = 0;
-    int32_t curve = kNoCurve;
-    bool mixed = false;  // on two different curves
-  };
-  std::vector<VertexUse> use(mesh.n_vertices());
+  // Corners as detect_features found them (ends, junctions, sharp bends),
+  // where at least one crease (not just the boundary) meets.
+  std::vector<uint8_t> on_crease(mesh.n_vertices(), 0);
   for (auto e : mesh.edges()) {
     const int32_t c = features.edge_curve[e.idx()];
     if (c == kNoCurve || mesh.is_boundary(e)) continue;
     ++feature_edges_;
     const auto h = e.halfedge(0);
     segments_.push_back({mesh.point(h.from()), mesh.point(h.to()), c});
-    for (auto v : {h.from(), h.to()}) {
-      VertexUse& u = use[v.idx()];
-      ++u.edges;
-      if (u.curve == kNoCurve) u.curve = c;
-      u.mixed = u.mixed || u.curve != c;
-    }
+    on_crease[h.from().idx()] = on_crease[h.to().idx()] = 1;
   }
-  for (auto v : mesh.vertices()) {
-    const VertexUse& u = use[v.idx()];
-    if (u.edges > 0 && (u.edges != 2 || u.mixed)) corner_points_.push_back(mesh.point(v));
-  }
+  for (auto v : mesh.vertices())
+    if (features.vertex_is_corner[v.idx()] && on_crease[v.idx()])
+      corner_points_.push_back(mesh.point(v));
 }
 
 FeatureSnapping::~FeatureSnapping() = default;
