@@ -261,16 +261,25 @@ struct SharedCase {
   double max_hausdorff;  // % of the bbox diagonal
 };
 
-// Hausdorff: what the method reaches today with margin (a regression guard),
-// NOT issue 4's target of 1.25 x CGAL's (spot 1.45, fandisk 1.33, rocker-arm
-// 0.60, homer 0.82, cheburashka 0.98): the midpoint surface at the target
-// size loses parts thinner than a cell, and the fit leaves the worst spots
-// ~2x CGAL's. The angle bound and topology checks are the guarantee.
+// Hausdorff, % of the bbox diagonal. Where the method meets issue 4's target
+// (1.25 x CGAL's isotropic_remeshing at the same L, bench_remesh) the bound
+// is that target: spot and fandisk at L, fandisk at L/2. Elsewhere it is a
+// regression guard ~1.3x above what the method reaches today, NOT the target
+// (rocker-arm 0.60, homer 0.82 / 0.29 at L/2, cheburashka 0.98, spot 2.47 at
+// 2L): the midpoint surface at the target size loses parts thinner than a
+// cell, and the fit leaves a few rows of vertices pinned about half a cell off.
+// The bunny is open: its capped holes are far from the input by design.
 std::vector<SharedCase> shared_cases() {
   return {
-      {"spot", 1, 3.0},    {"fandisk", 1, 2.0},     {"rocker-arm", 1, 1.5},
-      {"homer", 1, 2.5},   {"cheburashka", 1, 4.0}, {"spot", 2, 5.0},
-      {"homer", 0.5, 1.5}, {"fandisk", 0.5, 1.0},   {"stanford-bunny", 1, 6.0},
+      {"spot", 1, 1.25 * 1.156},
+      {"fandisk", 1, 1.25 * 1.061},
+      {"fandisk", 0.5, 1.25 * 0.459},
+      {"rocker-arm", 1, 0.95},
+      {"homer", 1, 2.2},
+      {"cheburashka", 1, 4.2},
+      {"spot", 2, 3.8},
+      {"homer", 0.5, 0.6},
+      {"stanford-bunny", 1, 4.6},
   };
 }
 
