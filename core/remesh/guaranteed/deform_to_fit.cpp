@@ -150,6 +150,32 @@ void deform_to_fit(TriMesh& mesh, const SurfaceFit& fit, const DeformOptions& o,
   if (report) *report += r;
 }
 
+namespace {
+
+// Flipping a -- b, the edge shared by (b, a, c) and (a, b, d) (counter-
+// clockwise), gives (c, b, d) and (d, a, c): in bound with the margin, and
+// each new normal within 60° of the old pair's.
+bool flip_keeps_bound(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d,
+                      const RingCheckOptions& bound) {
+  if (!fan_in_bound(c, {b, d}, false, bound) || !fan_in_bound(d, {a, c}, false, bound))
+    return false;
+  const Vec3 n_old = (a - b) % (c - b) + (b - a) % (d - a);
+  const Vec3 n1 = (b - c) % (d - c), n2 = (a - d) % (c - d);
+  return (n1 | n_old) > 0.5 * n1.norm() * n_old.norm() &&
+         (n2 | n_old) > 0.5 * n2.norm() * n_old.norm();
+}
+
+void add_quad(const TriMesh& mesh, TriMesh::EdgeHandle e, std::vector<uint32_t>* touched) {
+  if (!touched) return;
+  for (int i = 0; i < 2; ++i) {
+    const auto h = mesh.halfedge_handle(e, i);
+    touched->push_back(uint32_t(mesh.to_vertex_handle(h).idx()));
+    touched->push_back(uint32_t(mesh.to_vertex_handle(mesh.next_halfedge_handle(h)).idx()));
+  }
+}
+
+}  // namespace
+
 size_t fit_flips(TriMesh& mesh, const SurfaceFit& fit, const DeformOptions& o, int passes,
                  std::vector<uint32_t>* touched) {
   size_t flips = 0;
@@ -172,26 +198,49 @@ size_t fit_flips(TriMesh& mesh, const SurfaceFit& fit, const DeformOptions& o, i
       // never cycle within a pass and noise-level differences do nothing.
       // Bounded by what would count as a gain: the search stops early.
       if (!(tree.closest_point(0.5 * (c + d), 0.5 * now).sqr_distance < 0.5 * now)) continue;
-      const std::vector<Vec3> t1{c, b, d}, t2{d, a, c};
-      if (!fan_in_bound(t1[0], {t1[1], t1[2]}, false, o.bound) ||
-          !fan_in_bound(t2[0], {t2[1], t2[2]}, false, o.bound))
-        continue;
-      const Vec3 n_old = (a - b) % (c - b) + (b - a) % (d - a);
-      const Vec3 n1 = (b - c) % (d - c), n2 = (a - d) % (c - d);
-      if ((n1 | n_old) <= 0.5 * n1.norm() * n_old.norm() ||
-          (n2 | n_old) <= 0.5 * n2.norm() * n_old.norm())
-        continue;
-      if (touched) {
-        for (auto h : {h0, h1}) {
-          touched->push_back(uint32_t(mesh.to_vertex_handle(h).idx()));
-          touched->push_back(uint32_t(mesh.to_vertex_handle(mesh.next_halfedge_handle(h)).idx()));
-        }
-      }
+      if (!flip_keeps_bound(a, b, c, d, o.bound)) continue;
+      add_quad(mesh, e, touched);
       mesh.flip(e);
       ++flipped;
     }
     flips += flipped;
     if (flipped == 0) break;
+  }
+  return flips;
+}
+
+size_t valence_flips(TriMesh& mesh, const SurfaceFit& fit, const DeformOptions& o,
+                     double min_distance, std::vector<uint32_t>* touched) {
+  const AabbTree& tree = fit.tree();
+  size_t flips = 0;
+  for (auto v : mesh.vertices()) {
+    if (o.keep_going && (v.idx() & 1023) == 0 && !o.keep_going()) break;
+    if (mesh.is_boundary(v) || mesh.valence(v) > 4) continue;
+    if (!(tree.closest_point(mesh.point(v)).sqr_distance > min_distance * min_distance)) continue;
+    TriMesh::EdgeHandle best;
+    double best_distance = std::numeric_limits<double>::infinity();
+    // The link edge of each face (v, a, b) and the face (b, a, c) beyond it.
+    for (auto h : mesh.voh_range(v)) {
+      const auto link = mesh.next_halfedge_handle(h);
+      const auto e = mesh.edge_handle(link);
+      if (mesh.is_boundary(e) || !mesh.is_flip_ok(e)) continue;
+      const auto a = mesh.to_vertex_handle(h), b = mesh.to_vertex_handle(link);
+      if (mesh.valence(a) <= 4 || mesh.valence(b) <= 4) continue;
+      const auto opposite = mesh.opposite_halfedge_handle(link);
+      const auto c = mesh.to_vertex_handle(mesh.next_halfedge_handle(opposite));
+      // link runs a -> b; its faces are (v, a, b) and (b, a, c).
+      const Vec3 &pa = mesh.point(a), &pb = mesh.point(b);
+      if (!flip_keeps_bound(pb, pa, mesh.point(v), mesh.point(c), o.bound)) continue;
+      const double d = tree.closest_point(0.5 * (mesh.point(v) + mesh.point(c))).sqr_distance;
+      if (d < best_distance) {
+        best_distance = d;
+        best = e;
+      }
+    }
+    if (!best.is_valid()) continue;
+    add_quad(mesh, best, touched);
+    mesh.flip(best);
+    ++flips;
   }
   return flips;
 }
