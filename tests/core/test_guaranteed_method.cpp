@@ -263,22 +263,23 @@ struct SharedCase {
 
 // Hausdorff, % of the bbox diagonal. Where the method meets issue 4's target
 // (1.25 x CGAL's isotropic_remeshing at the same L, bench_remesh) the bound
-// is that target: spot and fandisk at L, fandisk at L/2. Elsewhere it is a
-// regression guard ~1.3x above what the method reaches today, NOT the target
-// (rocker-arm 0.60, homer 0.82 / 0.29 at L/2, cheburashka 0.98, spot 2.47 at
-// 2L): the midpoint surface at the target size loses parts thinner than a
-// cell, and the fit leaves a few rows of vertices pinned about half a cell off.
-// The bunny is open: its capped holes are far from the input by design.
+// is that target: spot, fandisk and rocker-arm at L, fandisk at L/2.
+// Elsewhere it is a regression guard ~1.3x above what the method reaches
+// today, NOT the target (homer 1.10 at L, 0.40 at L/2; cheburashka 1.03;
+// spot 2.55 at 2L): parts thinner than a cell that even the recovered
+// samples do not resolve, and a few cone vertices whose angles sit at the
+// bound about half a cell off. The bunny is open: its capped holes are far
+// from the input by design.
 std::vector<SharedCase> shared_cases() {
   return {
       {"spot", 1, 1.25 * 1.156},
       {"fandisk", 1, 1.25 * 1.061},
       {"fandisk", 0.5, 1.25 * 0.459},
-      {"rocker-arm", 1, 0.95},
-      {"homer", 1, 2.2},
-      {"cheburashka", 1, 4.2},
-      {"spot", 2, 3.8},
-      {"homer", 0.5, 0.6},
+      {"rocker-arm", 1, 1.25 * 0.482},
+      {"homer", 1, 1.45},
+      {"cheburashka", 1, 1.35},
+      {"spot", 2, 3.3},
+      {"homer", 0.5, 0.52},
       {"stanford-bunny", 1, 4.6},
   };
 }

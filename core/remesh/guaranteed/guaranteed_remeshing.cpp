@@ -6,6 +6,7 @@
 #include "quality/mesh_quality.h"
 #include "remesh/guaranteed/feature_snapping.h"
 #include "remesh/guaranteed/surface_fit.h"
+#include "remesh/guaranteed/thin_parts.h"
 #include "remesh/isotropic_remeshing.h"
 
 #include <chrono>
@@ -19,6 +20,20 @@ using Clock = std::chrono::steady_clock;
 
 double seconds_since(Clock::time_point t) {
   return std::chrono::duration<double>(Clock::now() - t).count();
+}
+
+// Low-valence vertices left off the input by the fit get a link edge
+// flipped and their neighbourhood refitted, a few times while that helps.
+void raise_pinned_cones(TriMesh& mesh, const SurfaceFit& fit, const DeformOptions& deform,
+                        double min_distance, GuaranteedReport& r) {
+  std::vector<uint32_t> touched;
+  for (int round = 0; round < 3; ++round) {
+    touched.clear();
+    const size_t flips = valence_flips(mesh, fit, deform, min_distance, &touched);
+    if (flips == 0) break;
+    r.valence_flips += flips;
+    deform_to_fit(mesh, fit, deform, &r.fit, &touched);
+  }
 }
 
 }  // namespace
@@ -72,9 +87,27 @@ TriangleMesh remesh_guaranteed(const TriangleMesh& input, const GuaranteedOption
   // rather than build a mesh of millions of faces first.
   const size_t face_limit = size_t(4 * grid_faces) + 10000;
   const MidpointCubesOptions cubes_options{.max_faces = face_limit};
+  // Extraction, then parts the samples missed recovered (a few rounds: a
+  // recovered fin can expose its own missed tip).
+  auto extract = [&](VoxelGrid& g, InsideOutsideReport& gr, MidpointCubesReport& cr,
+                     ThinPartReport& tr) {
+    TriangleMesh s = extract_midpoint_surface(g, cubes_options, &cr);
+    tr = {};
+    for (int round = 0; round < 3 && !cr.truncated && !s.empty(); ++round) {
+      ThinPartReport step;
+      if (recover_thin_parts(input, s, g, {}, &step) == 0) break;
+      if (round == 0)
+        tr = step;
+      else
+        tr.flipped_samples += step.flipped_samples;
+      s = extract_midpoint_surface(g, cubes_options, &cr);
+    }
+    if (tr.flipped_samples > 0) gr.inside_samples = g.count_inside();
+    return s;
+  };
   auto t = Clock::now();
   VoxelGrid grid = classify_inside_outside(input, grid_options, &r.grid);
-  TriangleMesh initial = extract_midpoint_surface(grid, cubes_options, &r.cubes);
+  TriangleMesh initial = extract(grid, r.grid, r.cubes, r.thin_parts);
   // A closed input smaller than a cell (a target coarser than the shape)
   // still has a volume: finer cells find it; the smallest midpoint surface
   // is an octahedron of 8 faces.
@@ -88,7 +121,7 @@ TriangleMesh remesh_guaranteed(const TriangleMesh& input, const GuaranteedOption
        ++halvings) {
     grid_options.cell_size *= 0.5;
     grid = classify_inside_outside(input, grid_options, &r.grid);
-    initial = extract_midpoint_surface(grid, cubes_options, &r.cubes);
+    initial = extract(grid, r.grid, r.cubes, r.thin_parts);
     if (r.grid.inside_samples > 0) {
       r.warnings.push_back("target size coarser than the input: cell size reduced to " +
                            std::to_string(r.grid.h) + " to resolve it");
@@ -111,10 +144,12 @@ TriangleMesh remesh_guaranteed(const TriangleMesh& input, const GuaranteedOption
     // Cells so large that nothing is inside: the smallest surface it had is it.
     if (next_report.inside_samples == 0) break;
     MidpointCubesReport next_cubes;
-    initial = extract_midpoint_surface(next_grid, cubes_options, &next_cubes);
+    ThinPartReport next_thin;
+    initial = extract(next_grid, next_report, next_cubes, next_thin);
     grid_options = next;
     r.grid = next_report;
     r.cubes = next_cubes;
+    r.thin_parts = next_thin;
   }
   r.seconds_grid = seconds_since(t);
   r.warnings.insert(r.warnings.end(), r.grid.warnings.begin(), r.grid.warnings.end());
@@ -159,6 +194,7 @@ TriangleMesh remesh_guaranteed(const TriangleMesh& input, const GuaranteedOption
   // Fit the fine midpoint surface first, so that decimation's quadrics see
   // the input's shape, then decimate to the target and fit again.
   deform_to_fit(mesh, fit, deform, &r.fit);
+  raise_pinned_cones(mesh, fit, deform, 0.1 * r.grid.h, r);
   check(0.4, "guaranteed: deform-to-fit");
   // Once the surface is close, vertices next to the input's creases are
   // matched to them and pulled on.

@@ -10,6 +10,7 @@
 #include "remesh/guaranteed/inside_outside.h"
 #include "remesh/guaranteed/midpoint_cubes.h"
 #include "remesh/guaranteed/nonobtuse_decimation.h"
+#include "remesh/guaranteed/thin_parts.h"
 #include "remesh/remesh.h"
 
 #include <cstdint>
@@ -42,12 +43,14 @@ struct GuaranteedOptions {
 struct GuaranteedReport {
   InsideOutsideReport grid;
   MidpointCubesReport cubes;
+  ThinPartReport thin_parts;  // of the grid that was used
   DeformReport fit;
   DecimationReport decimation;
   size_t feature_edges = 0, feature_corners = 0;  // of the input
   size_t feature_vertices = 0;                    // output vertices matched to them
   double feature_mean_distance = 0;  // from a matched vertex to its curve or corner, at the end
   size_t flips = 0;                  // edge flips towards the input
+  size_t valence_flips = 0;          // flips that freed pinned low-valence vertices
   double seconds_grid = 0, seconds_fit = 0, seconds_decimate = 0;
   std::vector<std::string> warnings;
 };

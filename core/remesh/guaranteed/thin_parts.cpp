@@ -1,0 +1,126 @@
+#include "remesh/guaranteed/thin_parts.h"
+
+#include "geometry/aabb_tree.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <utility>
+
+namespace nonobtuse {
+namespace {
+
+// Of the corners of the grid cell around p, nearest first, flips the first
+// that touches (across a face) a sample already on the side it would take:
+// the change grows a part the grid has, never starts a new one. Returns
+// true when p is settled (a corner flipped now or before, or p off the grid).
+// Sides are read from `before`, the grid at the start of the pass, so that a
+// pass grows one layer whatever the order of the points.
+bool flip_near(VoxelGrid& grid, const VoxelGrid& before, std::vector<uint8_t>& done, const Vec3& p,
+               size_t& flipped) {
+  int base[3];
+  double frac[3];
+  for (int a = 0; a < 3; ++a) {
+    const double t = std::floor((p[a] - grid.origin[a]) / grid.h);
+    if (!(t >= 0 && t < grid.dims[a])) return true;
+    base[a] = int(t);
+    frac[a] = (p[a] - grid.origin[a]) / grid.h - t;
+  }
+  std::array<std::pair<double, int>, 8> corners;
+  for (int k = 0; k < 8; ++k) {
+    double d2 = 0;
+    for (int a = 0; a < 3; ++a) {
+      const double d = (k >> a & 1) ? 1 - frac[a] : frac[a];
+      d2 += d * d;
+    }
+    corners[k] = {d2, k};
+  }
+  std::sort(corners.begin(), corners.end());
+  for (const auto& [d2, k] : corners) {
+    const int i = base[0] + (k & 1), j = base[1] + (k >> 1 & 1), l = base[2] + (k >> 2 & 1);
+    if (!grid.in_range(i, j, l)) continue;
+    const size_t s = grid.index(i, j, l);
+    if (done[s]) return true;
+    const bool side = !grid.inside[s];
+    bool touches = false;
+    for (int a = 0; a < 3 && !touches; ++a) {
+      for (int step : {-1, 1}) {
+        int q[3] = {i, j, l};
+        q[a] += step;
+        if (before.is_inside(q[0], q[1], q[2]) == side) touches = true;  // beyond: outside
+      }
+    }
+    if (!touches) continue;
+    done[s] = 1;
+    grid.set(i, j, l, side);
+    ++flipped;
+    return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+size_t recover_thin_parts(const TriangleMesh& input, const TriangleMesh& surface, VoxelGrid& grid,
+                          const ThinPartOptions& o, ThinPartReport* report) {
+  ThinPartReport r;
+  size_t flipped = 0;
+  if (!input.empty() && !surface.empty() && !grid.inside.empty()) {
+    const AabbTree tree(surface);
+    const double limit = o.max_distance_cells * grid.h;
+    const double limit2 = limit * limit;
+    std::vector<uint8_t> done(grid.inside.size(), 0);
+    std::vector<Vec3> missed;
+    auto measure = [&](const Vec3& p) {
+      ++r.input_points;
+      // The search only needs to know whether the surface is that close.
+      if (tree.closest_point(p, limit2).sqr_distance <= limit2) return;
+      missed.push_back(p);
+    };
+    // Slivers far longer than a cell would take n^2 points each: the points
+    // across triangles stop at a few million.
+    const size_t budget = 2 * input.positions.size() + 4'000'000;
+    std::vector<char> seen(input.positions.size(), 0);
+    for (const Triangle& t : input.triangles) {
+      for (uint32_t v : t) {
+        if (!seen[v]) {
+          seen[v] = 1;
+          measure(input.positions[v]);
+        }
+      }
+      // A triangle larger than a cell (CAD faces) is measured across its
+      // area too, at about one point per cell, at most 64 per side.
+      const Vec3 &a = input.positions[t[0]], &b = input.positions[t[1]], &c = input.positions[t[2]];
+      const double longest = std::max({(b - a).norm(), (c - b).norm(), (a - c).norm()});
+      if (!(longest > grid.h) || r.input_points > budget) continue;
+      const int n = int(std::min(64.0, std::ceil(longest / grid.h)));
+      for (int i = 0; i <= n; ++i) {
+        for (int j = 0; i + j <= n; ++j) {
+          if ((i == 0 && j == 0) || (i == n && j == 0) || (i == 0 && j == n)) continue;
+          const double u = double(i) / n, w = double(j) / n;
+          measure((1 - u - w) * a + u * b + w * c);
+        }
+      }
+    }
+    // Passes until nothing changes: a fin longer than a cell grows from
+    // the part it hangs on, one layer of samples per pass.
+    r.missed_points = missed.size();
+    std::vector<char> settled(missed.size(), 0);
+    int passes = 0;
+    for (bool changed = true; changed && passes < o.max_passes; ++passes) {
+      changed = false;
+      const VoxelGrid start = grid;
+      for (size_t i = 0; i < missed.size(); ++i) {
+        if (settled[i]) continue;
+        const size_t count = flipped;
+        settled[i] = flip_near(grid, start, done, missed[i], flipped);
+        changed = changed || flipped > count;
+      }
+    }
+  }
+  r.flipped_samples = flipped;
+  if (report) *report = r;
+  return flipped;
+}
+
+}  // namespace nonobtuse

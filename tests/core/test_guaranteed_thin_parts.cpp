@@ -1,0 +1,97 @@
+// Parts thinner than a grid cell: recover_thin_parts brings the midpoint
+// surface back onto a fin the samples straddle, without starting new parts.
+#include "remesh/guaranteed/thin_parts.h"
+
+#include "fixtures.h"
+#include "geometry/aabb_tree.h"
+#include "quality/mesh_quality.h"
+#include "remesh/guaranteed/inside_outside.h"
+#include "remesh/guaranteed/midpoint_cubes.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+
+namespace nonobtuse {
+namespace {
+
+// The unit cube scaled to `size` and moved to `at` (a closed box).
+TriangleMesh box(const Vec3& at, const Vec3& size) {
+  TriangleMesh m = test::cube(2);
+  for (Vec3& p : m.positions) {
+    for (int a = 0; a < 3; ++a) p[a] = at[a] + size[a] * p[a];
+  }
+  return m;
+}
+
+// Farthest input vertex from the surface.
+double farthest(const TriangleMesh& input, const TriangleMesh& surface) {
+  const AabbTree tree(surface);
+  double worst = 0;
+  for (const Vec3& p : input.positions) worst = std::max(worst, tree.closest_point(p).sqr_distance);
+  return std::sqrt(worst);
+}
+
+struct Recovered {
+  TriangleMesh before, after;
+  ThinPartReport report;
+  double h = 0;
+};
+
+Recovered recover(const TriangleMesh& input, double h) {
+  Recovered r;
+  VoxelGrid grid = classify_inside_outside(
+      input, {.cell_size = h, .absolute_cell_size = true, .float_exact = true});
+  r.h = grid.h;
+  r.before = extract_midpoint_surface(grid);
+  recover_thin_parts(input, r.before, grid, {}, &r.report);
+  r.after = extract_midpoint_surface(grid);
+  return r;
+}
+
+TEST(GuaranteedThinParts, AFinThinnerThanACellComesBack) {
+  // A block with a fin a fifth of a cell thick on top: the samples straddle
+  // it, so the midpoint surface has no fin at all.
+  TriangleMesh input = box({0, 0, 0}, {1, 1, 0.5});
+  append(input, box({0.2, 0.47, 0.45}, {0.6, 0.02, 0.45}));
+  const Recovered r = recover(input, 0.1);
+  const double missed = farthest(input, r.before), reached = farthest(input, r.after);
+  std::printf(
+      "  fin 0.2 h thick: farthest input vertex %.2f h -> %.2f h, %zu of %zu points missed, "
+      "%zu samples flipped\n",
+      missed / r.h, reached / r.h, r.report.missed_points, r.report.input_points,
+      r.report.flipped_samples);
+  EXPECT_GT(missed, 2 * r.h);
+  EXPECT_GT(r.report.flipped_samples, 0u);
+  EXPECT_LT(reached, r.h);
+  // Grown from the block: still one closed part, every triangle in bound.
+  const MeshQuality q = measure_quality(r.after);
+  EXPECT_EQ(q.components, 1u);
+  EXPECT_EQ(q.boundary_edges, 0u);
+  EXPECT_EQ(q.non_manifold_edges, 0u);
+  EXPECT_GE(q.min_angle_deg, 30.0);
+  EXPECT_LE(q.max_angle_deg, 90.0);
+}
+
+TEST(GuaranteedThinParts, ASurfaceTheGridResolvesIsLeftAlone) {
+  const TriangleMesh sphere = test::icosphere(4);
+  const Recovered r = recover(sphere, 0.15);
+  EXPECT_EQ(r.report.flipped_samples, 0u) << r.report.missed_points << " points missed";
+  EXPECT_GT(r.report.input_points, 0u);
+  EXPECT_EQ(r.before.triangles, r.after.triangles);
+}
+
+TEST(GuaranteedThinParts, AFlippedSampleNeverStartsANewPart) {
+  // A thin plate floating above the block, farther than a cell: its points
+  // are missed, but no sample next to it is inside, so nothing is flipped
+  // there (an isolated sample would be a new component).
+  TriangleMesh input = box({0, 0, 0}, {1, 1, 0.5});
+  append(input, box({0.2, 0.2, 0.8}, {0.6, 0.6, 0.02}));
+  const Recovered r = recover(input, 0.1);
+  EXPECT_GT(r.report.missed_points, 0u);
+  EXPECT_EQ(measure_quality(r.after).components, measure_quality(r.before).components);
+}
+
+}  // namespace
+}  // namespace nonobtuse
