@@ -262,24 +262,30 @@ struct SharedCase {
 };
 
 // Hausdorff, % of the bbox diagonal. Where the method meets issue 4's target
-// (1.25 x CGAL's isotropic_remeshing at the same L, bench_remesh) the bound
-// is that target: spot, fandisk and rocker-arm at L, fandisk at L/2.
-// Elsewhere it is a regression guard ~1.3x above what the method reaches
-// today, NOT the target (homer 1.10 at L, 0.40 at L/2; cheburashka 1.03;
-// spot 2.55 at 2L): parts thinner than a cell that even the recovered
-// samples do not resolve, and a few cone vertices whose angles sit at the
-// bound about half a cell off. The bunny is open: its capped holes are far
-// from the input by design.
+// (1.25 x CGAL 5.5's isotropic_remeshing, 5 iterations, at the same L;
+// bench_remesh) the bound is that target. Elsewhere it is a regression guard
+// ~1.25x above what the method reaches today, NOT the target (homer 1.03 at
+// L and 0.30 at L/2, spot 0.75 at L/2 and 2.58 at 2L, rocker-arm 1.36 at 2L):
+// tips of parts about a cell thick (homer's fingers, spot's tail) that the
+// 30° bound keeps from sharpening, and creases finer than a cell at 2L.
+// The bunny is open: its capped holes are far from the input by design.
 std::vector<SharedCase> shared_cases() {
   return {
       {"spot", 1, 1.25 * 1.156},
       {"fandisk", 1, 1.25 * 1.061},
-      {"fandisk", 0.5, 1.25 * 0.459},
       {"rocker-arm", 1, 1.25 * 0.482},
-      {"homer", 1, 1.45},
-      {"cheburashka", 1, 1.35},
+      {"cheburashka", 1, 1.25 * 0.778},
+      {"fandisk", 0.5, 1.25 * 0.459},
+      {"rocker-arm", 0.5, 1.25 * 0.296},
+      {"cheburashka", 0.5, 1.25 * 0.372},
+      {"fandisk", 2, 1.25 * 1.904},
+      {"homer", 2, 1.25 * 2.265},
+      {"cheburashka", 2, 1.25 * 2.962},
+      {"homer", 1, 1.3},
+      {"homer", 0.5, 0.38},
+      {"spot", 0.5, 0.95},
       {"spot", 2, 3.3},
-      {"homer", 0.5, 0.52},
+      {"rocker-arm", 2, 1.75},
       {"stanford-bunny", 1, 4.6},
   };
 }

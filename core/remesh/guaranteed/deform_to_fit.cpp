@@ -213,11 +213,35 @@ size_t valence_flips(TriMesh& mesh, const SurfaceFit& fit, const DeformOptions& 
                      double min_distance, std::vector<uint32_t>* touched) {
   const AabbTree& tree = fit.tree();
   size_t flips = 0;
+  std::vector<TriMesh::VertexHandle> ring;
+  std::vector<Vec3> points, new_points;
   for (auto v : mesh.vertices()) {
     if (o.keep_going && (v.idx() & 1023) == 0 && !o.keep_going()) break;
-    if (mesh.is_boundary(v) || mesh.valence(v) > 4) continue;
-    if (!(tree.closest_point(mesh.point(v)).sqr_distance > min_distance * min_distance)) continue;
+    if (mesh.is_boundary(v) || mesh.valence(v) > 5) continue;
+    const Vec3 x = mesh.point(v);
+    const ClosestPoint cp = tree.closest_point(x);
+    if (!(cp.sqr_distance > min_distance * min_distance)) continue;
+    ring.clear();
+    points.clear();
+    for (auto w : mesh.vv_range(v)) {
+      ring.push_back(w);
+      points.push_back(mesh.point(w));
+    }
+    const size_t k = ring.size();
+    Vec3 old_normal(0, 0, 0);
+    for (size_t i = 0; i < k; ++i) old_normal += (points[i] - x) % (points[(i + 1) % k] - x);
+    // The new fan with v at y: in bound and every face within 60° of the old
+    // fan's mean orientation.
+    auto fan_ok = [&](const Vec3& y) {
+      if (!fan_in_bound(y, new_points, true, o.bound)) return false;
+      for (size_t i = 0; i < new_points.size(); ++i) {
+        const Vec3 n = (new_points[i] - y) % (new_points[(i + 1) % new_points.size()] - y);
+        if ((n | old_normal) <= 0.5 * n.norm() * old_normal.norm()) return false;
+      }
+      return true;
+    };
     TriMesh::EdgeHandle best;
+    Vec3 best_position = x;
     double best_distance = std::numeric_limits<double>::infinity();
     // The link edge of each face (v, a, b) and the face (b, a, c) beyond it.
     for (auto h : mesh.voh_range(v)) {
@@ -226,20 +250,38 @@ size_t valence_flips(TriMesh& mesh, const SurfaceFit& fit, const DeformOptions& 
       if (mesh.is_boundary(e) || !mesh.is_flip_ok(e)) continue;
       const auto a = mesh.to_vertex_handle(h), b = mesh.to_vertex_handle(link);
       if (mesh.valence(a) <= 4 || mesh.valence(b) <= 4) continue;
-      const auto opposite = mesh.opposite_halfedge_handle(link);
-      const auto c = mesh.to_vertex_handle(mesh.next_halfedge_handle(opposite));
-      // link runs a -> b; its faces are (v, a, b) and (b, a, c).
-      const Vec3 &pa = mesh.point(a), &pb = mesh.point(b);
-      if (!flip_keeps_bound(pb, pa, mesh.point(v), mesh.point(c), o.bound)) continue;
-      const double d = tree.closest_point(0.5 * (mesh.point(v) + mesh.point(c))).sqr_distance;
-      if (d < best_distance) {
-        best_distance = d;
-        best = e;
+      const auto c =
+          mesh.to_vertex_handle(mesh.next_halfedge_handle(mesh.opposite_halfedge_handle(link)));
+      // c joins the ring between a and b.
+      const size_t ia = size_t(std::find(ring.begin(), ring.end(), a) - ring.begin());
+      const size_t ib = size_t(std::find(ring.begin(), ring.end(), b) - ring.begin());
+      if (ia == k || ib == k) continue;
+      const size_t after = (ia + 1) % k == ib ? ia : ib;  // c goes after this one
+      new_points.assign(points.begin(), points.begin() + after + 1);
+      new_points.push_back(mesh.point(c));
+      new_points.insert(new_points.end(), points.begin() + after + 1, points.end());
+      // The flip alone, or with v moved part or all of the way onto the
+      // input: its new fan has room the old one had not.
+      Vec3 centroid(0, 0, 0);
+      for (const Vec3& p : new_points) centroid += p;
+      centroid /= double(new_points.size());
+      const Vec3 onto = cp.point;
+      for (const Vec3& y :
+           {x, Vec3(0.5 * (x + onto)), onto, centroid, tree.closest_point(centroid).point}) {
+        const Vec3 yr = round_to_float(y);
+        if (!fan_ok(yr)) continue;
+        const double d = tree.closest_point(yr).sqr_distance;
+        if (d < best_distance) {
+          best_distance = d;
+          best = e;
+          best_position = yr;
+        }
       }
     }
     if (!best.is_valid()) continue;
     add_quad(mesh, best, touched);
     mesh.flip(best);
+    mesh.set_point(v, best_position);
     ++flips;
   }
   return flips;

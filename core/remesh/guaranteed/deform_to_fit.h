@@ -62,15 +62,16 @@ size_t fit_flips(TriMesh& mesh, const SurfaceFit& fit, const DeformOptions& opti
                  std::vector<uint32_t>* touched = nullptr);
 
 // Flips that free vertices the midpoint surface leaves as cones: a vertex
-// of valence 3 or 4 can only lie flat with all its angles at exactly 90°,
-// so where the surface must flatten (a tip of its stair steps) the bound
-// pins it up to half a cell off the input. An interior vertex of valence
-// <= 4 farther than `min_distance` from the input gets one of its link
+// of valence 3 or 4 can only lie flat with all its angles at exactly 90°
+// (valence 5 with little room), so where the surface must flatten (a tip of
+// its stair steps) the bound pins it up to half a cell off the input. An
+// interior vertex of valence <= 5 farther than `min_distance` from the input gets one of its link
 // edges flipped (the opposite vertex joins its ring; neither end of the old
-// edge drops below valence 4), when both new triangles are inside the bound
-// (shrunk by the margin) and keep the orientation; of the feasible flips,
-// the one whose new edge's midpoint is closest to the input. Returns the
-// flips made; `touched` (if given) receives the vertices of their quads.
+// edge drops below valence 4) and may move at the same time (towards or onto
+// the input, or to its new ring's centroid): the new fan must be inside the
+// bound (shrunk by the margin) and keep the orientation. Of the feasible
+// (flip, position) pairs, the one closest to the input. Returns the flips
+// made; `touched` (if given) receives the vertices of their quads.
 size_t valence_flips(TriMesh& mesh, const SurfaceFit& fit, const DeformOptions& options,
                      double min_distance, std::vector<uint32_t>* touched = nullptr);
 

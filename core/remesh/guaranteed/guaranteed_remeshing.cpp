@@ -185,7 +185,9 @@ TriangleMesh remesh_guaranteed(const TriangleMesh& input, const GuaranteedOption
   TriMesh mesh = to_openmesh(initial);
   initial = {};
   const AabbTree tree(input);
-  const SurfaceFit fit(input, tree);
+  // Planes around the closest input triangle count within about a third of
+  // a cell: the fit follows coarse, curved facets instead of their mean.
+  const SurfaceFit fit(input, tree, 0.35 * r.grid.h);
   DeformOptions deform{.alpha = o.alpha, .max_passes = o.fit_passes};
   deform.bound.min_angle_deg = o.min_angle_deg;
   const auto deadline = start + std::chrono::duration_cast<Clock::duration>(

@@ -5,8 +5,8 @@
 
 namespace nonobtuse {
 
-SurfaceFit::SurfaceFit(const TriangleMesh& input, const AabbTree& tree)
-    : input_(input), tree_(tree) {
+SurfaceFit::SurfaceFit(const TriangleMesh& input, const AabbTree& tree, double falloff)
+    : input_(input), tree_(tree), falloff2_(falloff * falloff) {
   const size_t n = input.positions.size();
   first_face_.assign(n + 1, 0);
   for (const Triangle& t : input.triangles)
@@ -41,15 +41,23 @@ Quadric SurfaceFit::quadric_near(const Vec3& x, ClosestPoint* closest) const {
   }
   std::sort(near, near + k);
   k = static_cast<int>(std::unique(near, near + k) - near);
-  int planes = 0;
+  double planes = 0;
   for (int i = 0; i < k; ++i) {
     const Eigen::Vector4d& p = planes_[near[i]];
     if (p.head<3>().squaredNorm() == 0) continue;
+    double w = 1;
+    if (falloff2_ > 0 && near[i] != cp.triangle) {
+      const Triangle& t = input_.triangles[near[i]];
+      const Vec3 c = closest_point_on_triangle(x, input_.positions[t[0]], input_.positions[t[1]],
+                                               input_.positions[t[2]]);
+      w = std::exp(-((x - c).sqrnorm() - cp.sqr_distance) / falloff2_);
+      if (!(w > 1e-6)) continue;
+    }
     const Eigen::Vector3d n = p.head<3>();
-    q.A += n * n.transpose();
-    q.b -= p[3] * n;
-    q.c += p[3] * p[3];
-    ++planes;
+    q.A += w * n * n.transpose();
+    q.b -= w * p[3] * n;
+    q.c += w * p[3] * p[3];
+    planes += w;
   }
   if (planes == 0) {  // only degenerate faces around: the closest point itself
     const Eigen::Vector3d c(cp.point[0], cp.point[1], cp.point[2]);

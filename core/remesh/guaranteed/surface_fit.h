@@ -31,17 +31,24 @@ struct Quadric {
 class SurfaceFit {
  public:
   // Keeps references: `input` and `tree` (built over `input`) outlive this.
-  SurfaceFit(const TriangleMesh& input, const AabbTree& tree);
+  // `falloff` (mesh units, >= 0): see quadric_near; 0 weighs all planes equally.
+  SurfaceFit(const TriangleMesh& input, const AabbTree& tree, double falloff = 0);
 
   // The planes of the input triangle T closest to x and of every triangle
-  // sharing a corner with T, equally weighted, as their mean quadric. Zero
-  // quadric for an empty input. Also returns the closest point.
+  // sharing a corner with T, as their weighted mean quadric: T weighs 1, a
+  // neighbour at distance d from x (T at d0) exp(-(d^2 - d0^2) / falloff^2),
+  // all 1 when falloff is 0 (seed 002). Equal weights pull x off the surface
+  // where the input's facets are coarse and curved (the mean of tangent planes
+  // lies outside a convex part); the falloff keeps the neighbours for x near
+  // T's edges and corners only. Zero quadric for an empty input. Also returns
+  // the closest point.
   Quadric quadric_near(const Vec3& x, ClosestPoint* closest = nullptr) const;
   const AabbTree& tree() const { return tree_; }
 
  private:
   const TriangleMesh& input_;
   const AabbTree& tree_;
+  double falloff2_ = 0;
   std::vector<uint32_t> first_face_;  // CSR: faces of vertex i are faces_[first_face_[i] .. [i+1])
   std::vector<uint32_t> faces_;
   std::vector<Eigen::Vector4d> planes_;  // unit normal, offset; zero for a degenerate face
