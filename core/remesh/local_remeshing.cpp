@@ -234,13 +234,19 @@ class Repairer {
           quiet_rounds = 0;
           best_count = std::numeric_limits<size_t>::max();
           best_deficit = -kInf;
+        } else if (!forced_ && force_splits() > 0) {
+          quiet_rounds = 0;
+          best_count = std::numeric_limits<size_t>::max();
+          best_deficit = -kInf;
         } else {
+          keep_better_of_snapshot();
           report_.stalled = true;
           return;
         }
         if (bad_.empty()) return;
       }
       if (!keep_going(round, bad_.size())) {
+        keep_better_of_snapshot();
         report_.out_of_budget = true;
         return;
       }
@@ -257,6 +263,7 @@ class Repairer {
       candidates_.insert(candidates_.end(), changed_.begin(), changed_.end());
     }
     collect_bad();
+    keep_better_of_snapshot();
     if (!bad_.empty()) report_.out_of_budget = true;
   }
 
@@ -772,11 +779,20 @@ class Repairer {
   }
 
   // Splits the longest edge of obtuse face f (the edge opposite its largest
-  // angle), flipping up to one edge of each new face pair outwards so that the
-  // new vertex gets valence 5 or 6, and places the vertex optimally; keeps the
-  // best of these variants if it beats the faces it replaces.
+  // angle): see split_edge.
   bool split_obtuse(FaceHandle f, bool relax = true) {
-    HalfedgeHandle h = longest_halfedge(f);
+    return split_edge(longest_halfedge(f), relax);
+  }
+
+  // Splits the edge of h (a halfedge of a face f), flipping up to one edge of
+  // each new face pair outwards so that the new vertex gets valence 5 or 6,
+  // and places the vertex optimally; keeps the best of these variants if it
+  // beats the faces it replaces, or (relax) lets the region around it move.
+  // No edge at `keep` is flipped (the split is there to give it an edge).
+  // With `force`, the first relaxed variant is kept whatever its score.
+  bool split_edge(HalfedgeHandle h, bool relax, VertexHandle keep = VertexHandle(),
+                  bool force = false) {
+    const FaceHandle f = mesh_.face_handle(h);
     const EdgeHandle e = mesh_.edge_handle(h);
     const int32_t cid = curve(e);
     const HalfedgeHandle o = opp(h);
@@ -796,6 +812,7 @@ class Repairer {
     for (int i = 0; i < nring; ++i) {
       const HalfedgeHandle g = ring[i];
       if (curve_of(g) != kNoCurve || mesh_.is_boundary(opp(g))) continue;
+      if (from(g) == keep || to(g) == keep) continue;
       outer[i] = to(next(opp(g)));
       expandable[i] = outer[i] != a && outer[i] != b && outer[i] != c && outer[i] != d;
     }
@@ -860,7 +877,7 @@ class Repairer {
         best_x = x;
       }
     }
-    if (best.valid) {
+    if (best.valid && !force) {
       build_split_star(ring, nring, best_mask, centre_boundary);
       old_faces_.clear();
       old_faces_.push_back(f);
@@ -927,7 +944,7 @@ class Repairer {
       is_journaling_ = false;
       region_.push_back(v);
       const Score region_after = score_around(region_);
-      if (better(region_after, region_before)) {
+      if (force || better(region_after, region_before)) {
         note_changed(v);
         for (VertexHandle r : region_) note_changed(r);
         report_.relocations = saved_relocations;
@@ -1220,6 +1237,99 @@ class Repairer {
     }
   }
 
+  // Whether boundary vertex v has too few faces for its angle: their corners
+  // at v sum to more than θmax - m each (two faces on a straight stretch of
+  // boundary share 180°), so one of them stays obtuse wherever v and its ring
+  // move along the boundary.
+  bool short_of_faces(VertexHandle v) const {
+    if (!mesh_.is_boundary(v)) return false;
+    double sum = 0;
+    int n = 0;
+    for_outgoing(v, [&](HalfedgeHandle g) {
+      if (mesh_.is_boundary(g)) return;
+      const Vec3 u = point(to(g)) - point(v), w = point(to(next(g))) - point(v);
+      sum += std::atan2((u % w).norm(), u | w);
+      ++n;
+    });
+    return n > 0 && sum > n * hi_;
+  }
+
+  // Gives the vertex at obtuse face f's largest angle, a boundary vertex short
+  // of faces, another edge whatever that costs its region (see force_splits):
+  // splits an interior edge opposite it in one of its other faces, with no
+  // flip of an edge at it, so the new vertex joins it. Splitting f's own
+  // longest edge (split_obtuse) does that too, unless that edge is on the
+  // boundary (f sits in a corner of the boundary): then the new vertex is a
+  // boundary vertex on a straight stretch, as short of faces as the first.
+  bool split_opposite(FaceHandle f) {
+    const HalfedgeHandle longest = longest_halfedge(f);
+    const VertexHandle apex = to(next(longest));
+    // By their ends: a split undone rebuilds the faces, and their handles.
+    opposite_.clear();
+    for_outgoing(apex, [&](HalfedgeHandle g) {
+      if (mesh_.is_boundary(g)) return;
+      const HalfedgeHandle o = next(g);
+      if (o == longest || mesh_.is_boundary(mesh_.edge_handle(o))) return;
+      opposite_.emplace_back(from(o), to(o));
+    });
+    for (const auto& [x, y] : opposite_) {
+      const HalfedgeHandle o = mesh_.find_halfedge(x, y);
+      if (o.is_valid() && !mesh_.is_boundary(o) && split_edge(o, true, apex, true)) return true;
+    }
+    return false;
+  }
+
+  // The last resort, once everything else stalled, for boundary vertices short
+  // of faces at a bad face's largest angle (e.g. the bunny's base: a corner
+  // of 23.6° at the tip of a tongue 0.25 L long between two slits; the
+  // boundary vertex between it and the slit's end has two faces on a
+  // straight stretch, and one of them at 90.006°). Each needs another edge,
+  // and no split that gives it one makes its region better at once: the new
+  // faces are all smaller than their neighbours and need rounds of repairs
+  // of their own. So these splits are made whatever they cost, and the
+  // rounds go on from there; the mesh as it was is kept aside, and comes
+  // back if the rounds end with more bad faces (or as many, and no less
+  // deficit). Once per run, so the rounds still end.
+  size_t force_splits() {
+    forced_ = true;
+    size_t n = 0;
+    for (FaceHandle f : bad_) {
+      if (mesh_.status(f).deleted() || face_margin(f) >= 0 || !is_obtuse_face(f)) continue;
+      if (!short_of_faces(to(next(longest_halfedge(f))))) continue;
+      if (n == 0) {
+        snapshot_ = mesh_;
+        snapshot_report_ = report_;
+        snapshot_bad_ = bad_;
+        snapshot_deficit_ = deficit_;
+        has_snapshot_ = true;
+      }
+      if (split_opposite(f)) ++n;
+    }
+    candidates_ = bad_;
+    candidates_.insert(candidates_.end(), changed_.begin(), changed_.end());
+    return n;
+  }
+
+  // After force_splits: the mesh before it, unless the rounds since did better.
+  void keep_better_of_snapshot() {
+    if (!has_snapshot_) return;
+    has_snapshot_ = false;
+    if (bad_.size() < snapshot_bad_.size() ||
+        (bad_.size() == snapshot_bad_.size() && deficit_ > snapshot_deficit_ + kRoundProgress)) {
+      snapshot_ = TriMesh();
+      return;
+    }
+    mesh_ = std::move(snapshot_);
+    snapshot_ = TriMesh();
+    const size_t attempts = report_.attempts;
+    const int rounds = report_.rounds;
+    report_ = snapshot_report_;
+    report_.attempts = attempts;
+    report_.rounds = rounds;
+    bad_ = snapshot_bad_;
+    deficit_ = snapshot_deficit_;
+  }
+
   bool is_obtuse_face(FaceHandle f) const {
     const HalfedgeHandle h = mesh_.halfedge_handle(f);
     const Vec3 &a = point(from(h)), &b = point(to(h)), &c = point(to(next(h)));
@@ -1254,9 +1364,15 @@ class Repairer {
   std::vector<VertexHandle> ring_, neighbours_, region_;
   std::vector<EdgeHandle> flipped_;
   std::vector<HalfedgeHandle> outgoing_;
+  std::vector<std::pair<VertexHandle, VertexHandle>> opposite_;
   std::vector<StuckFace> stuck_, stuck_next_;  // sorted by key
   std::vector<std::pair<VertexHandle, Vec3>> journal_;
   bool is_journaling_ = false;
+  bool forced_ = false, has_snapshot_ = false;  // force_splits ran; its snapshot is kept
+  TriMesh snapshot_;
+  LocalReport snapshot_report_;
+  std::vector<FaceHandle> snapshot_bad_;
+  double snapshot_deficit_ = 0;
   bool patient_ = false;  // after the stall: every split variant, a wider region
   double deficit_ = 0;    // sum of the bad faces' margins, from collect_bad
   VertexHandle split_new_end_;

@@ -166,8 +166,9 @@ TEST(LocalRemeshing, RightTrianglesOfAFlatGridAreFixedInPlace) {
 // A 90° corner of the boundary held by a single face (its angle there is the
 // corner's, exactly 90°, outside [30.01°, 89.99°]): splitting the diagonal
 // opposite it gives the corner two faces, and the new vertex and its ring move
-// until every face is inside the bound. (The bunny's base still stalls: there
-// a 23.6° corner sits 0.25 L from a reflex one, see the bunny case below.)
+// until every face is inside the bound. (The bunny's base, where a boundary
+// vertex next to a 23.6° corner has two faces on a straight stretch, needs a
+// split of an edge of its other face instead: see the bunny cases below.)
 TEST(LocalRemeshing, SingleFaceRightCornerOfTheBoundaryIsFixed) {
   const TriangleMesh in = right_grid(8, 1.0, true);
   LocalReport r;
@@ -256,9 +257,9 @@ struct SharedCase {
 // grows linearly with it near tips and creases), i.e. 1.25 x CGAL x scale.
 std::vector<SharedCase> shared_cases() {
   return {
-      // Not the bound: a 23.6° corner of the base 0.25 L from a reflex corner
-      // leaves one face at 90.006° (a boundary vertex between them has two faces).
-      {"stanford-bunny", 1, 1.25 * 0.280, false},
+      // A 23.6° corner of the base 0.25 L from a reflex one: the boundary
+      // vertex between them gets its third face from a forced split.
+      {"stanford-bunny", 1, 1.25 * 0.280},
       {"spot", 1, 1.25 * 1.156},
       {"fandisk", 1, 0.3},
       {"rocker-arm", 1, 1.25 * 0.482},
