@@ -238,6 +238,7 @@ class Repairer {
           quiet_rounds = 0;
           best_count = std::numeric_limits<size_t>::max();
           best_deficit = -kInf;
+          collect_bad();  // with the faces the splits made
         } else {
           keep_better_of_snapshot();
           report_.stalled = true;
