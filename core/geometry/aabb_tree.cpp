@@ -317,13 +317,17 @@ ClosestPoint AabbTree::closest_point(const Vec3& query) const {
   return closest_point(query, std::numeric_limits<double>::infinity());
 }
 
-ClosestPoint AabbTree::closest_point(const Vec3& query, double max_sqr_distance) const {
+template <bool kAnyWithin>
+ClosestPoint AabbTree::search(const Vec3& query, double max_sqr_distance) const {
   ClosestPoint result;
   if (triangles_.empty()) return result;
   double best = max_sqr_distance;
   const Tri* best_tri = nullptr;
   Vec3 best_point, best_bary;
   const Vec3 q = sub3(query, origin_);  // boxes are relative to origin_
+  // The "any within" search keeps the bound itself: a box at exactly the
+  // bound may still hold a triangle at it.
+  if (kAnyWithin) best = std::nextafter(max_sqr_distance, std::numeric_limits<double>::infinity());
   if (!(box_sqr_distance(q, root_lo_, root_hi_) < best)) return result;
 
   Range stack[kStackSize];
@@ -337,6 +341,13 @@ ClosestPoint AabbTree::closest_point(const Vec3& query, double max_sqr_distance)
         Vec3 bary;
         const Vec3 p = closest_on_triangle(query, *t, bary);
         const double d2 = sqr_distance3(query, p);
+        if (kAnyWithin && d2 <= max_sqr_distance) {
+          result.point = p;
+          result.triangle = t->id;
+          result.sqr_distance = d2;
+          result.barycentric = bary;
+          return result;
+        }
         if (d2 < best) {
           best = d2;
           best_tri = t;
@@ -373,6 +384,14 @@ ClosestPoint AabbTree::closest_point(const Vec3& query, double max_sqr_distance)
     result.barycentric = best_bary;
   }
   return result;
+}
+
+ClosestPoint AabbTree::closest_point(const Vec3& query, double max_sqr_distance) const {
+  return search<false>(query, max_sqr_distance);
+}
+
+bool AabbTree::any_within(const Vec3& query, double max_sqr_distance) const {
+  return search<true>(query, max_sqr_distance).sqr_distance <= max_sqr_distance;
 }
 
 }  // namespace nonobtuse

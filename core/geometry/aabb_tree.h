@@ -41,6 +41,9 @@ class AabbTree {
   // step, or (tighter) the distance to the previous answer's triangle, slightly
   // widened (x (1 + 1e-12)) so that rounding cannot exclude the answer itself.
   ClosestPoint closest_point(const Vec3& query, double max_sqr_distance) const;
+  // True if some triangle is within sqrt(max_sqr_distance) of the query:
+  // stops at the first one found (much cheaper than the closest point).
+  bool any_within(const Vec3& query, double max_sqr_distance) const;
 
  private:
   // An inner node holds the boxes of both children, so that one cache line
@@ -63,6 +66,9 @@ class AabbTree {
     uint32_t count;  // 0 for a node
   };
   struct Builder;
+  // closest_point, or with kAnyWithin the first triangle within the bound.
+  template <bool kAnyWithin>
+  ClosestPoint search(const Vec3& query, double max_sqr_distance) const;
 
   std::vector<Tri> triangles_;
   std::vector<Node> nodes_;

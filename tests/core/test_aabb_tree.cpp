@@ -223,6 +223,26 @@ TEST(AabbTree, BoundedQueryReturnsInfinityWhenNothingIsWithinTheBound) {
   EXPECT_EQ(found.triangle, unbounded.triangle);
 }
 
+TEST(AabbTree, AnyWithinAgreesWithTheClosestPoint) {
+  const TriangleMesh sphere = icosphere(4);
+  const AabbTree tree(sphere);
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> coord(-1.5, 1.5), radius(0, 0.5);
+  int inside = 0;
+  for (int i = 0; i < 4000; ++i) {
+    const Vec3 q(coord(rng), coord(rng), coord(rng));
+    const double r2 = std::pow(radius(rng), 2);
+    const double d2 = tree.closest_point(q).sqr_distance;
+    ASSERT_EQ(tree.any_within(q, r2), d2 <= r2) << "query " << i;
+    // At exactly the distance: within.
+    ASSERT_TRUE(tree.any_within(q, d2)) << "query " << i;
+    inside += d2 <= r2;
+  }
+  EXPECT_GT(inside, 400);  // both answers occur
+  EXPECT_LT(inside, 3600);
+  EXPECT_FALSE(AabbTree().any_within(Vec3(0, 0, 0), 1e300));
+}
+
 TEST(AabbTree, ConstQueriesFromSeveralThreads) {
   const TriangleMesh sphere = icosphere(4);
   const AabbTree tree(sphere);

@@ -87,27 +87,9 @@ TriangleMesh remesh_guaranteed(const TriangleMesh& input, const GuaranteedOption
   // rather than build a mesh of millions of faces first.
   const size_t face_limit = size_t(4 * grid_faces) + 10000;
   const MidpointCubesOptions cubes_options{.max_faces = face_limit};
-  // Extraction, then parts the samples missed recovered (a few rounds: a
-  // recovered fin can expose its own missed tip).
-  auto extract = [&](VoxelGrid& g, InsideOutsideReport& gr, MidpointCubesReport& cr,
-                     ThinPartReport& tr) {
-    TriangleMesh s = extract_midpoint_surface(g, cubes_options, &cr);
-    tr = {};
-    for (int round = 0; round < 3 && !cr.truncated && !s.empty(); ++round) {
-      ThinPartReport step;
-      if (recover_thin_parts(input, s, g, {}, &step) == 0) break;
-      if (round == 0)
-        tr = step;
-      else
-        tr.flipped_samples += step.flipped_samples;
-      s = extract_midpoint_surface(g, cubes_options, &cr);
-    }
-    if (tr.flipped_samples > 0) gr.inside_samples = g.count_inside();
-    return s;
-  };
   auto t = Clock::now();
   VoxelGrid grid = classify_inside_outside(input, grid_options, &r.grid);
-  TriangleMesh initial = extract(grid, r.grid, r.cubes, r.thin_parts);
+  TriangleMesh initial = extract_midpoint_surface(grid, cubes_options, &r.cubes);
   // A closed input smaller than a cell (a target coarser than the shape)
   // still has a volume: finer cells find it; the smallest midpoint surface
   // is an octahedron of 8 faces.
@@ -121,7 +103,7 @@ TriangleMesh remesh_guaranteed(const TriangleMesh& input, const GuaranteedOption
        ++halvings) {
     grid_options.cell_size *= 0.5;
     grid = classify_inside_outside(input, grid_options, &r.grid);
-    initial = extract(grid, r.grid, r.cubes, r.thin_parts);
+    initial = extract_midpoint_surface(grid, cubes_options, &r.cubes);
     if (r.grid.inside_samples > 0) {
       r.warnings.push_back("target size coarser than the input: cell size reduced to " +
                            std::to_string(r.grid.h) + " to resolve it");
@@ -144,12 +126,23 @@ TriangleMesh remesh_guaranteed(const TriangleMesh& input, const GuaranteedOption
     // Cells so large that nothing is inside: the smallest surface it had is it.
     if (next_report.inside_samples == 0) break;
     MidpointCubesReport next_cubes;
-    ThinPartReport next_thin;
-    initial = extract(next_grid, next_report, next_cubes, next_thin);
+    initial = extract_midpoint_surface(next_grid, cubes_options, &next_cubes);
     grid_options = next;
+    grid = std::move(next_grid);
     r.grid = next_report;
     r.cubes = next_cubes;
-    r.thin_parts = next_thin;
+  }
+  // Parts the samples missed, recovered on the final grid (a few rounds: a
+  // recovered fin can expose its own missed tip); they add few faces.
+  for (int round = 0; round < 3 && !r.cubes.truncated && !initial.empty(); ++round) {
+    ThinPartReport step;
+    if (recover_thin_parts(input, initial, grid, {}, &step) == 0) break;
+    if (round == 0)
+      r.thin_parts = step;
+    else
+      r.thin_parts.flipped_samples += step.flipped_samples;
+    initial = extract_midpoint_surface(grid, cubes_options, &r.cubes);
+    r.grid.inside_samples = grid.count_inside();
   }
   r.seconds_grid = seconds_since(t);
   r.warnings.insert(r.warnings.end(), r.grid.warnings.begin(), r.grid.warnings.end());

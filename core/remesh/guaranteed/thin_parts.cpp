@@ -74,7 +74,7 @@ size_t recover_thin_parts(const TriangleMesh& input, const TriangleMesh& surface
     auto measure = [&](const Vec3& p) {
       ++r.input_points;
       // The search only needs to know whether the surface is that close.
-      if (tree.closest_point(p, limit2).sqr_distance <= limit2) return;
+      if (tree.any_within(p, limit2)) return;
       missed.push_back(p);
     };
     // Slivers far longer than a cell would take n^2 points each: the points
