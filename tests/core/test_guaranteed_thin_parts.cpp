@@ -5,13 +5,17 @@
 #include "fixtures.h"
 #include "geometry/aabb_tree.h"
 #include "quality/mesh_quality.h"
+#include "remesh/guaranteed/guaranteed_remeshing.h"
 #include "remesh/guaranteed/inside_outside.h"
 #include "remesh/guaranteed/midpoint_cubes.h"
+#include "remesh/isotropic_remeshing.h"
 
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
+#include <random>
+#include <string>
 
 namespace nonobtuse {
 namespace {
@@ -91,6 +95,29 @@ TEST(GuaranteedThinParts, AFlippedSampleNeverStartsANewPart) {
   const Recovered r = recover(input, 0.1);
   EXPECT_GT(r.report.missed_points, 0u);
   EXPECT_EQ(measure_quality(r.after).components, measure_quality(r.before).components);
+}
+
+TEST(GuaranteedThinParts, HairIsNotGrownIntoTubes) {
+  // Hundreds of hairs far thinner than a cell: grown, each would become a
+  // tube a cell thick (many times its area in faces). The method keeps the
+  // calibrated size instead, and says what it left out.
+  TriangleMesh input = box({0, 0, 0}, {1, 1, 1});
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(0, 1);
+  for (int i = 0; i < 400; ++i) append(input, box({u(rng), u(rng), 1.0}, {0.002, 0.002, 0.3}));
+  const double L = 0.05;
+  GuaranteedReport r;
+  const TriangleMesh out = remesh_guaranteed(input, {.target_edge_length = L}, {}, &r);
+  const MeshQuality q = measure_quality(out);
+  const double target =
+      kIsotropicFaceExcess * measure_quality(input).area / (std::sqrt(3.0) / 4 * L * L);
+  EXPECT_NEAR(double(q.faces), target, 0.1 * target);
+  EXPECT_GE(q.min_angle_deg, 30.0);
+  EXPECT_LE(q.max_angle_deg, 90.0);
+  bool warned = false;
+  for (const std::string& w : r.warnings)
+    warned = warned || w.rfind("thin parts not recovered", 0) == 0;
+  EXPECT_TRUE(warned);
 }
 
 }  // namespace

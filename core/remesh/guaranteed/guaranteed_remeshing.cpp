@@ -133,15 +133,30 @@ TriangleMesh remesh_guaranteed(const TriangleMesh& input, const GuaranteedOption
     r.cubes = next_cubes;
   }
   // Parts the samples missed, recovered on the final grid (a few rounds: a
-  // recovered fin can expose its own missed tip); they add few faces.
+  // recovered fin can expose its own missed tip). A recovered part is at
+  // least a cell thick, so hair-like parts would multiply the faces: a round
+  // that adds more than 10% of the calibrated faces is undone.
+  const size_t calibrated_faces = r.cubes.faces;
   for (int round = 0; round < 3 && !r.cubes.truncated && !initial.empty(); ++round) {
     ThinPartReport step;
+    const VoxelGrid before = grid;
     if (recover_thin_parts(input, initial, grid, {}, &step) == 0) break;
-    if (round == 0)
+    MidpointCubesReport cubes;
+    TriangleMesh recovered = extract_midpoint_surface(grid, cubes_options, &cubes);
+    if (cubes.truncated || double(cubes.faces) > 1.1 * double(calibrated_faces)) {
+      grid = before;
+      r.warnings.push_back("thin parts not recovered: " + std::to_string(step.missed_points) +
+                           " input points are more than 0.75 cells from the surface, but growing "
+                           "them would add more than 10% faces");
+      break;
+    }
+    if (round == 0) {
       r.thin_parts = step;
-    else
+    } else {
       r.thin_parts.flipped_samples += step.flipped_samples;
-    initial = extract_midpoint_surface(grid, cubes_options, &r.cubes);
+    }
+    initial = std::move(recovered);
+    r.cubes = cubes;
     r.grid.inside_samples = grid.count_inside();
   }
   r.seconds_grid = seconds_since(t);
