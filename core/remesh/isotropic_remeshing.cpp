@@ -38,6 +38,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <ctime>
 #include <limits>
 #include <numbers>
 #include <ostream>
@@ -156,6 +159,23 @@ class Outgoing {
   HalfedgeHandle start_;
 };
 
+// NONOBTUSE_PHASE_TIMES=1: per-phase times of each pass on stderr.
+struct PhaseTimer {
+  bool on = std::getenv("NONOBTUSE_PHASE_TIMES") != nullptr;
+  static double now() {
+    timespec ts;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return ts.tv_sec + 1e-9 * ts.tv_nsec;
+  }
+  double t = now();
+  void lap(const char* what) {
+    if (!on) return;
+    const double n = now();
+    std::fprintf(stderr, "%s %.3f\n", what, n - t);
+    t = n;
+  }
+};
+
 struct VertexClass {
   VertexKind kind = VertexKind::kFree;
   int32_t curve = kNoCurve;
@@ -199,11 +219,27 @@ class Remesher {
   }
 
   void pass() {
+    PhaseTimer t;
+    forget_constrained_vertices();
     split_long_edges();
+    t.lap("split");
     collapse_short_edges();
+    t.lap("collapse");
+    forget_constrained_vertices();
     mesh_.garbage_collection();
+    t.lap("gc");
     equalize_valences();
+    t.lap("flip");
+    flag_constrained_vertices();
     tangential_relaxation();
+    forget_constrained_vertices();
+    t.lap("relax");
+    if (t.on) {
+      std::fprintf(stderr, "  splits %zu collapses %zu flips %zu rejected %zu  V %zu E %zu F %zu\n",
+                   size_t(report_.splits), size_t(report_.collapses), size_t(report_.flips),
+                   size_t(report_.rejected_moves), mesh_.n_vertices(), mesh_.n_edges(),
+                   mesh_.n_faces());
+    }
   }
 
  private:
@@ -215,6 +251,11 @@ class Remesher {
   void set_curve(EdgeHandle e, int32_t c) { mesh_.property(curve_, e) = c; }
 
   VertexClass classify(VertexHandle v) const {
+    // Most vertices have no constrained edge: one flag instead of a
+    // circulation, whose steps miss the cache on a large mesh.
+    const size_t i = static_cast<size_t>(v.idx());
+    if (i < may_be_constrained_.size() && !may_be_constrained_[i])
+      return {VertexKind::kFree, kNoCurve};
     int count = 0;
     int32_t first = kNoCurve;
     bool same = true;
@@ -446,11 +487,34 @@ class Remesher {
     const HalfedgeHandle o = mesh_.opposite_halfedge_handle(h);
     if (!mesh_.is_boundary(h)) merge(mesh_.prev_halfedge_handle(h), mesh_.next_halfedge_handle(h));
     if (!mesh_.is_boundary(o)) merge(mesh_.next_halfedge_handle(o), mesh_.prev_halfedge_handle(o));
+    // v1 takes over v0's edges, and the curves merged above: those were on
+    // edges at v0 (or at the removed faces' third vertices, flagged already).
+    const size_t v0 = static_cast<size_t>(mesh_.from_vertex_handle(h).idx());
+    const size_t v1 = static_cast<size_t>(mesh_.to_vertex_handle(h).idx());
+    if (v0 >= may_be_constrained_.size() || may_be_constrained_[v0]) {
+      if (v1 < may_be_constrained_.size()) may_be_constrained_[v1] = 1;
+    }
     mesh_.collapse(h);
     ++report_.collapses;
   }
 
+  // Flags every vertex with a constrained edge (may_be_constrained_). The
+  // flags stay conservative through collapses (see collapse) and flips (which
+  // leave constrained edges alone); splits and garbage collection add or
+  // move vertices, so they drop the flags (forget_constrained_vertices) and
+  // classify circulates again until the next call.
+  void flag_constrained_vertices() {
+    may_be_constrained_.assign(mesh_.n_vertices(), 0);
+    for (auto e : mesh_.edges()) {
+      if (curve(e) == kNoCurve) continue;
+      may_be_constrained_[static_cast<size_t>(e.v0().idx())] = 1;
+      may_be_constrained_[static_cast<size_t>(e.v1().idx())] = 1;
+    }
+  }
+  void forget_constrained_vertices() { may_be_constrained_.clear(); }
+
   void collapse_short_edges() {
+    flag_constrained_vertices();
     const size_t n = mesh_.n_edges();
     for (size_t i = 0; i < n; ++i) {
       const EdgeHandle e(static_cast<int>(i));
@@ -665,6 +729,8 @@ class Remesher {
   std::vector<VertexHandle> ring_;
   std::vector<int> valence_;
   std::vector<uint8_t> is_constrained_;
+  // 0: the vertex has no constrained edge; see flag_constrained_vertices.
+  std::vector<uint8_t> may_be_constrained_;
 };
 
 double surface_area(const TriMesh& mesh) {
