@@ -32,6 +32,7 @@
 
 #include "geometry/aabb_tree.h"
 #include "io/input_error.h"
+#include "mesh/garbage_collection.h"
 #include "mesh/openmesh_convert.h"
 #include "remesh/feature_detection.h"
 
@@ -226,7 +227,7 @@ class Remesher {
     collapse_short_edges();
     t.lap("collapse");
     forget_constrained_vertices();
-    mesh_.garbage_collection();
+    collect_garbage(mesh_);
     t.lap("gc");
     equalize_valences();
     t.lap("flip");
