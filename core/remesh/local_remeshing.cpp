@@ -80,6 +80,13 @@ constexpr int kStuckRounds = 3;
 constexpr int kSplitVariants = 3;
 // Sweeps over a split's new vertex and its ring.
 constexpr int kRelaxSweeps = 3;
+// Radius, in target lengths, of the input's orientation around a point
+// (InputOrientation): what a face folded over is compared with.
+constexpr double kOrientationRadius = 0.5;
+// Least |sum of area-weighted normals| / sum of areas for that orientation to
+// count (0.9: the faces within about 25° of their mean); below it the input
+// is not flat at that scale (a crease, a thin part) and nothing is relaxed.
+constexpr double kMinCoherence = 0.9;
 // As remesh_isotropic: a length given in the wrong unit must fail fast.
 constexpr double kMaxPredictedFaces = 50e6;
 
@@ -145,14 +152,98 @@ struct Site {
   Vec3 tangent{1, 0, 0};  // along the curve of a curve vertex
 };
 
+// The input's orientation around a point, at the scale of the target
+// length: the area-weighted normal of the input faces near the closest one
+// (those sharing a vertex with it, and outwards while a vertex is within
+// kOrientationRadius L of its centroid), computed per input face when first
+// asked. A scan's sub-length folds (a 177.6° sliver standing across a 0.02 L
+// step of the bunny) weigh nothing in it.
+class InputOrientation {
+ public:
+  InputOrientation(const TriangleMesh& input, const AabbTree& surface, double radius)
+      : input_(input), surface_(surface), radius2_(radius * radius) {}
+
+  Vec3 normal_near(const Vec3& p) {
+    if (first_.empty()) build();
+    const uint32_t t = surface_.closest_point(p).triangle;
+    if (!known_[t]) {
+      normal_[t] = smoothed(t);
+      known_[t] = 1;
+    }
+    return normal_[t];
+  }
+
+ private:
+  void build() {
+    const size_t nv = input_.positions.size(), nf = input_.triangles.size();
+    first_.assign(nv + 1, 0);
+    for (const Triangle& t : input_.triangles) {
+      for (uint32_t v : t) ++first_[v + 1];
+    }
+    for (size_t v = 0; v < nv; ++v) first_[v + 1] += first_[v];
+    faces_.resize(first_[nv]);
+    std::vector<uint32_t> fill(first_.begin(), first_.end() - 1);
+    for (size_t f = 0; f < nf; ++f) {
+      for (uint32_t v : input_.triangles[f]) faces_[fill[v]++] = static_cast<uint32_t>(f);
+    }
+    normal_.assign(nf, Vec3(0, 0, 0));
+    known_.assign(nf, 0);
+    face_seen_.assign(nf, 0);
+    vertex_seen_.assign(nv, 0);
+  }
+
+  Vec3 smoothed(uint32_t t) {
+    const Triangle& tt = input_.triangles[t];
+    const Vec3 centre =
+        (input_.positions[tt[0]] + input_.positions[tt[1]] + input_.positions[tt[2]]) / 3.0;
+    ++stamp_;
+    queue_.assign(tt.begin(), tt.end());
+    for (uint32_t v : tt) vertex_seen_[v] = stamp_;
+    Vec3 sum(0, 0, 0);
+    double total = 0;
+    for (size_t i = 0; i < queue_.size(); ++i) {
+      const uint32_t v = queue_[i];
+      for (uint32_t k = first_[v]; k < first_[v + 1]; ++k) {
+        const uint32_t f = faces_[k];
+        if (face_seen_[f] == stamp_) continue;
+        face_seen_[f] = stamp_;
+        const Triangle& g = input_.triangles[f];
+        const Vec3 &a = input_.positions[g[0]], &b = input_.positions[g[1]];
+        const Vec3 n = (b - a) % (input_.positions[g[2]] - a);
+        sum += n;
+        total += n.norm();
+        for (uint32_t w : g) {
+          if (vertex_seen_[w] == stamp_) continue;
+          vertex_seen_[w] = stamp_;
+          if ((input_.positions[w] - centre).sqrnorm() <= radius2_) queue_.push_back(w);
+        }
+      }
+    }
+    // Across a crease or around a thin part the normals cancel: no one
+    // orientation there.
+    const double n = sum.norm();
+    return n > kMinCoherence * total && n > 0 ? sum / n : Vec3(0, 0, 0);
+  }
+
+  const TriangleMesh& input_;
+  const AabbTree& surface_;
+  const double radius2_;
+  std::vector<uint32_t> first_, faces_, queue_;  // vertex -> faces (CSR); the BFS
+  std::vector<Vec3> normal_;
+  std::vector<uint8_t> known_;
+  std::vector<uint32_t> face_seen_, vertex_seen_;
+  uint32_t stamp_ = 0;
+};
+
 class Repairer {
  public:
   Repairer(TriMesh& mesh, OpenMesh::EPropHandleT<int32_t> curve, const AabbTree& surface,
-           const CurveProjector& curves, const LocalOptions& options, double length,
-           LocalReport& report)
+           InputOrientation& orientation, const CurveProjector& curves, const LocalOptions& options,
+           double length, LocalReport& report)
       : mesh_(mesh),
         curve_(curve),
         surface_(surface),
+        orientation_(orientation),
         curves_(curves),
         length_(length),
         hi2_(sqr(4.0 / 3.0 * length)),
@@ -445,6 +536,29 @@ class Repairer {
 
   // --- the fan of a repair and where to put its centre ----------------------
 
+  // The orientation a face that a repair rewrites must keep: its own normal,
+  // unless it is folded over, i.e. facing away from a neighbour and more than
+  // 90° off the input's orientation around it (InputOrientation); then the
+  // input's. A fold of the mesh (faces standing on a scan's sub-length step,
+  // crumpled by the repairs into a cluster of tiny faces) could otherwise
+  // never be unfolded: every move or collapse that lays its faces flat turns
+  // them by more than 90°.
+  Vec3 reference_normal(FaceHandle f) {
+    const Vec3 n = face_normal(f);
+    bool folded = false;
+    HalfedgeHandle h = mesh_.halfedge_handle(f);
+    for (int i = 0; i < 3 && !folded; ++i, h = next(h)) {
+      const HalfedgeHandle o = opp(h);
+      if (!mesh_.is_boundary(o) && (face_normal(mesh_.face_handle(o)) | n) <= 0) folded = true;
+    }
+    const Vec3 own = unit(n);
+    if (!folded) return own;
+    h = mesh_.halfedge_handle(f);
+    const Vec3 centre = (point(from(h)) + point(to(h)) + point(to(next(h)))) / 3.0;
+    const Vec3 input = orientation_.normal_near(centre);
+    return (own | input) > 0 || input.sqrnorm() == 0 ? own : input;
+  }
+
   // Adds the fan face on ring halfedge g (b -> c), which today belongs to one
   // of the faces the repair replaces.
   void add_star_face(HalfedgeHandle g, bool centre_on_boundary) {
@@ -452,7 +566,7 @@ class Repairer {
     const VertexHandle vb = from(g), vc = to(g);
     s.b = point(vb);
     s.c = point(vc);
-    s.ref = unit(face_normal(mesh_.face_handle(g)));
+    s.ref = reference_normal(mesh_.face_handle(g));
     const HalfedgeHandle o = opp(g);
     s.has_outer = false;
     if (!mesh_.is_boundary(o) && curve_of(g) == kNoCurve) {
@@ -1355,6 +1469,7 @@ class Repairer {
   TriMesh& mesh_;
   OpenMesh::EPropHandleT<int32_t> curve_;
   const AabbTree& surface_;
+  InputOrientation& orientation_;
   const CurveProjector& curves_;
   const double length_, hi2_;
   const double lo_, hi_, lo_boundary_final_;
@@ -1514,7 +1629,8 @@ TriangleMesh remesh_local(const TriangleMesh& input, const LocalOptions& options
   if (progress && !progress(0.5, "local")) throw Cancelled();
   const double attempt_budget =
       std::max(50000.0, options.max_attempts_per_face * static_cast<double>(mesh.n_faces()));
-  Repairer repairer(mesh, curve, surface, curves, options, length, r);
+  InputOrientation orientation(input, surface, kOrientationRadius * length);
+  Repairer repairer(mesh, curve, surface, orientation, curves, options, length, r);
   repairer.run(options.max_rounds, [&](int round, size_t bad) {
     if (progress) {
       // Bad faces fall roughly geometrically; report rounds on a saturating scale.

@@ -82,7 +82,9 @@ struct LocalReport {
 // candidate projected onto the input surface, or onto its curve). Every
 // repair is evaluated before it is applied and kept only if the worst margin
 // of the faces it replaces does not get worse and the patch gets better; it
-// never turns a face over, folds two faces onto each other, breaks
+// never turns a face over (a face already folded over, more than 90° off the
+// input's orientation around it, must come out facing the input's way
+// instead), folds two faces onto each other, breaks
 // manifoldness, moves a curve (feature or boundary) off itself, moves a corner,
 // makes an edge longer than 4/3 L by collapsing, or takes a face further than
 // 0.1 L off the input (unless it was already). So faces that are inside the

@@ -276,9 +276,6 @@ struct SharedCase {
   double scale;          // of the PEERS length L
   double max_hausdorff;  // % of the bbox diagonal: 1.25 x CGAL's at L (PEERS.md), or less
   bool expect_bound = true;
-  // Faces off the boundary known to stay below θmin (but >= 20°, and none
-  // obtuse): a defect of the input that the repairs do not get out of.
-  size_t known_below_min = 0;
 };
 
 // Hausdorff bounds: 1.25 x CGAL 5.5 (5 iterations) at L from PEERS.md; fandisk
@@ -295,9 +292,11 @@ std::vector<SharedCase> shared_cases() {
       {"rocker-arm", 1, 1.25 * 0.482},
       {"homer", 1, 1.25 * 0.654},
       {"cheburashka", 1, 1.25 * 0.780},
-      // One face at 29.98° (next to two at 89.79° and 89.99°) in a crumpled
-      // spot of the scan, off the boundary, where the input has a 177.6° sliver.
-      {"stanford-bunny", 0.5, 1.25 * 0.280 * 0.5, true, 1},
+      // A 177.6° sliver of the scan stands across a 0.02 L step at
+      // (-0.0691, 0.1526, -0.0476): the isotropic mesh copies it as a chain of
+      // slivers, which must be unfolded (see reference_normal), not split into
+      // a crumpled cluster of tiny faces.
+      {"stanford-bunny", 0.5, 1.25 * 0.280 * 0.5},
       {"spot", 0.5, 1.25 * 1.156 * 0.5},
       {"fandisk", 0.5, 0.3},
       {"rocker-arm", 0.5, 1.25 * 0.482 * 0.5},
@@ -342,10 +341,7 @@ TEST_P(LocalSharedMesh, MeetsTheBoundOnEveryTriangle) {
     EXPECT_LT(boundary_drift(in, out), 1e-6 * qi.bbox_diagonal);
   }
   if (c.expect_bound) {
-    EXPECT_LE(count_outside(out), c.known_below_min) << r;
-    if (c.known_below_min > 0) {
-      EXPECT_EQ(count_outside(out, 20, 20), 0u) << r;
-    }
+    EXPECT_EQ(count_outside(out), 0u) << r;
     EXPECT_EQ(qo.obtuse_triangles, 0u);
     if (qi.boundary_edges == 0) {
       EXPECT_EQ(qo.triangles_below_min_angle, 0u);
