@@ -204,7 +204,12 @@ TEST(GuaranteedMethod, ATargetCoarserThanTheShapeStillMeshesIt) {
   GuaranteedReport r;
   const TriangleMesh out = remesh_guaranteed(tetra, {.target_edge_length = 3}, {}, &r);
   expect_closed_in_bound(out, 30, "tetrahedron at a coarse target");
-  EXPECT_GE(out.triangles.size(), 8u);
+  // The grid is refined until it holds a volume (at least the octahedron
+  // around one sample); decimation may then take it towards the target of
+  // ~1 face, but a closed surface keeps at least 4.
+  EXPECT_GE(r.cubes.faces, 8u);
+  EXPECT_GE(out.triangles.size(), 4u);
+  EXPECT_EQ(measure_quality(out).components, 1u);
   bool warned = false;
   for (const auto& w : r.warnings)
     warned = warned || w.find("coarser than the input") != std::string::npos;
