@@ -139,12 +139,12 @@ TriangleMesh remesh_guaranteed(const TriangleMesh& input, const GuaranteedOption
   const size_t calibrated_faces = r.cubes.faces;
   for (int round = 0; round < 3 && !r.cubes.truncated && !initial.empty(); ++round) {
     ThinPartReport step;
-    const VoxelGrid before = grid;
-    if (recover_thin_parts(input, initial, grid, {}, &step) == 0) break;
+    std::vector<size_t> flipped;
+    if (recover_thin_parts(input, initial, grid, {}, &step, &flipped) == 0) break;
     MidpointCubesReport cubes;
     TriangleMesh recovered = extract_midpoint_surface(grid, cubes_options, &cubes);
     if (cubes.truncated || double(cubes.faces) > 1.1 * double(calibrated_faces)) {
-      grid = before;
+      for (size_t s : flipped) grid.inside[s] = grid.inside[s] ? 0 : 1;
       r.warnings.push_back("thin parts not recovered: " + std::to_string(step.missed_points) +
                            " input points are more than 0.75 cells from the surface, but growing "
                            "them would add more than 10% faces");

@@ -10,14 +10,14 @@
 namespace nonobtuse {
 namespace {
 
-// Of the corners of the grid cell around p, nearest first, flips the first
+// Of the corners of the grid cell around p, nearest first, picks the first
 // that touches (across a face) a sample already on the side it would take:
-// the change grows a part the grid has, never starts a new one. Returns
-// true when p is settled (a corner flipped now or before, or p off the grid).
-// Sides are read from `before`, the grid at the start of the pass, so that a
-// pass grows one layer whatever the order of the points.
-bool flip_near(VoxelGrid& grid, const VoxelGrid& before, std::vector<uint8_t>& done, const Vec3& p,
-               size_t& flipped) {
+// the change grows a part the grid has, never starts a new one. The flip is
+// queued in `pending` (applied after the pass, so that a pass grows one
+// layer whatever the order of the points). Returns true when p is settled
+// (a corner picked now or before, or p off the grid).
+bool pick_flip(const VoxelGrid& grid, std::vector<uint8_t>& done, const Vec3& p,
+               std::vector<size_t>& pending) {
   int base[3];
   double frac[3];
   for (int a = 0; a < 3; ++a) {
@@ -47,13 +47,12 @@ bool flip_near(VoxelGrid& grid, const VoxelGrid& before, std::vector<uint8_t>& d
       for (int step : {-1, 1}) {
         int q[3] = {i, j, l};
         q[a] += step;
-        if (before.is_inside(q[0], q[1], q[2]) == side) touches = true;  // beyond: outside
+        if (grid.is_inside(q[0], q[1], q[2]) == side) touches = true;  // beyond: outside
       }
     }
     if (!touches) continue;
     done[s] = 1;
-    grid.set(i, j, l, side);
-    ++flipped;
+    pending.push_back(s);
     return true;
   }
   return false;
@@ -62,7 +61,8 @@ bool flip_near(VoxelGrid& grid, const VoxelGrid& before, std::vector<uint8_t>& d
 }  // namespace
 
 size_t recover_thin_parts(const TriangleMesh& input, const TriangleMesh& surface, VoxelGrid& grid,
-                          const ThinPartOptions& o, ThinPartReport* report) {
+                          const ThinPartOptions& o, ThinPartReport* report,
+                          std::vector<size_t>* flipped_samples) {
   ThinPartReport r;
   size_t flipped = 0;
   if (!input.empty() && !surface.empty() && !grid.inside.empty()) {
@@ -106,16 +106,17 @@ size_t recover_thin_parts(const TriangleMesh& input, const TriangleMesh& surface
     // the part it hangs on, one layer of samples per pass.
     r.missed_points = missed.size();
     std::vector<char> settled(missed.size(), 0);
-    int passes = 0;
-    for (bool changed = true; changed && passes < o.max_passes; ++passes) {
-      changed = false;
-      const VoxelGrid start = grid;
+    std::vector<size_t> pending;
+    for (int pass = 0; pass < o.max_passes; ++pass) {
+      pending.clear();
       for (size_t i = 0; i < missed.size(); ++i) {
-        if (settled[i]) continue;
-        const size_t count = flipped;
-        settled[i] = flip_near(grid, start, done, missed[i], flipped);
-        changed = changed || flipped > count;
+        if (!settled[i]) settled[i] = pick_flip(grid, done, missed[i], pending);
       }
+      if (pending.empty()) break;
+      for (size_t s : pending) grid.inside[s] = grid.inside[s] ? 0 : 1;
+      flipped += pending.size();
+      if (flipped_samples)
+        flipped_samples->insert(flipped_samples->end(), pending.begin(), pending.end());
     }
   }
   r.flipped_samples = flipped;

@@ -10,6 +10,7 @@
 #include "remesh/guaranteed/voxel_grid.h"
 
 #include <cstddef>
+#include <vector>
 
 namespace nonobtuse {
 
@@ -34,8 +35,11 @@ struct ThinPartReport {
 // Measures the input's points against `surface` (extracted from `grid`) and
 // flips, in `grid`, the sample nearest to each point missed by more than the
 // distance (each sample at most once, none outside the grid). Returns the
-// number of flipped samples; 0 means the surface is unchanged.
+// number of flipped samples; 0 means the surface is unchanged. Their indices
+// in grid.inside are appended to `flipped_samples` (if given): flipping them
+// again undoes the recovery.
 size_t recover_thin_parts(const TriangleMesh& input, const TriangleMesh& surface, VoxelGrid& grid,
-                          const ThinPartOptions& options = {}, ThinPartReport* report = nullptr);
+                          const ThinPartOptions& options = {}, ThinPartReport* report = nullptr,
+                          std::vector<size_t>* flipped_samples = nullptr);
 
 }  // namespace nonobtuse
