@@ -34,6 +34,8 @@
 #include "io/input_error.h"
 #include "mesh/garbage_collection.h"
 #include "mesh/openmesh_convert.h"
+#include "mesh/spatial_order.h"
+#include "mesh/uniform_subdivision.h"
 #include "remesh/feature_detection.h"
 
 #include <algorithm>
@@ -85,6 +87,8 @@ constexpr double kMaxPredictedFaces = 50e6;
 // tips (Hausdorff 0.43% of the diagonal instead of 1.48%; CGAL: 0.78%), for
 // a few more obtuse faces on every mesh.
 constexpr double kMaxMoveError = 0.1;
+// See Remesher::large.
+constexpr size_t kReorderFaces = 80'000;
 
 // Whether the corner at p of triangle (p, q, r) is over 150°.
 inline bool is_cap_corner(const Vec3& p, const Vec3& q, const Vec3& r) {
@@ -219,15 +223,35 @@ class Remesher {
         std::min(1.25 * kMaxPredictedFaces, std::max(4 * faces, double(mesh_.n_faces()) + 1e6));
   }
 
+  // Large enough for memory order to matter: beyond the caches, a pass in
+  // the order that splits and garbage collection leave ran 3-5x slower than
+  // after reorder_spatially (spot at a million faces); below, renumbering
+  // costs more than it saves (measured at 50k faces).
+  bool large() const { return mesh_.n_faces() >= kReorderFaces; }
+
+  // Before the first pass: an input (or a subdivision) in scattered order
+  // would slow the first pass as much as the others.
+  void start() {
+    if (large()) reorder_spatially(mesh_);
+  }
+
   void pass() {
     PhaseTimer t;
     forget_constrained_vertices();
+    // Renumbered where a phase added or moved more than 1/16 of the
+    // vertices: the passes after the first change a few percent.
+    const size_t before = mesh_.n_vertices(), collapses = report_.collapses;
     split_long_edges();
     t.lap("split");
+    const size_t added = mesh_.n_vertices() - before;
+    if (large() && added > before / 16) reorder_spatially(mesh_);
     collapse_short_edges();
     t.lap("collapse");
     forget_constrained_vertices();
     collect_garbage(mesh_);
+    if (large() && report_.collapses - collapses > mesh_.n_vertices() / 16) {
+      reorder_spatially(mesh_);
+    }
     t.lap("gc");
     equalize_valences();
     t.lap("flip");
@@ -796,11 +820,38 @@ TriangleMesh remesh_isotropic(const TriangleMesh& input, const IsotropicOptions&
       << static_cast<uint64_t>(kMaxPredictedFaces) << ")";
     throw std::invalid_argument(m.str());
   }
-  OpenMesh::EPropHandleT<int32_t> curve;
-  mesh.add_property(curve, "e:curve");
-  for (auto e : mesh.edges()) mesh.property(curve, e) = features.edge_curve[e.idx()];
+  const auto curve =
+      start_remeshing(mesh, features, options.target_edge_length, options.iterations > 0);
   remesh_isotropic_in_place(mesh, curve, surface, curves, options, progress, r, start);
   return from_openmesh(mesh);
+}
+
+OpenMesh::EPropHandleT<int32_t> start_remeshing(TriMesh& mesh, const FeatureSet& features,
+                                                double target_edge_length, bool may_subdivide) {
+  std::vector<int32_t> parent;
+  if (may_subdivide) {
+    const double predicted =
+        surface_area(mesh) / (std::sqrt(3.0) / 4.0 * target_edge_length * target_edge_length);
+    // To edges of about 2L, not L: the first pass then still bisects them,
+    // which breaks up the grid. A regular grid of the input's shapes (right
+    // triangles, from quads) is at rest under valence flips and tangential
+    // relaxation and would stay: spot subdivided down to L kept 20x the
+    // obtuse faces.
+    const double ratio = predicted / static_cast<double>(mesh.n_faces()) / 4;
+    const int n = ratio >= 4 ? static_cast<int>(std::floor(std::sqrt(ratio))) : 1;
+    if (n > 1) {
+      Subdivision s = subdivide_uniformly(mesh, n);
+      mesh = std::move(s.mesh);
+      parent = std::move(s.parent_edge);
+    }
+  }
+  OpenMesh::EPropHandleT<int32_t> curve;
+  mesh.add_property(curve, "e:curve");
+  for (auto e : mesh.edges()) {
+    const int32_t from = parent.empty() ? e.idx() : parent[static_cast<size_t>(e.idx())];
+    mesh.property(curve, e) = from < 0 ? kNoCurve : features.edge_curve[static_cast<size_t>(from)];
+  }
+  return curve;
 }
 
 void remesh_isotropic_in_place(TriMesh& mesh, OpenMesh::EPropHandleT<int32_t> curve,
@@ -824,6 +875,7 @@ void remesh_isotropic_in_place(TriMesh& mesh, OpenMesh::EPropHandleT<int32_t> cu
   }
   Remesher remesher(mesh, curve, surface, curves, options, r);
   remesher.reserve_for(surface_area(mesh));
+  if (options.iterations > 0) remesher.start();
   for (int it = 0; it < options.iterations; ++it) {
     if (progress && !progress(static_cast<double>(it) / options.iterations, "isotropic")) {
       throw Cancelled();

@@ -79,6 +79,18 @@ struct IsotropicReport {
 TriangleMesh remesh_isotropic(const TriangleMesh& input, const IsotropicOptions& options,
                               const ProgressFn& progress = {}, IsotropicReport* report = nullptr);
 
+// The mesh the passes start from, with each edge's curve id (from
+// features.edge_curve, which must describe `mesh`) in the returned property.
+// Where the target makes over 16 times the input's faces (and
+// may_subdivide), `mesh` is first replaced by its uniform subdivision
+// (subdivide_uniformly) to edges of about 2L. Bisecting a coarse mesh all the
+// way down leaves ~3x the final vertices for the collapses to remove (spot
+// at 190x its faces: half of the call's time), and a cube of 12 faces at
+// L = 0.01 passed 1M faces during the first splits and was refused as a
+// needle.
+OpenMesh::EPropHandleT<int32_t> start_remeshing(TriMesh& mesh, const FeatureSet& features,
+                                                double target_edge_length, bool may_subdivide);
+
 // The passes of remesh_isotropic on a halfedge mesh in place, for methods that
 // continue from its result (the local method). `curve` holds each edge's
 // curve id (FeatureSet::edge_curve, kNoCurve for a free edge) and is kept up

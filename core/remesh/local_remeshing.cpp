@@ -1603,9 +1603,8 @@ TriangleMesh remesh_local(const TriangleMesh& input, const LocalOptions& options
       mesh, {.feature_angle_deg = options.feature_angle_deg, .min_curve_length = length});
   const CurveProjector curves(mesh, features);
   const AabbTree surface(input);
-  OpenMesh::EPropHandleT<int32_t> curve;
-  mesh.add_property(curve, "e:curve");
-  for (auto e : mesh.edges()) mesh.property(curve, e) = features.edge_curve[e.idx()];
+  const auto curve = start_remeshing(mesh, features, length,
+                                     !options.keep_size && options.isotropic_iterations > 0);
 
   auto elapsed = [&] {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

@@ -304,6 +304,33 @@ TEST(IsotropicRemeshing, CubeKeepsItsCreasesOnlyWithFeatures) {
   EXPECT_GT(surface_distance(round, in).hausdorff, 0.1 * L);
 }
 
+// A target far finer than the input (12 faces to ~140k): the first splits
+// once bisected the cube past 1M faces and refused it as a needle; the
+// uniform subdivision before them keeps them near the final count, on the
+// surface and along the creases.
+TEST(IsotropicRemeshing, CubeOfTwelveFacesAtAHundredthOfItsSide) {
+  const TriangleMesh in = cube(1);
+  const double L = 0.01;
+  IsotropicReport r;
+  const TriangleMesh out = remesh_isotropic(in, {.target_edge_length = L}, {}, &r);
+  const MeshQuality q = measure_quality(out);
+  SCOPED_TRACE(testing::Message() << q << "\n" << r);
+  expect_valid_output(in, out, q);
+  EXPECT_EQ(r.feature_edges, 12u);  // counted on the input, not on its subdivision
+  EXPECT_EQ(r.corners, 8u);
+  for (int i = 0; i < 8; ++i) {
+    EXPECT_TRUE(has_position(out, Vec3(i & 1, (i >> 1) & 1, (i >> 2) & 1))) << i;
+  }
+  EXPECT_LT(surface_distance(out, in).hausdorff, 1e-9);
+  EXPECT_NEAR(q.area, 6.0, 1e-9);
+  EXPECT_NEAR(q.edge_length.mean / L, 1.0, 0.2);
+  const double predicted = 6.0 / (std::sqrt(3.0) / 4 * L * L);
+  EXPECT_LT(static_cast<double>(q.faces), 1.3 * predicted);
+  EXPECT_LT(static_cast<double>(r.splits), 1.5 * predicted);  // no bisection far past the target
+  EXPECT_GT(q.min_angle_deg, 15.0);
+  EXPECT_LT(q.max_angle_deg, 140.0);
+}
+
 TEST(IsotropicRemeshing, DegenerateInputFacesAreRemoved) {
   // A strip of squares whose middle diagonal holds an extra vertex, closed by a
   // zero-area face (a, m, c): a manifold with one collinear face.
