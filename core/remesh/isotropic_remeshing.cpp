@@ -226,8 +226,10 @@ class Remesher {
   // Large enough for memory order to matter: beyond the caches, a pass in
   // the order that splits and garbage collection leave ran 3-5x slower than
   // after reorder_spatially (spot at a million faces); below, renumbering
-  // costs more than it saves (measured at 50k faces).
-  bool large() const { return mesh_.n_faces() >= kReorderFaces; }
+  // costs more than it saves (measured at 50k faces). Judged by the size the
+  // target predicts, not by the current one, which the first splits inflate:
+  // the order changes the result, and a mesh that ends small gains nothing.
+  bool large() const { return predicted_faces_ >= kReorderFaces; }
 
   // Before the first pass: an input (or a subdivision) in scattered order
   // would slow the first pass as much as the others.
