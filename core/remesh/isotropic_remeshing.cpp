@@ -352,15 +352,23 @@ class Remesher {
     return cp.point;
   }
 
+  // Whether h's face has no edge longer than h's (of squared length len2).
+  bool longest_in_a_face(HalfedgeHandle h, double len2) const {
+    if (mesh_.is_boundary(h)) return false;
+    const HalfedgeHandle n = mesh_.next_halfedge_handle(h);
+    const Vec3& c = point(mesh_.to_vertex_handle(n));
+    return (c - point(mesh_.to_vertex_handle(h))).sqrnorm() <= len2 &&
+           (c - point(mesh_.from_vertex_handle(h))).sqrnorm() <= len2;
+  }
   // Longest edge first (as CGAL): bisecting the longest edge of a face keeps
   // its angles bounded (Rivara), while splitting a long edge down to L in one
   // go leaves fans of slivers towards the opposite corner, which collapses
   // and flips cannot all undo (homer at L/2: 7000 obtuse faces, some flat).
-  // In rounds: each round halves every edge still over 4/3 L once. Splitting
-  // one long edge all the way down at once leaves a fan of slivers towards
-  // its opposite corners, which collapses and flips cannot all undo (homer at
-  // L/2: flat faces); rounds bisect faces about evenly, like longest-edge
-  // bisection, at no queue cost.
+  // In rounds, without a queue: each round halves once every edge over 4/3 L
+  // that is the longest of one of its faces. Halving every long edge each
+  // round also bisected the medians the round before had made, and left
+  // twice the vertices the target needs (spot at 10x and 40x its faces;
+  // the collapses then took a third of the call).
   void split_long_edges() {
     for (bool again = true; again;) {
       again = false;
@@ -370,8 +378,13 @@ class Remesher {
         const HalfedgeHandle h = mesh_.halfedge_handle(e, 0);
         const VertexHandle a = mesh_.from_vertex_handle(h);
         const Vec3 pa = point(a), pb = point(mesh_.to_vertex_handle(h));
-        if ((pb - pa).sqrnorm() <= hi2_) continue;
+        const double len2 = (pb - pa).sqrnorm();
+        if (len2 <= hi2_) continue;
         again = true;
+        if (!longest_in_a_face(h, len2) &&
+            !longest_in_a_face(mesh_.opposite_halfedge_handle(h), len2)) {
+          continue;  // a longer edge of both its faces goes first
+        }
         const int32_t c = curve(e);
         const Vec3 mid = 0.5 * (pa + pb);
         const VertexHandle v = mesh_.add_vertex(mid);
