@@ -348,11 +348,15 @@ TEST(IsotropicRemeshing, DegenerateInputFacesAreRemoved) {
   ASSERT_EQ(measure_quality(in).degenerate_faces, 1u);
   ASSERT_EQ(measure_quality(in).non_manifold_edges, 0u);
 
-  const TriangleMesh out = remesh_isotropic(in, {.target_edge_length = 0.3});
-  const MeshQuality q = measure_quality(out);
-  SCOPED_TRACE(testing::Message() << q);
-  expect_valid_output(in, out, q);
-  EXPECT_NEAR(q.area, 1.0, 1e-12);
+  // 0.02: far finer than the input, so the collinear face is first
+  // subdivided into n^2 collinear faces, which must all go too.
+  for (const double L : {0.3, 0.02}) {
+    const TriangleMesh out = remesh_isotropic(in, {.target_edge_length = L});
+    const MeshQuality q = measure_quality(out);
+    SCOPED_TRACE(testing::Message() << "L = " << L << ": " << q);
+    expect_valid_output(in, out, q);
+    EXPECT_NEAR(q.area, 1.0, 1e-12);
+  }
 }
 
 TEST(IsotropicRemeshing, ComponentsStaySeparate) {

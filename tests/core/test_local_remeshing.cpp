@@ -231,6 +231,29 @@ TEST(LocalRemeshing, SphereMeetsTheBoundAtATargetLength) {
   EXPECT_LT(surface_distance(out, in).hausdorff, 0.01);
 }
 
+// Far finer than the input (12 faces to ~40k): the start is the input's
+// uniform subdivision, a regular grid of right triangles that the isotropic
+// passes do not all break up (5400 bad faces after them); the repairs must
+// still reach the bound, close to the cube and with its corners kept.
+TEST(LocalRemeshing, CubeOfTwelveFacesMeetsTheBoundFarBelowItsSize) {
+  const TriangleMesh in = test::cube(1);
+  LocalReport r;
+  const TriangleMesh out = remesh_local(in, {.target_edge_length = 0.02}, {}, &r);
+  EXPECT_EQ(count_outside(rounded_to_float(out)), 0u) << r;
+  EXPECT_TRUE(r.bound_met) << r;
+  expect_valid_topology(measure_quality(in), measure_quality(out));
+  EXPECT_GT(out.triangles.size(), 30000u);
+  // Repairs may rewrite a face across a crease within their tolerance (face
+  // centroids within L/4 of the input): 0.22 L here.
+  EXPECT_LT(surface_distance(out, in).hausdorff, 0.3 * 0.02);
+  for (int i = 0; i < 8; ++i) {
+    const Vec3 corner(i & 1, (i >> 1) & 1, (i >> 2) & 1);
+    EXPECT_TRUE(std::any_of(out.positions.begin(), out.positions.end(), [&](const Vec3& p) {
+      return (p - corner).sqrnorm() == 0;
+    })) << corner;
+  }
+}
+
 TEST(LocalRemeshing, ProgressIsReportedAndCanCancel) {
   const TriangleMesh in = icosphere(3);
   std::vector<std::string> stages;
