@@ -169,6 +169,7 @@ TriangleMesh run_guaranteed(const TriangleMesh& input, const RemeshOptions& opti
     st["feature_edges"] = static_cast<double>(r.feature_edges);
     st["feature_corners"] = static_cast<double>(r.feature_corners);
     st["feature_vertices"] = static_cast<double>(r.feature_vertices);
+    st["missed_pulls"] = static_cast<double>(r.missed_pulls);
     st["feature_mean_distance"] = r.feature_mean_distance;
     st["flips"] = static_cast<double>(r.flips);
     st["fit_moves"] = static_cast<double>(r.fit.moves);

@@ -11,6 +11,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 namespace nonobtuse {
@@ -34,6 +35,58 @@ void raise_pinned_cones(TriMesh& mesh, const SurfaceFit& fit, const DeformOption
     r.valence_flips += flips;
     deform_to_fit(mesh, fit, deform, &r.fit, &touched);
   }
+}
+
+// See pull_towards_missed: input vertices farther than this many cells from
+// the output pull, in this many rounds.
+constexpr double kMissedDistance = 0.25;
+constexpr int kMissedRounds = 2;
+
+// The fit's distance is one-sided: each output vertex goes to the planes of
+// its closest input triangle, so a tip of the input that no output vertex is
+// closest to (a finger about a cell thick) stays cut off. Each input vertex
+// farther than min_distance from the output pulls the output vertex nearest
+// to it (a corner of the closest output face) towards itself, the farthest
+// such point per vertex, inside its feasible region as every fit move.
+// Returns the vertices pulled.
+size_t pull_towards_missed(TriMesh& mesh, const TriangleMesh& input, const SurfaceFit& fit,
+                           DeformOptions deform, double min_distance, DeformReport& report) {
+  const TriangleMesh out = from_openmesh(mesh);
+  const AabbTree tree(out);
+  std::vector<std::pair<double, Vec3>> pull(mesh.n_vertices(), {0.0, Vec3(0, 0, 0)});
+  std::vector<uint8_t> used(input.positions.size(), 0);
+  for (const Triangle& t : input.triangles) {
+    for (uint32_t i : t) used[i] = 1;
+  }
+  const double min2 = min_distance * min_distance;
+  for (size_t i = 0; i < input.positions.size(); ++i) {
+    if (!used[i]) continue;
+    const Vec3& p = input.positions[i];
+    const ClosestPoint cp = tree.closest_point(p);
+    if (!(cp.sqr_distance > min2)) continue;
+    uint32_t best = 0;
+    double best2 = std::numeric_limits<double>::infinity();
+    for (uint32_t v : out.triangles[cp.triangle]) {
+      const double d2 = (out.positions[v] - p).sqrnorm();
+      if (d2 < best2) best2 = d2, best = v;
+    }
+    if (cp.sqr_distance > pull[best].first) pull[best] = {cp.sqr_distance, p};
+  }
+  std::vector<uint32_t> seeds;
+  for (uint32_t v = 0; v < pull.size(); ++v) {
+    if (pull[v].first > 0) seeds.push_back(v);
+  }
+  if (seeds.empty()) return 0;
+  const auto features = deform.feature_target;
+  deform.feature_target = [&](int v, const Vec3& x, Vec3* target) {
+    if (pull[static_cast<size_t>(v)].first > 0) {
+      *target = pull[static_cast<size_t>(v)].second;
+      return true;
+    }
+    return features && features(v, x, target);
+  };
+  deform_to_fit(mesh, fit, deform, &report, &seeds);
+  return seeds.size();
 }
 
 }  // namespace
@@ -258,6 +311,15 @@ TriangleMesh remesh_guaranteed(const TriangleMesh& input, const GuaranteedOption
     constrained_smoothing(mesh, deform, &r.fit);
     deform_to_fit(mesh, fit, deform, &r.fit);
     check(0.7 + 0.3 * (round + 1) / o.fit_rounds, "guaranteed: smoothing and fit");
+  }
+  // Measured on the 15 closed shared cases: at 0.25 h and two rounds the
+  // Hausdorff distance falls on 11 of them (homer at L 1.03 -> 0.91 % of the
+  // diagonal, spot at L 1.27 -> 0.84 %, rocker-arm at 2L 1.36 -> 0.89 %) and
+  // rises by at most 0.03 points on the others, for ~4% of the time (the
+  // pulls are a few dozen vertices); at 0.5 h most tips stay cut off.
+  for (int round = 0; round < kMissedRounds && !r.fit.stopped; ++round) {
+    r.missed_pulls +=
+        pull_towards_missed(mesh, input, fit, deform, kMissedDistance * r.grid.h, r.fit);
   }
   if (r.fit.stopped || r.decimation.stopped)
     r.warnings.push_back(

@@ -51,6 +51,7 @@ struct GuaranteedReport {
   double feature_mean_distance = 0;  // from a matched vertex to its curve or corner, at the end
   size_t flips = 0;                  // edge flips towards the input
   size_t valence_flips = 0;          // flips that freed pinned low-valence vertices
+  size_t missed_pulls = 0;           // output vertices pulled towards input points left far off
   double seconds_grid = 0, seconds_fit = 0, seconds_decimate = 0;
   std::vector<std::string> warnings;
 };
