@@ -219,8 +219,16 @@ size_t valence_flips(TriMesh& mesh, const SurfaceFit& fit, const DeformOptions& 
     if (o.keep_going && (v.idx() & 1023) == 0 && !o.keep_going()) break;
     if (mesh.is_boundary(v) || mesh.valence(v) > 5) continue;
     const Vec3 x = mesh.point(v);
+    // A vertex with a target of its own (a feature curve or corner) is
+    // measured against it, not against the surface.
+    Vec3 target;
+    const bool targeted = o.feature_target && o.feature_target(v.idx(), x, &target);
     const ClosestPoint cp = tree.closest_point(x);
-    if (!(cp.sqr_distance > min_distance * min_distance)) continue;
+    const double start2 = targeted ? (x - target).sqrnorm() : cp.sqr_distance;
+    if (!(start2 > min_distance * min_distance)) continue;
+    auto distance2 = [&](const Vec3& y) {
+      return targeted ? (y - target).sqrnorm() : tree.closest_point(y).sqr_distance;
+    };
     ring.clear();
     points.clear();
     for (auto w : mesh.vv_range(v)) {
@@ -265,12 +273,12 @@ size_t valence_flips(TriMesh& mesh, const SurfaceFit& fit, const DeformOptions& 
       Vec3 centroid(0, 0, 0);
       for (const Vec3& p : new_points) centroid += p;
       centroid /= double(new_points.size());
-      const Vec3 onto = cp.point;
+      const Vec3 onto = targeted ? target : cp.point;
       for (const Vec3& y :
            {x, Vec3(0.5 * (x + onto)), onto, centroid, tree.closest_point(centroid).point}) {
         const Vec3 yr = round_to_float(y);
         if (!fan_ok(yr)) continue;
-        const double d = tree.closest_point(yr).sqr_distance;
+        const double d = distance2(yr);
         if (d < best_distance) {
           best_distance = d;
           best = e;

@@ -271,6 +271,10 @@ TriangleMesh remesh_guaranteed(const TriangleMesh& input, const GuaranteedOption
     };
     const std::vector<uint32_t> seeds = snapping.matched();
     deform_to_fit(mesh, fit, deform, &r.fit, &seeds);
+    // Matched vertices the bound holds back from their curve or corner (a
+    // cube's corner, where three straight feature lines meet) get the same
+    // flip-and-move as pinned cones, measured against their targets.
+    raise_pinned_cones(mesh, fit, deform, 0.1 * r.grid.h, r);
   }
   std::vector<uint32_t> flipped;
   r.flips = fit_flips(mesh, fit, deform, 3, &flipped);
@@ -312,11 +316,12 @@ TriangleMesh remesh_guaranteed(const TriangleMesh& input, const GuaranteedOption
     deform_to_fit(mesh, fit, deform, &r.fit);
     check(0.7 + 0.3 * (round + 1) / o.fit_rounds, "guaranteed: smoothing and fit");
   }
-  // Measured on the 15 closed shared cases: at 0.25 h and two rounds the
-  // Hausdorff distance falls on 11 of them (homer at L 1.03 -> 0.91 % of the
-  // diagonal, spot at L 1.27 -> 0.84 %, rocker-arm at 2L 1.36 -> 0.89 %) and
-  // rises by at most 0.03 points on the others, for ~4% of the time (the
-  // pulls are a few dozen vertices); at 0.5 h most tips stay cut off.
+  // Measured on the 15 closed shared cases (with the corner flips above):
+  // at 0.25 h and two rounds the Hausdorff distance falls on 10 of them
+  // (homer at L 1.03 -> 0.91 % of the diagonal, spot at L 1.27 -> 0.84 %,
+  // homer at 2L 2.41 -> 1.54 %) and rises on 3 by at most 0.05 points, for a
+  // few percent of the time (the pulls are a few dozen vertices); at 0.5 h
+  // most tips stay cut off.
   for (int round = 0; round < kMissedRounds && !r.fit.stopped; ++round) {
     r.missed_pulls +=
         pull_towards_missed(mesh, input, fit, deform, kMissedDistance * r.grid.h, r.fit);
