@@ -1,5 +1,7 @@
 #include "mesh/spatial_order.h"
 
+#include "geometry/morton.h"
+
 #include <algorithm>
 #include <cstdint>
 #include <utility>
@@ -12,17 +14,6 @@ using OpenMesh::EdgeHandle;
 using OpenMesh::FaceHandle;
 using OpenMesh::HalfedgeHandle;
 using OpenMesh::VertexHandle;
-
-// Spreads the low 21 bits of x to every third bit.
-uint64_t spread3(uint64_t x) {
-  x &= 0x1fffff;
-  x = (x | x << 32) & 0x1f00000000ffffULL;
-  x = (x | x << 16) & 0x1f0000ff0000ffULL;
-  x = (x | x << 8) & 0x100f00f00f00f00fULL;
-  x = (x | x << 4) & 0x10c30c30c30c30c3ULL;
-  x = (x | x << 2) & 0x1249249249249249ULL;
-  return x;
-}
 
 // The order of indices 0..n-1 by key (of `bits` bits), ties by index: LSD
 // radix sort in 12-bit digits, a few times faster than std::sort here.
@@ -144,8 +135,8 @@ void reorder_spatially(TriMesh& mesh) {
   std::vector<uint64_t> codes(nv);
   for (size_t i = 0; i < nv; ++i) {
     const Vec3 q = (mesh.point(VertexHandle(static_cast<int>(i))) - lo) * scale;
-    codes[i] =
-        spread3(uint64_t(q[0])) | spread3(uint64_t(q[1])) << 1 | spread3(uint64_t(q[2])) << 2;
+    codes[i] = spread_bits_21(uint64_t(q[0])) | spread_bits_21(uint64_t(q[1])) << 1 |
+               spread_bits_21(uint64_t(q[2])) << 2;
   }
   const std::vector<int> v_order = radix_sorted(codes, 3 * bits);
   const std::vector<int> new_v = inverse(v_order);

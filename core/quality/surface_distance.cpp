@@ -5,6 +5,9 @@
 // after Ericson, Real-Time Collision Detection, 5.1.5).
 #include "quality/surface_distance.h"
 
+#include "geometry/morton.h"
+#include "mesh/vertex_faces.h"
+
 #include <algorithm>
 #include <cassert>
 #include <cmath>
@@ -43,16 +46,6 @@ uint64_t splitmix64(uint64_t& state) {
 
 double uniform01(uint64_t& state) {
   return static_cast<double>(splitmix64(state) >> 11) * 0x1.0p-53;
-}
-
-uint64_t spread_bits_21(uint64_t x) {
-  x &= 0x1fffff;
-  x = (x | x << 32) & 0x1f00000000ffffull;
-  x = (x | x << 16) & 0x1f0000ff0000ffull;
-  x = (x | x << 8) & 0x100f00f00f00f00full;
-  x = (x | x << 4) & 0x10c30c30c30c30c3ull;
-  x = (x | x << 2) & 0x1249249249249249ull;
-  return x;
 }
 
 struct SideStats {
@@ -166,18 +159,9 @@ SideStats measure_side(const TriangleMesh& from, const TriangleMesh& to, const A
   for (size_t i = 0; i < nf; ++i) rank[keyed[i].second] = static_cast<uint32_t>(i);
 
   // Faces around each vertex (CSR), to find each edge's faces without hashing.
-  std::vector<uint32_t> first(nv + 1, 0);
-  for (const Triangle& t : tris) {
-    for (uint32_t v : t) ++first[v + 1];
-  }
-  for (size_t v = 0; v < nv; ++v) first[v + 1] += first[v];
-  std::vector<uint32_t> incident(first[nv]);
-  {
-    std::vector<uint32_t> fill(first.begin(), first.end() - 1);
-    for (size_t f = 0; f < nf; ++f) {
-      for (uint32_t v : tris[f]) incident[fill[v]++] = static_cast<uint32_t>(f);
-    }
-  }
+  const VertexFaces around = vertex_faces(from);
+  const std::vector<uint32_t>& first = around.first;
+  const std::vector<uint32_t>& incident = around.faces;
   auto contains = [&](uint32_t f, uint32_t v) {
     return tris[f][0] == v || tris[f][1] == v || tris[f][2] == v;
   };

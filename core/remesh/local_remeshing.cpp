@@ -26,6 +26,7 @@
 #include "geometry/aabb_tree.h"
 #include "io/input_error.h"
 #include "mesh/openmesh_convert.h"
+#include "mesh/vertex_faces.h"
 #include "remesh/feature_detection.h"
 
 #include <algorithm>
@@ -164,7 +165,7 @@ class InputOrientation {
       : input_(input), surface_(surface), radius2_(radius * radius) {}
 
   Vec3 normal_near(const Vec3& p) {
-    if (first_.empty()) build();
+    if (around_.first.empty()) build();
     const uint32_t t = surface_.closest_point(p).triangle;
     if (!known_[t]) {
       normal_[t] = smoothed(t);
@@ -175,21 +176,11 @@ class InputOrientation {
 
  private:
   void build() {
-    const size_t nv = input_.positions.size(), nf = input_.triangles.size();
-    first_.assign(nv + 1, 0);
-    for (const Triangle& t : input_.triangles) {
-      for (uint32_t v : t) ++first_[v + 1];
-    }
-    for (size_t v = 0; v < nv; ++v) first_[v + 1] += first_[v];
-    faces_.resize(first_[nv]);
-    std::vector<uint32_t> fill(first_.begin(), first_.end() - 1);
-    for (size_t f = 0; f < nf; ++f) {
-      for (uint32_t v : input_.triangles[f]) faces_[fill[v]++] = static_cast<uint32_t>(f);
-    }
-    normal_.assign(nf, Vec3(0, 0, 0));
-    known_.assign(nf, 0);
-    face_seen_.assign(nf, 0);
-    vertex_seen_.assign(nv, 0);
+    around_ = vertex_faces(input_);
+    normal_.assign(input_.triangles.size(), Vec3(0, 0, 0));
+    known_.assign(input_.triangles.size(), 0);
+    face_seen_.assign(input_.triangles.size(), 0);
+    vertex_seen_.assign(input_.positions.size(), 0);
   }
 
   Vec3 smoothed(uint32_t t) {
@@ -203,8 +194,8 @@ class InputOrientation {
     double total = 0;
     for (size_t i = 0; i < queue_.size(); ++i) {
       const uint32_t v = queue_[i];
-      for (uint32_t k = first_[v]; k < first_[v + 1]; ++k) {
-        const uint32_t f = faces_[k];
+      for (uint32_t k = around_.first[v]; k < around_.first[v + 1]; ++k) {
+        const uint32_t f = around_.faces[k];
         if (face_seen_[f] == stamp_) continue;
         face_seen_[f] = stamp_;
         const Triangle& g = input_.triangles[f];
@@ -228,7 +219,8 @@ class InputOrientation {
   const TriangleMesh& input_;
   const AabbTree& surface_;
   const double radius2_;
-  std::vector<uint32_t> first_, faces_, queue_;  // vertex -> faces (CSR); the BFS
+  VertexFaces around_;
+  std::vector<uint32_t> queue_;  // the BFS
   std::vector<Vec3> normal_;
   std::vector<uint8_t> known_;
   std::vector<uint32_t> face_seen_, vertex_seen_;

@@ -6,18 +6,10 @@
 namespace nonobtuse {
 
 SurfaceFit::SurfaceFit(const TriangleMesh& input, const AabbTree& tree, double falloff)
-    : input_(input), tree_(tree), falloff2_(falloff * falloff) {
-  const size_t n = input.positions.size();
-  first_face_.assign(n + 1, 0);
-  for (const Triangle& t : input.triangles)
-    for (uint32_t v : t) ++first_face_[v + 1];
-  for (size_t i = 0; i < n; ++i) first_face_[i + 1] += first_face_[i];
-  faces_.resize(first_face_[n]);
-  std::vector<uint32_t> fill(first_face_.begin(), first_face_.end() - 1);
+    : input_(input), tree_(tree), falloff2_(falloff * falloff), around_(vertex_faces(input)) {
   planes_.resize(input.triangles.size(), Eigen::Vector4d::Zero());
   for (uint32_t f = 0; f < input.triangles.size(); ++f) {
     const Triangle& t = input.triangles[f];
-    for (uint32_t v : t) faces_[fill[v]++] = f;
     const Vec3 &a = input.positions[t[0]], &b = input.positions[t[1]], &c = input.positions[t[2]];
     const Vec3 normal = (b - a) % (c - a);
     const double len = normal.norm();
@@ -37,7 +29,9 @@ Quadric SurfaceFit::quadric_near(const Vec3& x, ClosestPoint* closest) const {
   uint32_t near[96];
   int k = 0;
   for (uint32_t v : input_.triangles[cp.triangle]) {
-    for (uint32_t i = first_face_[v]; i < first_face_[v + 1] && k < 96; ++i) near[k++] = faces_[i];
+    for (uint32_t i = around_.first[v]; i < around_.first[v + 1] && k < 96; ++i) {
+      near[k++] = around_.faces[i];
+    }
   }
   std::sort(near, near + k);
   k = static_cast<int>(std::unique(near, near + k) - near);

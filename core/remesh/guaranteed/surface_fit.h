@@ -5,6 +5,7 @@
 
 #include "geometry/aabb_tree.h"
 #include "mesh/triangle_mesh.h"
+#include "mesh/vertex_faces.h"
 
 #include <Eigen/Core>
 
@@ -49,8 +50,7 @@ class SurfaceFit {
   const TriangleMesh& input_;
   const AabbTree& tree_;
   double falloff2_ = 0;
-  std::vector<uint32_t> first_face_;  // CSR: faces of vertex i are faces_[first_face_[i] .. [i+1])
-  std::vector<uint32_t> faces_;
+  VertexFaces around_;
   std::vector<Eigen::Vector4d> planes_;  // unit normal, offset; zero for a degenerate face
 };
 
