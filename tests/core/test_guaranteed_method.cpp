@@ -269,10 +269,10 @@ struct SharedCase {
 // Hausdorff, % of the bbox diagonal. Where the method meets issue 4's target
 // (1.25 x CGAL 5.5's isotropic_remeshing, 5 iterations, at the same L;
 // bench_remesh) the bound is that target. Elsewhere it is a regression guard
-// ~1.25x above what the method reaches today, NOT the target (homer 0.91 at
-// L and 0.29 at L/2, spot 0.75 at L/2, rocker-arm 1.14 at 2L): tips of parts
-// about a cell thick (homer's fingers, spot's tail) that the 30° bound keeps
-// from sharpening, and creases finer than a cell at 2L.
+// above what the method reaches today, NOT the target (homer 0.83 at L and
+// 0.31 at L/2, spot 0.75 at L/2): slits and gaps narrower than a cell
+// (homer's mouth and the gaps between his fingers, spot's mouth) that the
+// grid closes and the output then spans, beside the input.
 // The bunny is open: its capped holes are far from the input by design.
 std::vector<SharedCase> shared_cases() {
   return {
@@ -285,12 +285,12 @@ std::vector<SharedCase> shared_cases() {
       {"cheburashka", 0.5, 1.25 * 0.372},
       {"fandisk", 2, 1.25 * 1.904},
       {"homer", 2, 1.25 * 2.265},
+      {"rocker-arm", 2, 1.25 * 0.841},
       {"cheburashka", 2, 1.25 * 2.962},
       {"spot", 2, 1.25 * 1.972},
-      {"homer", 1, 1.15},
+      {"homer", 1, 1.0},
       {"homer", 0.5, 0.36},
       {"spot", 0.5, 0.95},
-      {"rocker-arm", 2, 1.45},
       {"stanford-bunny", 1, 4.6},
   };
 }

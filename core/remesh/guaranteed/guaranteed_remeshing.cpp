@@ -4,6 +4,7 @@
 #include "io/input_error.h"
 #include "mesh/openmesh_convert.h"
 #include "quality/mesh_quality.h"
+#include "remesh/guaranteed/apex_insertion.h"
 #include "remesh/guaranteed/feature_snapping.h"
 #include "remesh/guaranteed/surface_fit.h"
 #include "remesh/guaranteed/thin_parts.h"
@@ -42,26 +43,56 @@ void raise_pinned_cones(TriMesh& mesh, const SurfaceFit& fit, const DeformOption
 constexpr double kMissedDistance = 0.25;
 constexpr int kMissedRounds = 2;
 
+// Output vertices held towards input points the surface missed, and the
+// point each is held to: every later fit keeps pulling them there, or it
+// would let them settle back onto the planes of their closest triangles.
+class HeldVertices {
+ public:
+  void hold(uint32_t v, const Vec3& target, double sqr_distance) {
+    if (v >= held_.size()) held_.resize(size_t(v) + 1, {0.0, Vec3(0, 0, 0)});
+    if (sqr_distance > held_[v].first) held_[v] = {sqr_distance, target};
+  }
+  // `deform` pulling the held vertices, and the others as it did.
+  DeformOptions pulling(const DeformOptions& deform) const {
+    DeformOptions pull = deform;
+    pull.feature_target = [this, features = deform.feature_target](int v, const Vec3& x,
+                                                                   Vec3* target) {
+      if (size_t(v) < held_.size() && held_[size_t(v)].first > 0) {
+        *target = held_[size_t(v)].second;
+        return true;
+      }
+      return features && features(v, x, target);
+    };
+    return pull;
+  }
+
+ private:
+  std::vector<std::pair<double, Vec3>> held_;
+};
+
 // The fit's distance is one-sided: each output vertex goes to the planes of
 // its closest input triangle, so a tip of the input that no output vertex is
 // closest to (a finger about a cell thick) stays cut off. Each input vertex
-// farther than min_distance from the output pulls the output vertex nearest
+// farther than min_distance from the output holds the output vertex nearest
 // to it (a corner of the closest output face) towards itself, the farthest
 // such point per vertex, inside its feasible region as every fit move.
 // Returns the vertices pulled.
 size_t pull_towards_missed(TriMesh& mesh, const TriangleMesh& input, const SurfaceFit& fit,
-                           DeformOptions deform, double min_distance, DeformReport& report) {
+                           const DeformOptions& deform, double min_distance, HeldVertices& held,
+                           DeformReport& report) {
   const TriangleMesh out = from_openmesh(mesh);
   const AabbTree tree(out);
-  std::vector<std::pair<double, Vec3>> pull(mesh.n_vertices(), {0.0, Vec3(0, 0, 0)});
   std::vector<uint8_t> used(input.positions.size(), 0);
   for (const Triangle& t : input.triangles) {
     for (uint32_t i : t) used[i] = 1;
   }
   const double min2 = min_distance * min_distance;
+  std::vector<uint8_t> pulled(mesh.n_vertices(), 0);
+  std::vector<uint32_t> seeds;
   for (size_t i = 0; i < input.positions.size(); ++i) {
-    if (!used[i]) continue;
     const Vec3& p = input.positions[i];
+    // Nearly all points are near: the bounded test is far cheaper.
+    if (!used[i] || tree.any_within(p, min2)) continue;
     const ClosestPoint cp = tree.closest_point(p);
     if (!(cp.sqr_distance > min2)) continue;
     uint32_t best = 0;
@@ -70,22 +101,12 @@ size_t pull_towards_missed(TriMesh& mesh, const TriangleMesh& input, const Surfa
       const double d2 = (out.positions[v] - p).sqrnorm();
       if (d2 < best2) best2 = d2, best = v;
     }
-    if (cp.sqr_distance > pull[best].first) pull[best] = {cp.sqr_distance, p};
-  }
-  std::vector<uint32_t> seeds;
-  for (uint32_t v = 0; v < pull.size(); ++v) {
-    if (pull[v].first > 0) seeds.push_back(v);
+    held.hold(best, p, cp.sqr_distance);
+    if (!pulled[best]) seeds.push_back(best);
+    pulled[best] = 1;
   }
   if (seeds.empty()) return 0;
-  const auto features = deform.feature_target;
-  deform.feature_target = [&](int v, const Vec3& x, Vec3* target) {
-    if (pull[static_cast<size_t>(v)].first > 0) {
-      *target = pull[static_cast<size_t>(v)].second;
-      return true;
-    }
-    return features && features(v, x, target);
-  };
-  deform_to_fit(mesh, fit, deform, &report, &seeds);
+  deform_to_fit(mesh, fit, held.pulling(deform), &report, &seeds);
   return seeds.size();
 }
 
@@ -321,10 +342,30 @@ TriangleMesh remesh_guaranteed(const TriangleMesh& input, const GuaranteedOption
   // (homer at L 1.03 -> 0.91 % of the diagonal, spot at L 1.27 -> 0.84 %,
   // homer at 2L 2.41 -> 1.54 %) and rises on 3 by at most 0.05 points, for a
   // few percent of the time (the pulls are a few dozen vertices); at 0.5 h
-  // most tips stay cut off.
+  // most tips stay cut off. Held (every later fit pulls them too), homer at
+  // 2L falls further to 1.41 % and cheburashka at 2L 2.42 -> 2.24 %.
+  HeldVertices held;
   for (int round = 0; round < kMissedRounds && !r.fit.stopped; ++round) {
     r.missed_pulls +=
-        pull_towards_missed(mesh, input, fit, deform, kMissedDistance * r.grid.h, r.fit);
+        pull_towards_missed(mesh, input, fit, deform, kMissedDistance * r.grid.h, held, r.fit);
+  }
+  // Misses the moves could not close get a vertex of their own, held to
+  // its point as the pulled ones. Measured on the 15 closed shared cases,
+  // with the held pulls: rocker-arm at 2L 1.15 -> 0.80 %, homer at L
+  // 0.88 -> 0.83 %, spot at L 0.72 -> 0.71 %, unchanged on 10 (the misses
+  // left are mostly beside a face, where a raised vertex does not help).
+  for (int round = 0; round < kMissedRounds && !r.fit.stopped; ++round) {
+    const ApexOptions apex{.min_distance = kMissedDistance * r.grid.h, .bound = deform.bound};
+    ApexReport step;
+    std::vector<Vec3> targets;
+    const std::vector<uint32_t> added = insert_apexes(mesh, input, tree, apex, &step, &targets);
+    r.apexes.misses += step.misses;
+    r.apexes.face_splits += step.face_splits;
+    r.apexes.edge_splits += step.edge_splits;
+    r.apexes.infeasible += step.infeasible;
+    if (added.empty()) break;
+    for (size_t i = 0; i < added.size(); ++i) held.hold(added[i], targets[i], 1);
+    deform_to_fit(mesh, fit, held.pulling(deform), &r.fit, &added);
   }
   if (r.fit.stopped || r.decimation.stopped)
     r.warnings.push_back(

@@ -6,6 +6,7 @@
 #pragma once
 
 #include "mesh/triangle_mesh.h"
+#include "remesh/guaranteed/apex_insertion.h"
 #include "remesh/guaranteed/deform_to_fit.h"
 #include "remesh/guaranteed/inside_outside.h"
 #include "remesh/guaranteed/midpoint_cubes.h"
@@ -52,6 +53,7 @@ struct GuaranteedReport {
   size_t flips = 0;                  // edge flips towards the input
   size_t valence_flips = 0;          // flips that freed pinned low-valence vertices
   size_t missed_pulls = 0;           // output vertices pulled towards input points left far off
+  ApexReport apexes;                 // vertices inserted where the pulls left misses
   double seconds_grid = 0, seconds_fit = 0, seconds_decimate = 0;
   std::vector<std::string> warnings;
 };

@@ -1,0 +1,53 @@
+// Where the fitted surface still misses the input by a large fraction of an
+// edge (a finger tip the grid cut off, the face of a fragment spanning air),
+// no move of the existing vertices gets there inside the bound: the miss
+// needs a vertex of its own. A new vertex over a face (1-to-3) or an edge
+// (2-to-4) may not lie flat, its angles would be 120° or 180° around it, but
+// raised (or sunk) by about 0.4 of the face's size it is a cone whose fan
+// is inside [θmin, 90°]: a tip or a dent towards the missed point.
+#pragma once
+
+#include "geometry/aabb_tree.h"
+#include "mesh/openmesh_convert.h"
+#include "mesh/triangle_mesh.h"
+#include "remesh/guaranteed/ring_check.h"
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+namespace nonobtuse {
+
+struct ApexOptions {
+  double min_distance = 0;  // misses farther than this (mesh units) get a vertex, > 0
+  // The new vertex goes this far along the way from the face (or edge) to
+  // the missed point at most, and is tried down to the smallest; nearer to
+  // the face the fan cannot be inside the bound anyway.
+  double max_fraction = 1.3, min_fraction = 0.3;
+  // A new triangle's normal may turn by at most this much from the face it
+  // replaces; default 75° (a tent of 0.4 x the face's size leans by ~55°).
+  double max_normal_turn_deg = 89;
+  RingCheckOptions bound = {};  // θmin, θmax, margin
+};
+
+struct ApexReport {
+  size_t misses = 0;       // faces with a miss farther than the distance
+  size_t face_splits = 0;  // 1-to-3 insertions made
+  size_t edge_splits = 0;  // 2-to-4 insertions made
+  size_t infeasible = 0;   // misses where no insertion kept the bound
+};
+
+// One round over the misses of `mesh` against `input`, both ways: input
+// vertices far from the mesh (tips it cuts off) and face centroids far from
+// the input (faces across air). Each face takes its farthest miss, farthest
+// first, and no face changes twice in a round. `input_tree` is built over
+// `input`. Returns the new vertices;
+// `targets[i]` (if given) receives the missed point of the i-th, for the
+// refit to pull it on. \pre every triangle of `mesh` within the bound; so
+// is every triangle after.
+std::vector<uint32_t> insert_apexes(TriMesh& mesh, const TriangleMesh& input,
+                                    const AabbTree& input_tree, const ApexOptions& options,
+                                    ApexReport* report = nullptr,
+                                    std::vector<Vec3>* targets = nullptr);
+
+}  // namespace nonobtuse
