@@ -116,6 +116,19 @@ bool is_below_min(double min_deg, double min_angle_deg) {
   return min_deg < min_angle_deg - kAngleToleranceDeg;
 }
 
+size_t count_components(const TriangleMesh& mesh) {
+  DisjointSets sets(mesh.positions.size());
+  std::vector<uint8_t> referenced(mesh.positions.size(), 0);
+  for (const Triangle& t : mesh.triangles) {
+    referenced[t[0]] = referenced[t[1]] = referenced[t[2]] = 1;
+    sets.unite(t[0], t[1]);
+    sets.unite(t[0], t[2]);
+  }
+  size_t n = 0;
+  for (size_t v = 0; v < referenced.size(); ++v) n += referenced[v] && sets.is_root(uint32_t(v));
+  return n;
+}
+
 MeshQuality measure_quality(const TriangleMesh& mesh, const QualityOptions& options) {
   MeshQuality q;
   q.min_angle_bound_deg = options.min_angle_deg;

@@ -88,6 +88,10 @@ struct MeshQuality {
 // \pre every triangle index < mesh.positions.size() (asserted).
 MeshQuality measure_quality(const TriangleMesh& mesh, const QualityOptions& options = {});
 
+// MeshQuality::components alone (faces joined through shared vertices), for
+// callers that need nothing else: O(F) with one word per vertex.
+size_t count_components(const TriangleMesh& mesh);
+
 // Indices of the faces outside [θmin, θmax] (is_obtuse or is_below_min), ascending.
 std::vector<uint32_t> faces_outside_bound(const TriangleMesh& mesh,
                                           const QualityOptions& options = {});

@@ -170,6 +170,8 @@ TriangleMesh run_guaranteed(const TriangleMesh& input, const RemeshOptions& opti
     st["feature_corners"] = static_cast<double>(r.feature_corners);
     st["feature_vertices"] = static_cast<double>(r.feature_vertices);
     st["missed_pulls"] = static_cast<double>(r.missed_pulls);
+    st["grid_pieces_joined"] = static_cast<double>(r.components.joined);
+    st["grid_voids_opened"] = static_cast<double>(r.components.opened);
     st["apex_face_splits"] = static_cast<double>(r.apexes.face_splits);
     st["apex_edge_splits"] = static_cast<double>(r.apexes.edge_splits);
     st["apex_infeasible"] = static_cast<double>(r.apexes.infeasible);

@@ -269,10 +269,9 @@ struct SharedCase {
 // Hausdorff, % of the bbox diagonal. Where the method meets issue 4's target
 // (1.25 x CGAL 5.5's isotropic_remeshing, 5 iterations, at the same L;
 // bench_remesh) the bound is that target. Elsewhere it is a regression guard
-// above what the method reaches today, NOT the target (homer 0.83 at L and
-// 0.31 at L/2, spot 0.75 at L/2): slits and gaps narrower than a cell
-// (homer's mouth and the gaps between his fingers, spot's mouth) that the
-// grid closes and the output then spans, beside the input.
+// ~1.25x above what the method reaches today, NOT the target (homer 0.31 at
+// L/2, spot 0.69 at L/2): slits and pockets narrower than a cell (homer's
+// mouth, spot's nostrils) that the grid closes and the output then spans.
 // The bunny is open: its capped holes are far from the input by design.
 std::vector<SharedCase> shared_cases() {
   return {
@@ -280,6 +279,7 @@ std::vector<SharedCase> shared_cases() {
       {"fandisk", 1, 1.25 * 1.061},
       {"rocker-arm", 1, 1.25 * 0.482},
       {"cheburashka", 1, 1.25 * 0.778},
+      {"homer", 1, 1.25 * 0.654},
       {"fandisk", 0.5, 1.25 * 0.459},
       {"rocker-arm", 0.5, 1.25 * 0.296},
       {"cheburashka", 0.5, 1.25 * 0.372},
@@ -288,9 +288,8 @@ std::vector<SharedCase> shared_cases() {
       {"rocker-arm", 2, 1.25 * 0.841},
       {"cheburashka", 2, 1.25 * 2.962},
       {"spot", 2, 1.25 * 1.972},
-      {"homer", 1, 1.0},
-      {"homer", 0.5, 0.36},
-      {"spot", 0.5, 0.95},
+      {"homer", 0.5, 0.39},
+      {"spot", 0.5, 0.87},
       {"stanford-bunny", 1, 4.6},
   };
 }

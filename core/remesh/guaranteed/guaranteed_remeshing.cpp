@@ -6,6 +6,7 @@
 #include "quality/mesh_quality.h"
 #include "remesh/guaranteed/apex_insertion.h"
 #include "remesh/guaranteed/feature_snapping.h"
+#include "remesh/guaranteed/grid_components.h"
 #include "remesh/guaranteed/surface_fit.h"
 #include "remesh/guaranteed/thin_parts.h"
 #include "remesh/isotropic_remeshing.h"
@@ -233,6 +234,18 @@ TriangleMesh remesh_guaranteed(const TriangleMesh& input, const GuaranteedOption
     r.cubes = cubes;
     r.grid.inside_samples = grid.count_inside();
   }
+  // Pieces and voids the input does not have, joined or opened (measured on
+  // the 15 closed shared cases: homer at L 0.83 -> 0.67 % of the diagonal,
+  // its three floating finger tips joined; cheburashka at L/2 0.40 -> 0.28 %,
+  // spot at L/2 0.75 -> 0.69 %; the other 12 unchanged, with no extra piece).
+  const AabbTree tree(input);
+  // Labelling the grid costs a word per sample: only when the surface shows
+  // more components than the input has.
+  if (!r.cubes.truncated && !initial.empty() && count_components(initial) > in_q.components &&
+      repair_grid_components(grid, tree, in_q.components, {}, &r.components) > 0) {
+    initial = extract_midpoint_surface(grid, cubes_options, &r.cubes);
+    r.grid.inside_samples = grid.count_inside();
+  }
   r.seconds_grid = seconds_since(t);
   r.warnings.insert(r.warnings.end(), r.grid.warnings.begin(), r.grid.warnings.end());
   if (r.grid.inside_samples == 0) {
@@ -266,7 +279,6 @@ TriangleMesh remesh_guaranteed(const TriangleMesh& input, const GuaranteedOption
   t = Clock::now();
   TriMesh mesh = to_openmesh(initial);
   initial = {};
-  const AabbTree tree(input);
   // Planes around the closest input triangle count within about a third of
   // a cell: the fit follows coarse, curved facets instead of their mean.
   const SurfaceFit fit(input, tree, 0.35 * r.grid.h);

@@ -8,6 +8,7 @@
 #include "mesh/triangle_mesh.h"
 #include "remesh/guaranteed/apex_insertion.h"
 #include "remesh/guaranteed/deform_to_fit.h"
+#include "remesh/guaranteed/grid_components.h"
 #include "remesh/guaranteed/inside_outside.h"
 #include "remesh/guaranteed/midpoint_cubes.h"
 #include "remesh/guaranteed/nonobtuse_decimation.h"
@@ -44,7 +45,8 @@ struct GuaranteedOptions {
 struct GuaranteedReport {
   InsideOutsideReport grid;
   MidpointCubesReport cubes;
-  ThinPartReport thin_parts;  // of the grid that was used
+  ThinPartReport thin_parts;       // of the grid that was used
+  GridComponentReport components;  // pieces joined and voids opened on it
   DeformReport fit;
   DecimationReport decimation;
   size_t feature_edges = 0, feature_corners = 0;  // of the input

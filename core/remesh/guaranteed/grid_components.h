@@ -1,0 +1,41 @@
+// Parts about a cell thick fall apart on the grid in two ways the input does
+// not have: a finger sampled inside only at its tip becomes a floating
+// piece (an inside component of its own), and a pocket whose mouth is
+// narrower than a cell (a nostril, a mouth under a lip) becomes a sealed
+// void (an outside component cut off from the exterior). Either is a
+// surface component the input does not have, spanning air or cutting off
+// what lies beyond, and no vertex move can undo it. Each extra piece is
+// joined to the body through the outside samples nearest the input, each
+// extra void opened to the exterior through the inside samples nearest it:
+// the shortest such chain of a few samples.
+#pragma once
+
+#include "geometry/aabb_tree.h"
+#include "remesh/guaranteed/voxel_grid.h"
+
+#include <cstddef>
+
+namespace nonobtuse {
+
+struct GridComponentOptions {
+  int max_chain = 3;  // samples flipped per join or opening at most, >= 1; default 3
+};
+
+struct GridComponentReport {
+  size_t pieces = 0;      // inside components (6-connected)
+  size_t voids = 0;       // outside components cut off from the exterior (18-connected)
+  size_t joined = 0;      // pieces joined to another
+  size_t opened = 0;      // voids opened to the exterior
+  size_t unresolved = 0;  // extra components with no chain short enough
+  size_t flipped_samples = 0;
+};
+
+// Joins or opens, smallest first, the components of `grid` beyond the
+// `input_components` of the input (a closed surface with that many
+// components, `input_tree` built over it; the largest piece always stays).
+// Returns the samples flipped; 0 leaves the grid unchanged.
+size_t repair_grid_components(VoxelGrid& grid, const AabbTree& input_tree, size_t input_components,
+                              const GridComponentOptions& options = {},
+                              GridComponentReport* report = nullptr);
+
+}  // namespace nonobtuse
