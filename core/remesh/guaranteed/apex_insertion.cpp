@@ -97,6 +97,26 @@ bool place(const Fan& fan, const Vec3& base, const Vec3& target, const ApexOptio
   return false;
 }
 
+// A face across a slit or a pocket narrower than a cell has its closest
+// input point beside it, on a lip, where no vertex raised off the face can
+// go; the input below it (the slit's floor) can be reached by a dent. When
+// the closest point lies within 30° of the face's plane, the target is the
+// first point along the normal, either way, within a tenth of the miss of
+// the input (steps of a tenth of the miss, up to 3 misses away), if any.
+constexpr double kSideways = 0.5;  // sin 30°
+
+Vec3 input_along_normal(const AabbTree& tree, const Vec3& centroid, const Vec3& normal,
+                        double sqr_miss, const Vec3& fallback) {
+  const double step = 0.1 * std::sqrt(sqr_miss);
+  for (int k = 1; k <= 30; ++k) {
+    for (double side : {-1.0, 1.0}) {
+      const ClosestPoint cp = tree.closest_point(centroid + side * k * step * normal);
+      if (cp.sqr_distance < 0.01 * sqr_miss) return cp.point;
+    }
+  }
+  return fallback;
+}
+
 }  // namespace
 
 std::vector<uint32_t> insert_apexes(TriMesh& mesh, const TriangleMesh& input,
@@ -143,8 +163,14 @@ std::vector<uint32_t> insert_apexes(TriMesh& mesh, const TriangleMesh& input,
     const Vec3 centroid = (out.positions[t[0]] + out.positions[t[1]] + out.positions[t[2]]) / 3.0;
     if (input_tree.any_within(centroid, min2)) continue;
     const ClosestPoint cp = input_tree.closest_point(centroid);
+    Vec3 target = cp.point;
+    const Vec3 normal =
+        ((out.positions[t[1]] - out.positions[t[0]]) % (out.positions[t[2]] - out.positions[t[0]]))
+            .normalized();
+    if (std::abs((cp.point - centroid) | normal) < kSideways * std::sqrt(cp.sqr_distance))
+      target = input_along_normal(input_tree, centroid, normal, cp.sqr_distance, target);
     if (cp.sqr_distance > min2 && cp.sqr_distance > miss[f].sqr_distance)
-      miss[f] = {cp.sqr_distance, cp.point};
+      miss[f] = {cp.sqr_distance, target};
   }
   std::vector<uint32_t> order;
   for (uint32_t f = 0; f < miss.size(); ++f) {

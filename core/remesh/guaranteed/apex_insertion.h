@@ -4,7 +4,9 @@
 // needs a vertex of its own. A new vertex over a face (1-to-3) or an edge
 // (2-to-4) may not lie flat, its angles would be 120° or 180° around it, but
 // raised (or sunk) by about 0.4 of the face's size it is a cone whose fan
-// is inside [θmin, 90°]: a tip or a dent towards the missed point.
+// is inside [θmin, 90°]: a tip or a dent towards the missed point. A face
+// whose closest input point lies beside it (across a slit narrower than a
+// cell) is dented towards the input along its normal instead.
 #pragma once
 
 #include "geometry/aabb_tree.h"

@@ -364,8 +364,10 @@ TriangleMesh remesh_guaranteed(const TriangleMesh& input, const GuaranteedOption
   // Misses the moves could not close get a vertex of their own, held to
   // its point as the pulled ones. Measured on the 15 closed shared cases,
   // with the held pulls: rocker-arm at 2L 1.15 -> 0.80 %, homer at L
-  // 0.88 -> 0.83 %, spot at L 0.72 -> 0.71 %, unchanged on 10 (the misses
-  // left are mostly beside a face, where a raised vertex does not help).
+  // 0.88 -> 0.83 %, spot at L 0.72 -> 0.71 %, unchanged on 10. Dents along
+  // the normal for faces whose miss lies beside them then took fandisk at
+  // L/2 0.33 -> 0.29 %, spot at L/2 0.69 -> 0.65 %, homer at L/2 0.31 ->
+  // 0.29 %, none worse.
   for (int round = 0; round < kMissedRounds && !r.fit.stopped; ++round) {
     const ApexOptions apex{.min_distance = kMissedDistance * r.grid.h, .bound = deform.bound};
     ApexReport step;
