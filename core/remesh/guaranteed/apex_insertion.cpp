@@ -77,11 +77,12 @@ Fan edge_fan(const TriMesh& mesh, HalfedgeHandle h) {
   return fan;
 }
 
-// The largest fraction of the way from `base` to `target` (in steps down to
-// the minimum) at which the fan is in bound, as a float32 point; false if none.
+// The fraction of the way from `base` to `target` nearest 1 (in steps, within
+// the options' range) at which the fan is in bound, as a float32 point;
+// false if none.
 bool place(const Fan& fan, const Vec3& base, const Vec3& target, const ApexOptions& o,
            double cos_turn, Vec3* x, double* fraction) {
-  // Nearest the missed point first: 1, then alternately below and beyond.
+  // 1 first, then alternately below and beyond.
   constexpr int kSteps = 8;
   const double step = (1 - o.min_fraction) / kSteps;
   for (int s = 0; s <= 2 * kSteps; ++s) {

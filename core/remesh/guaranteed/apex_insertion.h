@@ -22,12 +22,14 @@ namespace nonobtuse {
 
 struct ApexOptions {
   double min_distance = 0;  // misses farther than this (mesh units) get a vertex, > 0
-  // The new vertex goes this far along the way from the face (or edge) to
-  // the missed point at most, and is tried down to the smallest; nearer to
-  // the face the fan cannot be inside the bound anyway.
+  // Where the new vertex may go, as fractions of the way from the face (or
+  // edge) to the missed point: tried from 1 outwards, overshooting up to the
+  // largest (a low miss needs a higher cone than it), down to the smallest
+  // (nearer the face the fan cannot be in bound anyway); default 1.3, 0.3.
   double max_fraction = 1.3, min_fraction = 0.3;
   // A new triangle's normal may turn by at most this much from the face it
-  // replaces; default 75° (a tent of 0.4 x the face's size leans by ~55°).
+  // replaces; default 89°: only folds are refused (a tent of 0.4 x the
+  // face's size already leans by ~55°, and 75° refused useful ones).
   double max_normal_turn_deg = 89;
   RingCheckOptions bound = {};  // θmin, θmax, margin
 };
