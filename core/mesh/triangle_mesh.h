@@ -30,4 +30,11 @@ inline void append(TriangleMesh& to, const TriangleMesh& from) {
   }
 }
 
+// 1 for each vertex some triangle uses, 0 for the others.
+inline std::vector<uint8_t> referenced_vertices(const TriangleMesh& mesh) {
+  std::vector<uint8_t> used(mesh.positions.size(), 0);
+  for (const Triangle& t : mesh.triangles) used[t[0]] = used[t[1]] = used[t[2]] = 1;
+  return used;
+}
+
 }  // namespace nonobtuse

@@ -118,12 +118,11 @@ bool is_below_min(double min_deg, double min_angle_deg) {
 
 size_t count_components(const TriangleMesh& mesh) {
   DisjointSets sets(mesh.positions.size());
-  std::vector<uint8_t> referenced(mesh.positions.size(), 0);
   for (const Triangle& t : mesh.triangles) {
-    referenced[t[0]] = referenced[t[1]] = referenced[t[2]] = 1;
     sets.unite(t[0], t[1]);
     sets.unite(t[0], t[2]);
   }
+  const std::vector<uint8_t> referenced = referenced_vertices(mesh);
   size_t n = 0;
   for (size_t v = 0; v < referenced.size(); ++v) n += referenced[v] && sets.is_root(uint32_t(v));
   return n;
@@ -167,19 +166,13 @@ MeshQuality measure_quality(const TriangleMesh& mesh, const QualityOptions& opti
   }
   q.mean_min_angle_deg = sum_min_angle / static_cast<double>(nf);
 
-  std::vector<uint8_t> referenced(nv, 0);
-  DisjointSets vertex_sets(nv);
-  for (const Triangle& t : tris) {
-    referenced[t[0]] = referenced[t[1]] = referenced[t[2]] = 1;
-    vertex_sets.unite(t[0], t[1]);
-    vertex_sets.unite(t[0], t[2]);
-  }
+  const std::vector<uint8_t> referenced = referenced_vertices(mesh);
+  q.components = count_components(mesh);
   size_t n_referenced = 0;
   bool first = true;
   for (size_t v = 0; v < nv; ++v) {
     if (!referenced[v]) continue;
     ++n_referenced;
-    q.components += vertex_sets.is_root(static_cast<uint32_t>(v));
     if (first) {
       q.bbox_min = q.bbox_max = pos[v];
       first = false;

@@ -147,10 +147,7 @@ std::vector<uint32_t> insert_apexes(TriMesh& mesh, const TriangleMesh& input,
   const double min2 = o.min_distance * o.min_distance;
   std::vector<Miss> miss(faces.size());
   // Tips of the input the mesh cuts off.
-  std::vector<uint8_t> used(input.positions.size(), 0);
-  for (const Triangle& t : input.triangles) {
-    for (uint32_t i : t) used[i] = 1;
-  }
+  const std::vector<uint8_t> used = referenced_vertices(input);
   for (size_t i = 0; i < input.positions.size(); ++i) {
     // Nearly all points are near: the bounded test is far cheaper.
     if (!used[i] || tree.any_within(input.positions[i], min2)) continue;

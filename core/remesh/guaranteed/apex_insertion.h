@@ -39,6 +39,13 @@ struct ApexReport {
   size_t face_splits = 0;  // 1-to-3 insertions made
   size_t edge_splits = 0;  // 2-to-4 insertions made
   size_t infeasible = 0;   // misses where no insertion kept the bound
+  ApexReport& operator+=(const ApexReport& o) {
+    misses += o.misses;
+    face_splits += o.face_splits;
+    edge_splits += o.edge_splits;
+    infeasible += o.infeasible;
+    return *this;
+  }
 };
 
 // One round over the misses of `mesh` against `input`, both ways: input

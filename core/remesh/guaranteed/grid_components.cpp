@@ -135,16 +135,16 @@ std::vector<size_t> cheapest_chain(const VoxelGrid& g, const AabbTree& tree,
   std::priority_queue<Node, std::vector<Node>, std::greater<Node>> queue;
   std::unordered_map<size_t, std::pair<double, size_t>> best;  // cost, previous
   constexpr size_t kStart = SIZE_MAX;
-  for (size_t s : from) {
-    for_neighbours(g, s, edges, [&](size_t u) {
-      if (g.inside[u] != medium) return;
-      const double c = cost(u);
-      auto it = best.find(u);
-      if (it != best.end() && it->second.first <= c) return;
-      best[u] = {c, kStart};
-      queue.push({c, u, 1});
-    });
-  }
+  // Reaches u (a sample on the other side) from `previous` at this cost.
+  auto relax = [&](size_t u, double base, size_t previous, int length) {
+    if (g.inside[u] != medium) return;
+    const double c = base + cost(u);
+    auto it = best.find(u);
+    if (it != best.end() && it->second.first <= c) return;
+    best[u] = {c, previous};
+    queue.push({c, u, length});
+  };
+  for (size_t s : from) for_neighbours(g, s, edges, [&](size_t u) { relax(u, 0, kStart, 1); });
   while (!queue.empty()) {
     const Node n = queue.top();
     queue.pop();
@@ -157,14 +157,7 @@ std::vector<size_t> cheapest_chain(const VoxelGrid& g, const AabbTree& tree,
       return chain;
     }
     if (n.length >= max_chain) continue;
-    for_neighbours(g, n.sample, edges, [&](size_t u) {
-      if (g.inside[u] != medium) return;
-      const double c = n.cost + cost(u);
-      auto it = best.find(u);
-      if (it != best.end() && it->second.first <= c) return;
-      best[u] = {c, n.sample};
-      queue.push({c, u, n.length + 1});
-    });
+    for_neighbours(g, n.sample, edges, [&](size_t u) { relax(u, n.cost, n.sample, n.length + 1); });
   }
   return {};
 }

@@ -83,10 +83,7 @@ size_t pull_towards_missed(TriMesh& mesh, const TriangleMesh& input, const Surfa
                            DeformReport& report) {
   const TriangleMesh out = from_openmesh(mesh);
   const AabbTree tree(out);
-  std::vector<uint8_t> used(input.positions.size(), 0);
-  for (const Triangle& t : input.triangles) {
-    for (uint32_t i : t) used[i] = 1;
-  }
+  const std::vector<uint8_t> used = referenced_vertices(input);
   const double min2 = min_distance * min_distance;
   std::vector<uint8_t> pulled(mesh.n_vertices(), 0);
   std::vector<uint32_t> seeds;
@@ -373,10 +370,7 @@ TriangleMesh remesh_guaranteed(const TriangleMesh& input, const GuaranteedOption
     ApexReport step;
     std::vector<Vec3> targets;
     const std::vector<uint32_t> added = insert_apexes(mesh, input, tree, apex, &step, &targets);
-    r.apexes.misses += step.misses;
-    r.apexes.face_splits += step.face_splits;
-    r.apexes.edge_splits += step.edge_splits;
-    r.apexes.infeasible += step.infeasible;
+    r.apexes += step;
     if (added.empty()) break;
     for (size_t i = 0; i < added.size(); ++i) held.hold(added[i], targets[i], 1);
     deform_to_fit(mesh, fit, held.pulling(deform), &r.fit, &added);
