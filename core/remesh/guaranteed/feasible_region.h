@@ -38,6 +38,10 @@ struct FeasibleRegionOptions {
 // ring vertex at v.
 std::vector<HalfSpace> feasible_region(const Vec3& v, const std::vector<Vec3>& ring,
                                        const FeasibleRegionOptions& options = {});
+// Same, into `out` (cleared first): the fit builds one region per move and
+// reuses the buffer.
+void feasible_region(const Vec3& v, const std::vector<Vec3>& ring,
+                     const FeasibleRegionOptions& options, std::vector<HalfSpace>& out);
 
 // The step d minimising 0.5 d^T H d + g^T d with v + d inside v's feasible
 // region (relative to v, which is better conditioned far from the origin).

@@ -5,6 +5,7 @@
 // keeps every iterate feasible, which is what guarantees the angle bound.
 #include "remesh/guaranteed/qp3.h"
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 
 #include <algorithm>
@@ -22,9 +23,8 @@ namespace {
 // than LU of the 6x6 KKT matrix, which remains the fallback when the
 // complement is near singular (nearly dependent working constraints).
 Eigen::Matrix<double, 6, 1> equality_step(const Eigen::Matrix3d& H, const Eigen::Matrix3d& Hinv,
-                                          const Eigen::Vector3d& grad,
-                                          const std::vector<HalfSpace>& constraints,
-                                          const int* working, int k) {
+                                          const Eigen::Vector3d& grad, const HalfSpace* const* rows,
+                                          int k) {
   Eigen::Matrix<double, 6, 1> sol = Eigen::Matrix<double, 6, 1>::Zero();
   const Eigen::Vector3d q = Hinv * grad;
   if (k == 0) {
@@ -32,7 +32,7 @@ Eigen::Matrix<double, 6, 1> equality_step(const Eigen::Matrix3d& H, const Eigen:
     return sol;
   }
   Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
-  for (int r = 0; r < k; ++r) A.row(r) = constraints[working[r]].a.transpose();
+  for (int r = 0; r < k; ++r) A.row(r) = rows[r]->a.transpose();
   const Eigen::Matrix3d B = Hinv * A.transpose();
   Eigen::Matrix3d S = A * B;
   for (int r = k; r < 3; ++r) S(r, r) = 1;
@@ -50,7 +50,7 @@ Eigen::Matrix<double, 6, 1> equality_step(const Eigen::Matrix3d& H, const Eigen:
   b.head<3>() = -grad;
   for (int r = 0; r < 3; ++r) {
     if (r < k) {
-      const Eigen::Vector3d& a = constraints[working[r]].a;
+      const Eigen::Vector3d& a = rows[r]->a;
       K.block<1, 3>(3 + r, 0) = a.transpose();
       K.block<3, 1>(0, 3 + r) = a;
     } else {
@@ -70,21 +70,58 @@ Qp3Result solve_qp3(const Eigen::Matrix3d& H, const Eigen::Vector3d& g,
   const double scale_x = 1 + x0.norm();
   const double tol = options.tolerance;
   Eigen::Vector3d x = x0;
-  int working[3];
-  int k = 0;
-  std::vector<char> in_working(m, 0);
   Qp3Result result;
   const Eigen::Matrix3d Hinv = H.inverse();
+
+  // Every iterate is at least as good as x0, so all of them lie in the
+  // ellipsoid (x - x*)^T H (x - x*) <= c around the unconstrained minimiser
+  // x*, inside the ball of radius sqrt(c / lambda_min(H)) around it; a
+  // constraint the ball cannot reach never blocks a step. Most of a ring's
+  // constraints are far from a small step: the rest are kept (`kept`, as
+  // indices into `constraints`), with a margin for rounding.
+  const Eigen::Vector3d centre = -(Hinv * g);
+  const double c = std::max(0.0, (x0 - centre).dot(H * (x0 - centre)));
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen;
+  eigen.computeDirect(H, Eigen::EigenvaluesOnly);
+  const double lambda_min = eigen.eigenvalues()[0];
+  const double radius = lambda_min > 0 ? std::sqrt(c / lambda_min) : INFINITY;
+  const double reach = radius * (1 + 1e-6) + 1e-9 * (centre.norm() + scale_x);
+  constexpr int kInline = 128;
+  int kept_inline[kInline];
+  std::vector<int> kept_heap;
+  int* kept = kept_inline;
+  if (m > kInline) {
+    kept_heap.resize(size_t(m));
+    kept = kept_heap.data();
+  }
+  int n = 0;
+  for (int i = 0; i < m; ++i) {
+    const HalfSpace& h = constraints[i];
+    const double gap = h.b - h.a.dot(centre);
+    if (!(gap > reach * h.a.norm() + 1e-9 * std::abs(h.b))) kept[n++] = i;
+  }
+  // Working set: positions in `kept`.
+  int working[3];
+  int k = 0;
+  char in_working_inline[kInline] = {};
+  std::vector<char> in_working_heap;
+  char* in_working = in_working_inline;
+  if (n > kInline) {
+    in_working_heap.assign(size_t(n), 0);
+    in_working = in_working_heap.data();
+  }
 
   // The working set starts empty: a constraint tight at x0 that the step
   // would violate blocks with a zero step and joins then, which keeps the
   // working set linearly independent.
   for (int it = 0; it < options.max_iterations; ++it) {
     result.iterations = it + 1;
-    const Eigen::Matrix<double, 6, 1> sol =
-        equality_step(H, Hinv, H * x + g, constraints, working, k);
+    const HalfSpace* rows[3] = {};
+    for (int r = 0; r < k; ++r) rows[r] = &constraints[size_t(kept[working[r]])];
+    const Eigen::Matrix<double, 6, 1> sol = equality_step(H, Hinv, H * x + g, rows, k);
     const Eigen::Vector3d p = sol.head<3>();
-    if (p.norm() <= tol * 1e3 * scale_x) {
+    const double p_norm = p.norm();
+    if (p_norm <= tol * 1e3 * scale_x) {
       // At the minimiser on the working set: drop the most negative multiplier.
       int drop = -1;
       double most_negative = -tol * 1e3 * (1 + g.norm() + (H * x).norm());
@@ -105,15 +142,16 @@ Qp3Result solve_qp3(const Eigen::Matrix3d& H, const Eigen::Vector3d& g,
     // Longest feasible step along p, blocked by the first constraint it meets.
     double alpha = 1;
     int blocking = -1;
-    for (int i = 0; i < m; ++i) {
-      if (in_working[i]) continue;
-      const double ap = constraints[i].a.dot(p);
-      if (ap <= tol * constraints[i].a.norm() * p.norm()) continue;
-      const double slack = std::max(0.0, constraints[i].b - constraints[i].a.dot(x));
+    for (int j = 0; j < n; ++j) {
+      if (in_working[j]) continue;
+      const HalfSpace& h = constraints[size_t(kept[j])];
+      const double ap = h.a.dot(p);
+      if (ap <= tol * h.a.norm() * p_norm) continue;
+      const double slack = std::max(0.0, h.b - h.a.dot(x));
       const double step = slack / ap;
       if (step < alpha) {
         alpha = step;
-        blocking = i;
+        blocking = j;
       }
     }
     x += alpha * p;
@@ -129,10 +167,12 @@ Qp3Result solve_qp3(const Eigen::Matrix3d& H, const Eigen::Vector3d& g,
   }
   result.x = x;
   result.objective = 0.5 * x.dot(H * x) + g.dot(x);
-  for (int i = 0; i < m; ++i) {
-    const double slack = constraints[i].b - constraints[i].a.dot(x);
-    if (slack <= tol * 1e3 * (1 + std::abs(constraints[i].b) + constraints[i].a.norm() * scale_x))
-      result.active.push_back(i);
+  if (options.report_active) {
+    for (int i = 0; i < m; ++i) {
+      const double slack = constraints[i].b - constraints[i].a.dot(x);
+      if (slack <= tol * 1e3 * (1 + std::abs(constraints[i].b) + constraints[i].a.norm() * scale_x))
+        result.active.push_back(i);
+    }
   }
   return result;
 }

@@ -16,8 +16,9 @@ struct HalfSpace {
 };
 
 struct Qp3Options {
-  int max_iterations = 200;  // active-set changes, >= 1; default 200
-  double tolerance = 1e-12;  // relative to the problem's scale: zero step, multipliers, slack
+  int max_iterations = 200;   // active-set changes, >= 1; default 200
+  double tolerance = 1e-12;   // relative to the problem's scale: zero step, multipliers, slack
+  bool report_active = true;  // fill Qp3Result::active (a pass over the constraints); default on
 };
 
 struct Qp3Result {
@@ -34,8 +35,10 @@ struct Qp3Result {
 // returns a feasible point no worse than x0. The working set has at most 3
 // linearly independent constraints; each step solves its 6x6 KKT system
 // exactly (full-pivot LU). Redundant or duplicated constraints are fine.
-// \pre H symmetric positive definite; x0 feasible (slack >= -tolerance);
-// no allocation beyond the result's active list. O(iterations * m).
+// Constraints that no point as good as x0 can reach are set aside first
+// (every iterate is at least as good, so none of them could block a step).
+// \pre H symmetric positive definite; x0 feasible (slack >= -tolerance).
+// O(m + iterations * m'), m' the constraints kept.
 Qp3Result solve_qp3(const Eigen::Matrix3d& H, const Eigen::Vector3d& g,
                     const std::vector<HalfSpace>& constraints, const Eigen::Vector3d& x0,
                     const Qp3Options& options = {});
