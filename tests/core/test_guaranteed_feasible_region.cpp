@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -123,6 +124,46 @@ TEST(GuaranteedFeasibleRegion, QpStepStaysInBound) {
     EXPECT_LE(a.max_deg, 90 + 1e-7) << "ring " << ring_no;
     EXPECT_LE((x - target).norm(), (v - target).norm() + 1e-12);
   }
+}
+
+// A region limited to a reach keeps every half-space of the full region
+// whose plane comes within that reach of v (the ring edges it leaves out
+// have all their planes beyond it), and feasible_step, which limits the
+// region to what its QP can reach, takes the same step as the full region.
+TEST(GuaranteedFeasibleRegion, ReachKeepsEveryPlaneWithinIt) {
+  std::mt19937 rng(23);
+  std::uniform_real_distribution<double> u(-1, 1);
+  std::uniform_real_distribution<double> reach_of(0.001, 0.5);
+  size_t left_out = 0, planes = 0;
+  for (int ring_no = 0; ring_no < 300; ++ring_no) {
+    Vec3 v;
+    std::vector<Vec3> ring;
+    random_ring(rng, v, ring);
+    const Eigen::Vector3d x(v[0], v[1], v[2]);
+    const std::vector<HalfSpace> full = feasible_region(v, ring);
+    const double reach = reach_of(rng);
+    const std::vector<HalfSpace> near = feasible_region(v, ring, {.reach = reach});
+    for (const HalfSpace& h : full) {
+      ++planes;
+      const bool kept = std::any_of(near.begin(), near.end(),
+                                    [&](const HalfSpace& n) { return n.a == h.a && n.b == h.b; });
+      left_out += !kept;
+      if (h.b - h.a.dot(x) <= reach) {
+        EXPECT_TRUE(kept) << "ring " << ring_no << ": a plane " << h.b - h.a.dot(x)
+                          << " from v left out at reach " << reach;
+      }
+    }
+    // A step towards a random target, as deform-to-fit's.
+    const Vec3 target = v + 0.3 * Vec3(u(rng), u(rng), u(rng));
+    const Eigen::Matrix3d H = 2 * Eigen::Matrix3d::Identity();
+    const Eigen::Vector3d g =
+        -2 * Eigen::Vector3d(target[0] - v[0], target[1] - v[1], target[2] - v[2]);
+    std::vector<HalfSpace> shifted = full;
+    for (HalfSpace& h : shifted) h.b = std::max(0.0, h.b - h.a.dot(x));
+    const Eigen::Vector3d expected = solve_qp3(H, g, shifted, Eigen::Vector3d::Zero()).x;
+    EXPECT_LE((feasible_step(v, ring, H, g) - expected).norm(), 1e-12) << "ring " << ring_no;
+  }
+  EXPECT_GT(left_out, planes / 4) << "the reach leaves planes out";
 }
 
 }  // namespace

@@ -100,6 +100,15 @@ void deform_to_fit(TriMesh& mesh, const SurfaceFit& fit, const DeformOptions& o,
   std::vector<uint32_t> order;
   Ring ring;
   const double alpha = o.alpha;
+  // The input triangle closest to each vertex when it was last fitted, or
+  // to a neighbour: moves are small, so it bounds the next search tightly.
+  std::vector<uint32_t> near(n, SurfaceFit::kNoHint);
+  auto hint_for = [&](TriMesh::VertexHandle v) {
+    if (near[v.idx()] != SurfaceFit::kNoHint) return near[v.idx()];
+    for (auto w : mesh.vv_range(v))
+      if (near[w.idx()] != SurfaceFit::kNoHint) return near[w.idx()];
+    return SurfaceFit::kNoHint;
+  };
   for (int pass = 0; pass < o.max_passes; ++pass) {
     order.clear();
     for (uint32_t i = 0; i < n; ++i)
@@ -125,7 +134,9 @@ void deform_to_fit(TriMesh& mesh, const SurfaceFit& fit, const DeformOptions& o,
         q.b = to_eigen(target);
         q.c = q.b.squaredNorm();
       } else {
-        q = fit.quadric_near(mesh.point(v));
+        ClosestPoint cp;
+        q = fit.quadric_near(mesh.point(v), &cp, hint_for(v));
+        near[v.idx()] = cp.triangle;
       }
       // Smoothness acts tangentially only (seed 002's |x - C|^2 also pulls
       // towards the centroid along the normal, which shrinks curved parts and

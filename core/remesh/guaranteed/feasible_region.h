@@ -6,6 +6,7 @@
 #include "mesh/triangle_mesh.h"
 #include "remesh/guaranteed/qp3.h"
 
+#include <limits>
 #include <vector>
 
 namespace nonobtuse {
@@ -13,6 +14,10 @@ namespace nonobtuse {
 struct FeasibleRegionOptions {
   double min_angle_deg = 30;  // θmin, degrees, in [0, 60); 0 = no lower bound; default 30
   bool closed_ring = true;    // false: a boundary vertex, no triangle (ring.back(), ring.front())
+  // Only half-spaces whose planes come within this distance of v are needed
+  // (a QP step that cannot go farther, see feasible_step): a ring edge all
+  // of whose planes lie beyond it contributes none; default all.
+  double reach = std::numeric_limits<double>::infinity();
 };
 
 // For vertex v and its one-ring ring[0..k-1] (in order; triangles

@@ -20,10 +20,26 @@ SurfaceFit::SurfaceFit(const TriangleMesh& input, const AabbTree& tree, double f
   }
 }
 
-Quadric SurfaceFit::quadric_near(const Vec3& x, ClosestPoint* closest) const {
+ClosestPoint SurfaceFit::closest(const Vec3& x, uint32_t hint) const {
+  if (hint < input_.triangles.size()) {
+    const Triangle& t = input_.triangles[hint];
+    const double d2 = (closest_point_on_triangle(x, input_.positions[t[0]], input_.positions[t[1]],
+                                                 input_.positions[t[2]]) -
+                       x)
+                          .sqrnorm();
+    // Above the hint's distance by more than the rounding of either
+    // computation: the search finds what the unbounded one would (it prunes
+    // only subtrees that could not hold a closer triangle or a tie).
+    const ClosestPoint cp = tree_.closest_point(x, d2 * (1 + 1e-9) + 1e-24 * (1 + x.sqrnorm()));
+    if (std::isfinite(cp.sqr_distance)) return cp;
+  }
+  return tree_.closest_point(x);
+}
+
+Quadric SurfaceFit::quadric_near(const Vec3& x, ClosestPoint* closest, uint32_t hint) const {
   Quadric q;
   if (tree_.empty()) return q;
-  const ClosestPoint cp = tree_.closest_point(x);
+  const ClosestPoint cp = this->closest(x, hint);
   if (closest) *closest = cp;
   // The triangle's corner fans overlap: a face is counted once.
   uint32_t near[96];

@@ -42,11 +42,17 @@ class SurfaceFit {
   // where the input's facets are coarse and curved (the mean of tangent planes
   // lies outside a convex part); the falloff keeps the neighbours for x near
   // T's edges and corners only. Zero quadric for an empty input. Also returns
-  // the closest point.
-  Quadric quadric_near(const Vec3& x, ClosestPoint* closest = nullptr) const;
+  // the closest point. `hint`: an input triangle near x (e.g. the closest
+  // one to x's last position) or kNoHint; any hint gives the same result,
+  // a near one only sooner (its distance bounds the search).
+  static constexpr uint32_t kNoHint = UINT32_MAX;
+  Quadric quadric_near(const Vec3& x, ClosestPoint* closest = nullptr,
+                       uint32_t hint = kNoHint) const;
   const AabbTree& tree() const { return tree_; }
 
  private:
+  ClosestPoint closest(const Vec3& x, uint32_t hint) const;
+
   const TriangleMesh& input_;
   const AabbTree& tree_;
   double falloff2_ = 0;
