@@ -193,4 +193,26 @@ void append_warnings(const ConversionReport& report, std::vector<std::string>& w
   }
 }
 
+TriangleMesh from_openmesh_keeping_indices(const TriMesh& mesh,
+                                           std::vector<OpenMesh::FaceHandle>* faces) {
+  TriangleMesh out;
+  out.positions.reserve(mesh.n_vertices());
+  for (size_t i = 0; i < mesh.n_vertices(); ++i)
+    out.positions.push_back(mesh.point(OpenMesh::VertexHandle(static_cast<int>(i))));
+  if (faces) faces->clear();
+  out.triangles.reserve(mesh.n_faces());
+  for (auto f : mesh.faces()) {  // skips deleted faces
+    Triangle t{};
+    int k = 0;
+    for (auto v : mesh.fv_range(f)) {
+      assert(k < 3);
+      t[k++] = static_cast<uint32_t>(v.idx());
+    }
+    assert(k == 3);
+    out.triangles.push_back(t);
+    if (faces) faces->push_back(f);
+  }
+  return out;
+}
+
 }  // namespace nonobtuse

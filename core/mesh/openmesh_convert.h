@@ -41,4 +41,10 @@ void append_warnings(const ConversionReport& report, std::vector<std::string>& w
 // order. Deleted elements are skipped, so garbage collection is not required.
 TriangleMesh from_openmesh(const TriMesh& mesh);
 
+// The same triangles with the same vertex indices: every vertex, a deleted
+// one too (unreferenced), and the faces not deleted, in order, whose handles
+// `faces` receives. For code that maps results back onto `mesh`.
+TriangleMesh from_openmesh_keeping_indices(const TriMesh& mesh,
+                                           std::vector<OpenMesh::FaceHandle>* faces = nullptr);
+
 }  // namespace nonobtuse

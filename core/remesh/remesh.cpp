@@ -175,6 +175,7 @@ TriangleMesh run_guaranteed(const TriangleMesh& input, const RemeshOptions& opti
     st["apex_face_splits"] = static_cast<double>(r.apexes.face_splits);
     st["apex_edge_splits"] = static_cast<double>(r.apexes.edge_splits);
     st["apex_infeasible"] = static_cast<double>(r.apexes.infeasible);
+    st["cone_collapses"] = static_cast<double>(r.cones.collapses);
     st["feature_mean_distance"] = r.feature_mean_distance;
     st["flips"] = static_cast<double>(r.flips);
     st["fit_moves"] = static_cast<double>(r.fit.moves);

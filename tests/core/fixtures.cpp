@@ -16,6 +16,25 @@
 
 namespace nonobtuse::test {
 
+TriangleMesh torus(int n, int m, double R, double r) {
+  TriangleMesh t;
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < m; ++j) {
+      const double u = 2 * M_PI * i / n, w = 2 * M_PI * j / m;
+      t.positions.push_back({(R + r * std::cos(w)) * std::cos(u),
+                             (R + r * std::cos(w)) * std::sin(u), r * std::sin(w)});
+    }
+  }
+  auto at = [&](int i, int j) { return uint32_t((i % n) * m + j % m); };
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < m; ++j) {
+      t.triangles.push_back({at(i, j), at(i + 1, j), at(i + 1, j + 1)});
+      t.triangles.push_back({at(i, j), at(i + 1, j + 1), at(i, j + 1)});
+    }
+  }
+  return t;
+}
+
 TriangleMesh icosphere(int levels) {
   const double t = (1 + std::sqrt(5.0)) / 2;
   TriangleMesh m;

@@ -21,6 +21,10 @@ namespace nonobtuse::test {
 // times (20 * 4^levels faces), every new vertex projected onto the sphere.
 TriangleMesh icosphere(int levels);
 
+// The torus around the z axis with tube centre radius R and tube radius r,
+// n x m quads (around the axis, around the tube) split along a diagonal.
+TriangleMesh torus(int n, int m, double R, double r);
+
 // The unit cube [0, 1]^3 with n x n cells on each face, welded, outward oriented.
 TriangleMesh cube(int n);
 

@@ -187,6 +187,44 @@ TEST(GuaranteedMethod, SharpEdgesAreSnappedTo) {
   EXPECT_LT(da.hausdorff, 1.1 * db.hausdorff);
 }
 
+// On a smooth curved surface the fit lands nearly every vertex within a
+// hair of the input, but a vertex of valence 4 cannot lie flat in bound (its
+// angles would have to be 90° each): it stays a cone, off the input.
+// collapse_cones removes most of them, in bound.
+TEST(GuaranteedMethod, ConesOnACurvedSurfaceAreCollapsed) {
+  const TriangleMesh input = test::torus(160, 48, 1, 0.3);
+  const double h = 0.055;
+  const AabbTree tree(input);
+  const SurfaceFit fit(input, tree, 0.35 * h);
+  const VoxelGrid grid = classify_inside_outside(
+      input, {.cell_size = h, .absolute_cell_size = true, .float_exact = true});
+  TriMesh mesh = to_openmesh(extract_midpoint_surface(grid));
+  deform_to_fit(mesh, fit, {.max_passes = 3}, nullptr);
+  // Interior vertices of valence <= 4 farther than 0.05 cells from the input.
+  auto far_cones = [&] {
+    size_t n = 0;
+    for (auto v : mesh.vertices())
+      n += !mesh.is_boundary(v) && mesh.valence(v) <= 4 &&
+           !tree.any_within(mesh.point(v), 0.05 * h * 0.05 * h);
+    return n;
+  };
+  const size_t before = far_cones();
+  const size_t faces = mesh.n_faces();
+  DecimationReport r;
+  const std::vector<uint32_t> kept = collapse_cones(mesh, fit, {}, 0.05 * h, &r);
+  deform_to_fit(mesh, fit, {.max_passes = 3}, nullptr, &kept);
+  const size_t after = far_cones();
+  std::printf("  torus, h %.3f: %zu cones off the input, %zu collapsed, %zu left\n", h, before,
+              r.collapses, after);
+  ASSERT_GT(before, 10u) << "the case has cones to remove";
+  EXPECT_EQ(kept.size(), r.collapses);
+  EXPECT_LE(after, before / 3);
+  const TriangleMesh out = from_openmesh(mesh);
+  EXPECT_EQ(out.triangles.size(), faces - 2 * r.collapses);
+  expect_closed_in_bound(out, 30, "torus after collapsing cones");
+  EXPECT_EQ(measure_quality(out).euler_characteristic, 0);
+}
+
 TEST(GuaranteedMethod, RefusesAFlatSheet) {
   const TriangleMesh sheet = test::grid(8, 1.0);
   try {

@@ -210,7 +210,12 @@ describe('jobs', () => {
 
   test('options as query parameters and as a multipart options part', async () => {
     const q = assertJob(await submit(server, tetraGlb(), { query: 'draco=true&draco_bits=12&min_angle_deg=20&measure_distance=false' }), 202);
-    assert.deepEqual(q.output, { format: 'glb', draco: true, draco_bits: 12, bytes: null });
+    // A tiny job may already be done when the 202 is written: its output's
+    // size shows once (and only once) it has succeeded.
+    const { bytes, ...output } = q.output;
+    assert.deepEqual(output, { format: 'glb', draco: true, draco_bits: 12 });
+    if (q.status === 'succeeded') assert.ok(bytes > 0, `succeeded with ${bytes} bytes`);
+    else assert.equal(bytes, null, `${q.status} with ${bytes} bytes`);
     assert.equal(q.options.min_angle_deg, 20);
     const qd = await waitJob(server, q.id);
     assert.equal(qd.report.error, null);

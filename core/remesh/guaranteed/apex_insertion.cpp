@@ -131,18 +131,8 @@ std::vector<uint32_t> insert_apexes(TriMesh& mesh, const TriangleMesh& input,
     return inserted;
   }
   // The mesh as triangles, with the face each came from.
-  TriangleMesh out;
-  out.positions.reserve(mesh.n_vertices());
-  for (size_t i = 0; i < mesh.n_vertices(); ++i)
-    out.positions.push_back(mesh.point(OpenMesh::VertexHandle(int(i))));
   std::vector<FaceHandle> faces;
-  for (auto f : mesh.faces()) {
-    Triangle t{};
-    int k = 0;
-    for (auto v : mesh.fv_range(f)) t[k++] = uint32_t(v.idx());
-    out.triangles.push_back(t);
-    faces.push_back(f);
-  }
+  const TriangleMesh out = from_openmesh_keeping_indices(mesh, &faces);
   const AabbTree tree(out);
   const double min2 = o.min_distance * o.min_distance;
   std::vector<Miss> miss(faces.size());

@@ -39,6 +39,10 @@ void raise_pinned_cones(TriMesh& mesh, const SurfaceFit& fit, const DeformOption
   }
 }
 
+// Low-valence vertices farther than this many cells from the input are
+// collapsed (see collapse_cones).
+constexpr double kConeDistance = 0.05;
+
 // See pull_towards_missed: input vertices farther than this many cells from
 // the output pull, in this many rounds.
 constexpr double kMissedDistance = 0.25;
@@ -81,7 +85,7 @@ class HeldVertices {
 size_t pull_towards_missed(TriMesh& mesh, const TriangleMesh& input, const SurfaceFit& fit,
                            const DeformOptions& deform, double min_distance, HeldVertices& held,
                            DeformReport& report) {
-  const TriangleMesh out = from_openmesh(mesh);
+  const TriangleMesh out = from_openmesh_keeping_indices(mesh);
   const AabbTree tree(out);
   const std::vector<uint8_t> used = referenced_vertices(input);
   const double min2 = min_distance * min_distance;
@@ -353,6 +357,17 @@ TriangleMesh remesh_guaranteed(const TriangleMesh& input, const GuaranteedOption
   // few percent of the time (the pulls are a few dozen vertices); at 0.5 h
   // most tips stay cut off. Held (every later fit pulls them too), homer at
   // 2L falls further to 1.41 % and cheburashka at 2L 2.42 -> 2.24 %.
+  // Valence-4 cones the fit left off the input go (measured on the 15
+  // closed shared cases: fandisk at L 0.67 -> 0.53 % of the diagonal, homer
+  // at L/2 0.29 -> 0.23 %, rocker-arm at L/2 0.23 -> 0.19 % and at 2L
+  // 0.80 -> 0.70 %; spot at L/2 0.65 -> 0.72 %; within 0.02 points on the
+  // other 10; a torus of 15k faces 0.29 -> 0.13 %, where they were the
+  // whole error). Before the pulls: vertex indices stay as they are.
+  if (!r.fit.stopped) {
+    const std::vector<uint32_t> kept =
+        collapse_cones(mesh, fit, decimation, kConeDistance * r.grid.h, &r.cones);
+    if (!kept.empty()) deform_to_fit(mesh, fit, deform, &r.fit, &kept);
+  }
   HeldVertices held;
   for (int round = 0; round < kMissedRounds && !r.fit.stopped; ++round) {
     r.missed_pulls +=

@@ -49,6 +49,7 @@ struct GuaranteedReport {
   GridComponentReport components;  // pieces joined and voids opened on it
   DeformReport fit;
   DecimationReport decimation;
+  DecimationReport cones;  // low-valence vertices off the input collapsed (collapse_cones)
   size_t feature_edges = 0, feature_corners = 0;  // of the input
   size_t feature_vertices = 0;                    // output vertices matched to them
   double feature_mean_distance = 0;  // from a matched vertex to its curve or corner, at the end

@@ -126,6 +126,28 @@ class Decimator {
     return best;
   }
 
+  // Collapses each vertex along its cheapest in-bound edge; returns the
+  // vertices kept. Without garbage collection: indices stay valid.
+  std::vector<uint32_t> remove(const std::vector<VertexHandle>& vertices) {
+    std::vector<uint32_t> kept;
+    for (VertexHandle v : vertices) {
+      if (mesh_.status(v).deleted() || mesh_.is_boundary(v) || mesh_.valence(v) > 4) continue;
+      Placement best;
+      HalfedgeHandle best_h;
+      for (auto h : mesh_.voh_range(v)) {
+        const Placement p = place(h);
+        if (p.cost < best.cost) best = p, best_h = h;
+      }
+      if (!best_h.is_valid()) continue;
+      const VertexHandle w = mesh_.to_vertex_handle(best_h);
+      mesh_.collapse(best_h);
+      mesh_.set_point(w, best.position);
+      ++r_.collapses;
+      kept.push_back(uint32_t(w.idx()));
+    }
+    return kept;
+  }
+
   void run() {
     r_.faces_before = mesh_.n_faces();
     size_t faces = mesh_.n_faces();
@@ -225,6 +247,27 @@ void decimate_nonobtuse(TriMesh& mesh, const SurfaceFit& fit, const DecimationOp
   mesh.request_face_status();
   mesh.request_halfedge_status();
   Decimator(mesh, fit, o, r).run();
+}
+
+std::vector<uint32_t> collapse_cones(TriMesh& mesh, const SurfaceFit& fit,
+                                     const DecimationOptions& o, double min_distance,
+                                     DecimationReport* report) {
+  DecimationReport local;
+  DecimationReport& r = report ? *report : local;
+  r = {};
+  r.faces_before = mesh.n_faces();
+  mesh.request_vertex_status();
+  mesh.request_edge_status();
+  mesh.request_face_status();
+  mesh.request_halfedge_status();
+  std::vector<VertexHandle> cones;
+  for (auto v : mesh.vertices()) {
+    if (mesh.is_boundary(v) || mesh.valence(v) > 4) continue;
+    if (!fit.tree().any_within(mesh.point(v), min_distance * min_distance)) cones.push_back(v);
+  }
+  const std::vector<uint32_t> kept = Decimator(mesh, fit, o, r).remove(cones);
+  r.faces_after = r.faces_before - 2 * r.collapses;
+  return kept;
 }
 
 std::ostream& operator<<(std::ostream& os, const DecimationReport& r) {

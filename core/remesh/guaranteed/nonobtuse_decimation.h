@@ -11,6 +11,7 @@
 #include <cstddef>
 #include <functional>
 #include <iosfwd>
+#include <vector>
 
 namespace nonobtuse {
 
@@ -42,6 +43,18 @@ struct DecimationReport {
 // \pre every triangle within the bound.
 void decimate_nonobtuse(TriMesh& mesh, const SurfaceFit& fit, const DecimationOptions& options,
                         DecimationReport* report = nullptr);
+
+// A vertex of valence 4 or less cannot lie flat inside [θmin, 90°] (its
+// angles would sum to 360° with none above 90°): on a curved part it stays
+// a cone, off the input, whatever the fit does. Each interior one farther
+// than min_distance from the input is collapsed into the neighbour (placed
+// as decimation places it) where that keeps the bound at least cost.
+// Returns the kept neighbours, to refit. Deleted elements stay marked (no
+// garbage collection): vertex indices keep their meaning.
+// \pre every triangle within the bound.
+std::vector<uint32_t> collapse_cones(TriMesh& mesh, const SurfaceFit& fit,
+                                     const DecimationOptions& options, double min_distance,
+                                     DecimationReport* report = nullptr);
 
 std::ostream& operator<<(std::ostream& os, const DecimationReport& r);
 
