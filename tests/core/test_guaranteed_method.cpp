@@ -307,10 +307,10 @@ struct SharedCase {
 // Hausdorff, % of the bbox diagonal. Where the method meets issue 4's target
 // (1.25 x CGAL 5.5's isotropic_remeshing, 5 iterations, at the same L;
 // bench_remesh) the bound is that target. Elsewhere it is a regression guard
-// ~1.25x above what the method reaches today, NOT the target (homer 0.29 at
-// L/2, spot 0.65 at L/2): slits and pockets narrower than a cell (homer's
-// mouth, spot's nostrils) that the grid closes and the output then spans.
-// The bunny is open: its capped holes are far from the input by design.
+// above what the method reaches today, NOT the target (spot 0.72 at L/2):
+// the pocket under her nostril rim, narrower than a cell, that the grid
+// closes and the output then spans. The bunny is open: its capped holes
+// are far from the input by design.
 std::vector<SharedCase> shared_cases() {
   return {
       {"spot", 1, 1.25 * 1.156},
@@ -326,7 +326,7 @@ std::vector<SharedCase> shared_cases() {
       {"rocker-arm", 2, 1.25 * 0.841},
       {"cheburashka", 2, 1.25 * 2.962},
       {"spot", 2, 1.25 * 1.972},
-      {"homer", 0.5, 0.36},
+      {"homer", 0.5, 1.25 * 0.228},
       {"spot", 0.5, 0.82},
       {"stanford-bunny", 1, 4.6},
   };
