@@ -92,7 +92,8 @@ class Decimator {
     const Vec3 lifted = centroid + ((mid - centroid) | unit_normal) * unit_normal;
     Vec3 start(0, 0, 0);
     bool found = false;
-    for (const Vec3& s : {lifted, centroid, mid, pb, pa}) {
+    for (const Vec3& s : {lifted, centroid, mid, pb, pa, Vec3(0.5 * (lifted + pb)),
+                          Vec3(0.5 * (lifted + pa)), Vec3(0.25 * lifted + 0.75 * pb)}) {
       start = round_to_float(s);
       if (fan_in_bound(start, points_, true, o_.bound) && faces_agree(start)) {
         found = true;
