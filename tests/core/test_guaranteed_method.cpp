@@ -225,6 +225,24 @@ TEST(GuaranteedMethod, ConesOnACurvedSurfaceAreCollapsed) {
   EXPECT_EQ(measure_quality(out).euler_characteristic, 0);
 }
 
+// Decimation's garbage collection renumbers the vertices: the features are
+// matched again afterwards, or later fits pull the wrong vertices onto the
+// cube's edges (RMS 0.0061 against 0.0024 before this was mended).
+TEST(GuaranteedMethod, FeaturesSurviveDecimation) {
+  const TriangleMesh welded = test::cube(8);
+  GuaranteedReport plain, decimated;
+  const TriangleMesh a = remesh_guaranteed(welded, {.target_edge_length = 0.1}, {}, &plain);
+  const TriangleMesh b =
+      remesh_guaranteed(welded, {.target_edge_length = 0.1, .oversampling = 2}, {}, &decimated);
+  expect_closed_in_bound(b, 30, "cube, decimated");
+  EXPECT_EQ(plain.decimation.collapses, 0u);
+  EXPECT_GT(decimated.decimation.collapses, 0u);
+  const SurfaceDistance da = surface_distance(a, welded), db = surface_distance(b, welded);
+  std::printf("  cube, L 0.1: RMS %.5f, with %zu collapses %.5f\n", da.rms,
+              decimated.decimation.collapses, db.rms);
+  EXPECT_LT(db.rms, 1.2 * da.rms);
+}
+
 TEST(GuaranteedMethod, RefusesAFlatSheet) {
   const TriangleMesh sheet = test::grid(8, 1.0);
   try {

@@ -37,7 +37,9 @@ FeatureSnapping::~FeatureSnapping() = default;
 size_t FeatureSnapping::match(const TriMesh& mesh, double spacing, double radius) {
   match_.assign(mesh.n_vertices(), kNoCurve);
   if (segments_.empty()) return 0;
-  const TriangleMesh flat = from_openmesh(mesh);
+  // Indices as the mesh's (deleted vertices unreferenced): the matches
+  // index its vertices.
+  const TriangleMesh flat = from_openmesh_keeping_indices(mesh);
   const AabbTree tree(flat);
   const double r2 = radius * radius;
   size_t matched = 0;

@@ -340,6 +340,9 @@ TriangleMesh remesh_guaranteed(const TriangleMesh& input, const GuaranteedOption
                            std::to_string(r.decimation.faces_after) + " faces (target " +
                            std::to_string(target_faces) + "): no further collapse keeps the bound");
     }
+    // Its garbage collection renumbered the vertices the features matched.
+    if (r.decimation.collapses > 0 && snapping.feature_edges() > 0)
+      r.feature_vertices = snapping.match(mesh, 0.5 * r.grid.h, 0.75 * r.grid.h);
   }
   r.seconds_decimate = seconds_since(t);
   check(0.7, "guaranteed: decimation");
