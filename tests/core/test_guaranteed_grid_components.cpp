@@ -54,6 +54,25 @@ TEST(GridComponents, AFloatingPieceIsJoinedThroughTheGap) {
   EXPECT_EQ(surface_components(g), 1u);
 }
 
+// A rod of two samples along the block's top edge, touching it only across
+// cube edges: the chain joins one end, and the other diagonal gets its
+// elbow too, or the surface would cut between the rod and the block there.
+TEST(GridComponents, EveryDiagonalOfAJoinedPieceIsBridged) {
+  VoxelGrid g = block_grid();
+  g.set(3, 7, 7, true);
+  g.set(4, 7, 7, true);
+  const TriangleMesh input = box(Vec3(1.5, 1.5, 1.5), Vec3(6.5, 7.5, 7.5));
+  const AabbTree tree(input);
+  ASSERT_EQ(surface_components(g), 2u);
+  GridComponentReport r;
+  EXPECT_EQ(repair_grid_components(g, tree, 1, {}, &r), 2u) << "one chain sample, one elbow";
+  EXPECT_EQ(r.joined, 1u);
+  for (int i : {3, 4}) {
+    EXPECT_TRUE(g.is_inside(i, 7, 6) || g.is_inside(i, 6, 7)) << "rod sample " << i;
+  }
+  EXPECT_EQ(surface_components(g), 1u);
+}
+
 TEST(GridComponents, ASealedVoidIsOpenedToTheExterior) {
   VoxelGrid g = block_grid();
   g.set(4, 4, 5, false);  // two inside layers above it, (4, 4, 6) the last

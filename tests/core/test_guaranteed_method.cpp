@@ -324,11 +324,9 @@ struct SharedCase {
 
 // Hausdorff, % of the bbox diagonal. Where the method meets issue 4's target
 // (1.25 x CGAL 5.5's isotropic_remeshing, 5 iterations, at the same L;
-// bench_remesh) the bound is that target. Elsewhere it is a regression guard
-// above what the method reaches today, NOT the target (spot 0.72 at L/2):
-// the pocket under her nostril rim, narrower than a cell, that the grid
-// closes and the output then spans. The bunny is open: its capped holes
-// are far from the input by design.
+// bench_remesh) the bound is that target, on all 15 closed cases. The bunny
+// is open: its capped holes are far from the input by design, and its bound
+// is a regression guard above what the method reaches today.
 std::vector<SharedCase> shared_cases() {
   return {
       {"spot", 1, 1.25 * 1.156},
@@ -345,7 +343,7 @@ std::vector<SharedCase> shared_cases() {
       {"cheburashka", 2, 1.25 * 2.962},
       {"spot", 2, 1.25 * 1.972},
       {"homer", 0.5, 1.25 * 0.228},
-      {"spot", 0.5, 0.82},
+      {"spot", 0.5, 1.25 * 0.460},
       {"stanford-bunny", 1, 4.6},
   };
 }

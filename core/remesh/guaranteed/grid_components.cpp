@@ -162,6 +162,49 @@ std::vector<size_t> cheapest_chain(const VoxelGrid& g, const AabbTree& tree,
   return {};
 }
 
+// A piece joined through one chain may still touch the body across cube
+// edges elsewhere (a rim a sample thick along its length, joined at one end):
+// the table cuts each such diagonal, and the surface runs through the
+// material between. Each sample of the piece with an edge-neighbour inside
+// (not in the piece) and both elbows between them outside gets the elbow
+// nearer the input flipped. Returns the samples flipped.
+size_t thicken_join(VoxelGrid& g, const AabbTree& tree, const std::vector<size_t>& piece,
+                    const std::vector<int32_t>& label, int32_t id) {
+  size_t flipped = 0;
+  auto distance = [&](int i, int j, int k) {
+    return tree.closest_point(g.point(i, j, k)).sqr_distance;
+  };
+  for (size_t s : piece) {
+    const Sample p = sample_of(g, s);
+    for (int dk = -1; dk <= 1; ++dk) {
+      for (int dj = -1; dj <= 1; ++dj) {
+        for (int di = -1; di <= 1; ++di) {
+          if (std::abs(di) + std::abs(dj) + std::abs(dk) != 2) continue;
+          if (!g.is_inside(p.i + di, p.j + dj, p.k + dk)) continue;
+          if (label[g.index(p.i + di, p.j + dj, p.k + dk)] == id) continue;
+          // The two elbows: one step of the diagonal each.
+          const int a[3] = {di, dj, dk};
+          int first = -1, second = -1;
+          for (int axis = 0; axis < 3; ++axis) {
+            if (a[axis] == 0) continue;
+            (first < 0 ? first : second) = axis;
+          }
+          int e1[3] = {p.i, p.j, p.k}, e2[3] = {p.i, p.j, p.k};
+          e1[first] += a[first];
+          e2[second] += a[second];
+          if (g.is_inside(e1[0], e1[1], e1[2]) || g.is_inside(e2[0], e2[1], e2[2])) continue;
+          const bool take_first = distance(e1[0], e1[1], e1[2]) <= distance(e2[0], e2[1], e2[2]);
+          const int* e = take_first ? e1 : e2;
+          if (!g.in_range(e[0], e[1], e[2])) continue;
+          g.set(e[0], e[1], e[2], true);
+          ++flipped;
+        }
+      }
+    }
+  }
+  return flipped;
+}
+
 }  // namespace
 
 size_t repair_grid_components(VoxelGrid& grid, const AabbTree& input_tree, size_t input_components,
@@ -207,6 +250,7 @@ size_t repair_grid_components(VoxelGrid& grid, const AabbTree& input_tree, size_
         }
         for (size_t s : chain) grid.inside[s] = grid.inside[s] ? 0 : 1;
         flipped += chain.size();
+        if (piece) flipped += thicken_join(grid, input_tree, from, c.label, id);
         ++(piece ? r.joined : r.opened);
         ++done;
       }

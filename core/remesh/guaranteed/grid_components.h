@@ -7,7 +7,10 @@
 // what lies beyond, and no vertex move can undo it. Each extra piece is
 // joined to the body through the outside samples nearest the input, each
 // extra void opened to the exterior through the inside samples nearest it:
-// the shortest such chain of a few samples.
+// the shortest such chain of a few samples. A joined piece that still
+// touches the body across cube edges elsewhere (a rim one sample thick along
+// its length) gets an elbow sample at each such diagonal too: the table
+// would cut it, and the surface would run through the material between.
 #pragma once
 
 #include "geometry/aabb_tree.h"
