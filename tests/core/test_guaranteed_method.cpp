@@ -329,21 +329,25 @@ struct SharedCase {
 // is a regression guard above what the method reaches today.
 std::vector<SharedCase> shared_cases() {
   return {
+      // At L.
       {"spot", 1, 1.25 * 1.156},
       {"fandisk", 1, 1.25 * 1.061},
       {"rocker-arm", 1, 1.25 * 0.482},
       {"cheburashka", 1, 1.25 * 0.778},
       {"homer", 1, 1.25 * 0.654},
+      // At L/2.
       {"fandisk", 0.5, 1.25 * 0.459},
       {"rocker-arm", 0.5, 1.25 * 0.296},
       {"cheburashka", 0.5, 1.25 * 0.372},
+      {"homer", 0.5, 1.25 * 0.228},
+      {"spot", 0.5, 1.25 * 0.460},
+      // At 2L.
       {"fandisk", 2, 1.25 * 1.904},
       {"homer", 2, 1.25 * 2.265},
       {"rocker-arm", 2, 1.25 * 0.841},
       {"cheburashka", 2, 1.25 * 2.962},
       {"spot", 2, 1.25 * 1.972},
-      {"homer", 0.5, 1.25 * 0.228},
-      {"spot", 0.5, 1.25 * 0.460},
+      // Open: a regression guard.
       {"stanford-bunny", 1, 4.6},
   };
 }

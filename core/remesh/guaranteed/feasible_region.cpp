@@ -10,9 +10,7 @@
 
 #include "remesh/guaranteed/eigen_convert.h"
 
-#include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
-#include <Eigen/LU>
 
 #include <algorithm>
 #include <cassert>
@@ -152,24 +150,18 @@ void feasible_region(const Vec3& v_in, const std::vector<Vec3>& ring,
 Eigen::Vector3d feasible_step(const Vec3& v, const std::vector<Vec3>& ring,
                               const Eigen::Matrix3d& H, const Eigen::Vector3d& g,
                               const FeasibleRegionOptions& options) {
-  // Every QP iterate is at least as good as d = 0, so it lies in the ball
-  // around the unconstrained minimiser d* of radius sqrt(d*^T H d* /
-  // lambda_min(H)) (see solve_qp3): planes farther from v than that ball
+  // Every QP iterate is at least as good as d = 0, so it lies in the
+  // improving ball (see solve_qp3): planes farther from v than the ball
   // reaches are left out of the region.
-  const Eigen::Matrix3d Hinv = H.inverse();
-  const Eigen::Vector3d centre = -(Hinv * g);
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen;
-  eigen.computeDirect(H, Eigen::EigenvaluesOnly);
-  const double lambda_min = eigen.eigenvalues()[0];
+  const ImprovingBall ball = improving_ball(H, g, Eigen::Vector3d::Zero());
   FeasibleRegionOptions near = options;
-  if (lambda_min > 0 && std::isfinite(centre.squaredNorm()))
-    near.reach =
-        std::min(options.reach, centre.norm() + std::sqrt(centre.dot(H * centre) / lambda_min));
+  near.reach = std::min(options.reach, ball.centre.norm() + ball.radius);
   std::vector<HalfSpace> region;
   feasible_region(v, ring, near, region);
   const Eigen::Vector3d x = to_eigen(v);
   for (HalfSpace& h : region) h.b = std::max(0.0, h.b - h.a.dot(x));
-  return solve_qp3(H, g, region, Eigen::Vector3d::Zero(), {.report_active = false}).x;
+  return solve_qp3(H, g, region, Eigen::Vector3d::Zero(), {.report_active = false, .ball = &ball})
+      .x;
 }
 
 }  // namespace nonobtuse

@@ -168,35 +168,35 @@ std::vector<size_t> cheapest_chain(const VoxelGrid& g, const AabbTree& tree,
 // material between. Each sample of the piece with an edge-neighbour inside
 // (not in the piece) and both elbows between them outside gets the elbow
 // nearer the input flipped. Returns the samples flipped.
+int& coordinate(Sample& s, int axis) {
+  return axis == 0 ? s.i : axis == 1 ? s.j : s.k;
+}
+
 size_t thicken_join(VoxelGrid& g, const AabbTree& tree, const std::vector<size_t>& piece,
                     const std::vector<int32_t>& label, int32_t id) {
   size_t flipped = 0;
-  auto distance = [&](int i, int j, int k) {
-    return tree.closest_point(g.point(i, j, k)).sqr_distance;
+  auto inside = [&](const Sample& e) { return g.is_inside(e.i, e.j, e.k); };
+  auto distance = [&](const Sample& e) {
+    return tree.closest_point(g.point(e.i, e.j, e.k)).sqr_distance;
   };
   for (size_t s : piece) {
     const Sample p = sample_of(g, s);
-    for (int dk = -1; dk <= 1; ++dk) {
-      for (int dj = -1; dj <= 1; ++dj) {
-        for (int di = -1; di <= 1; ++di) {
-          if (std::abs(di) + std::abs(dj) + std::abs(dk) != 2) continue;
-          if (!g.is_inside(p.i + di, p.j + dj, p.k + dk)) continue;
-          if (label[g.index(p.i + di, p.j + dj, p.k + dk)] == id) continue;
-          // The two elbows: one step of the diagonal each.
-          const int a[3] = {di, dj, dk};
-          int first = -1, second = -1;
-          for (int axis = 0; axis < 3; ++axis) {
-            if (a[axis] == 0) continue;
-            (first < 0 ? first : second) = axis;
-          }
-          int e1[3] = {p.i, p.j, p.k}, e2[3] = {p.i, p.j, p.k};
-          e1[first] += a[first];
-          e2[second] += a[second];
-          if (g.is_inside(e1[0], e1[1], e1[2]) || g.is_inside(e2[0], e2[1], e2[2])) continue;
-          const bool take_first = distance(e1[0], e1[1], e1[2]) <= distance(e2[0], e2[1], e2[2]);
-          const int* e = take_first ? e1 : e2;
-          if (!g.in_range(e[0], e[1], e[2])) continue;
-          g.set(e[0], e[1], e[2], true);
+    // The 12 edge-neighbours: a step along each of two axes u < w, either
+    // way; the elbows between p and one are the two single steps.
+    for (int u = 0; u < 3; ++u) {
+      for (int w = u + 1; w < 3; ++w) {
+        for (int signs = 0; signs < 4; ++signs) {
+          Sample eu = p, ew = p;
+          coordinate(eu, u) += signs & 1 ? 1 : -1;
+          coordinate(ew, w) += signs & 2 ? 1 : -1;
+          Sample diagonal = eu;
+          coordinate(diagonal, w) = coordinate(ew, w);
+          if (!inside(diagonal) || label[g.index(diagonal.i, diagonal.j, diagonal.k)] == id ||
+              inside(eu) || inside(ew))
+            continue;
+          // Between two samples in range, both elbows are in range too.
+          const Sample& e = distance(eu) <= distance(ew) ? eu : ew;
+          g.set(e.i, e.j, e.k, true);
           ++flipped;
         }
       }

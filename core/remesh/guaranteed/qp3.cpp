@@ -62,6 +62,20 @@ Eigen::Matrix<double, 6, 1> equality_step(const Eigen::Matrix3d& H, const Eigen:
 
 }  // namespace
 
+ImprovingBall improving_ball(const Eigen::Matrix3d& H, const Eigen::Vector3d& g,
+                             const Eigen::Vector3d& x0) {
+  ImprovingBall ball;
+  ball.centre = -(H.inverse() * g);
+  const double c = std::max(0.0, (x0 - ball.centre).dot(H * (x0 - ball.centre)));
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen;
+  eigen.computeDirect(H, Eigen::EigenvaluesOnly);
+  const double lambda_min = eigen.eigenvalues()[0];
+  ball.radius = lambda_min > 0 && std::isfinite(ball.centre.squaredNorm())
+                    ? std::sqrt(c / lambda_min)
+                    : std::numeric_limits<double>::infinity();
+  return ball;
+}
+
 Qp3Result solve_qp3(const Eigen::Matrix3d& H, const Eigen::Vector3d& g,
                     const std::vector<HalfSpace>& constraints, const Eigen::Vector3d& x0,
                     const Qp3Options& options) {
@@ -74,18 +88,12 @@ Qp3Result solve_qp3(const Eigen::Matrix3d& H, const Eigen::Vector3d& g,
   const Eigen::Matrix3d Hinv = H.inverse();
 
   // Every iterate is at least as good as x0, so all of them lie in the
-  // ellipsoid (x - x*)^T H (x - x*) <= c around the unconstrained minimiser
-  // x*, inside the ball of radius sqrt(c / lambda_min(H)) around it; a
-  // constraint the ball cannot reach never blocks a step. Most of a ring's
-  // constraints are far from a small step: the rest are kept (`kept`, as
-  // indices into `constraints`), with a margin for rounding.
-  const Eigen::Vector3d centre = -(Hinv * g);
-  const double c = std::max(0.0, (x0 - centre).dot(H * (x0 - centre)));
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen;
-  eigen.computeDirect(H, Eigen::EigenvaluesOnly);
-  const double lambda_min = eigen.eigenvalues()[0];
-  const double radius = lambda_min > 0 ? std::sqrt(c / lambda_min) : INFINITY;
-  const double reach = radius * (1 + 1e-6) + 1e-9 * (centre.norm() + scale_x);
+  // improving ball; a constraint the ball cannot reach never blocks a step.
+  // Most of a ring's constraints are far from a small step: the rest are
+  // kept (`kept`, as indices into `constraints`), with a margin for rounding.
+  const ImprovingBall ball = options.ball ? *options.ball : improving_ball(H, g, x0);
+  const Eigen::Vector3d& centre = ball.centre;
+  const double reach = ball.radius * (1 + 1e-6) + 1e-9 * (centre.norm() + scale_x);
   constexpr int kInline = 128;
   int kept_inline[kInline];
   std::vector<int> kept_heap;

@@ -15,10 +15,23 @@ struct HalfSpace {
   double b = 0;
 };
 
+// Every x at least as good as x0 for 0.5 x^T H x + g^T x lies in the
+// ellipsoid (x - x*)^T H (x - x*) <= (x0 - x*)^T H (x0 - x*) around the
+// unconstrained minimiser x*, hence in this ball around it (radius
+// infinite when H is not numerically positive definite).
+struct ImprovingBall {
+  Eigen::Vector3d centre{0, 0, 0};  // x* = -H^-1 g
+  double radius = 0;                // sqrt((x0 - x*)^T H (x0 - x*) / lambda_min(H))
+};
+ImprovingBall improving_ball(const Eigen::Matrix3d& H, const Eigen::Vector3d& g,
+                             const Eigen::Vector3d& x0);
+
 struct Qp3Options {
   int max_iterations = 200;   // active-set changes, >= 1; default 200
   double tolerance = 1e-12;   // relative to the problem's scale: zero step, multipliers, slack
   bool report_active = true;  // fill Qp3Result::active (a pass over the constraints); default on
+  // improving_ball(H, g, x0) if the caller has it already; null: computed.
+  const ImprovingBall* ball = nullptr;
 };
 
 struct Qp3Result {
