@@ -2,8 +2,8 @@
 //
 // Exit codes: 0 done, 1 internal error, 2 usage, 3 bad input, 4 angle bound
 // not met with --strict.
-#include "io/input_error.h"
 #include "io/mesh_document.h"
+#include "mesh/input_error.h"
 #include "pipeline/remesh_job.h"
 #include "report_json.h"
 
@@ -184,9 +184,9 @@ int run_remesh(Args& args) {
     } else if (a == "--target-edge") {
       target_edge = parse_double(a, args.value(a));
     } else if (a == "--min-angle") {
-      job.remesh.min_angle_deg = parse_double(a, args.value(a));
+      job.remesh.angles.min_angle_deg = parse_double(a, args.value(a));
     } else if (a == "--max-angle") {
-      job.remesh.max_angle_deg = parse_double(a, args.value(a));
+      job.remesh.angles.max_angle_deg = parse_double(a, args.value(a));
     } else if (a == "--feature-angle") {
       job.remesh.feature_angle_deg = parse_double(a, args.value(a));
     } else if (a == "--keep-size") {
@@ -254,12 +254,12 @@ int run_remesh(Args& args) {
         "%s: %zu -> %zu faces, angles [%.3f°, %.3f°], %zu obtuse, %zu below %.0f°, bound %s\n",
         output.c_str(), r.input.faces, r.output.faces, r.output.min_angle_deg,
         r.output.max_angle_deg, r.output.obtuse_triangles, r.output.triangles_below_min_angle,
-        r.options.min_angle_deg, r.bound_met ? "met" : "NOT met");
+        r.options.angles.min_angle_deg, r.bound_met ? "met" : "NOT met");
   }
   if (strict && !r.bound_met) {
     std::fprintf(stderr, "nonobtuse: %zu triangles are outside [%g°, %g°] (--strict)\n",
-                 r.output.triangles_outside_bound, r.options.min_angle_deg,
-                 r.options.max_angle_deg);
+                 r.output.triangles_outside_bound, r.options.angles.min_angle_deg,
+                 r.options.angles.max_angle_deg);
     return kExitBoundNotMet;
   }
   return kExitOk;
@@ -288,10 +288,11 @@ int run_report(Args& args) {
     }
   }
   if (mesh.empty()) throw UsageError("report needs a MESH file");
-  if (bounds.min_angle_deg < 0 || bounds.min_angle_deg > 60)
-    throw UsageError("--min-angle must be in [0, 60]");
-  if (bounds.max_angle_deg < 60 || bounds.max_angle_deg > 180)
-    throw UsageError("--max-angle must be in [60, 180]");
+  try {
+    validate(bounds);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(e.what());
+  }
   const MeshDocument doc = read_mesh_file(mesh);
   const TriangleMesh combined = doc.combined();
   nlohmann::ordered_json j =

@@ -1,8 +1,8 @@
 #include "service.h"
 
 #include "api_error.h"
-#include "io/input_error.h"
 #include "log.h"
+#include "mesh/input_error.h"
 #include "report_json.h"
 
 #include <algorithm>
@@ -370,9 +370,7 @@ Service::Result Service::result(const std::shared_ptr<Job>& job, const WriteOpti
   if (report) w.report_json = json::parse(*report).dump();
   // A stored result that met the bound keeps it in the new encoding too.
   const RemeshOptions& asked = job->spec.options.remesh;
-  WriteResult written = write_mesh_keeping_bound(
-      doc, outputs, {.min_angle_deg = asked.min_angle_deg, .max_angle_deg = asked.max_angle_deg},
-      w);
+  WriteResult written = write_mesh_keeping_bound(doc, outputs, asked.angles, w);
   return {std::make_shared<const std::string>(std::move(written.bytes)), w.format, true};
 }
 

@@ -1,7 +1,7 @@
 #include "upload.h"
 
-#include "io/input_error.h"
 #include "jobs/webhook.h"
+#include "mesh/input_error.h"
 
 #include <nlohmann/json.hpp>
 
@@ -119,10 +119,14 @@ const std::map<std::string, Setter>& setters() {
          s.options.remesh.target_edge_length = as_number(n, v);
          if (s.options.remesh.target_edge_length <= 0) bad_option("target_edge_length must be > 0");
        }},
-      {"min_angle_deg", [](JobSpec& s, const std::string& n,
-                           const Value& v) { s.options.remesh.min_angle_deg = as_number(n, v); }},
-      {"max_angle_deg", [](JobSpec& s, const std::string& n,
-                           const Value& v) { s.options.remesh.max_angle_deg = as_number(n, v); }},
+      {"min_angle_deg",
+       [](JobSpec& s, const std::string& n, const Value& v) {
+         s.options.remesh.angles.min_angle_deg = as_number(n, v);
+       }},
+      {"max_angle_deg",
+       [](JobSpec& s, const std::string& n, const Value& v) {
+         s.options.remesh.angles.max_angle_deg = as_number(n, v);
+       }},
       {"feature_angle_deg",
        [](JobSpec& s, const std::string& n, const Value& v) {
          s.options.remesh.feature_angle_deg = as_number(n, v);

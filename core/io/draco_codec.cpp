@@ -1,6 +1,6 @@
 #include "io/draco_codec.h"
 
-#include "io/input_error.h"
+#include "mesh/input_error.h"
 
 #include <draco/compression/decode.h>
 #include <draco/compression/encode.h>

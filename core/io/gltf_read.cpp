@@ -9,7 +9,7 @@
 
 #include "io/draco_codec.h"
 #include "io/gltf_source.h"
-#include "io/input_error.h"
+#include "mesh/input_error.h"
 #include "mesh/weld.h"
 
 #include <cmath>

@@ -2,8 +2,8 @@
 
 #include "io/draco_codec.h"
 #include "io/gltf_read.h"
-#include "io/input_error.h"
 #include "io/simple_formats.h"
+#include "mesh/input_error.h"
 #include "mesh/weld.h"
 
 #include <algorithm>

@@ -5,7 +5,7 @@
 // InputError naming the file and the line or byte offset.
 #include "io/simple_formats.h"
 
-#include "io/input_error.h"
+#include "mesh/input_error.h"
 
 #include <algorithm>
 #include <array>

@@ -6,7 +6,7 @@
 // pass, every add_face succeeds whatever the face order.
 #include "mesh/openmesh_convert.h"
 
-#include "io/input_error.h"
+#include "mesh/input_error.h"
 
 #include <algorithm>
 #include <cassert>

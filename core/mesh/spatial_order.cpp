@@ -1,6 +1,6 @@
 #include "mesh/spatial_order.h"
 
-#include "geometry/morton.h"
+#include "mesh/morton.h"
 
 #include <algorithm>
 #include <cstdint>

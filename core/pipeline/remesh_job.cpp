@@ -69,8 +69,7 @@ WriteResult write_mesh_keeping_bound(const MeshDocument& doc,
 JobResult run_remesh_job(const std::function<MeshDocument()>& read, const JobOptions& options,
                          const ProgressFn& progress) {
   validate(options.remesh);
-  const QualityOptions bounds{.min_angle_deg = options.remesh.min_angle_deg,
-                              .max_angle_deg = options.remesh.max_angle_deg};
+  const QualityOptions bounds = options.remesh.angles;
   JobResult result;
   RunReport& report = result.report;
   report.options = options.remesh;

@@ -4,6 +4,7 @@
 #pragma once
 
 #include "mesh/triangle_mesh.h"
+#include "quality/angle_bounds.h"
 
 #include <array>
 #include <cstddef>
@@ -14,10 +15,8 @@
 
 namespace nonobtuse {
 
-struct QualityOptions {
-  double min_angle_deg = 30;  // θmin, degrees, in [0, 60]; default 30
-  double max_angle_deg = 90;  // θmax, degrees, in [60, 180]; default 90
-};
+// Quality is measured against the angle bound the output must meet.
+using QualityOptions = AngleBounds;
 
 struct TriangleAngles {
   double min_deg = 0, max_deg = 0;  // smallest and largest corner angle, degrees

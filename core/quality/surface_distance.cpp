@@ -5,7 +5,7 @@
 // after Ericson, Real-Time Collision Detection, 5.1.5).
 #include "quality/surface_distance.h"
 
-#include "geometry/morton.h"
+#include "mesh/morton.h"
 #include "mesh/vertex_faces.h"
 
 #include <algorithm>

@@ -31,8 +31,8 @@
 #include "remesh/isotropic_remeshing.h"
 
 #include "geometry/aabb_tree.h"
-#include "io/input_error.h"
 #include "mesh/garbage_collection.h"
+#include "mesh/input_error.h"
 #include "mesh/openmesh_convert.h"
 #include "mesh/spatial_order.h"
 #include "mesh/uniform_subdivision.h"
@@ -794,16 +794,12 @@ void validate(const IsotropicOptions& o) {
   if (!(o.feature_angle_deg >= 0 && o.feature_angle_deg <= 180)) {
     throw std::invalid_argument("isotropic remeshing: feature angle must be in [0, 180] degrees");
   }
-  if (!(o.time_budget_s >= 0) || !std::isfinite(o.time_budget_s)) {
-    throw std::invalid_argument("isotropic remeshing: time budget must be >= 0 seconds");
-  }
 }
 
 }  // namespace
 
 TriangleMesh remesh_isotropic(const TriangleMesh& input, const IsotropicOptions& options,
-                              const ProgressFn& progress, IsotropicReport* report) {
-  const auto start = std::chrono::steady_clock::now();
+                              const StopToken& stop, IsotropicReport* report) {
   validate(options);
   IsotropicReport local;
   IsotropicReport& r = report ? *report : local;
@@ -837,7 +833,7 @@ TriangleMesh remesh_isotropic(const TriangleMesh& input, const IsotropicOptions&
   }
   const auto curve =
       start_remeshing(mesh, features, options.target_edge_length, options.iterations > 0);
-  remesh_isotropic_in_place(mesh, curve, surface, curves, options, progress, r, start);
+  remesh_isotropic_in_place(mesh, curve, surface, curves, options, stop, r);
   return from_openmesh(mesh);
 }
 
@@ -871,8 +867,8 @@ OpenMesh::EPropHandleT<int32_t> start_remeshing(TriMesh& mesh, const FeatureSet&
 
 void remesh_isotropic_in_place(TriMesh& mesh, OpenMesh::EPropHandleT<int32_t> curve,
                                const AabbTree& surface, const CurveProjector& curves,
-                               const IsotropicOptions& options, const ProgressFn& progress,
-                               IsotropicReport& r, std::chrono::steady_clock::time_point start) {
+                               const IsotropicOptions& options, const StopToken& stop,
+                               IsotropicReport& r) {
   if (options.iterations > 0) {
     // Splitting long edges down to 4/3 L adds about len / L vertices per edge
     // before any collapse runs: on a needle (an edge far longer than the
@@ -892,14 +888,10 @@ void remesh_isotropic_in_place(TriMesh& mesh, OpenMesh::EPropHandleT<int32_t> cu
   remesher.reserve_for(surface_area(mesh));
   if (options.iterations > 0) remesher.start();
   for (int it = 0; it < options.iterations; ++it) {
-    if (progress && !progress(static_cast<double>(it) / options.iterations, "isotropic")) {
-      throw Cancelled();
-    }
-    const double elapsed =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    if (it > 0 && options.time_budget_s > 0 && elapsed > options.time_budget_s) {
+    stop.checkpoint(static_cast<double>(it) / options.iterations, "isotropic");
+    if (it > 0 && stop.expired()) {
       std::ostringstream w;
-      w << "time budget of " << options.time_budget_s << " s reached after " << it << " of "
+      w << "time budget of " << stop.time_budget_s() << " s reached after " << it << " of "
         << options.iterations << " passes";
       r.warnings.push_back(w.str());
       break;

@@ -6,9 +6,8 @@
 #include "mesh/openmesh_convert.h"
 #include "mesh/triangle_mesh.h"
 #include "remesh/feature_detection.h"
-#include "remesh/remesh.h"
+#include "remesh/stage.h"
 
-#include <chrono>
 #include <cstddef>
 #include <cstdint>
 #include <iosfwd>
@@ -25,7 +24,6 @@ struct IsotropicOptions {
   // Off, they only move in their tangent plane. Vertices on feature and
   // boundary curves stay on the input's curves either way.
   bool project = true;
-  double time_budget_s = 0;  // wall-clock seconds, >= 0, checked between passes; 0 = none
 };
 
 struct IsotropicReport {
@@ -74,10 +72,11 @@ struct IsotropicReport {
 // input that is not an oriented 2-manifold (see to_openmesh: edges with more
 // than two faces, bow-tie vertices, inconsistent orientation) and for edges
 // whose splitting down to the target would exceed that limit; throws
-// Cancelled when `progress` (called between passes) returns false. Empty input
-// gives an empty mesh. \pre finite positions, indices in range.
+// Cancelled when `stop` is cancelled (checked between passes); when its time
+// budget is spent, stops after the current pass. Empty input gives an empty
+// mesh. \pre finite positions, indices in range.
 TriangleMesh remesh_isotropic(const TriangleMesh& input, const IsotropicOptions& options,
-                              const ProgressFn& progress = {}, IsotropicReport* report = nullptr);
+                              const StopToken& stop = {}, IsotropicReport* report = nullptr);
 
 // The mesh the passes start from, with each edge's curve id (from
 // features.edge_curve, which must describe `mesh`) in the returned property.
@@ -95,14 +94,13 @@ OpenMesh::EPropHandleT<int32_t> start_remeshing(TriMesh& mesh, const FeatureSet&
 // continue from its result (the local method). `curve` holds each edge's
 // curve id (FeatureSet::edge_curve, kNoCurve for a free edge) and is kept up
 // to date through every split, collapse and flip; `surface` and `curves` are
-// built from the input. The time budget counts from `start`. Throws Cancelled
-// like remesh_isotropic; does not validate options or check the face limit.
+// built from the input. Stops like remesh_isotropic; does not validate
+// options or check the face limit.
 // \pre mesh has no deleted elements; options.target_edge_length > 0.
 void remesh_isotropic_in_place(TriMesh& mesh, OpenMesh::EPropHandleT<int32_t> curve,
                                const AabbTree& surface, const CurveProjector& curves,
-                               const IsotropicOptions& options, const ProgressFn& progress,
-                               IsotropicReport& report,
-                               std::chrono::steady_clock::time_point start);
+                               const IsotropicOptions& options, const StopToken& stop,
+                               IsotropicReport& report);
 
 // The target edge length that gives about `faces` equilateral triangles on a
 // surface of this area: sqrt(4A / (sqrt(3) F)). 0 if faces == 0 or area <= 0.

@@ -24,7 +24,7 @@
 #include "remesh/local_remeshing.h"
 
 #include "geometry/aabb_tree.h"
-#include "io/input_error.h"
+#include "mesh/input_error.h"
 #include "mesh/openmesh_convert.h"
 #include "mesh/vertex_faces.h"
 #include "remesh/feature_detection.h"
@@ -239,9 +239,9 @@ class Repairer {
         curves_(curves),
         length_(length),
         hi2_(sqr(4.0 / 3.0 * length)),
-        lo_((options.min_angle_deg + options.angle_margin_deg) * kDegToRad),
-        hi_((options.max_angle_deg - options.angle_margin_deg) * kDegToRad),
-        lo_boundary_final_((std::min(options.boundary_min_angle_deg, options.min_angle_deg) +
+        lo_((options.angles.min_angle_deg + options.angle_margin_deg) * kDegToRad),
+        hi_((options.angles.max_angle_deg - options.angle_margin_deg) * kDegToRad),
+        lo_boundary_final_((std::min(options.boundary_min_angle_deg, options.angles.min_angle_deg) +
                             options.angle_margin_deg) *
                            kDegToRad),
         lo_boundary_(lo_),
@@ -1493,16 +1493,12 @@ void validate(const LocalOptions& o) {
   require(std::isfinite(o.target_edge_length) && o.target_edge_length >= 0 &&
               (o.keep_size || o.target_edge_length > 0),
           "target edge length must be a finite number > 0");
-  require(o.min_angle_deg >= 0 && o.min_angle_deg <= 60, "min angle must be in [0, 60] degrees");
-  require(o.max_angle_deg >= 60 && o.max_angle_deg <= 180,
-          "max angle must be in [60, 180] degrees");
+  validate(o.angles);
   require(o.feature_angle_deg >= 0 && o.feature_angle_deg <= 180,
           "feature angle must be in [0, 180] degrees");
   require(o.isotropic_iterations >= 0, "isotropic iterations must be >= 0");
   require(o.max_rounds >= 0, "rounds must be >= 0");
   require(o.max_attempts_per_face > 0, "repair attempts per face must be > 0");
-  require(o.time_budget_s >= 0 && std::isfinite(o.time_budget_s),
-          "time budget must be >= 0 seconds");
   require(o.angle_margin_deg >= 0 && o.angle_margin_deg <= 1,
           "angle margin must be in [0, 1] degrees");
   require(o.boundary_min_angle_deg >= 0 && o.boundary_min_angle_deg <= 60,
@@ -1527,9 +1523,10 @@ double angle_deg(const Vec3& p, const Vec3& q, const Vec3& r) {
 
 // Final counts against the working bound, per face.
 void count_left(const TriMesh& mesh, const LocalOptions& o, LocalReport& r) {
-  const double lo = o.min_angle_deg + o.angle_margin_deg;
-  const double hi = o.max_angle_deg - o.angle_margin_deg;
-  const double lo_b = std::min(o.boundary_min_angle_deg, o.min_angle_deg) + o.angle_margin_deg;
+  const double lo = o.angles.min_angle_deg + o.angle_margin_deg;
+  const double hi = o.angles.max_angle_deg - o.angle_margin_deg;
+  const double lo_b =
+      std::min(o.boundary_min_angle_deg, o.angles.min_angle_deg) + o.angle_margin_deg;
   r.obtuse_left = r.below_min_left = r.boundary_below_min = r.below_boundary_min = 0;
   r.min_angle_deg = 180;
   r.max_angle_deg = 0;
@@ -1559,8 +1556,7 @@ void count_left(const TriMesh& mesh, const LocalOptions& o, LocalReport& r) {
 }  // namespace
 
 TriangleMesh remesh_local(const TriangleMesh& input, const LocalOptions& options,
-                          const ProgressFn& progress, LocalReport* report) {
-  const auto start = std::chrono::steady_clock::now();
+                          const StopToken& stop, LocalReport* report) {
   validate(options);
   LocalReport local;
   LocalReport& r = report ? *report : local;
@@ -1598,48 +1594,37 @@ TriangleMesh remesh_local(const TriangleMesh& input, const LocalOptions& options
   const auto curve = start_remeshing(mesh, features, length,
                                      !options.keep_size && options.isotropic_iterations > 0);
 
-  auto elapsed = [&] {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  };
   if (!options.keep_size && options.isotropic_iterations > 0) {
     const IsotropicOptions iso{.target_edge_length = length,
                                .iterations = options.isotropic_iterations,
-                               .feature_angle_deg = options.feature_angle_deg,
-                               .time_budget_s = options.time_budget_s};
-    ProgressFn iso_progress;
-    if (progress) {
-      iso_progress = [&](double f, std::string_view stage) { return progress(0.5 * f, stage); };
-    }
+                               .feature_angle_deg = options.feature_angle_deg};
     r.isotropic.feature_edges = features.feature_edges;
     r.isotropic.pruned_feature_edges = features.pruned_edges;
     r.isotropic.boundary_edges = features.boundary_edges;
     r.isotropic.corners = features.corners;
-    remesh_isotropic_in_place(mesh, curve, surface, curves, iso, iso_progress, r.isotropic, start);
+    remesh_isotropic_in_place(mesh, curve, surface, curves, iso, stop.part(0, 0.5), r.isotropic);
   }
 
-  if (progress && !progress(0.5, "local")) throw Cancelled();
+  stop.checkpoint(0.5, "local");
   const double attempt_budget =
       std::max(50000.0, options.max_attempts_per_face * static_cast<double>(mesh.n_faces()));
   InputOrientation orientation(input, surface, kOrientationRadius * length);
   Repairer repairer(mesh, curve, surface, orientation, curves, options, length, r);
   repairer.run(options.max_rounds, [&](int round, size_t bad) {
-    if (progress) {
-      // Bad faces fall roughly geometrically; report rounds on a saturating scale.
-      const double f = 0.5 + 0.5 * (1.0 - 1.0 / (1.0 + 0.1 * round));
-      if (!progress(f, "local")) throw Cancelled();
-    }
+    // Bad faces fall roughly geometrically; report rounds on a saturating scale.
+    stop.checkpoint(0.5 + 0.5 * (1.0 - 1.0 / (1.0 + 0.1 * round)), "local");
     (void)bad;
     if (r.attempts > attempt_budget) return false;
-    return !(options.time_budget_s > 0 && elapsed() > options.time_budget_s);
+    return !stop.expired();
   });
   count_left(mesh, options, r);
   if (!r.bound_met) {
     std::ostringstream w;
     w << "angle bound not met: " << r.obtuse_left << " faces over "
-      << options.max_angle_deg - options.angle_margin_deg << "°, " << r.below_min_left << " below "
-      << options.min_angle_deg + options.angle_margin_deg << "° (" << r.boundary_below_min
-      << " touching the boundary, " << r.below_boundary_min << " of them below "
-      << options.boundary_min_angle_deg << "°) after " << r.rounds << " rounds"
+      << options.angles.max_angle_deg - options.angle_margin_deg << "°, " << r.below_min_left
+      << " below " << options.angles.min_angle_deg + options.angle_margin_deg << "° ("
+      << r.boundary_below_min << " touching the boundary, " << r.below_boundary_min
+      << " of them below " << options.boundary_min_angle_deg << "°) after " << r.rounds << " rounds"
       << (r.out_of_budget ? " (budget ran out)"
           : r.stalled     ? " (stalled)"
                           : "");
@@ -1647,7 +1632,7 @@ TriangleMesh remesh_local(const TriangleMesh& input, const LocalOptions& options
   } else if (r.boundary_below_min > 0) {
     std::ostringstream w;
     w << r.boundary_below_min << " faces touching the boundary have an angle below "
-      << options.min_angle_deg << "° (all >= " << options.boundary_min_angle_deg << "°)";
+      << options.angles.min_angle_deg << "° (all >= " << options.boundary_min_angle_deg << "°)";
     r.warnings.push_back(w.str());
   }
   return from_openmesh(mesh);

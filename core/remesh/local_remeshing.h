@@ -5,7 +5,7 @@
 
 #include "mesh/triangle_mesh.h"
 #include "remesh/isotropic_remeshing.h"
-#include "remesh/remesh.h"
+#include "remesh/stage.h"
 
 #include <cstddef>
 #include <iosfwd>
@@ -18,8 +18,7 @@ struct LocalOptions {
   // Absolute, mesh units, > 0; no default unless keep_size, where 0 means the
   // input's mean edge length (it bounds collapses and scales tolerances).
   double target_edge_length = 0;
-  double min_angle_deg = 30;      // θmin, degrees, [0, 60]; default 30
-  double max_angle_deg = 90;      // θmax, degrees, [60, 180]; default 90
+  AngleBounds angles = {};        // [θmin, θmax], default [30°, 90°]
   double feature_angle_deg = 60;  // degrees, [0, 180]: dihedral > this => feature; 180 = none
   // Start from the input itself (post-process another tool's mesh) instead of
   // an isotropic remesh at the target length; default off.
@@ -31,7 +30,6 @@ struct LocalOptions {
   // per face): bounds the work on inputs nothing can fix, e.g. needles whose
   // apex is far below θmin.
   double max_attempts_per_face = 20;
-  double time_budget_s = 0;  // wall clock for the whole call, seconds, >= 0; 0 = none
   // Degrees, [0, 1], default 0.01: the repairs aim at [θmin + m, θmax - m], so
   // that rounding positions to float32 (~1e-5° on these meshes) cannot push
   // an angle across the bound.
@@ -99,11 +97,12 @@ struct LocalReport {
 // Throws std::invalid_argument for options out of range or a target length
 // that would make more than 50 million faces; InputError (kUnsupported) for
 // input that is not an oriented 2-manifold (see to_openmesh: edges with more
-// than two faces, bow-tie vertices, inconsistent orientation); throws Cancelled when `progress`
-// (called between rounds) returns false. Empty input gives an empty mesh. \pre finite positions,
-// indices in range.
+// than two faces, bow-tie vertices, inconsistent orientation); throws Cancelled when `stop`
+// is cancelled (checked between passes and rounds); when its time budget is
+// spent, the repairs stop after the current round. Empty input gives an
+// empty mesh. \pre finite positions, indices in range.
 TriangleMesh remesh_local(const TriangleMesh& input, const LocalOptions& options,
-                          const ProgressFn& progress = {}, LocalReport* report = nullptr);
+                          const StopToken& stop = {}, LocalReport* report = nullptr);
 
 std::ostream& operator<<(std::ostream& os, const LocalReport& r);
 

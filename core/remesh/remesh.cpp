@@ -1,6 +1,6 @@
 #include "remesh/remesh.h"
 
-#include "io/input_error.h"
+#include "mesh/input_error.h"
 #include "remesh/guaranteed/guaranteed_remeshing.h"
 #include "remesh/isotropic_remeshing.h"
 #include "remesh/local_remeshing.h"
@@ -43,9 +43,7 @@ void validate(const RemeshOptions& o) {
           "target edge length must be a finite number >= 0");
   require(o.target_edge_length == 0 || o.target_faces == 0,
           "give either a target edge length or a target face count, not both");
-  require(o.min_angle_deg >= 0 && o.min_angle_deg <= 60, "min angle must be in [0, 60] degrees");
-  require(o.max_angle_deg >= 60 && o.max_angle_deg <= 180,
-          "max angle must be in [60, 180] degrees");
+  validate(o.angles);
   require(o.feature_angle_deg >= 0 && o.feature_angle_deg <= 180,
           "feature angle must be in [0, 180] degrees");
   require(o.time_budget_s >= 0 && std::isfinite(o.time_budget_s),
@@ -65,18 +63,17 @@ double area_of(const TriangleMesh& m) {
 }
 
 TriangleMesh run_isotropic(const TriangleMesh& input, const RemeshOptions& options,
-                           const ProgressFn& progress, MethodReport* report) {
+                           const StopToken& stop, MethodReport* report) {
   if (input.empty()) return {};
   IsotropicOptions iso{.target_edge_length = options.target_edge_length,
-                       .feature_angle_deg = options.feature_angle_deg,
-                       .time_budget_s = options.time_budget_s};
+                       .feature_angle_deg = options.feature_angle_deg};
   if (iso.target_edge_length == 0) {
     const uint64_t faces = options.target_faces > 0 ? options.target_faces : input.triangles.size();
     iso.target_edge_length = edge_length_for_faces(area_of(input), faces);
   }
   if (!(iso.target_edge_length > 0)) return input;  // all faces have zero area: nothing to resample
   IsotropicReport r;
-  TriangleMesh out = remesh_isotropic(input, iso, progress, &r);
+  TriangleMesh out = remesh_isotropic(input, iso, stop, &r);
   if (report) {
     report->warnings.insert(report->warnings.end(), r.warnings.begin(), r.warnings.end());
     report->stats["target_edge_length"] = iso.target_edge_length;
@@ -90,14 +87,12 @@ TriangleMesh run_isotropic(const TriangleMesh& input, const RemeshOptions& optio
 }
 
 TriangleMesh run_local(const TriangleMesh& input, const RemeshOptions& options,
-                       const ProgressFn& progress, MethodReport* report) {
+                       const StopToken& stop, MethodReport* report) {
   if (input.empty()) return {};
   LocalOptions local{.target_edge_length = options.target_edge_length,
-                     .min_angle_deg = options.min_angle_deg,
-                     .max_angle_deg = options.max_angle_deg,
+                     .angles = options.angles,
                      .feature_angle_deg = options.feature_angle_deg,
-                     .keep_size = options.keep_size,
-                     .time_budget_s = options.time_budget_s};
+                     .keep_size = options.keep_size};
   if (local.target_edge_length == 0 && !(options.keep_size && options.target_faces == 0)) {
     const uint64_t faces = options.target_faces > 0 ? options.target_faces : input.triangles.size();
     local.target_edge_length =
@@ -105,7 +100,7 @@ TriangleMesh run_local(const TriangleMesh& input, const RemeshOptions& options,
     if (!(local.target_edge_length > 0)) return input;  // all faces have zero area
   }
   LocalReport r;
-  TriangleMesh out = remesh_local(input, local, progress, &r);
+  TriangleMesh out = remesh_local(input, local, stop, &r);
   if (report) {
     report->warnings.insert(report->warnings.end(), r.isotropic.warnings.begin(),
                             r.isotropic.warnings.end());
@@ -135,28 +130,27 @@ TriangleMesh run_local(const TriangleMesh& input, const RemeshOptions& options,
 }
 
 TriangleMesh run_guaranteed(const TriangleMesh& input, const RemeshOptions& options,
-                            const ProgressFn& progress, MethodReport* report) {
+                            const StopToken& stop, MethodReport* report) {
   if (input.empty()) return {};
-  if (options.max_angle_deg < 90) {
+  if (options.angles.max_angle_deg < 90) {
     throw std::invalid_argument(
         "method guaranteed bounds angles by 90 degrees: max angle must be >= 90");
   }
-  if (options.min_angle_deg > 35) {
+  if (options.angles.min_angle_deg > 35) {
     throw std::invalid_argument(
         "method guaranteed bounds angles from below by at most 35 degrees: min angle must be <= "
         "35");
   }
   GuaranteedOptions g{.target_edge_length = options.target_edge_length,
-                      .min_angle_deg = options.min_angle_deg,
-                      .feature_angle_deg = options.feature_angle_deg,
-                      .time_budget_s = options.time_budget_s};
+                      .min_angle_deg = options.angles.min_angle_deg,
+                      .feature_angle_deg = options.feature_angle_deg};
   if (g.target_edge_length == 0) {
     g.target_faces = options.target_faces > 0 ? options.target_faces : input.triangles.size();
     g.target_edge_length = edge_length_for_faces(area_of(input), g.target_faces);
     if (!(g.target_edge_length > 0)) return input;  // all faces have zero area
   }
   GuaranteedReport r;
-  TriangleMesh out = remesh_guaranteed(input, g, progress, &r);
+  TriangleMesh out = remesh_guaranteed(input, g, stop, &r);
   if (report) {
     report->warnings.insert(report->warnings.end(), r.warnings.begin(), r.warnings.end());
     auto& st = report->stats;
@@ -197,23 +191,24 @@ TriangleMesh run_guaranteed(const TriangleMesh& input, const RemeshOptions& opti
 TriangleMesh remesh(const TriangleMesh& input, const RemeshOptions& options,
                     const ProgressFn& progress, MethodReport* report) {
   validate(options);
-  if (progress && !progress(0.0, to_string(options.method))) throw Cancelled();
+  const StopToken stop(progress, options.time_budget_s);
+  stop.checkpoint(0.0, to_string(options.method));
   TriangleMesh out;
   switch (options.method) {
     case RemeshMethod::kNone:
       out = input;
       break;
     case RemeshMethod::kIsotropic:
-      out = run_isotropic(input, options, progress, report);
+      out = run_isotropic(input, options, stop, report);
       break;
     case RemeshMethod::kLocal:
-      out = run_local(input, options, progress, report);
+      out = run_local(input, options, stop, report);
       break;
     case RemeshMethod::kGuaranteed:
-      out = run_guaranteed(input, options, progress, report);
+      out = run_guaranteed(input, options, stop, report);
       break;
   }
-  if (progress && !progress(1.0, to_string(options.method))) throw Cancelled();
+  stop.checkpoint(1.0, to_string(options.method));
   return out;
 }
 

@@ -3,6 +3,7 @@
 #pragma once
 
 #include "mesh/triangle_mesh.h"
+#include "remesh/stage.h"
 
 #include <cstdint>
 #include <functional>
@@ -31,8 +32,7 @@ struct RemeshOptions {
   RemeshMethod method = RemeshMethod::kLocal;
   double target_edge_length = 0;  // absolute, mesh units, > 0; 0 = from target_faces or the input
   uint64_t target_faces = 0;      // whole-document face count; 0 = keep about the input's
-  double min_angle_deg = 30;      // θmin, degrees, in [0, 60]
-  double max_angle_deg = 90;      // θmax, degrees, in [60, 180]
+  AngleBounds angles = {};        // [θmin, θmax], default [30°, 90°]
   double feature_angle_deg = 60;  // dihedral angle that makes an edge a feature line; 180 = none
   bool keep_size = false;         // post-process: change the input as little as needed
   double time_budget_s = 0;       // wall-clock budget for the method, seconds; 0 = none
@@ -42,21 +42,15 @@ struct RemeshOptions {
 // Throws std::invalid_argument naming the first option out of range.
 void validate(const RemeshOptions& options);
 
-// Progress and cancellation hook: called between passes with the fraction done
-// (0..1) and the current stage; returning false cancels (remesh throws Cancelled).
-using ProgressFn = std::function<bool(double fraction, std::string_view stage)>;
-
-class Cancelled : public std::runtime_error {
- public:
-  Cancelled() : std::runtime_error("cancelled") {}
-};
-
 struct MethodReport {
   std::vector<std::string> warnings;
   std::map<std::string, double> stats;  // method-specific counters (iterations, splits, ...)
 };
 
-// Remeshes one unit. \pre the mesh passed core/io validation (finite, indices in range).
+// Remeshes one unit. `progress` is called between passes with the fraction
+// done and the stage; returning false cancels (throws Cancelled). The time
+// budget counts from the call. \pre the mesh passed core/io validation
+// (finite, indices in range).
 TriangleMesh remesh(const TriangleMesh& input, const RemeshOptions& options,
                     const ProgressFn& progress = {}, MethodReport* report = nullptr);
 

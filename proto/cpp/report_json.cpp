@@ -80,9 +80,12 @@ json to_json(const SurfaceDistance& d) {
 
 json to_json(const RemeshOptions& o) {
   json j = {
-      {"method", to_string(o.method)},    {"min_angle_deg", o.min_angle_deg},
-      {"max_angle_deg", o.max_angle_deg}, {"feature_angle_deg", o.feature_angle_deg},
-      {"keep_size", o.keep_size},         {"seed", o.seed},
+      {"method", to_string(o.method)},
+      {"min_angle_deg", o.angles.min_angle_deg},
+      {"max_angle_deg", o.angles.max_angle_deg},
+      {"feature_angle_deg", o.feature_angle_deg},
+      {"keep_size", o.keep_size},
+      {"seed", o.seed},
   };
   if (o.target_edge_length > 0) j["target_edge_length"] = o.target_edge_length;
   if (o.target_faces > 0) j["target_faces"] = o.target_faces;

@@ -3,8 +3,8 @@
 // sizes and bounded random mutations must throw InputError, never crash or allocate wildly.
 #include "fixtures.h"
 #include "gltf_fixtures.h"
-#include "io/input_error.h"
 #include "io/mesh_document.h"
+#include "mesh/input_error.h"
 #include "test_paths.h"
 
 #include <gtest/gtest.h>

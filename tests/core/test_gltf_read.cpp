@@ -4,8 +4,8 @@
 // and for paths leaving the file's directory), and the welding of per-face vertices.
 #include "fixtures.h"
 #include "gltf_fixtures.h"
-#include "io/input_error.h"
 #include "io/mesh_document.h"
+#include "mesh/input_error.h"
 #include "quality/mesh_quality.h"
 #include "quality/surface_distance.h"
 #include "test_paths.h"

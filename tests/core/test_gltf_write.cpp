@@ -4,9 +4,9 @@
 // and the Khronos glTF-Validator on every kind of file the writer produces.
 #include "fixtures.h"
 #include "gltf_fixtures.h"
-#include "io/input_error.h"
 #include "io/mesh_document.h"
 #include "io/mesh_writer.h"
+#include "mesh/input_error.h"
 #include "test_paths.h"
 
 #include <gtest/gtest.h>

@@ -7,8 +7,8 @@
 
 #include "fixtures.h"
 #include "geometry/aabb_tree.h"
-#include "io/input_error.h"
 #include "io/mesh_document.h"
+#include "mesh/input_error.h"
 #include "quality/mesh_quality.h"
 #include "quality/surface_distance.h"
 #include "remesh/guaranteed/deform_to_fit.h"

@@ -6,7 +6,7 @@
 
 #include "fixtures.h"
 #include "geometry/aabb_tree.h"
-#include "io/input_error.h"
+#include "mesh/input_error.h"
 #include "mesh/openmesh_convert.h"
 #include "quality/mesh_quality.h"
 #include "quality/surface_distance.h"
@@ -208,8 +208,6 @@ TEST(IsotropicRemeshing, RejectsOptionsOutOfRange) {
                std::invalid_argument);
   EXPECT_THROW(remesh_isotropic(m, {.target_edge_length = 0.1, .feature_angle_deg = 181}),
                std::invalid_argument);
-  EXPECT_THROW(remesh_isotropic(m, {.target_edge_length = 0.1, .time_budget_s = -1}),
-               std::invalid_argument);
   // A length in the wrong unit (1e-5 of the square's side: ~1e10 faces).
   EXPECT_THROW(remesh_isotropic(m, {.target_edge_length = 1e-5}), std::invalid_argument);
 }
@@ -386,15 +384,15 @@ TEST(IsotropicRemeshing, ProgressIsReportedAndCanCancel) {
   const TriangleMesh in = icosphere(3);
   std::vector<double> seen;
   (void)remesh_isotropic(in, {.target_edge_length = 0.2, .iterations = 4},
-                         [&](double f, std::string_view stage) {
+                         StopToken([&](double f, std::string_view stage) {
                            EXPECT_EQ(stage, "isotropic");
                            seen.push_back(f);
                            return true;
-                         });
+                         }));
   EXPECT_EQ(seen, (std::vector<double>{0, 0.25, 0.5, 0.75}));
   int calls = 0;
   EXPECT_THROW(remesh_isotropic(in, {.target_edge_length = 0.2},
-                                [&](double, std::string_view) { return ++calls < 2; }),
+                                StopToken([&](double, std::string_view) { return ++calls < 2; })),
                Cancelled);
   EXPECT_EQ(calls, 2);
 }
@@ -402,8 +400,8 @@ TEST(IsotropicRemeshing, ProgressIsReportedAndCanCancel) {
 TEST(IsotropicRemeshing, TimeBudgetStopsBetweenPasses) {
   const TriangleMesh in = icosphere(4);
   IsotropicReport r;
-  (void)remesh_isotropic(in, {.target_edge_length = 0.1, .iterations = 50, .time_budget_s = 1e-9},
-                         {}, &r);
+  (void)remesh_isotropic(in, {.target_edge_length = 0.1, .iterations = 50}, StopToken({}, 1e-9),
+                         &r);
   EXPECT_EQ(r.iterations, 1);  // the first pass always runs
   ASSERT_FALSE(r.warnings.empty());
   EXPECT_NE(r.warnings.back().find("time budget"), std::string::npos);

@@ -8,8 +8,8 @@
 
 #include "fixtures.h"
 #include "geometry/aabb_tree.h"
-#include "io/input_error.h"
 #include "io/mesh_document.h"
+#include "mesh/input_error.h"
 #include "quality/mesh_quality.h"
 #include "quality/surface_distance.h"
 #include "remesh/isotropic_remeshing.h"
@@ -149,7 +149,7 @@ TEST(LocalRemeshing, EmptyInputGivesEmptyOutput) {
 TEST(LocalRemeshing, RejectsOptionsOutOfRange) {
   const TriangleMesh m = icosphere(1);
   EXPECT_THROW(remesh_local(m, {}), std::invalid_argument);  // no length, no keep_size
-  EXPECT_THROW(remesh_local(m, {.target_edge_length = 0.1, .min_angle_deg = 70}),
+  EXPECT_THROW(remesh_local(m, {.target_edge_length = 0.1, .angles = {.min_angle_deg = 70}}),
                std::invalid_argument);
   EXPECT_THROW(remesh_local(m, {.target_edge_length = 0.1, .max_rounds = -1}),
                std::invalid_argument);
@@ -257,20 +257,20 @@ TEST(LocalRemeshing, CubeOfTwelveFacesMeetsTheBoundFarBelowItsSize) {
 TEST(LocalRemeshing, ProgressIsReportedAndCanCancel) {
   const TriangleMesh in = icosphere(3);
   std::vector<std::string> stages;
-  remesh_local(in, {.target_edge_length = 0.1}, [&](double f, std::string_view stage) {
-    EXPECT_GE(f, 0.0);
-    EXPECT_LE(f, 1.0);
-    stages.emplace_back(stage);
-    return true;
-  });
+  remesh_local(in, {.target_edge_length = 0.1}, StopToken([&](double f, std::string_view stage) {
+                 EXPECT_GE(f, 0.0);
+                 EXPECT_LE(f, 1.0);
+                 stages.emplace_back(stage);
+                 return true;
+               }));
   EXPECT_NE(std::find(stages.begin(), stages.end(), "isotropic"), stages.end());
   int calls = 0;
-  EXPECT_THROW(remesh_local(in, {.target_edge_length = 0.1},
-                            [&](double, std::string_view stage) {
-                              ++calls;
-                              return stage != "local";
-                            }),
-               Cancelled);
+  EXPECT_THROW(
+      remesh_local(in, {.target_edge_length = 0.1}, StopToken([&](double, std::string_view stage) {
+                     ++calls;
+                     return stage != "local";
+                   })),
+      Cancelled);
   EXPECT_GT(calls, 0);
   EXPECT_THROW(remesh(in, {.method = RemeshMethod::kLocal, .target_edge_length = 0.1},
                       [](double, std::string_view) { return false; }),
@@ -281,8 +281,7 @@ TEST(LocalRemeshing, TimeBudgetStopsTheRepairsWithAValidMesh) {
   const TriangleMesh in = icosphere(4);
   LocalReport r;
   const auto start = std::chrono::steady_clock::now();
-  const TriangleMesh out =
-      remesh_local(in, {.target_edge_length = 0.03, .time_budget_s = 1e-9}, {}, &r);
+  const TriangleMesh out = remesh_local(in, {.target_edge_length = 0.03}, StopToken({}, 1e-9), &r);
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   std::printf("  budget 1 ns: %.3f s, %d isotropic passes, %d rounds\n", s, r.isotropic.iterations,
               r.rounds);

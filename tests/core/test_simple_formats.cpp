@@ -3,7 +3,7 @@
 #include "io/simple_formats.h"
 
 #include "fixtures.h"
-#include "io/input_error.h"
+#include "mesh/input_error.h"
 #include "test_paths.h"
 
 #include <gtest/gtest.h>

@@ -22,7 +22,7 @@ TEST(JobOptions, QueryAndJsonGiveTheSameOptions) {
   const JobSpec b = parse_job_options_json(
       R"({"min_angle_deg": 25, "draco": true, "draco_bits": 12, "target_faces": 500, "format": "gltf"})");
   for (const JobSpec* s : {&a, &b}) {
-    EXPECT_EQ(s->options.remesh.min_angle_deg, 25);
+    EXPECT_EQ(s->options.remesh.angles.min_angle_deg, 25);
     EXPECT_EQ(s->options.remesh.target_faces, 500u);
     EXPECT_TRUE(s->options.write.draco);
     EXPECT_EQ(s->options.write.draco_position_bits, 12);

@@ -1,6 +1,6 @@
 #include "remesh/guaranteed/feature_snapping.h"
 
-#include "io/input_error.h"
+#include "mesh/input_error.h"
 
 #include <cmath>
 

@@ -1,7 +1,7 @@
 #include "remesh/guaranteed/guaranteed_remeshing.h"
 
 #include "geometry/aabb_tree.h"
-#include "io/input_error.h"
+#include "mesh/input_error.h"
 #include "mesh/openmesh_convert.h"
 #include "quality/mesh_quality.h"
 #include "remesh/guaranteed/apex_insertion.h"
@@ -115,7 +115,7 @@ size_t pull_towards_missed(TriMesh& mesh, const TriangleMesh& input, const Surfa
 }  // namespace
 
 TriangleMesh remesh_guaranteed(const TriangleMesh& input, const GuaranteedOptions& o,
-                               const ProgressFn& progress, GuaranteedReport* report) {
+                               const StopToken& stop, GuaranteedReport* report) {
   if (!(o.target_edge_length > 0) || !std::isfinite(o.target_edge_length))
     throw std::invalid_argument("guaranteed: target edge length must be > 0");
   if (!(o.min_angle_deg >= 0 && o.min_angle_deg <= 35))
@@ -125,7 +125,6 @@ TriangleMesh remesh_guaranteed(const TriangleMesh& input, const GuaranteedOption
   GuaranteedReport& r = report ? *report : local;
   r = {};
   if (input.empty()) return {};
-  const auto start = Clock::now();
   // Measured once: its area sizes the target, its box guards the grid, and
   // its topology is what the result is compared with at the end.
   const MeshQuality in_q = measure_quality(input);
@@ -147,9 +146,7 @@ TriangleMesh remesh_guaranteed(const TriangleMesh& input, const GuaranteedOption
     throw std::invalid_argument(m.str());
   }
   const size_t target_faces = std::max<size_t>(1, size_t(wanted));
-  auto check = [&](double fraction, const char* stage) {
-    if (progress && !progress(fraction, stage)) throw Cancelled();
-  };
+  auto check = [&](double fraction, const char* stage) { stop.checkpoint(fraction, stage); };
 
   // Stage 1: inside/outside. The sample limit bounds memory (8 bytes per
   // sample while classifying); beyond it the cells grow, with a warning.
@@ -285,9 +282,7 @@ TriangleMesh remesh_guaranteed(const TriangleMesh& input, const GuaranteedOption
   const SurfaceFit fit(input, tree, 0.35 * r.grid.h);
   DeformOptions deform{.alpha = o.alpha, .max_passes = o.fit_passes};
   deform.bound.min_angle_deg = o.min_angle_deg;
-  const auto deadline = start + std::chrono::duration_cast<Clock::duration>(
-                                    std::chrono::duration<double>(o.time_budget_s));
-  deform.keep_going = [&] { return o.time_budget_s <= 0 || Clock::now() < deadline; };
+  deform.keep_going = [&stop] { return !stop.expired(); };
   // Fit the fine midpoint surface first, so that decimation's quadrics see
   // the input's shape, then decimate to the target and fit again.
   deform_to_fit(mesh, fit, deform, &r.fit);

@@ -13,7 +13,7 @@
 #include "remesh/guaranteed/midpoint_cubes.h"
 #include "remesh/guaranteed/nonobtuse_decimation.h"
 #include "remesh/guaranteed/thin_parts.h"
-#include "remesh/remesh.h"
+#include "remesh/stage.h"
 
 #include <cstdint>
 #include <iosfwd>
@@ -37,9 +37,8 @@ struct GuaranteedOptions {
   // Output face count: the nonobtuse decimation stops there; 0 = what an
   // isotropic remesher makes at target_edge_length (1.13 A / (sqrt(3)/4 L^2)).
   uint64_t target_faces = 0;
-  int fit_passes = 3;        // greedy passes of each deform-to-fit call, >= 1; default 3
-  int fit_rounds = 1;        // fit rounds after decimation, each after a smoothing pass; default 1
-  double time_budget_s = 0;  // 0 = none; beyond it, fitting stops (the mesh is valid throughout)
+  int fit_passes = 3;  // greedy passes of each deform-to-fit call, >= 1; default 3
+  int fit_rounds = 1;  // fit rounds after decimation, each after a smoothing pass; default 1
 };
 
 struct GuaranteedReport {
@@ -67,7 +66,10 @@ struct GuaranteedReport {
 // Open input is closed where the winding number says so (holes capped);
 // InputError (kUnsupported) when the grid finds no inside at all (a single
 // sheet), and (kTooLarge) when the grid would exceed its sample limit by far.
+// Throws Cancelled when `stop` is cancelled (checked between stages); when
+// its time budget is spent, fitting and decimation stop early (the mesh is in
+// bound throughout) with a warning.
 TriangleMesh remesh_guaranteed(const TriangleMesh& input, const GuaranteedOptions& options,
-                               const ProgressFn& progress = {}, GuaranteedReport* report = nullptr);
+                               const StopToken& stop = {}, GuaranteedReport* report = nullptr);
 
 }  // namespace nonobtuse

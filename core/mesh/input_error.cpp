@@ -1,4 +1,4 @@
-#include "io/input_error.h"
+#include "mesh/input_error.h"
 
 namespace nonobtuse {
 
