@@ -65,7 +65,6 @@ paths:
         - $ref: '#/components/parameters/FeatureAngle'
         - $ref: '#/components/parameters/KeepSize'
         - $ref: '#/components/parameters/TimeBudget'
-        - $ref: '#/components/parameters/Seed'
         - $ref: '#/components/parameters/Format'
         - $ref: '#/components/parameters/Draco'
         - $ref: '#/components/parameters/DracoBits'
@@ -211,7 +210,6 @@ paths:
         - $ref: '#/components/parameters/FeatureAngle'
         - $ref: '#/components/parameters/KeepSize'
         - $ref: '#/components/parameters/TimeBudget'
-        - $ref: '#/components/parameters/Seed'
         - $ref: '#/components/parameters/Format'
         - $ref: '#/components/parameters/Draco'
         - $ref: '#/components/parameters/DracoBits'
@@ -369,10 +367,6 @@ components:
       name: time_budget_s
       in: query
       schema: {type: number, minimum: 0, default: 0}
-    Seed:
-      name: seed
-      in: query
-      schema: {type: integer, minimum: 0, default: 1}
     Format:
       name: format
       in: query

@@ -135,8 +135,6 @@ const std::map<std::string, Setter>& setters() {
                        const Value& v) { s.options.remesh.keep_size = as_bool(n, v); }},
       {"time_budget_s", [](JobSpec& s, const std::string& n,
                            const Value& v) { s.options.remesh.time_budget_s = as_number(n, v); }},
-      {"seed", [](JobSpec& s, const std::string& n,
-                  const Value& v) { s.options.remesh.seed = as_count(n, v, UINT64_MAX); }},
       {"format",
        [](JobSpec& s, const std::string& n, const Value& v) {
          s.options.write.format = as_output_format(n, as_string(n, v));

@@ -85,7 +85,6 @@ JobResult run_remesh_job(const std::function<MeshDocument()>& read, const JobOpt
   std::vector<TriangleMesh> outputs;
   outputs.reserve(doc.units.size());
   for (const MeshUnit& unit : doc.units) {
-    report.units.push_back(unit.name);
     RemeshOptions unit_options = options.remesh;
     if (options.remesh.target_faces > 0) {  // the face target is for the whole document
       unit_options.target_faces =
@@ -99,11 +98,13 @@ JobResult run_remesh_job(const std::function<MeshDocument()>& read, const JobOpt
         return progress(0.05 + 0.8 * (faces_done / faces_total + f * share), stage);
       };
     }
-    MethodReport method_report;
-    outputs.push_back(remesh(unit.mesh, unit_options, unit_progress, &method_report));
-    for (const std::string& w : method_report.warnings)
+    UnitRun& run = report.units.emplace_back();
+    run.name = unit.name;
+    run.input_faces = unit.mesh.triangles.size();
+    outputs.push_back(remesh(unit.mesh, unit_options, unit_progress, &run.method));
+    run.output_faces = outputs.back().triangles.size();
+    for (const std::string& w : run.method.warnings)
       report.warnings.push_back(unit.name + ": " + w);
-    for (const auto& [k, v] : method_report.stats) report.method_stats[k] += v;
     faces_done += unit.mesh.triangles.size();
   }
   report.timings_ms.emplace_back("remesh", clock.lap_ms());

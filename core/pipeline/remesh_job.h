@@ -24,6 +24,13 @@ struct EncodingEffect {
   double max_position_shift = 0;  // largest vertex move caused by float32/Draco storage
 };
 
+// One unit (a glTF primitive, or the whole mesh of a simple format) as remeshed.
+struct UnitRun {
+  std::string name;
+  size_t input_faces = 0, output_faces = 0;  // output as remeshed, before storage
+  MethodReport method;                       // the method's own report for this unit
+};
+
 struct RunReport {
   MeshQuality input;
   MeshQuality output;                    // measured on the geometry as written (after encoding)
@@ -33,8 +40,7 @@ struct RunReport {
   EncodingEffect encoding;
   std::vector<std::pair<std::string, double>> timings_ms;  // read, remesh, report, write, total
   std::vector<std::string> warnings;
-  std::map<std::string, double> method_stats;
-  std::vector<std::string> units;  // names of the remeshed units
+  std::vector<UnitRun> units;  // in document order
 };
 
 struct QuantisationRefinement {

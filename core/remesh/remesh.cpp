@@ -1,9 +1,6 @@
 #include "remesh/remesh.h"
 
 #include "mesh/input_error.h"
-#include "remesh/guaranteed/guaranteed_remeshing.h"
-#include "remesh/isotropic_remeshing.h"
-#include "remesh/local_remeshing.h"
 
 #include <cmath>
 
@@ -62,8 +59,13 @@ double area_of(const TriangleMesh& m) {
   return area;
 }
 
+// Every warning of a method's report, in the order the report lists them.
+void collect_warnings(const std::vector<std::string>& from, MethodReport& report) {
+  report.warnings.insert(report.warnings.end(), from.begin(), from.end());
+}
+
 TriangleMesh run_isotropic(const TriangleMesh& input, const RemeshOptions& options,
-                           const StopToken& stop, MethodReport* report) {
+                           const StopToken& stop, MethodReport& report) {
   if (input.empty()) return {};
   IsotropicOptions iso{.target_edge_length = options.target_edge_length,
                        .feature_angle_deg = options.feature_angle_deg};
@@ -72,22 +74,15 @@ TriangleMesh run_isotropic(const TriangleMesh& input, const RemeshOptions& optio
     iso.target_edge_length = edge_length_for_faces(area_of(input), faces);
   }
   if (!(iso.target_edge_length > 0)) return input;  // all faces have zero area: nothing to resample
-  IsotropicReport r;
+  IsotropicReport& r = report.details.emplace<IsotropicReport>();
   TriangleMesh out = remesh_isotropic(input, iso, stop, &r);
-  if (report) {
-    report->warnings.insert(report->warnings.end(), r.warnings.begin(), r.warnings.end());
-    report->stats["target_edge_length"] = iso.target_edge_length;
-    report->stats["iterations"] = r.iterations;
-    report->stats["splits"] = static_cast<double>(r.splits);
-    report->stats["collapses"] = static_cast<double>(r.collapses);
-    report->stats["flips"] = static_cast<double>(r.flips);
-    report->stats["feature_edges"] = static_cast<double>(r.feature_edges);
-  }
+  report.target_edge_length = iso.target_edge_length;
+  collect_warnings(r.warnings, report);
   return out;
 }
 
 TriangleMesh run_local(const TriangleMesh& input, const RemeshOptions& options,
-                       const StopToken& stop, MethodReport* report) {
+                       const StopToken& stop, MethodReport& report) {
   if (input.empty()) return {};
   LocalOptions local{.target_edge_length = options.target_edge_length,
                      .angles = options.angles,
@@ -99,38 +94,16 @@ TriangleMesh run_local(const TriangleMesh& input, const RemeshOptions& options,
         edge_length_for_faces(area_of(input), faces) * std::sqrt(kIsotropicFaceExcess);
     if (!(local.target_edge_length > 0)) return input;  // all faces have zero area
   }
-  LocalReport r;
+  LocalReport& r = report.details.emplace<LocalReport>();
   TriangleMesh out = remesh_local(input, local, stop, &r);
-  if (report) {
-    report->warnings.insert(report->warnings.end(), r.isotropic.warnings.begin(),
-                            r.isotropic.warnings.end());
-    report->warnings.insert(report->warnings.end(), r.warnings.begin(), r.warnings.end());
-    auto& st = report->stats;
-    st["target_edge_length"] = local.target_edge_length;
-    st["iterations"] = r.isotropic.iterations;
-    st["isotropic_splits"] = static_cast<double>(r.isotropic.splits);
-    st["isotropic_collapses"] = static_cast<double>(r.isotropic.collapses);
-    st["isotropic_flips"] = static_cast<double>(r.isotropic.flips);
-    st["feature_edges"] = static_cast<double>(r.isotropic.feature_edges);
-    st["rounds"] = r.rounds;
-    st["bad_faces_initial"] = static_cast<double>(r.bad_initial);
-    st["flips"] = static_cast<double>(r.flips);
-    st["relocations"] = static_cast<double>(r.relocations);
-    st["smoothing_moves"] = static_cast<double>(r.smoothing_moves);
-    st["splits"] = static_cast<double>(r.splits);
-    st["collapses"] = static_cast<double>(r.collapses);
-    st["repairs_evaluated"] = static_cast<double>(r.attempts);
-    st["obtuse_left"] = static_cast<double>(r.obtuse_left);
-    st["below_min_left"] = static_cast<double>(r.below_min_left);
-    st["boundary_below_min"] = static_cast<double>(r.boundary_below_min);
-    st["released_feature_edges"] = static_cast<double>(r.released_feature_edges);
-    st["stalled"] = r.stalled ? 1 : 0;
-  }
+  report.target_edge_length = local.target_edge_length;
+  collect_warnings(r.isotropic.warnings, report);
+  collect_warnings(r.warnings, report);
   return out;
 }
 
 TriangleMesh run_guaranteed(const TriangleMesh& input, const RemeshOptions& options,
-                            const StopToken& stop, MethodReport* report) {
+                            const StopToken& stop, MethodReport& report) {
   if (input.empty()) return {};
   if (options.angles.max_angle_deg < 90) {
     throw std::invalid_argument(
@@ -149,40 +122,10 @@ TriangleMesh run_guaranteed(const TriangleMesh& input, const RemeshOptions& opti
     g.target_edge_length = edge_length_for_faces(area_of(input), g.target_faces);
     if (!(g.target_edge_length > 0)) return input;  // all faces have zero area
   }
-  GuaranteedReport r;
+  GuaranteedReport& r = report.details.emplace<GuaranteedReport>();
   TriangleMesh out = remesh_guaranteed(input, g, stop, &r);
-  if (report) {
-    report->warnings.insert(report->warnings.end(), r.warnings.begin(), r.warnings.end());
-    auto& st = report->stats;
-    st["target_edge_length"] = g.target_edge_length;
-    st["cell_size"] = r.grid.h;
-    st["grid_samples"] = static_cast<double>(r.grid.samples);
-    st["winding_evaluations"] = static_cast<double>(r.grid.evaluated_samples);
-    st["initial_faces"] = static_cast<double>(r.cubes.faces);
-    st["centre_vertices"] = static_cast<double>(r.cubes.centre_vertices);
-    st["feature_edges"] = static_cast<double>(r.feature_edges);
-    st["feature_corners"] = static_cast<double>(r.feature_corners);
-    st["feature_vertices"] = static_cast<double>(r.feature_vertices);
-    st["missed_pulls"] = static_cast<double>(r.missed_pulls);
-    st["grid_pieces_joined"] = static_cast<double>(r.components.joined);
-    st["grid_voids_opened"] = static_cast<double>(r.components.opened);
-    st["apex_face_splits"] = static_cast<double>(r.apexes.face_splits);
-    st["apex_edge_splits"] = static_cast<double>(r.apexes.edge_splits);
-    st["apex_infeasible"] = static_cast<double>(r.apexes.infeasible);
-    st["cone_collapses"] = static_cast<double>(r.cones.collapses);
-    st["feature_mean_distance"] = r.feature_mean_distance;
-    st["flips"] = static_cast<double>(r.flips);
-    st["fit_moves"] = static_cast<double>(r.fit.moves);
-    st["fit_rejected"] = static_cast<double>(r.fit.rejected);
-    st["fit_evaluations"] = static_cast<double>(r.fit.evaluations);
-    st["fit_passes"] = r.fit.passes;
-    st["seconds_grid"] = r.seconds_grid;
-    st["seconds_fit"] = r.seconds_fit;
-    st["seconds_decimate"] = r.seconds_decimate;
-    st["collapses"] = static_cast<double>(r.decimation.collapses);
-    st["collapse_evaluations"] = static_cast<double>(r.decimation.evaluations);
-    st["collapses_infeasible"] = static_cast<double>(r.decimation.infeasible);
-  }
+  report.target_edge_length = g.target_edge_length;
+  collect_warnings(r.warnings, report);
   return out;
 }
 
@@ -191,6 +134,9 @@ TriangleMesh run_guaranteed(const TriangleMesh& input, const RemeshOptions& opti
 TriangleMesh remesh(const TriangleMesh& input, const RemeshOptions& options,
                     const ProgressFn& progress, MethodReport* report) {
   validate(options);
+  MethodReport unused;
+  MethodReport& r = report ? *report : unused;
+  r = {};
   const StopToken stop(progress, options.time_budget_s);
   stop.checkpoint(0.0, to_string(options.method));
   TriangleMesh out;
@@ -199,13 +145,13 @@ TriangleMesh remesh(const TriangleMesh& input, const RemeshOptions& options,
       out = input;
       break;
     case RemeshMethod::kIsotropic:
-      out = run_isotropic(input, options, stop, report);
+      out = run_isotropic(input, options, stop, r);
       break;
     case RemeshMethod::kLocal:
-      out = run_local(input, options, stop, report);
+      out = run_local(input, options, stop, r);
       break;
     case RemeshMethod::kGuaranteed:
-      out = run_guaranteed(input, options, stop, report);
+      out = run_guaranteed(input, options, stop, r);
       break;
   }
   stop.checkpoint(1.0, to_string(options.method));

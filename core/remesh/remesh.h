@@ -3,15 +3,16 @@
 #pragma once
 
 #include "mesh/triangle_mesh.h"
+#include "remesh/guaranteed/guaranteed_remeshing.h"
+#include "remesh/isotropic_remeshing.h"
+#include "remesh/local_remeshing.h"
 #include "remesh/stage.h"
 
 #include <cstdint>
-#include <functional>
-#include <map>
 #include <optional>
-#include <stdexcept>
 #include <string>
 #include <string_view>
+#include <variant>
 #include <vector>
 
 namespace nonobtuse {
@@ -36,15 +37,23 @@ struct RemeshOptions {
   double feature_angle_deg = 60;  // dihedral angle that makes an edge a feature line; 180 = none
   bool keep_size = false;         // post-process: change the input as little as needed
   double time_budget_s = 0;       // wall-clock budget for the method, seconds; 0 = none
-  uint64_t seed = 1;              // for any randomised step; output is deterministic per seed
 };
 
 // Throws std::invalid_argument naming the first option out of range.
 void validate(const RemeshOptions& options);
 
+// The method's own report for one unit, typed: nothing is merged across units
+// or flattened (a unit's target length is not another's).
+using MethodDetails = std::variant<std::monostate,  // method none, or nothing to remesh
+                                   IsotropicReport, LocalReport, GuaranteedReport>;
+
 struct MethodReport {
-  std::vector<std::string> warnings;
-  std::map<std::string, double> stats;  // method-specific counters (iterations, splits, ...)
+  // Mesh units: the edge length the method aimed at for this unit (from the
+  // options, or derived from the face target and the unit's area); 0 when it
+  // aimed at none (method none, empty or zero-area input).
+  double target_edge_length = 0;
+  MethodDetails details;
+  std::vector<std::string> warnings;  // every warning of the method, in order
 };
 
 // Remeshes one unit. `progress` is called between passes with the fraction

@@ -1,6 +1,8 @@
 #include "report_json.h"
 
 #include <cmath>
+#include <type_traits>
+#include <variant>
 
 namespace nonobtuse {
 
@@ -85,7 +87,6 @@ json to_json(const RemeshOptions& o) {
       {"max_angle_deg", o.angles.max_angle_deg},
       {"feature_angle_deg", o.feature_angle_deg},
       {"keep_size", o.keep_size},
-      {"seed", o.seed},
   };
   if (o.target_edge_length > 0) j["target_edge_length"] = o.target_edge_length;
   if (o.target_faces > 0) j["target_faces"] = o.target_faces;
@@ -93,9 +94,105 @@ json to_json(const RemeshOptions& o) {
   return j;
 }
 
+json to_json(const IsotropicReport& r) {
+  return {
+      {"iterations", r.iterations},         {"splits", r.splits},
+      {"collapses", r.collapses},           {"flips", r.flips},
+      {"feature_edges", r.feature_edges},   {"pruned_feature_edges", r.pruned_feature_edges},
+      {"boundary_edges", r.boundary_edges}, {"corners", r.corners},
+      {"rejected_moves", r.rejected_moves},
+  };
+}
+
+json to_json(const LocalReport& r) {
+  return {
+      {"isotropic", to_json(r.isotropic)},
+      {"rounds", r.rounds},
+      {"bad_faces_initial", r.bad_initial},
+      {"flips", r.flips},
+      {"relocations", r.relocations},
+      {"splits", r.splits},
+      {"split_relaxations", r.split_relaxations},
+      {"collapses", r.collapses},
+      {"smoothing_moves", r.smoothing_moves},
+      {"repairs_evaluated", r.attempts},
+      {"released_feature_edges", r.released_feature_edges},
+      {"obtuse_left", r.obtuse_left},
+      {"below_min_left", r.below_min_left},
+      {"boundary_below_min", r.boundary_below_min},
+      {"below_boundary_min", r.below_boundary_min},
+      {"min_angle_deg", finite(r.min_angle_deg)},
+      {"max_angle_deg", finite(r.max_angle_deg)},
+      {"bound_met", r.bound_met},
+      {"stalled", r.stalled},
+      {"out_of_budget", r.out_of_budget},
+  };
+}
+
+json to_json(const GuaranteedReport& r) {
+  return {
+      {"cell_size", finite(r.grid.h)},
+      {"grid_samples", r.grid.samples},
+      {"inside_samples", r.grid.inside_samples},
+      {"winding_evaluations", r.grid.evaluated_samples},
+      {"open_edges", r.grid.open_edges},
+      {"initial_faces", r.cubes.faces},
+      {"centre_vertices", r.cubes.centre_vertices},
+      {"thin_part_samples", r.thin_parts.flipped_samples},
+      {"grid_pieces_joined", r.components.joined},
+      {"grid_voids_opened", r.components.opened},
+      {"feature_edges", r.feature_edges},
+      {"feature_corners", r.feature_corners},
+      {"feature_vertices", r.feature_vertices},
+      {"feature_mean_distance", finite(r.feature_mean_distance)},
+      {"flips", r.flips},
+      {"valence_flips", r.valence_flips},
+      {"missed_pulls", r.missed_pulls},
+      {"apex_face_splits", r.apexes.face_splits},
+      {"apex_edge_splits", r.apexes.edge_splits},
+      {"apex_infeasible", r.apexes.infeasible},
+      {"cone_collapses", r.cones.collapses},
+      {"fit_moves", r.fit.moves},
+      {"fit_rejected", r.fit.rejected},
+      {"fit_evaluations", r.fit.evaluations},
+      {"fit_passes", r.fit.passes},
+      {"collapses", r.decimation.collapses},
+      {"collapse_evaluations", r.decimation.evaluations},
+      {"collapses_infeasible", r.decimation.infeasible},
+      {"stopped_by_budget", r.fit.stopped || r.decimation.stopped},
+      {"seconds_grid", finite(r.seconds_grid)},
+      {"seconds_fit", finite(r.seconds_fit)},
+      {"seconds_decimate", finite(r.seconds_decimate)},
+  };
+}
+
+json to_json(const MethodReport& r) {
+  return std::visit(
+      [](const auto& details) -> json {
+        if constexpr (std::is_same_v<std::decay_t<decltype(details)>, std::monostate>) {
+          return nullptr;
+        } else {
+          return to_json(details);
+        }
+      },
+      r.details);
+}
+
+json to_json(const UnitRun& u) {
+  return {
+      {"name", u.name},
+      {"input_faces", u.input_faces},
+      {"output_faces", u.output_faces},
+      {"target_edge_length", finite(u.method.target_edge_length)},
+      {"method_stats", to_json(u.method)},
+  };
+}
+
 json to_json(const RunReport& r) {
   json timings = json::object();
   for (const auto& [stage, ms] : r.timings_ms) timings[stage] = finite(ms);
+  json units = json::array();
+  for (const UnitRun& u : r.units) units.push_back(to_json(u));
   json j = {
       {"method", to_string(r.options.method)},
       {"options", to_json(r.options)},
@@ -113,8 +210,7 @@ json to_json(const RunReport& r) {
           {"triangles_below_min_angle", r.encoding.below_min_before}}}}},
       {"timings_ms", timings},
       {"warnings", r.warnings},
-      {"units", r.units},
-      {"method_stats", r.method_stats},
+      {"units", units},
   };
   j["error"] = r.error ? to_json(*r.error) : json(nullptr);
   return j;

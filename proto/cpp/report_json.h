@@ -13,6 +13,12 @@ namespace nonobtuse {
 nlohmann::ordered_json to_json(const MeshQuality& quality);
 nlohmann::ordered_json to_json(const SurfaceDistance& distance);
 nlohmann::ordered_json to_json(const RemeshOptions& options);
+// A method's report for one unit ("method_stats"): null for method none.
+nlohmann::ordered_json to_json(const IsotropicReport& report);
+nlohmann::ordered_json to_json(const LocalReport& report);
+nlohmann::ordered_json to_json(const GuaranteedReport& report);
+nlohmann::ordered_json to_json(const MethodReport& report);
+nlohmann::ordered_json to_json(const UnitRun& unit);
 nlohmann::ordered_json to_json(const RunReport& report);
 
 // The `nonobtuse report` document: {"mesh": quality, "error": distance?, ...}.

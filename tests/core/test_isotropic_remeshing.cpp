@@ -417,8 +417,10 @@ TEST(IsotropicRemeshing, DispatchedAsMethodIsotropic) {
   MethodReport report;
   const TriangleMesh out = remesh(in, o, {}, &report);
   EXPECT_NEAR(static_cast<double>(out.triangles.size()) / 500, 1.0, 0.25);
-  EXPECT_GT(report.stats.at("target_edge_length"), 0);
-  EXPECT_EQ(report.stats.at("iterations"), 5);
+  EXPECT_GT(report.target_edge_length, 0);
+  const auto* r = std::get_if<IsotropicReport>(&report.details);
+  ASSERT_NE(r, nullptr);
+  EXPECT_EQ(r->iterations, 5);
 }
 
 // --- the shared meshes at the PEERS protocol length -------------------------

@@ -257,7 +257,8 @@ describe('jobs', () => {
       ['draco_bits=31', /draco_bits/],
       ['format=obj', /format/],
       ['keep_size=maybe', /keep_size/],
-      ['seed=-1', /seed/],
+      ['target_faces=-1', /target_faces/],
+      ['seed=1', /unknown option 'seed'/],  // no method is randomised: removed from the contract
       ['draco=true&draco=false', /twice/],
     ];
     for (const [query, pattern] of cases) {

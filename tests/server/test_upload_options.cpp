@@ -37,7 +37,8 @@ TEST(JobOptions, BadOptionsAre400InvalidOptions) {
       {{"min_angle_deg", "1e999"}},
       {{"method", "magic"}},
       {{"draco_bits", "0"}},
-      {{"seed", "-3"}},
+      {{"target_faces", "-3"}},
+      {{"seed", "1"}},  // no method is randomised: not an option
       {{"keep_size", "yes"}},
       {{"target_faces", "1"}, {"target_edge_length", "1"}},
       {{"format", "stl"}},
@@ -52,8 +53,8 @@ TEST(JobOptions, BadOptionsAre400InvalidOptions) {
       EXPECT_EQ(e.code, "invalid_options");
     }
   }
-  for (const char* j : {"[]", "{", "73380E06503E6EE.E12}", R"({"seed": 1e999})",
-                        R"({"draco": "true"})", R"({"seed": 1.5})", R"({"seed": -1})"}) {
+  for (const char* j : {"[]", "{", "73380E06503E6EE.E12}", R"({"target_faces": 1e999})",
+                        R"({"draco": "true"})", R"({"target_faces": 1.5})", R"({"target_faces": -1})"}) {
     EXPECT_THROW(parse_job_options_json(j), ApiError) << j;
   }
 }
