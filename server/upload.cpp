@@ -171,11 +171,8 @@ void apply(JobSpec& spec, const std::string& name, const Value& v) {
 }
 
 void check(const JobSpec& spec) {
-  const RemeshOptions& r = spec.options.remesh;
-  if (r.target_faces > 0 && r.target_edge_length > 0)
-    bad_option("give target_faces or target_edge_length, not both");
   try {
-    validate(r);
+    validate(spec.options.remesh);
   } catch (const std::invalid_argument& e) {
     bad_option(e.what());
   }
