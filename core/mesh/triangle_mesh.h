@@ -20,6 +20,25 @@ struct TriangleMesh {
   bool empty() const { return triangles.empty(); }
 };
 
+// Zero area, as every stage counts it: relative to the squared longest edge,
+// so the test is scale-free; 1e-14 sits two orders above double rounding of
+// the cross product (~1e-16 relative), so rounding noise on an exactly
+// collinear triple never reads as a sliver.
+inline constexpr double kDegenerateCrossRel = 1e-14;
+
+// Whether (a, b, c) has no area: a zero-length edge, |e1 x e2| <= 1e-14 *
+// longest^2 at the corner opposite the longest edge (the least cancellation),
+// or a non-finite coordinate.
+inline bool is_degenerate(const Vec3& a, const Vec3& b, const Vec3& c) {
+  const Vec3 ab = b - a, bc = c - b, ca = a - c;
+  const double l_ab = ab.sqrnorm(), l_bc = bc.sqrnorm(), l_ca = ca.sqrnorm();
+  double longest = l_bc;
+  Vec3 u = ab, v = -ca;  // the corner at a, opposite bc
+  if (l_ca > longest) longest = l_ca, u = bc, v = -ab;
+  if (l_ab > longest) longest = l_ab, u = ca, v = -bc;
+  return l_ab == 0 || l_bc == 0 || l_ca == 0 || !((u % v).norm() > kDegenerateCrossRel * longest);
+}
+
 // Appends `from` to `to` as a separate part (its indices offset).
 inline void append(TriangleMesh& to, const TriangleMesh& from) {
   const uint32_t offset = static_cast<uint32_t>(to.positions.size());

@@ -27,10 +27,6 @@ namespace nonobtuse {
 namespace {
 
 constexpr double kRadToDeg = 180.0 / std::numbers::pi;
-// Relative to the squared longest edge, so the test is scale-free; 1e-14 sits
-// two orders above double rounding of the cross product (~1e-16 relative), so
-// rounding noise on an exactly collinear triple never reads as a sliver.
-constexpr double kDegenerateCrossRel = 1e-14;
 constexpr uint32_t kNone = std::numeric_limits<uint32_t>::max();
 
 struct CornerAngles {
@@ -56,6 +52,7 @@ CornerAngles corner_angles(const Vec3& a, const Vec3& b, const Vec3& c) {
 
   CornerAngles out;
   out.double_area = cross;
+  // is_degenerate's rule (mesh/triangle_mesh.h) on the products at hand.
   // Written as !(x > tol) so NaN/Inf coordinates fall on the degenerate side.
   out.degenerate = l_ab == 0 || l_bc == 0 || l_ca == 0 || !(cross > kDegenerateCrossRel * longest);
   if (out.degenerate) {
