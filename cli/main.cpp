@@ -59,6 +59,8 @@ options:
   --draco-bits N           Draco position quantisation bits, 1..30 (default: 16)
   --report FILE            write the JSON report to FILE ("-" for stdout)
   --no-distance            skip the Hausdorff/RMS measurement in the report
+  --no-repair              refuse input that is not an oriented 2-manifold instead of repairing
+                           it (duplicate/degenerate faces, bow-ties, fins, flipped faces)
   --strict                 exit with code 4 if any output angle is outside [θmin, θmax]
   -q, --quiet              no progress bar and no summary on stderr
   -h, --help               show this help
@@ -201,6 +203,8 @@ int run_remesh(Args& args) {
       report_path = args.value(a);
     } else if (a == "--no-distance") {
       job.measure_distance = false;
+    } else if (a == "--no-repair") {
+      job.repair = false;
     } else if (a == "--strict") {
       strict = true;
     } else if (a == "-q" || a == "--quiet") {

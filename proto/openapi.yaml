@@ -69,6 +69,7 @@ paths:
         - $ref: '#/components/parameters/Draco'
         - $ref: '#/components/parameters/DracoBits'
         - $ref: '#/components/parameters/MeasureDistance'
+        - $ref: '#/components/parameters/Repair'
         - $ref: '#/components/parameters/CallbackUrl'
         - name: Idempotency-Key
           in: header
@@ -214,6 +215,7 @@ paths:
         - $ref: '#/components/parameters/Draco'
         - $ref: '#/components/parameters/DracoBits'
         - $ref: '#/components/parameters/MeasureDistance'
+        - $ref: '#/components/parameters/Repair'
       requestBody:
         $ref: '#/components/requestBodies/Mesh'
       responses:
@@ -382,6 +384,11 @@ components:
     MeasureDistance:
       name: measure_distance
       in: query
+      schema: {type: boolean, default: true}
+    Repair:
+      name: repair
+      in: query
+      description: make each unit an oriented 2-manifold first (report `repairs`); false refuses such input (422 unsupported)
       schema: {type: boolean, default: true}
     CallbackUrl:
       name: callback_url

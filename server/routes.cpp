@@ -144,6 +144,7 @@ Upload read_upload(const Request& req, const Service& service) {
                           {"draco", o.write.draco},
                           {"draco_bits", o.write.draco_position_bits},
                           {"distance", o.measure_distance},
+                          {"repair", o.repair},
                           {"callback", up.spec.callback_url},
                           {"test", {up.spec.test.delay_ms, up.spec.test.fail}}};
   Sha256 digest;

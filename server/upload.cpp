@@ -149,6 +149,8 @@ const std::map<std::string, Setter>& setters() {
        }},
       {"measure_distance", [](JobSpec& s, const std::string& n,
                               const Value& v) { s.options.measure_distance = as_bool(n, v); }},
+      {"repair",
+       [](JobSpec& s, const std::string& n, const Value& v) { s.options.repair = as_bool(n, v); }},
       {"callback_url",
        [](JobSpec& s, const std::string& n, const Value& v) {
          s.callback_url = as_string(n, v);

@@ -15,7 +15,10 @@
 // fewest flips, and it respects a file that is deliberately inside out.
 #include "mesh/repair.h"
 
+#include "mesh/weld.h"
+
 #include <algorithm>
+#include <array>
 #include <numeric>
 #include <ostream>
 #include <sstream>
@@ -24,13 +27,14 @@
 namespace nonobtuse {
 
 bool RepairReport::changed() const {
-  return degenerate_faces + duplicate_faces + zero_area_faces + non_manifold_edges +
-             non_manifold_vertices + vertices_added + flipped_faces + cut_edges +
-             unreferenced_vertices >
+  return welded_vertices + degenerate_faces + duplicate_faces + zero_area_faces +
+             non_manifold_edges + non_manifold_vertices + vertices_added + flipped_faces +
+             cut_edges + unreferenced_vertices >
          0;
 }
 
 RepairReport& RepairReport::operator+=(const RepairReport& o) {
+  welded_vertices += o.welded_vertices;
   degenerate_faces += o.degenerate_faces;
   duplicate_faces += o.duplicate_faces;
   zero_area_faces += o.zero_area_faces;
@@ -394,12 +398,52 @@ UnionFind join_corners(const std::vector<Triangle>& faces, const std::vector<uin
   }
 }
 
+// Copies of one old vertex (a split bow-tie, a cut-off fin's ends) would
+// still share their position, and every reader that welds by position
+// (ours, and most tools that check a mesh) would join them again. As
+// MeshLab's vertex split does, each copy after the first moves a little
+// towards the centroid of its own fan: 1e-4 of the way, or more where float32
+// would round that back onto the old point.
+void separate_copies(const std::vector<std::pair<uint32_t, uint32_t>>& roots, TriangleMesh& out) {
+  std::vector<Vec3> centroid(out.positions.size(), Vec3(0, 0, 0));
+  std::vector<uint32_t> count(out.positions.size(), 0);
+  for (const Triangle& t : out.triangles) {
+    for (int i = 0; i < 3; ++i) {
+      centroid[t[i]] += out.positions[t[(i + 1) % 3]] + out.positions[t[(i + 2) % 3]];
+      count[t[i]] += 2;
+    }
+  }
+  auto as_float = [](const Vec3& p) {
+    return std::array<float, 3>{float(p[0]), float(p[1]), float(p[2])};
+  };
+  for (size_t id = 1; id < roots.size(); ++id) {
+    if (roots[id].first != roots[id - 1].first || count[id] == 0) continue;
+    const Vec3 p = out.positions[id], towards = centroid[id] / double(count[id]) - p;
+    for (double share = 1e-4; share < 0.5; share *= 4) {
+      out.positions[id] = p + share * towards;
+      if (as_float(out.positions[id]) != as_float(p)) break;
+    }
+  }
+}
+
 }  // namespace
 
-TriangleMesh repair_mesh(const TriangleMesh& mesh, RepairReport* report) {
+TriangleMesh repair_mesh(const TriangleMesh& input, RepairReport* report) {
   RepairReport local;
   RepairReport& r = report ? *report : local;
   r = {};
+  // Welded first: the faces are then judged on the surface a viewer sees.
+  TriangleMesh welded_copy;
+  const TriangleMesh* source = &input;
+  {
+    TriangleMesh welded = weld_by_position(input);
+    r.welded_vertices = input.positions.size() - welded.positions.size();
+    if (r.welded_vertices > 0) {
+      welded_copy = std::move(welded);
+      source = &welded_copy;
+    }
+  }
+  const TriangleMesh& mesh = *source;
   std::vector<Triangle> faces = mesh.triangles;
   std::vector<uint8_t> live(faces.size(), 1);
   drop_degenerate_and_duplicates(faces, live, r);
@@ -427,7 +471,7 @@ TriangleMesh repair_mesh(const TriangleMesh& mesh, RepairReport* report) {
   r.unreferenced_vertices = mesh.positions.size() - referenced;
   r.vertices_added = roots.size() - referenced;
   r.flipped_faces = size_t(std::count(flip.begin(), flip.end(), 1));
-  if (!r.changed()) return mesh;
+  if (!r.changed()) return input;
 
   std::sort(roots.begin(), roots.end());
   std::vector<uint32_t> id_of_root(3 * faces.size(), kNone);
@@ -445,6 +489,7 @@ TriangleMesh repair_mesh(const TriangleMesh& mesh, RepairReport* report) {
     if (flip[f]) std::swap(t[1], t[2]);
     out.triangles.push_back(t);
   }
+  separate_copies(roots, out);
   return out;
 }
 
@@ -458,6 +503,7 @@ void append_warnings(const RepairReport& r, std::vector<std::string>& warnings) 
     w << sep << n << ' ' << what;
     sep = ", ";
   };
+  item(r.welded_vertices, "vertices at the same position merged");
   item(r.degenerate_faces, "faces repeating a vertex dropped");
   item(r.duplicate_faces, "duplicate faces dropped");
   item(r.zero_area_faces, "zero-area faces removed");
@@ -471,11 +517,12 @@ void append_warnings(const RepairReport& r, std::vector<std::string>& warnings) 
 }
 
 std::ostream& operator<<(std::ostream& os, const RepairReport& r) {
-  return os << "repair: " << r.degenerate_faces << " degenerate, " << r.duplicate_faces
-            << " duplicate, " << r.zero_area_faces << " zero-area faces; " << r.non_manifold_edges
-            << " non-manifold edges, " << r.non_manifold_vertices << " non-manifold vertices, "
-            << r.vertices_added << " vertices added, " << r.flipped_faces << " flipped, "
-            << r.cut_edges << " edges cut, " << r.unreferenced_vertices << " unreferenced";
+  return os << "repair: " << r.welded_vertices << " welded vertices, " << r.degenerate_faces
+            << " degenerate, " << r.duplicate_faces << " duplicate, " << r.zero_area_faces
+            << " zero-area faces; " << r.non_manifold_edges << " non-manifold edges, "
+            << r.non_manifold_vertices << " non-manifold vertices, " << r.vertices_added
+            << " vertices added, " << r.flipped_faces << " flipped, " << r.cut_edges
+            << " edges cut, " << r.unreferenced_vertices << " unreferenced";
 }
 
 }  // namespace nonobtuse

@@ -15,6 +15,10 @@
 namespace nonobtuse {
 
 struct RepairReport {
+  // Vertices at exactly the position of an earlier one (±0 alike), merged
+  // into it: OBJ, PLY, OFF and STL keep a file's vertices as written, and
+  // unwelded seams would read as holes.
+  size_t welded_vertices = 0;
   size_t degenerate_faces = 0;  // faces repeating a vertex index (no area, no valid edges): dropped
   size_t duplicate_faces = 0;   // the same three vertices as an earlier face, either way round
   // Faces of zero area with three distinct vertices (collinear corners, see
@@ -37,6 +41,7 @@ struct RepairReport {
 
 // Repairs `mesh` so that to_openmesh accepts it, keeping the surface as the
 // file shows it:
+// - vertices at the same position become one (weld_by_position);
 // - faces repeating an index are dropped; of faces with the same three
 //   vertices the first is kept;
 // - a zero-area face is removed by splitting the face across its longest
@@ -46,7 +51,9 @@ struct RepairReport {
 //   best (opposite directions, the flattest pair) and the others are cut
 //   off there, so a fin becomes a sheet of its own;
 // - each vertex becomes one vertex per fan of faces joined through its
-//   edges (bow-ties split);
+//   edges (bow-ties split); every copy after the first moves 1e-4 of the
+//   way towards the centroid of its fan (more where float32 would undo it),
+//   so that a reader welding by position does not join them again;
 // - each component is oriented as most of its area already is; where no
 //   orientation agrees (a Möbius band), the edge that disagrees is cut, as
 //   is any edge where the fans would still put a third face;

@@ -1,5 +1,7 @@
 #include "pipeline/remesh_job.h"
 
+#include "mesh/input_error.h"
+
 #include <algorithm>
 #include <chrono>
 
@@ -79,12 +81,41 @@ JobResult run_remesh_job(const std::function<MeshDocument()>& read, const JobOpt
   report.timings_ms.emplace_back("read", clock.lap_ms());
   report.warnings = doc.warnings;
 
+  // Repair first, for every unit: only what is left decides whether there
+  // is anything to remesh.
+  report.repair = options.repair;
+  std::vector<TriangleMesh> repaired(options.repair ? doc.units.size() : 0);
+  report.units.resize(doc.units.size());
+  size_t faces_left = 0;
+  for (size_t i = 0; i < doc.units.size(); ++i) {
+    const MeshUnit& unit = doc.units[i];
+    UnitRun& run = report.units[i];
+    run.name = unit.name;
+    run.input_faces = unit.mesh.triangles.size();
+    if (!options.repair) continue;
+    repaired[i] = repair_mesh(unit.mesh, &run.repairs);
+    report.repairs += run.repairs;
+    std::vector<std::string> said;
+    append_warnings(run.repairs, said);
+    for (const std::string& w : said) report.warnings.push_back(unit.name + ": " + w);
+    faces_left += repaired[i].triangles.size();
+  }
+  if (options.repair && faces_left == 0 && doc.triangle_count() > 0) {
+    throw InputError(InputErrorCode::kEmpty,
+                     std::to_string(doc.triangle_count()) +
+                         " triangles, all degenerate (repeated vertices or zero area): nothing "
+                         "to remesh");
+  }
+  report.timings_ms.emplace_back("repair", clock.lap_ms());
+
   // Progress of the remeshing stage is scaled into [0.05, 0.85] by face share.
   const double faces_total = std::max<double>(1, static_cast<double>(doc.triangle_count()));
   double faces_done = 0;
   std::vector<TriangleMesh> outputs;
   outputs.reserve(doc.units.size());
-  for (const MeshUnit& unit : doc.units) {
+  for (size_t i = 0; i < doc.units.size(); ++i) {
+    const MeshUnit& unit = doc.units[i];
+    const TriangleMesh& mesh = options.repair ? repaired[i] : unit.mesh;
     RemeshOptions unit_options = options.remesh;
     if (options.remesh.target_faces > 0) {  // the face target is for the whole document
       unit_options.target_faces =
@@ -98,10 +129,8 @@ JobResult run_remesh_job(const std::function<MeshDocument()>& read, const JobOpt
         return progress(0.05 + 0.8 * (faces_done / faces_total + f * share), stage);
       };
     }
-    UnitRun& run = report.units.emplace_back();
-    run.name = unit.name;
-    run.input_faces = unit.mesh.triangles.size();
-    outputs.push_back(remesh(unit.mesh, unit_options, unit_progress, &run.method));
+    UnitRun& run = report.units[i];
+    outputs.push_back(remesh(mesh, unit_options, unit_progress, &run.method));
     run.output_faces = outputs.back().triangles.size();
     for (const std::string& w : run.method.warnings)
       report.warnings.push_back(unit.name + ": " + w);

@@ -4,6 +4,7 @@
 
 #include "io/mesh_document.h"
 #include "io/mesh_writer.h"
+#include "mesh/repair.h"
 #include "quality/mesh_quality.h"
 #include "quality/surface_distance.h"
 #include "remesh/remesh.h"
@@ -28,6 +29,7 @@ struct EncodingEffect {
 struct UnitRun {
   std::string name;
   size_t input_faces = 0, output_faces = 0;  // output as remeshed, before storage
+  RepairReport repairs;                      // what repair changed before remeshing
   MethodReport method;                       // the method's own report for this unit
 };
 
@@ -40,6 +42,8 @@ struct RunReport {
   EncodingEffect encoding;
   std::vector<std::pair<std::string, double>> timings_ms;  // read, remesh, report, write, total
   std::vector<std::string> warnings;
+  bool repair = true;          // whether the units were repaired before remeshing
+  RepairReport repairs;        // summed over the units
   std::vector<UnitRun> units;  // in document order
 };
 
@@ -70,6 +74,9 @@ struct JobOptions {
   RemeshOptions remesh;
   WriteOptions write;
   bool measure_distance = true;
+  // Make each unit an oriented 2-manifold before remeshing (repair_mesh):
+  // default on. Off, input the methods cannot take is refused (InputError).
+  bool repair = true;
   // Draco output: raise the position bits (2 at a time, up to 30) while the
   // quantised mesh breaks an angle bound the remesher met; default on.
   bool keep_bound_when_quantising = true;

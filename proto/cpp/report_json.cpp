@@ -166,6 +166,21 @@ json to_json(const GuaranteedReport& r) {
   };
 }
 
+json to_json(const RepairReport& r) {
+  return {
+      {"welded_vertices", r.welded_vertices},
+      {"degenerate_faces", r.degenerate_faces},
+      {"duplicate_faces", r.duplicate_faces},
+      {"zero_area_faces", r.zero_area_faces},
+      {"non_manifold_edges", r.non_manifold_edges},
+      {"non_manifold_vertices", r.non_manifold_vertices},
+      {"vertices_added", r.vertices_added},
+      {"flipped_faces", r.flipped_faces},
+      {"cut_edges", r.cut_edges},
+      {"unreferenced_vertices", r.unreferenced_vertices},
+  };
+}
+
 json to_json(const MethodReport& r) {
   return std::visit(
       [](const auto& details) -> json {
@@ -183,6 +198,7 @@ json to_json(const UnitRun& u) {
       {"name", u.name},
       {"input_faces", u.input_faces},
       {"output_faces", u.output_faces},
+      {"repairs", to_json(u.repairs)},
       {"target_edge_length", finite(u.method.target_edge_length)},
       {"method_stats", to_json(u.method)},
   };
@@ -191,6 +207,8 @@ json to_json(const UnitRun& u) {
 json to_json(const RunReport& r) {
   json timings = json::object();
   for (const auto& [stage, ms] : r.timings_ms) timings[stage] = finite(ms);
+  json repairs = to_json(r.repairs);
+  repairs["enabled"] = r.repair;
   json units = json::array();
   for (const UnitRun& u : r.units) units.push_back(to_json(u));
   json j = {
@@ -208,6 +226,7 @@ json to_json(const RunReport& r) {
           {"max_angle_deg", finite(r.encoding.max_angle_before_deg)},
           {"obtuse_triangles", r.encoding.obtuse_before},
           {"triangles_below_min_angle", r.encoding.below_min_before}}}}},
+      {"repairs", repairs},
       {"timings_ms", timings},
       {"warnings", r.warnings},
       {"units", units},

@@ -18,6 +18,7 @@ nlohmann::ordered_json to_json(const IsotropicReport& report);
 nlohmann::ordered_json to_json(const LocalReport& report);
 nlohmann::ordered_json to_json(const GuaranteedReport& report);
 nlohmann::ordered_json to_json(const MethodReport& report);
+nlohmann::ordered_json to_json(const RepairReport& report);
 nlohmann::ordered_json to_json(const UnitRun& unit);
 nlohmann::ordered_json to_json(const RunReport& report);
 

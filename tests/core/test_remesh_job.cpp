@@ -165,7 +165,8 @@ TEST_F(TwoPrimitives, ProgressRisesToOneAndTimingsCoverEveryStage) {
     stages.push_back(stage);
     EXPECT_GE(ms, 0) << stage;
   }
-  EXPECT_EQ(stages, (std::vector<std::string>{"read", "remesh", "report", "write", "total"}));
+  EXPECT_EQ(stages,
+            (std::vector<std::string>{"read", "repair", "remesh", "report", "write", "total"}));
   EXPECT_FALSE(result.bytes.empty());
 }
 

@@ -5,6 +5,7 @@
 #include "io/mesh_document.h"
 #include "mesh/openmesh_convert.h"
 #include "mesh/repair.h"
+#include "mesh/weld.h"
 #include "quality/mesh_quality.h"
 #include "test_paths.h"
 
@@ -27,6 +28,13 @@ void expect_manifold(const TriangleMesh& m, const std::string& what) {
   EXPECT_EQ(q.inconsistently_oriented_edges, 0u) << what;
   EXPECT_EQ(q.unreferenced_vertices, 0u) << what;
   EXPECT_NO_THROW((void)to_openmesh(m)) << what;
+  // As a reader that welds by position sees it, in float32 as glTF stores it.
+  TriangleMesh stored = m;
+  for (Vec3& p : stored.positions) p = Vec3(float(p[0]), float(p[1]), float(p[2]));
+  const MeshQuality w = measure_quality(weld_by_position(stored));
+  EXPECT_EQ(w.non_manifold_edges, 0u) << what << " (welded)";
+  EXPECT_EQ(w.non_manifold_vertices, 0u) << what << " (welded)";
+  EXPECT_EQ(weld_by_position(stored).positions.size(), m.positions.size()) << what;
 }
 
 double signed_volume(const TriangleMesh& m) {
@@ -84,7 +92,9 @@ TEST(Repair, AFinOnAnEdgeIsCutOffIntoItsOwnSheet) {
   EXPECT_EQ(q.components, 2u);
   // The flat pair stayed joined: its edge (0, 1) is interior, the fin's is a boundary.
   EXPECT_EQ(q.boundary_edges, 4u + 3u);
-  EXPECT_NEAR(total_area(out), total_area(in), 1e-12);
+  // The fin's own ends moved 1e-4 of the way into the fin (so that welding
+  // by position does not join them again).
+  EXPECT_NEAR(total_area(out), total_area(in), 1e-3 * total_area(in));
 }
 
 TEST(Repair, AFlippedFaceTurnsToAgreeWithItsComponent) {
@@ -119,6 +129,19 @@ TEST(Repair, AComponentTakesTheOrientationOfMostOfItsArea) {
     if (n.norm() > 50) found = n[2] > 0;
   }
   EXPECT_TRUE(found);
+}
+
+TEST(Repair, VerticesAtOnePositionAreWelded) {
+  // Two triangles of a square, each with its own copy of the diagonal (an
+  // unwelded seam, as OBJ and STL files often have).
+  const TriangleMesh in{{{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 0, -0.0}, {1, 1, 0}, {0, 1, 0}},
+                        {{0, 1, 2}, {3, 4, 5}}};
+  RepairReport r;
+  const TriangleMesh out = repair_mesh(in, &r);
+  EXPECT_EQ(r.welded_vertices, 2u) << r;
+  EXPECT_EQ(out.positions.size(), 4u);
+  EXPECT_EQ(measure_quality(out).boundary_edges, 4u);  // the diagonal is interior now
+  expect_manifold(out, "seam");
 }
 
 TEST(Repair, DuplicatesAndRepeatedIndicesAreDropped) {
