@@ -53,13 +53,6 @@ struct FeatureSet {
 // is out of range.
 FeatureSet detect_features(const TriMesh& mesh, const FeatureOptions& options = {});
 
-// How a vertex may move, from the constrained edges around it.
-enum class VertexKind : uint8_t {
-  kFree,    // no constrained edge: moves on the surface
-  kCurve,   // exactly two, on the same curve: moves along that curve
-  kCorner,  // any other count, or two on different curves: fixed
-};
-
 // Closest points on the curves of the mesh the FeatureSet was detected on (the
 // remesher's input): each curve's segments are kept in their own tree, so a
 // vertex on curve c never snaps to a neighbouring curve at a corner.

@@ -14,9 +14,9 @@
 // curvature); one projection per pass keeps the error at that of the final
 // sampling instead of letting it accumulate over passes.
 //
-// Features and boundaries are curves (feature_detection.h): a vertex knows
-// whether it is free, on a curve or a corner from the constrained edges
-// around it, so no vertex flag can go stale when edges are split or collapsed.
+// Features and boundaries are curves (feature_detection.h), kept through
+// splits and collapses by the rules of constrained_mesh.h, which the local
+// method shares.
 //
 // Where this departs from plain B&K, and why (each measured on the shared
 // meshes at the PEERS length):
@@ -36,14 +36,11 @@
 #include "mesh/openmesh_convert.h"
 #include "mesh/spatial_order.h"
 #include "mesh/uniform_subdivision.h"
+#include "remesh/constrained_mesh.h"
 #include "remesh/feature_detection.h"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
-#include <ctime>
 #include <limits>
 #include <numbers>
 #include <ostream>
@@ -71,17 +68,11 @@ constexpr double kMinShape = 0.02;
 // Curves bending by more than this at a vertex are corners (as in
 // detect_features' default): cos(60°).
 constexpr double kCosCornerTurn = 0.5;
-
-// A corner over 150° makes a face a cap (CGAL uses 160°): cos(30°).
-constexpr double kCosCap = 0.8660254037844386;
 // Largest distance, in target lengths, by which a collapse may move the
 // surface (the removed vertex's distance to the faces that replace its star).
 // Without a bound, tips and thin parts erode pass by pass (Hausdorff 1.5-2.5%
 // of the diagonal on homer and cheburashka, CGAL: 0.65-0.78%).
 constexpr double kMaxCollapseError = 0.25;
-// Refuse targets that would build more faces than core/io accepts as input:
-// a length given in the wrong unit must fail fast, not exhaust memory.
-constexpr double kMaxPredictedFaces = 50e6;
 // Largest move_error, in target lengths, a relaxation move may have: smooth
 // parts move by far less (step^2 * curvature). At 0.1 cheburashka keeps its
 // tips (Hausdorff 0.43% of the diagonal instead of 1.48%; CGAL: 0.78%), for
@@ -89,12 +80,6 @@ constexpr double kMaxPredictedFaces = 50e6;
 constexpr double kMaxMoveError = 0.1;
 // See Remesher::large.
 constexpr size_t kReorderFaces = 80'000;
-
-// Whether the corner at p of triangle (p, q, r) is over 150°.
-inline bool is_cap_corner(const Vec3& p, const Vec3& q, const Vec3& r) {
-  const Vec3 a = q - p, b = r - p;
-  return (a | b) < -kCosCap * a.norm() * b.norm();
-}
 
 struct FaceShape {
   Vec3 normal;   // unnormalised, |normal| = 2 * area
@@ -132,60 +117,6 @@ class ShapeGuard {
   bool is_ok_ = true;
 };
 
-// The outgoing halfedges of a vertex in OpenMesh's circulator order
-// (clockwise), without the smart circulators' validity checks on every step:
-// they made up ~8% of a pass.
-class Outgoing {
- public:
-  Outgoing(const TriMesh& mesh, VertexHandle v) : mesh_(mesh), start_(mesh.halfedge_handle(v)) {}
-  struct End {};
-  class Iterator {
-   public:
-    Iterator(const TriMesh& mesh, HalfedgeHandle start)
-        : mesh_(&mesh), h_(start), start_(start), done_(!start.is_valid()) {}
-    HalfedgeHandle operator*() const { return h_; }
-    Iterator& operator++() {
-      h_ = mesh_->next_halfedge_handle(mesh_->opposite_halfedge_handle(h_));
-      done_ = h_ == start_;
-      return *this;
-    }
-    bool operator!=(End) const { return !done_; }
-
-   private:
-    const TriMesh* mesh_;
-    HalfedgeHandle h_, start_;
-    bool done_;
-  };
-  Iterator begin() const { return {mesh_, start_}; }
-  End end() const { return {}; }
-
- private:
-  const TriMesh& mesh_;
-  HalfedgeHandle start_;
-};
-
-// NONOBTUSE_PHASE_TIMES=1: per-phase times of each pass on stderr.
-struct PhaseTimer {
-  bool on = std::getenv("NONOBTUSE_PHASE_TIMES") != nullptr;
-  static double now() {
-    timespec ts;
-    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-    return ts.tv_sec + 1e-9 * ts.tv_nsec;
-  }
-  double t = now();
-  void lap(const char* what) {
-    if (!on) return;
-    const double n = now();
-    std::fprintf(stderr, "%s %.3f\n", what, n - t);
-    t = n;
-  }
-};
-
-struct VertexClass {
-  VertexKind kind = VertexKind::kFree;
-  int32_t curve = kNoCurve;
-};
-
 class Remesher {
  public:
   Remesher(TriMesh& mesh, OpenMesh::EPropHandleT<int32_t> curve, const AabbTree& surface,
@@ -198,7 +129,7 @@ class Remesher {
         lo2_(sqr(4.0 / 5.0 * options.target_edge_length)),
         hi2_(sqr(4.0 / 3.0 * options.target_edge_length)),
         report_(report),
-        curve_(curve) {
+        cm_(mesh, curve) {
     mesh_.request_vertex_status();
     mesh_.request_edge_status();
     mesh_.request_halfedge_status();
@@ -238,44 +169,28 @@ class Remesher {
   }
 
   void pass() {
-    PhaseTimer t;
     forget_constrained_vertices();
     // Renumbered where a phase added or moved more than 1/16 of the
     // vertices: the passes after the first change a few percent.
     const size_t before = mesh_.n_vertices(), collapses = report_.collapses;
     split_long_edges();
-    t.lap("split");
     const size_t added = mesh_.n_vertices() - before;
     if (large() && added > before / 16) reorder_spatially(mesh_);
     collapse_short_edges();
-    t.lap("collapse");
     forget_constrained_vertices();
     collect_garbage(mesh_);
     if (large() && report_.collapses - collapses > mesh_.n_vertices() / 16) {
       reorder_spatially(mesh_);
     }
-    t.lap("gc");
     equalize_valences();
-    t.lap("flip");
     flag_constrained_vertices();
     tangential_relaxation();
     forget_constrained_vertices();
-    t.lap("relax");
-    if (t.on) {
-      std::fprintf(stderr, "  splits %zu collapses %zu flips %zu rejected %zu  V %zu E %zu F %zu\n",
-                   size_t(report_.splits), size_t(report_.collapses), size_t(report_.flips),
-                   size_t(report_.rejected_moves), mesh_.n_vertices(), mesh_.n_edges(),
-                   mesh_.n_faces());
-    }
   }
 
  private:
   static double sqr(double x) { return x * x; }
-  Outgoing outgoing(VertexHandle v) const { return {mesh_, v}; }
   const Vec3& point(VertexHandle v) const { return mesh_.point(v); }
-  int32_t curve(EdgeHandle e) const { return mesh_.property(curve_, e); }
-  int32_t curve_of(HalfedgeHandle h) const { return curve(mesh_.edge_handle(h)); }
-  void set_curve(EdgeHandle e, int32_t c) { mesh_.property(curve_, e) = c; }
 
   VertexClass classify(VertexHandle v) const {
     // Most vertices have no constrained edge: one flag instead of a
@@ -283,21 +198,7 @@ class Remesher {
     const size_t i = static_cast<size_t>(v.idx());
     if (i < may_be_constrained_.size() && !may_be_constrained_[i])
       return {VertexKind::kFree, kNoCurve};
-    int count = 0;
-    int32_t first = kNoCurve;
-    bool same = true;
-    for (auto h : outgoing(v)) {
-      const int32_t c = curve_of(h);
-      if (c == kNoCurve) continue;
-      if (count++ == 0) {
-        first = c;
-      } else if (c != first) {
-        same = false;
-      }
-    }
-    if (count == 0) return {VertexKind::kFree, kNoCurve};
-    if (count == 2 && same) return {VertexKind::kCurve, first};
-    return {VertexKind::kCorner, kNoCurve};
+    return cm_.classify(v);
   }
 
   // Whether moving v to q keeps every incident face oriented and non-thin,
@@ -307,14 +208,14 @@ class Remesher {
   bool move_ok(VertexHandle v, const Vec3& q) const {
     const Vec3& p = point(v);
     ShapeGuard guard;
-    for (auto h : outgoing(v)) {
+    for (auto h : cm_.outgoing(v)) {
       if (mesh_.is_boundary(h)) continue;
       const Vec3& b = point(mesh_.to_vertex_handle(h));
       const Vec3& c = point(mesh_.to_vertex_handle(mesh_.next_halfedge_handle(h)));
       const FaceShape before = face_shape(p, b, c), after = face_shape(q, b, c);
       guard.replaced(before, after);
       const HalfedgeHandle o = mesh_.opposite_halfedge_handle(h);
-      if (mesh_.is_boundary(o) || curve_of(h) != kNoCurve) continue;
+      if (mesh_.is_boundary(o) || cm_.curve_of(h) != kNoCurve) continue;
       const Vec3& d = point(mesh_.to_vertex_handle(mesh_.next_halfedge_handle(o)));
       const Vec3 other_after = (q - b) % (d - b);
       if ((after.normal | other_after) <= 0 && (before.normal | ((p - b) % (d - b))) > 0) {
@@ -330,7 +231,7 @@ class Remesher {
   // and projection puts it back lower down, so the tip erodes pass by pass.
   double move_error(VertexHandle v, const Vec3& q) const {
     Vec3 n(0, 0, 0);
-    for (auto h : outgoing(v)) {
+    for (auto h : cm_.outgoing(v)) {
       if (mesh_.is_boundary(h)) continue;
       const Vec3& b = point(mesh_.to_vertex_handle(h));
       const Vec3& c = point(mesh_.to_vertex_handle(mesh_.next_halfedge_handle(h)));
@@ -385,14 +286,10 @@ class Remesher {
             !longest_in_a_face(mesh_.opposite_halfedge_handle(h), len2)) {
           continue;  // a longer edge of both its faces goes first
         }
-        const int32_t c = curve(e);
+        const int32_t c = cm_.curve(e);
         const Vec3 mid = 0.5 * (pa + pb);
-        const VertexHandle v = mesh_.add_vertex(mid);
-        mesh_.split(e, v);  // e now joins v and b; a new edge joins v and a
-        for (auto g : outgoing(v)) set_curve(mesh_.edge_handle(g), kNoCurve);
+        const VertexHandle v = cm_.split(e, mid);
         if (c != kNoCurve) {
-          set_curve(e, c);
-          set_curve(mesh_.edge_handle(mesh_.find_halfedge(v, a)), c);
           // On the input's curve, not on the chord: a crease or a boundary
           // resampled at chord midpoints would lose its shape. Only if the
           // foot still splits the edge: a foot at (or near) an end would
@@ -416,87 +313,19 @@ class Remesher {
     }
   }
 
-  // Removing v (kind k) along edge e keeps curves intact only if v is free or
-  // if e is one of v's two curve edges (v slides along its own curve).
-  bool may_remove(const VertexClass& k, EdgeHandle e) const {
-    if (k.kind == VertexKind::kFree) return true;
-    return k.kind == VertexKind::kCurve && curve(e) != kNoCurve;
-  }
-
-  // A collapse of v0 into v1 merges edge `lost` (vl, v0) of a removed face
-  // into `kept` (v1, vl). Two constrained edges may only merge where the face
-  // is a cap at v0 (two curves running side by side around a sliver, as scan
-  // noise makes them): the curve through v0 then simply joins the other.
-  // Otherwise the curve would fold onto itself or a three-edge loop vanish.
-  bool merge_ok(HalfedgeHandle lost, HalfedgeHandle kept) const {
-    if (curve_of(lost) == kNoCurve || curve_of(kept) == kNoCurve) return true;
-    if (mesh_.is_boundary(mesh_.edge_handle(lost)) || mesh_.is_boundary(mesh_.edge_handle(kept))) {
-      return false;
-    }
-    return is_cap_corner(point(mesh_.to_vertex_handle(lost)), point(mesh_.from_vertex_handle(kept)),
-                         point(mesh_.from_vertex_handle(lost)));
-  }
-
-  // OpenMesh's is_collapse_ok (the link condition plus its boundary rules),
-  // without its per-call allocation and status tagging, which cost about 15%
-  // of a pass; symmetric in the edge's two directions, so it runs once.
-  bool link_condition_ok(HalfedgeHandle h) {
-    const HalfedgeHandle o = mesh_.opposite_halfedge_handle(h);
-    const VertexHandle v0 = mesh_.to_vertex_handle(o), v1 = mesh_.to_vertex_handle(h);
-    VertexHandle vl, vr;
-    if (!mesh_.is_boundary(h)) {
-      const HalfedgeHandle h1 = mesh_.next_halfedge_handle(h);
-      const HalfedgeHandle h2 = mesh_.next_halfedge_handle(h1);
-      vl = mesh_.to_vertex_handle(h1);
-      // A face with two boundary edges would collapse to a dangling edge.
-      if (mesh_.is_boundary(mesh_.opposite_halfedge_handle(h1)) &&
-          mesh_.is_boundary(mesh_.opposite_halfedge_handle(h2))) {
-        return false;
-      }
-    }
-    if (!mesh_.is_boundary(o)) {
-      const HalfedgeHandle o1 = mesh_.next_halfedge_handle(o);
-      const HalfedgeHandle o2 = mesh_.next_halfedge_handle(o1);
-      vr = mesh_.to_vertex_handle(o1);
-      if (mesh_.is_boundary(mesh_.opposite_halfedge_handle(o1)) &&
-          mesh_.is_boundary(mesh_.opposite_halfedge_handle(o2))) {
-        return false;
-      }
-    }
-    if (vl == vr) return false;
-    ring_.clear();
-    for (auto g : outgoing(v0)) ring_.push_back(mesh_.to_vertex_handle(g));
-    for (auto g : outgoing(v1)) {
-      const VertexHandle w = mesh_.to_vertex_handle(g);
-      if (w == vl || w == vr) continue;
-      if (std::find(ring_.begin(), ring_.end(), w) != ring_.end()) return false;
-    }
-    // An interior edge between two boundary vertices would pinch the surface.
-    return !(mesh_.is_boundary(v0) && mesh_.is_boundary(v1) && !mesh_.is_boundary(h) &&
-             !mesh_.is_boundary(o));
-  }
-
   // Whether h's from-vertex v0 may be collapsed into its to-vertex v1: the
   // mesh stays manifold, the curves intact, every face oriented and not thin,
   // and no edge grows over 4/3 L. Returns the distance from v0 to the faces
   // that replace its star (how much shape the collapse removes), or a negative
   // value if the collapse is not allowed.
   double collapse_error(HalfedgeHandle h) {
-    const HalfedgeHandle o = mesh_.opposite_halfedge_handle(h);
-    if (!mesh_.is_boundary(h) &&
-        !merge_ok(mesh_.prev_halfedge_handle(h), mesh_.next_halfedge_handle(h))) {
-      return -1;
-    }
-    if (!mesh_.is_boundary(o) &&
-        !merge_ok(mesh_.next_halfedge_handle(o), mesh_.prev_halfedge_handle(o))) {
-      return -1;
-    }
+    if (!cm_.merges_ok(h)) return -1;
     const VertexHandle v1 = mesh_.to_vertex_handle(h);
     const Vec3& p0 = point(mesh_.from_vertex_handle(h));
     const Vec3& p1 = point(v1);
     double error = 0;
     ShapeGuard guard;
-    for (auto g : outgoing(mesh_.from_vertex_handle(h))) {
+    for (auto g : cm_.outgoing(mesh_.from_vertex_handle(h))) {
       const VertexHandle b = mesh_.to_vertex_handle(g);
       // A collapse that makes an edge longer than 4/3 L would be split again
       // next pass: B&K's guard against split/collapse oscillation.
@@ -518,23 +347,15 @@ class Remesher {
 
   // \pre collapse_error(h) >= 0.
   void collapse(HalfedgeHandle h) {
-    // OpenMesh keeps v1's edges of the two removed faces and deletes v0's, so
-    // a curve running through v0 moves onto v1's edge (which keeps its own
-    // curve if it has one, see merge_ok).
-    auto merge = [&](HalfedgeHandle lost, HalfedgeHandle kept) {
-      if (curve_of(kept) == kNoCurve) set_curve(mesh_.edge_handle(kept), curve_of(lost));
-    };
-    const HalfedgeHandle o = mesh_.opposite_halfedge_handle(h);
-    if (!mesh_.is_boundary(h)) merge(mesh_.prev_halfedge_handle(h), mesh_.next_halfedge_handle(h));
-    if (!mesh_.is_boundary(o)) merge(mesh_.next_halfedge_handle(o), mesh_.prev_halfedge_handle(o));
-    // v1 takes over v0's edges, and the curves merged above: those were on
-    // edges at v0 (or at the removed faces' third vertices, flagged already).
+    // v1 takes over v0's edges, and the curves the collapse merges: those
+    // are on edges at v0 (or at the removed faces' third vertices, flagged
+    // already).
     const size_t v0 = static_cast<size_t>(mesh_.from_vertex_handle(h).idx());
     const size_t v1 = static_cast<size_t>(mesh_.to_vertex_handle(h).idx());
     if (v0 >= may_be_constrained_.size() || may_be_constrained_[v0]) {
       if (v1 < may_be_constrained_.size()) may_be_constrained_[v1] = 1;
     }
-    mesh_.collapse(h);
+    cm_.collapse(h);
     ++report_.collapses;
   }
 
@@ -546,7 +367,7 @@ class Remesher {
   void flag_constrained_vertices() {
     may_be_constrained_.assign(mesh_.n_vertices(), 0);
     for (auto e : mesh_.edges()) {
-      if (curve(e) == kNoCurve) continue;
+      if (cm_.curve(e) == kNoCurve) continue;
       may_be_constrained_[static_cast<size_t>(e.v0().idx())] = 1;
       may_be_constrained_[static_cast<size_t>(e.v1().idx())] = 1;
     }
@@ -563,8 +384,9 @@ class Remesher {
       const HalfedgeHandle h10 = mesh_.halfedge_handle(e, 1);
       const VertexHandle v0 = mesh_.to_vertex_handle(h10), v1 = mesh_.to_vertex_handle(h01);
       if ((point(v1) - point(v0)).sqrnorm() >= lo2_) continue;
-      const bool remove0 = may_remove(classify(v0), e), remove1 = may_remove(classify(v1), e);
-      if ((!remove0 && !remove1) || !link_condition_ok(h01)) continue;
+      const bool remove0 = cm_.may_remove(classify(v0), e);
+      const bool remove1 = cm_.may_remove(classify(v1), e);
+      if ((!remove0 && !remove1) || !cm_.link_condition_ok(h01)) continue;
       double e01 = remove0 ? collapse_error(h01) : -1;
       double e10 = remove1 ? collapse_error(h10) : -1;
       // A collapse that moves the surface by more than a quarter of the
@@ -609,9 +431,9 @@ class Remesher {
     for (HalfedgeHandle g = h;;) {
       add(g);
       g = mesh_.opposite_halfedge_handle(mesh_.prev_halfedge_handle(g));
-      if (curve_of(g) != kNoCurve) break;
+      if (cm_.curve_of(g) != kNoCurve) break;
     }
-    for (HalfedgeHandle g = h; curve_of(g) == kNoCurve;) {
+    for (HalfedgeHandle g = h; cm_.curve_of(g) == kNoCurve;) {
       g = mesh_.next_halfedge_handle(mesh_.opposite_halfedge_handle(g));
       add(g);
     }
@@ -633,7 +455,7 @@ class Remesher {
     std::fill(is_constrained_.begin(), is_constrained_.end(), 0);
     for (auto h : mesh_.halfedges()) ++valence_[mesh_.to_vertex_handle(h).idx()];
     for (auto e : mesh_.edges()) {
-      if (curve(e) == kNoCurve) continue;
+      if (cm_.curve(e) == kNoCurve) continue;
       is_constrained_[e.v0().idx()] = 1;
       is_constrained_[e.v1().idx()] = 1;
     }
@@ -651,7 +473,7 @@ class Remesher {
       after += (edges + delta - target) * (edges + delta - target);
     };
     for (auto e : mesh_.edges()) {
-      if (curve(e) != kNoCurve || mesh_.is_boundary(e)) continue;
+      if (cm_.curve(e) != kNoCurve || mesh_.is_boundary(e)) continue;
       const HalfedgeHandle h = mesh_.halfedge_handle(e, 0);
       const HalfedgeHandle o = mesh_.halfedge_handle(e, 1);
       const VertexHandle a = mesh_.from_vertex_handle(h), b = mesh_.to_vertex_handle(h);
@@ -702,8 +524,8 @@ class Remesher {
     if (k.kind == VertexKind::kCurve) {
       Vec3 ends[2];
       int n = 0;
-      for (auto h : outgoing(v)) {
-        if (curve_of(h) != kNoCurve && n < 2) ends[n++] = point(mesh_.to_vertex_handle(h));
+      for (auto h : cm_.outgoing(v)) {
+        if (cm_.curve_of(h) != kNoCurve && n < 2) ends[n++] = point(mesh_.to_vertex_handle(h));
       }
       // A bend sharper than a corner (made since detection, e.g. by a
       // collapse) stays put: sliding along it would cut it off.
@@ -718,7 +540,7 @@ class Remesher {
     // about twice as many obtuse faces (measured on the shared meshes).
     Vec3 centroid(0, 0, 0), normal(0, 0, 0);
     int valence = 0;
-    for (auto h : outgoing(v)) {
+    for (auto h : cm_.outgoing(v)) {
       centroid += point(mesh_.to_vertex_handle(h));
       ++valence;
       if (mesh_.is_boundary(h)) continue;
@@ -765,8 +587,7 @@ class Remesher {
   double max_faces_ = 1.25 * kMaxPredictedFaces;  // split_long_edges refuses beyond this
   double predicted_faces_ = 0;                    // by the area, at the target length
   IsotropicReport& report_;
-  OpenMesh::EPropHandleT<int32_t> curve_;
-  std::vector<VertexHandle> ring_;
+  ConstrainedMesh cm_;
   std::vector<int> valence_;
   std::vector<uint8_t> is_constrained_;
   // 0: the vertex has no constrained edge; see flag_constrained_vertices.

@@ -106,6 +106,13 @@ void remesh_isotropic_in_place(TriMesh& mesh, OpenMesh::EPropHandleT<int32_t> cu
 // surface of this area: sqrt(4A / (sqrt(3) F)). 0 if faces == 0 or area <= 0.
 double edge_length_for_faces(double area, uint64_t faces);
 
+// The most faces remesh_isotropic (and the methods that start from it) will
+// build: a target length that predicts more by area, or input edges whose
+// splitting down to it would, is refused. The same limit as core/io's on
+// input, so that a length given in the wrong unit fails fast instead of
+// exhausting memory.
+inline constexpr double kMaxPredictedFaces = 50e6;
+
 // Isotropic remeshing at L makes about this many times the faces an
 // equilateral tiling of the area would (measured on the shared meshes, after
 // local's repairs): methods aiming at a face count shrink L by its square

@@ -27,6 +27,7 @@
 #include "mesh/input_error.h"
 #include "mesh/openmesh_convert.h"
 #include "mesh/vertex_faces.h"
+#include "remesh/constrained_mesh.h"
 #include "remesh/feature_detection.h"
 
 #include <algorithm>
@@ -88,8 +89,6 @@ constexpr double kOrientationRadius = 0.5;
 // count (0.9: the faces within about 25° of their mean); below it the input
 // is not flat at that scale (a crease, a thin part) and nothing is relaxed.
 constexpr double kMinCoherence = 0.9;
-// As remesh_isotropic: a length given in the wrong unit must fail fast.
-constexpr double kMaxPredictedFaces = 50e6;
 
 inline double sqr(double x) {
   return x * x;
@@ -139,11 +138,6 @@ struct StuckFace {
 inline bool by_key(const StuckFace& x, const StuckFace& y) {
   return x.key < y.key;
 }
-
-struct VertexClass {
-  VertexKind kind = VertexKind::kFree;
-  int32_t curve = kNoCurve;
-};
 
 // Where a placed vertex may go: anywhere on the surface, along one curve, or nowhere.
 struct Site {
@@ -233,7 +227,7 @@ class Repairer {
            InputOrientation& orientation, const CurveProjector& curves, const LocalOptions& options,
            double length, LocalReport& report)
       : mesh_(mesh),
-        curve_(curve),
+        cm_(mesh, curve),
         surface_(surface),
         orientation_(orientation),
         curves_(curves),
@@ -358,8 +352,8 @@ class Repairer {
     size_t released = 0;
     auto release = [&](HalfedgeHandle g) {
       const EdgeHandle e = mesh_.edge_handle(g);
-      if (curve(e) == kNoCurve || mesh_.is_boundary(e)) return;
-      set_curve(e, kNoCurve);
+      if (cm_.curve(e) == kNoCurve || mesh_.is_boundary(e)) return;
+      cm_.set_curve(e, kNoCurve);
       ++released;
       if (!mesh_.is_boundary(g)) changed_.push_back(mesh_.face_handle(g));
       if (!mesh_.is_boundary(opp(g))) changed_.push_back(mesh_.face_handle(opp(g)));
@@ -410,8 +404,8 @@ class Repairer {
       HalfedgeHandle h = mesh_.halfedge_handle(f);
       for (int i = 0; i < 3; ++i, h = next(h)) {
         const EdgeHandle e = mesh_.edge_handle(h);
-        if (curve(e) == kNoCurve || mesh_.is_boundary(e)) continue;
-        set_curve(e, kNoCurve);
+        if (cm_.curve(e) == kNoCurve || mesh_.is_boundary(e)) continue;
+        cm_.set_curve(e, kNoCurve);
         ++released;
       }
     }
@@ -445,13 +439,13 @@ class Repairer {
     h = first;
     for (int i = 0; i < 3; ++i, h = next(h)) {
       const HalfedgeHandle in = mesh_.prev_halfedge_handle(h);
-      if (curve_of(h) == kNoCurve || curve_of(in) == kNoCurve) continue;
+      if (cm_.curve_of(h) == kNoCurve || cm_.curve_of(in) == kNoCurve) continue;
       // Boundary edges are never released: nothing to gain.
       if (mesh_.is_boundary(mesh_.edge_handle(h)) && mesh_.is_boundary(mesh_.edge_handle(in))) {
         continue;
       }
       const VertexHandle v = from(h);
-      if (classify(v).kind != VertexKind::kCorner) continue;
+      if (cm_.classify(v).kind != VertexKind::kCorner) continue;
       const Vec3 u = point(to(h)) - point(v), w = point(from(in)) - point(v);
       if (std::atan2((u % w).norm(), u | w) < lo) return true;
     }
@@ -464,25 +458,15 @@ class Repairer {
   }
 
   const Vec3& point(VertexHandle v) const { return mesh_.point(v); }
-  int32_t curve(EdgeHandle e) const { return mesh_.property(curve_, e); }
-  int32_t curve_of(HalfedgeHandle h) const { return curve(mesh_.edge_handle(h)); }
-  void set_curve(EdgeHandle e, int32_t c) { mesh_.property(curve_, e) = c; }
   VertexHandle to(HalfedgeHandle h) const { return mesh_.to_vertex_handle(h); }
   VertexHandle from(HalfedgeHandle h) const { return mesh_.from_vertex_handle(h); }
   HalfedgeHandle next(HalfedgeHandle h) const { return mesh_.next_halfedge_handle(h); }
   HalfedgeHandle opp(HalfedgeHandle h) const { return mesh_.opposite_halfedge_handle(h); }
 
-  // Outgoing halfedges of v, in circulator order (as isotropic_remeshing's
-  // Outgoing, without the smart circulators' checks).
+  // f(h) for the outgoing halfedges h of v, in circulator order (Outgoing).
   template <class F>
   void for_outgoing(VertexHandle v, const F& f) const {
-    const HalfedgeHandle start = mesh_.halfedge_handle(v);
-    if (!start.is_valid()) return;
-    HalfedgeHandle h = start;
-    do {
-      f(h);
-      h = next(opp(h));
-    } while (h != start);
+    for (HalfedgeHandle h : cm_.outgoing(v)) f(h);
   }
 
   double margin(const Vec3& a, const Vec3& b, const Vec3& c, double lo) const {
@@ -507,24 +491,6 @@ class Repairer {
   }
 
   void add_face_score(FaceHandle f, Score& s) const { s.add(face_margin(f)); }
-
-  VertexClass classify(VertexHandle v) const {
-    int count = 0;
-    int32_t first = kNoCurve;
-    bool same = true;
-    for_outgoing(v, [&](HalfedgeHandle h) {
-      const int32_t c = curve_of(h);
-      if (c == kNoCurve) return;
-      if (count++ == 0) {
-        first = c;
-      } else if (c != first) {
-        same = false;
-      }
-    });
-    if (count == 0) return {VertexKind::kFree, kNoCurve};
-    if (count == 2 && same) return {VertexKind::kCurve, first};
-    return {VertexKind::kCorner, kNoCurve};
-  }
 
   // --- the fan of a repair and where to put its centre ----------------------
 
@@ -561,7 +527,7 @@ class Repairer {
     s.ref = reference_normal(mesh_.face_handle(g));
     const HalfedgeHandle o = opp(g);
     s.has_outer = false;
-    if (!mesh_.is_boundary(o) && curve_of(g) == kNoCurve) {
+    if (!mesh_.is_boundary(o) && cm_.curve_of(g) == kNoCurve) {
       s.outer = face_normal(mesh_.face_handle(o));
       s.has_outer = (s.outer | s.ref) > 0;
     }
@@ -763,7 +729,7 @@ class Repairer {
     int count = 0;
     for_outgoing(v, [&](HalfedgeHandle h) {
       if (!mesh_.is_boundary(h)) n += face_normal(mesh_.face_handle(h));
-      if (curve_of(h) != kNoCurve && count < 2) ends[count++] = point(to(h));
+      if (cm_.curve_of(h) != kNoCurve && count < 2) ends[count++] = point(to(h));
     });
     s.normal = unit(n);
     if (k.kind == VertexKind::kCurve && count == 2) s.tangent = unit(ends[1] - ends[0]);
@@ -780,7 +746,7 @@ class Repairer {
 
   // Moves v to the best place in its feasible region, if that improves its star.
   bool relocate(VertexHandle v, bool smoothing = false) {
-    const VertexClass k = classify(v);
+    const VertexClass k = cm_.classify(v);
     if (k.kind == VertexKind::kCorner) return false;
     ++report_.attempts;
     star_.clear();
@@ -828,7 +794,7 @@ class Repairer {
   // needs a third face from across the hypotenuse's other end before any
   // position of it can make both its faces acute.
   bool flip_relaxed(EdgeHandle e) {
-    if (curve(e) != kNoCurve || mesh_.is_boundary(e) || !mesh_.is_flip_ok(e)) return false;
+    if (cm_.curve(e) != kNoCurve || mesh_.is_boundary(e) || !mesh_.is_flip_ok(e)) return false;
     if (!flip_geometry_ok(e)) return false;
     ++report_.attempts;
     const HalfedgeHandle h = mesh_.halfedge_handle(e, 0), o = mesh_.halfedge_handle(e, 1);
@@ -864,7 +830,7 @@ class Repairer {
 
   // Flips e if the two faces' worst margin improves (Delaunay-like maximin).
   bool flip_if_better(EdgeHandle e) {
-    if (curve(e) != kNoCurve || mesh_.is_boundary(e) || !mesh_.is_flip_ok(e)) return false;
+    if (cm_.curve(e) != kNoCurve || mesh_.is_boundary(e) || !mesh_.is_flip_ok(e)) return false;
     ++report_.attempts;
     const HalfedgeHandle h = mesh_.halfedge_handle(e, 0), o = mesh_.halfedge_handle(e, 1);
     const VertexHandle a = from(h), b = to(h), c = to(next(h)), d = to(next(o));
@@ -891,6 +857,34 @@ class Repairer {
     return split_edge(longest_halfedge(f), relax);
   }
 
+  // --- splits: enumeration, placement, commit ------------------------------
+
+  // A split variant: which ring edges to flip outwards (a bit per ring
+  // halfedge), and how good a quick look at it found it.
+  struct SplitVariant {
+    unsigned mask;
+    Score score;
+  };
+
+  // The split of one edge as it stands, and the variants to try.
+  struct SplitPlan {
+    FaceHandle f;             // the face of h
+    EdgeHandle e;             // the edge to split
+    HalfedgeHandle o;         // h's opposite
+    bool one_side;            // e is a boundary edge: one face
+    VertexHandle a, b, c, d;  // h's ends, and the faces' third vertices
+    // Ring halfedges of the two (or one) faces, in order around the new vertex.
+    std::array<HalfedgeHandle, 4> ring;
+    int nring;
+    std::array<bool, 4> expandable;         // the ring edge may be flipped outwards
+    std::array<VertexHandle, 4> outer;      // the vertex across it
+    bool centre_boundary;                   // the new vertex is on the boundary
+    Site site;                              // where the new vertex may go
+    Vec3 start;                             // the edge's midpoint, on the site
+    std::array<SplitVariant, 16> variants;  // best first
+    int nvariants;
+  };
+
   // Splits the edge of h (a halfedge of a face f), flipping up to one edge of
   // each new face pair outwards so that the new vertex gets valence 5 or 6,
   // and places the vertex optimally; keeps the best of these variants if it
@@ -899,194 +893,228 @@ class Repairer {
   // With `force`, the first relaxed variant is kept whatever its score.
   bool split_edge(HalfedgeHandle h, bool relax, VertexHandle keep = VertexHandle(),
                   bool force = false) {
-    const FaceHandle f = mesh_.face_handle(h);
-    const EdgeHandle e = mesh_.edge_handle(h);
-    const int32_t cid = curve(e);
-    const HalfedgeHandle o = opp(h);
-    const bool one_side = mesh_.is_boundary(o);
-    const VertexHandle a = from(h), b = to(h), c = to(next(h));
-    const VertexHandle d = one_side ? VertexHandle() : to(next(o));
-    // Ring halfedges of the two (or one) faces, in order around the new vertex.
-    std::array<HalfedgeHandle, 4> ring{next(h), next(next(h)), HalfedgeHandle(), HalfedgeHandle()};
-    int nring = 2;
-    if (!one_side) {
-      ring[2] = next(o);
-      ring[3] = next(next(o));
-      nring = 4;
-    }
-    std::array<bool, 4> expandable{};
-    std::array<VertexHandle, 4> outer;
-    for (int i = 0; i < nring; ++i) {
-      const HalfedgeHandle g = ring[i];
-      if (curve_of(g) != kNoCurve || mesh_.is_boundary(opp(g))) continue;
-      if (from(g) == keep || to(g) == keep) continue;
-      outer[i] = to(next(opp(g)));
-      expandable[i] = outer[i] != a && outer[i] != b && outer[i] != c && outer[i] != d;
-    }
-    const bool centre_boundary = one_side || (cid != kNoCurve && mesh_.is_boundary(e));
-    Site site;
-    site.kind = cid != kNoCurve ? VertexKind::kCurve : VertexKind::kFree;
-    site.curve = cid;
-    site.tangent = unit(point(b) - point(a));
-    site.normal =
-        unit(face_normal(f) + (one_side ? Vec3(0, 0, 0) : face_normal(mesh_.face_handle(o))));
-    const Vec3 mid = 0.5 * (point(a) + point(b));
-    const Vec3 start = project(site, mid, mid);
+    SplitPlan plan = plan_split(h, keep);
+    enumerate_split_variants(plan);
+    if (plan.nvariants == 0) return false;
+    unsigned mask = 0;
+    Vec3 x;
+    // The placement runs (and counts its attempts) even when forced.
+    if (place_split(plan, mask, x) && !force && commit_split(plan, mask, x)) return true;
+    if (!relax) return false;
+    return split_relaxed(plan, force);
+  }
 
-    // Variants: a bit per ring halfedge, set = flip it outwards.
-    struct Variant {
-      unsigned mask;
-      Score score;
-    };
-    std::array<Variant, 16> variants;
-    int nvariants = 0;
-    const unsigned full = (1u << nring) - 1;
+  // The faces and the ring of a split of h's edge, which ring edges could be
+  // flipped outwards, and the new vertex's site and start; no variants yet.
+  SplitPlan plan_split(HalfedgeHandle h, VertexHandle keep) const {
+    SplitPlan p;
+    p.f = mesh_.face_handle(h);
+    p.e = mesh_.edge_handle(h);
+    const int32_t cid = cm_.curve(p.e);
+    p.o = opp(h);
+    p.one_side = mesh_.is_boundary(p.o);
+    p.a = from(h);
+    p.b = to(h);
+    p.c = to(next(h));
+    p.d = p.one_side ? VertexHandle() : to(next(p.o));
+    p.ring = {next(h), next(next(h)), HalfedgeHandle(), HalfedgeHandle()};
+    p.nring = 2;
+    if (!p.one_side) {
+      p.ring[2] = next(p.o);
+      p.ring[3] = next(next(p.o));
+      p.nring = 4;
+    }
+    p.expandable = {};
+    for (int i = 0; i < p.nring; ++i) {
+      const HalfedgeHandle g = p.ring[i];
+      if (cm_.curve_of(g) != kNoCurve || mesh_.is_boundary(opp(g))) continue;
+      if (from(g) == keep || to(g) == keep) continue;
+      p.outer[i] = to(next(opp(g)));
+      p.expandable[i] =
+          p.outer[i] != p.a && p.outer[i] != p.b && p.outer[i] != p.c && p.outer[i] != p.d;
+    }
+    p.centre_boundary = p.one_side || (cid != kNoCurve && mesh_.is_boundary(p.e));
+    p.site.kind = cid != kNoCurve ? VertexKind::kCurve : VertexKind::kFree;
+    p.site.curve = cid;
+    p.site.tangent = unit(point(p.b) - point(p.a));
+    p.site.normal =
+        unit(face_normal(p.f) + (p.one_side ? Vec3(0, 0, 0) : face_normal(mesh_.face_handle(p.o))));
+    const Vec3 mid = 0.5 * (point(p.a) + point(p.b));
+    p.start = project(p.site, mid, mid);
+    p.nvariants = 0;
+    return p;
+  }
+
+  // Enumeration: every set of ring edges that may be flipped outwards at
+  // once (each expandable, no two towards the same outer vertex), scored by
+  // a quick look (place_quick) and sorted best first.
+  void enumerate_split_variants(SplitPlan& p) {
+    p.nvariants = 0;
+    const unsigned full = (1u << p.nring) - 1;
     for (unsigned mask = 0; mask <= full; ++mask) {
       bool ok = true;
-      for (int i = 0; i < nring && ok; ++i) {
+      for (int i = 0; i < p.nring && ok; ++i) {
         if ((mask >> i & 1) == 0) continue;
-        if (!expandable[i]) ok = false;
+        if (!p.expandable[i]) ok = false;
         for (int j = 0; j < i && ok; ++j) {
-          if ((mask >> j & 1) && outer[j] == outer[i]) ok = false;
+          if ((mask >> j & 1) && p.outer[j] == p.outer[i]) ok = false;
         }
       }
       if (!ok) continue;
-      build_split_star(ring, nring, mask, centre_boundary);
+      build_split_star(p, mask);
       Score s;
-      place_quick(site, start, s);
-      variants[nvariants++] = {mask, s};
+      place_quick(p.site, p.start, s);
+      p.variants[p.nvariants++] = {mask, s};
     }
-    if (nvariants == 0) return false;
-    std::stable_sort(variants.begin(), variants.begin() + nvariants,
-                     [](const Variant& x, const Variant& y) { return better(x.score, y.score); });
+    std::stable_sort(
+        p.variants.begin(), p.variants.begin() + p.nvariants,
+        [](const SplitVariant& x, const SplitVariant& y) { return better(x.score, y.score); });
+  }
+
+  // Placement: the first three variants with the new vertex placed
+  // optimally (pattern search); the best that beats the faces it replaces
+  // (the edge's and those across its flipped edges). False if none does.
+  bool place_split(const SplitPlan& p, unsigned& best_mask, Vec3& best_x) {
     Score before;
-    add_face_score(f, before);
-    if (!one_side) add_face_score(mesh_.face_handle(o), before);
+    add_face_score(p.f, before);
+    if (!p.one_side) add_face_score(mesh_.face_handle(p.o), before);
     Score best;
     best.valid = false;
-    unsigned best_mask = 0;
-    Vec3 best_x = start;
-    for (int k = 0; k < std::min(nvariants, 3); ++k) {
-      if (!variants[k].score.valid) break;
-      build_split_star(ring, nring, variants[k].mask, centre_boundary);
+    best_mask = 0;
+    best_x = p.start;
+    for (int k = 0; k < std::min(p.nvariants, 3); ++k) {
+      if (!p.variants[k].score.valid) break;
+      build_split_star(p, p.variants[k].mask);
       Score var_before = before;
-      for (int i = 0; i < nring; ++i) {
-        if (variants[k].mask >> i & 1) add_face_score(mesh_.face_handle(opp(ring[i])), var_before);
+      for (int i = 0; i < p.nring; ++i) {
+        if (p.variants[k].mask >> i & 1) {
+          add_face_score(mesh_.face_handle(opp(p.ring[i])), var_before);
+        }
       }
       ++report_.attempts;
-      Score at_start = evaluate(start), s;
-      const Vec3 from_start = start_point(site, start, 0, at_start);
-      const Vec3 x = place(site, from_start, at_start, s);
+      Score at_start = evaluate(p.start), s;
+      const Vec3 from_start = start_point(p.site, p.start, 0, at_start);
+      const Vec3 x = place(p.site, from_start, at_start, s);
       if (!better(s, var_before)) continue;
       if (!best.valid || better(s, best)) {
         best = s;
-        best_mask = variants[k].mask;
+        best_mask = p.variants[k].mask;
         best_x = x;
       }
     }
-    if (best.valid && !force) {
-      build_split_star(ring, nring, best_mask, centre_boundary);
-      old_faces_.clear();
-      old_faces_.push_back(f);
-      if (!one_side) old_faces_.push_back(mesh_.face_handle(o));
-      for (int i = 0; i < nring; ++i) {
-        if (best_mask >> i & 1) old_faces_.push_back(mesh_.face_handle(opp(ring[i])));
-      }
-      if (close_to_input(best_x, old_faces_)) {
-        const VertexHandle v = apply_split(e, cid, ring, nring, best_mask, best_x);
-        note_changed(v);
-        ++report_.splits;
-        return true;
-      }
+    return best.valid;
+  }
+
+  // Commit: splits with variant `mask` at x if its faces stay close to the
+  // input; false (and nothing changed) otherwise.
+  bool commit_split(const SplitPlan& p, unsigned mask, const Vec3& x) {
+    build_split_star(p, mask);
+    old_faces_.clear();
+    old_faces_.push_back(p.f);
+    if (!p.one_side) old_faces_.push_back(mesh_.face_handle(p.o));
+    for (int i = 0; i < p.nring; ++i) {
+      if (mask >> i & 1) old_faces_.push_back(mesh_.face_handle(opp(p.ring[i])));
     }
-    if (!relax) return false;
-    // The new vertex alone cannot do it: its neighbours must give way too.
-    // Split, let the new vertex and its ring move (each move improving its
-    // own star), and keep the result only if the whole region got better;
-    // otherwise undo it exactly (flips are involutions, and collapsing the new
-    // vertex into a restores the edge).
+    if (!close_to_input(x, old_faces_)) return false;
+    const VertexHandle v = apply_split(p, mask, x);
+    note_changed(v);
+    ++report_.splits;
+    return true;
+  }
+
+  // The new vertex alone cannot do it: its neighbours must give way too.
+  // Tries the variants in order (all of them once patient_), each committed
+  // with its region relaxed (relax_split) and undone unless it pays.
+  bool split_relaxed(SplitPlan& p, bool force) {
     std::array<std::pair<VertexHandle, VertexHandle>, 4> ring_ends;
-    for (int i = 0; i < nring; ++i) ring_ends[i] = {from(ring[i]), to(ring[i])};
-    const int tried = patient_ ? nvariants : std::min(nvariants, kSplitVariants);
+    for (int i = 0; i < p.nring; ++i) ring_ends[i] = {from(p.ring[i]), to(p.ring[i])};
+    const int tried = patient_ ? p.nvariants : std::min(p.nvariants, kSplitVariants);
     for (int k = 0; k < tried; ++k) {
-      if (!variants[k].score.valid) break;
-      const unsigned mask = variants[k].mask;
+      if (!p.variants[k].score.valid) break;
       if (k > 0) {  // an undo rebuilt the faces: find the ring again
-        for (int i = 0; i < nring; ++i) {
-          ring[i] = mesh_.find_halfedge(ring_ends[i].first, ring_ends[i].second);
+        for (int i = 0; i < p.nring; ++i) {
+          p.ring[i] = mesh_.find_halfedge(ring_ends[i].first, ring_ends[i].second);
         }
       }
-      region_.assign({a, b, c});
-      if (!one_side) region_.push_back(d);
-      for (int i = 0; i < nring; ++i) {
-        if (mask >> i & 1) region_.push_back(outer[i]);
-      }
-      if (patient_) {
-        // After the stall, the region's own ring gives way too.
-        const size_t inner = region_.size();
-        for (size_t i = 0; i < inner; ++i) {
-          for_outgoing(region_[i], [&](HalfedgeHandle g) {
-            if (std::find(region_.begin(), region_.end(), to(g)) == region_.end()) {
-              region_.push_back(to(g));
-            }
-          });
-        }
-      }
-      const Score region_before = score_around(region_);
-      build_split_star(ring, nring, mask, centre_boundary);
-      Score at_start = evaluate(start), s;
-      const Vec3 from_start = start_point(site, start, 0, at_start);
-      const Vec3 x = place(site, from_start, at_start, s);
-      if (!s.valid) continue;
-      ++report_.attempts;
-      const size_t saved_relocations = report_.relocations;
-      journal_.clear();
-      is_journaling_ = true;
-      const VertexHandle v = apply_split(e, cid, ring, nring, mask, x);
-      for (int sweep = 0; sweep < kRelaxSweeps; ++sweep) {
-        relocate(v);
-        for (VertexHandle r : region_) relocate(r);
-      }
-      relocate(v);
-      is_journaling_ = false;
-      region_.push_back(v);
-      const Score region_after = score_around(region_);
-      if (force || better(region_after, region_before)) {
-        note_changed(v);
-        for (VertexHandle r : region_) note_changed(r);
-        report_.relocations = saved_relocations;
-        ++report_.splits;
-        ++report_.split_relaxations;
-        return true;
-      }
-      report_.relocations = saved_relocations;
-      undo_split(v);
-      region_.pop_back();
-      for (VertexHandle r : region_) note_changed(r);
+      if (relax_split(p, p.variants[k].mask, force)) return true;
     }
     return false;
   }
 
-  // Splits e at x with the ring halfedges in `mask` flipped outwards; returns
-  // the new vertex. The flipped edges are remembered for undo_split.
-  VertexHandle apply_split(EdgeHandle e, int32_t cid, const std::array<HalfedgeHandle, 4>& ring,
-                           int nring, unsigned mask, const Vec3& x) {
+  // Commit with relaxation: splits with variant `mask`, lets the new vertex
+  // and its region move (each move improving its own star), and keeps the
+  // result only if the whole region got better (or `force`); otherwise
+  // undoes it exactly (flips are involutions, and collapsing the new vertex
+  // into a restores the edge).
+  bool relax_split(const SplitPlan& p, unsigned mask, bool force) {
+    split_region(p, mask);
+    const Score region_before = score_around(region_);
+    build_split_star(p, mask);
+    Score at_start = evaluate(p.start), s;
+    const Vec3 from_start = start_point(p.site, p.start, 0, at_start);
+    const Vec3 x = place(p.site, from_start, at_start, s);
+    if (!s.valid) return false;
+    ++report_.attempts;
+    const size_t saved_relocations = report_.relocations;
+    journal_.clear();
+    is_journaling_ = true;
+    const VertexHandle v = apply_split(p, mask, x);
+    for (int sweep = 0; sweep < kRelaxSweeps; ++sweep) {
+      relocate(v);
+      for (VertexHandle r : region_) relocate(r);
+    }
+    relocate(v);
+    is_journaling_ = false;
+    region_.push_back(v);
+    const Score region_after = score_around(region_);
+    if (force || better(region_after, region_before)) {
+      note_changed(v);
+      for (VertexHandle r : region_) note_changed(r);
+      report_.relocations = saved_relocations;
+      ++report_.splits;
+      ++report_.split_relaxations;
+      return true;
+    }
+    report_.relocations = saved_relocations;
+    undo_split(v);
+    region_.pop_back();
+    for (VertexHandle r : region_) note_changed(r);
+    return false;
+  }
+
+  // region_: the vertices that move with a relaxed split, those of the
+  // edge's faces and across its flipped edges, and after the stall their
+  // ring too.
+  void split_region(const SplitPlan& p, unsigned mask) {
+    region_.assign({p.a, p.b, p.c});
+    if (!p.one_side) region_.push_back(p.d);
+    for (int i = 0; i < p.nring; ++i) {
+      if (mask >> i & 1) region_.push_back(p.outer[i]);
+    }
+    if (patient_) {
+      // After the stall, the region's own ring gives way too.
+      const size_t inner = region_.size();
+      for (size_t i = 0; i < inner; ++i) {
+        for_outgoing(region_[i], [&](HalfedgeHandle g) {
+          if (std::find(region_.begin(), region_.end(), to(g)) == region_.end()) {
+            region_.push_back(to(g));
+          }
+        });
+      }
+    }
+  }
+
+  // Splits p's edge at x with the ring halfedges in `mask` flipped outwards;
+  // returns the new vertex. The flipped edges are remembered for undo_split.
+  VertexHandle apply_split(const SplitPlan& p, unsigned mask, const Vec3& x) {
     // The edges to flip are named by their vertices, which the split keeps.
     std::array<std::pair<VertexHandle, VertexHandle>, 4> pairs;
     int npairs = 0;
-    for (int i = 0; i < nring; ++i) {
-      if (mask >> i & 1) pairs[npairs++] = {from(ring[i]), to(ring[i])};
+    for (int i = 0; i < p.nring; ++i) {
+      if (mask >> i & 1) pairs[npairs++] = {from(p.ring[i]), to(p.ring[i])};
     }
-    const HalfedgeHandle h = mesh_.halfedge_handle(e, 0);
-    const VertexHandle a = from(h);
-    split_new_end_ = a;
-    const VertexHandle v = mesh_.add_vertex(x);
-    mesh_.split(e, v);  // e now joins v and to(h); a new edge joins v and a
-    for_outgoing(v, [&](HalfedgeHandle g) { set_curve(mesh_.edge_handle(g), kNoCurve); });
-    if (cid != kNoCurve) {
-      set_curve(e, cid);
-      set_curve(mesh_.edge_handle(mesh_.find_halfedge(v, a)), cid);
-    }
+    split_new_end_ = from(mesh_.halfedge_handle(p.e, 0));
+    const VertexHandle v = cm_.split(p.e, x);  // a new edge joins v and split_new_end_
     flipped_.clear();
     for (int i = 0; i < npairs; ++i) {
       const HalfedgeHandle g = mesh_.find_halfedge(pairs[i].first, pairs[i].second);
@@ -1131,16 +1159,16 @@ class Repairer {
     if (better(t, s)) s = t;
   }
 
-  void build_split_star(const std::array<HalfedgeHandle, 4>& ring, int nring, unsigned mask,
-                        bool centre_boundary) {
+  // star_: the fan around the new vertex of variant `mask`.
+  void build_split_star(const SplitPlan& p, unsigned mask) {
     star_.clear();
-    for (int i = 0; i < nring; ++i) {
+    for (int i = 0; i < p.nring; ++i) {
       if (mask >> i & 1) {
-        const HalfedgeHandle o = opp(ring[i]);
-        add_star_face(next(o), centre_boundary);
-        add_star_face(next(next(o)), centre_boundary);
+        const HalfedgeHandle o = opp(p.ring[i]);
+        add_star_face(next(o), p.centre_boundary);
+        add_star_face(next(next(o)), p.centre_boundary);
       } else {
-        add_star_face(ring[i], centre_boundary);
+        add_star_face(p.ring[i], p.centre_boundary);
       }
     }
   }
@@ -1156,54 +1184,6 @@ class Repairer {
       }
     }
     return best;
-  }
-
-  bool may_remove(const VertexClass& k, EdgeHandle e) const {
-    if (k.kind == VertexKind::kFree) return true;
-    return k.kind == VertexKind::kCurve && curve(e) != kNoCurve;
-  }
-
-  static bool is_cap_corner(const Vec3& p, const Vec3& q, const Vec3& r) {
-    const Vec3 a = q - p, b = r - p;
-    return (a | b) < -0.8660254037844386 * a.norm() * b.norm();
-  }
-
-  // As in isotropic_remeshing: two constrained edges merge only around a cap.
-  bool merge_ok(HalfedgeHandle lost, HalfedgeHandle kept) const {
-    if (curve_of(lost) == kNoCurve || curve_of(kept) == kNoCurve) return true;
-    if (mesh_.is_boundary(mesh_.edge_handle(lost)) || mesh_.is_boundary(mesh_.edge_handle(kept))) {
-      return false;
-    }
-    return is_cap_corner(point(to(lost)), point(from(kept)), point(from(lost)));
-  }
-
-  // OpenMesh's is_collapse_ok without its allocation (as isotropic_remeshing).
-  bool link_condition_ok(HalfedgeHandle h) {
-    const HalfedgeHandle o = opp(h);
-    const VertexHandle v0 = to(o), v1 = to(h);
-    VertexHandle vl, vr;
-    if (!mesh_.is_boundary(h)) {
-      const HalfedgeHandle h1 = next(h), h2 = next(h1);
-      vl = to(h1);
-      if (mesh_.is_boundary(opp(h1)) && mesh_.is_boundary(opp(h2))) return false;
-    }
-    if (!mesh_.is_boundary(o)) {
-      const HalfedgeHandle o1 = next(o), o2 = next(o1);
-      vr = to(o1);
-      if (mesh_.is_boundary(opp(o1)) && mesh_.is_boundary(opp(o2))) return false;
-    }
-    if (vl == vr) return false;
-    ring_.clear();
-    for_outgoing(v0, [&](HalfedgeHandle g) { ring_.push_back(to(g)); });
-    bool ok = true;
-    for_outgoing(v1, [&](HalfedgeHandle g) {
-      const VertexHandle w = to(g);
-      if (w == vl || w == vr) return;
-      if (std::find(ring_.begin(), ring_.end(), w) != ring_.end()) ok = false;
-    });
-    if (!ok) return false;
-    return !(mesh_.is_boundary(v0) && mesh_.is_boundary(v1) && !mesh_.is_boundary(h) &&
-             !mesh_.is_boundary(o));
   }
 
   // Collapses an edge of face f (shortest first) into one optimally placed
@@ -1226,18 +1206,15 @@ class Repairer {
   bool try_collapse(HalfedgeHandle h) {
     const EdgeHandle e = mesh_.edge_handle(h);
     VertexHandle v0 = from(h), v1 = to(h);
-    const VertexClass k0 = classify(v0), k1 = classify(v1);
+    const VertexClass k0 = cm_.classify(v0), k1 = cm_.classify(v1);
     // Remove v0 into v1 (OpenMesh's collapse(h)); prefer removing the freer end.
-    if (!may_remove(k0, e)) {
-      if (!may_remove(k1, e)) return false;
+    if (!cm_.may_remove(k0, e)) {
+      if (!cm_.may_remove(k1, e)) return false;
       h = opp(h);
       std::swap(v0, v1);
     }
-    const VertexClass kept = classify(v1);
-    if (!link_condition_ok(h)) return false;
-    const HalfedgeHandle o = opp(h);
-    if (!mesh_.is_boundary(h) && !merge_ok(mesh_.prev_halfedge_handle(h), next(h))) return false;
-    if (!mesh_.is_boundary(o) && !merge_ok(next(o), mesh_.prev_halfedge_handle(o))) return false;
+    const VertexClass kept = cm_.classify(v1);
+    if (!cm_.link_condition_ok(h) || !cm_.merges_ok(h)) return false;
     ++report_.attempts;
     star_.clear();
     old_faces_.clear();
@@ -1271,12 +1248,7 @@ class Repairer {
     const Vec3 x = place(site, start, at_start, after, hi2_);
     if (!better(after, before) || !close_to_input(x, old_faces_)) return false;
     if (!covers(x, point(v0)) || !covers(x, point(v1))) return false;
-    auto merge = [&](HalfedgeHandle lost, HalfedgeHandle keep) {
-      if (curve_of(keep) == kNoCurve) set_curve(mesh_.edge_handle(keep), curve_of(lost));
-    };
-    if (!mesh_.is_boundary(h)) merge(mesh_.prev_halfedge_handle(h), next(h));
-    if (!mesh_.is_boundary(o)) merge(next(o), mesh_.prev_halfedge_handle(o));
-    mesh_.collapse(h);
+    cm_.collapse(h);
     mesh_.set_point(v1, x);
     note_changed(v1);
     ++report_.collapses;
@@ -1459,7 +1431,7 @@ class Repairer {
   }
 
   TriMesh& mesh_;
-  OpenMesh::EPropHandleT<int32_t> curve_;
+  ConstrainedMesh cm_;
   const AabbTree& surface_;
   InputOrientation& orientation_;
   const CurveProjector& curves_;
@@ -1469,7 +1441,7 @@ class Repairer {
   LocalReport& report_;
   std::vector<StarFace> star_;
   std::vector<FaceHandle> old_faces_, candidates_, bad_, changed_, faces_;
-  std::vector<VertexHandle> ring_, neighbours_, region_;
+  std::vector<VertexHandle> neighbours_, region_;
   std::vector<EdgeHandle> flipped_;
   std::vector<HalfedgeHandle> outgoing_;
   std::vector<std::pair<VertexHandle, VertexHandle>> opposite_;
