@@ -168,6 +168,17 @@ TriangleMesh sheared_grid(int n, double dx, double dy, double shear,
       n, [=](int i, int j) { return Vec3(i * dx + j * shear, j * dy, 0.0); }, long_diagonal);
 }
 
+TriangleMesh fan(int n, double height) {
+  TriangleMesh m;
+  m.positions.emplace_back(0, 0, height);
+  for (int i = 0; i < n; ++i) {
+    const double a = 2 * M_PI * i / n;
+    m.positions.emplace_back(std::cos(a), std::sin(a), 0);
+  }
+  for (int i = 1; i <= n; ++i) m.triangles.push_back({0, uint32_t(i), uint32_t(i % n + 1)});
+  return m;
+}
+
 TriangleMesh translated(TriangleMesh m, const Vec3& t) {
   for (Vec3& p : m.positions) p += t;
   return m;

@@ -46,6 +46,11 @@ TriangleMesh alternating_grid(int n, double size);
 TriangleMesh sheared_grid(int n, double dx, double dy, double shear,
                           const std::function<bool(int, int)>& long_diagonal);
 
+// A one-ring fan: vertex 0 at (0, 0, height), vertices 1..n on the unit circle
+// at z = 0 (vertex i at angle 2π (i - 1) / n), faces (0, i, i + 1) around it,
+// facing +z when height >= 0. An open disk (a cone) with n >= 3 boundary edges.
+TriangleMesh fan(int n, double height = 0);
+
 // `m` with every position moved by `t`.
 TriangleMesh translated(TriangleMesh m, const Vec3& t);
 

@@ -1,5 +1,5 @@
-// Isotropic remeshing (and its helpers: OpenMesh conversion, feature curves)
-// on hand-built surfaces with known answers — a sphere, a flat square with a
+// Isotropic remeshing (and the OpenMesh conversion it starts with) on
+// hand-built surfaces with known answers — a sphere, a flat square with a
 // boundary, a cube with sharp edges, a degenerate face, bad topology — and on
 // the shared meshes at the PEERS protocol length L = sqrt(4A / (sqrt(3) F)).
 #include "remesh/isotropic_remeshing.h"
@@ -130,63 +130,6 @@ TEST(IsotropicOpenMeshConvert, RefusesNonManifoldInputNamingTheProblem) {
   EXPECT_EQ(message(flipped), "no error");
   EXPECT_NE(message(bad).find("orientation"), std::string::npos) << message(bad);
   EXPECT_THROW(remesh_isotropic(fin, {.target_edge_length = 0.3}), InputError);
-}
-
-// --- feature detection -----------------------------------------------------
-
-TEST(IsotropicFeatureDetection, CubeHasTwelveCreasesAndEightCorners) {
-  const TriMesh om = to_openmesh(cube(4));
-  const FeatureSet f = detect_features(om, {.feature_angle_deg = 60});
-  EXPECT_EQ(f.feature_edges, 12u * 4u);
-  EXPECT_EQ(f.boundary_edges, 0u);
-  EXPECT_EQ(f.corners, 8u);
-  EXPECT_EQ(f.curves, 12u);
-  const FeatureSet none = detect_features(om, {.feature_angle_deg = 180});
-  EXPECT_EQ(none.feature_edges, 0u);
-  EXPECT_EQ(none.curves, 0u);
-  EXPECT_THROW(detect_features(om, {.feature_angle_deg = 200}), std::invalid_argument);
-}
-
-TEST(IsotropicFeatureDetection, BoundaryOfASquareBendsAtItsFourCorners) {
-  const TriMesh om = to_openmesh(alternating_grid(4, 1.0));
-  const FeatureSet f = detect_features(om);
-  EXPECT_EQ(f.boundary_edges, 16u);
-  EXPECT_EQ(f.feature_edges, 0u);
-  EXPECT_EQ(f.corners, 4u);  // the 90° turns of the boundary
-  EXPECT_EQ(f.curves, 4u);
-  const CurveProjector curves(om, f);
-  ASSERT_EQ(curves.curves(), 4u);
-  // Every curve is one side of the square: the closest point of the centre
-  // on each lies at the middle of a side.
-  std::set<std::pair<double, double>> feet;
-  for (int32_t c = 0; c < 4; ++c) {
-    const Vec3 p = curves.closest_point(c, {0.5, 0.5, 0.3});
-    feet.insert({p[0], p[1]});
-  }
-  EXPECT_EQ(feet, (std::set<std::pair<double, double>>{{0.5, 0}, {1, 0.5}, {0.5, 1}, {0, 0.5}}));
-}
-
-TEST(IsotropicFeatureDetection, ShortCurvesWithAFreeEndArePruned) {
-  // z = 3 |y| x^2 over [0, 1] x [-0.5, 0.5]: a crease along y = 0 that fades
-  // out towards x = 0, so the feature curve ends freely inside the sheet.
-  TriangleMesh m = alternating_grid(6, 1.0);
-  for (Vec3& p : m.positions) {
-    p[1] -= 0.5;
-    p[2] = 3 * std::abs(p[1]) * p[0] * p[0];
-  }
-  const TriMesh om = to_openmesh(m);
-  const FeatureSet all = detect_features(om, {.feature_angle_deg = 30});
-  ASSERT_EQ(all.feature_edges, 5u);  // (1/6, 0) to (1, 0)
-  ASSERT_EQ(all.pruned_edges, 0u);
-  EXPECT_EQ(all.corners, 6u);  // the square's four, the crease's free end and its boundary end
-  const FeatureSet kept = detect_features(om, {.feature_angle_deg = 30, .min_curve_length = 0.1});
-  EXPECT_EQ(kept.feature_edges, all.feature_edges);
-  const FeatureSet pruned =
-      detect_features(om, {.feature_angle_deg = 30, .min_curve_length = 10.0});
-  EXPECT_EQ(pruned.feature_edges, 0u);
-  EXPECT_EQ(pruned.pruned_edges, all.feature_edges);
-  EXPECT_EQ(pruned.boundary_edges, all.boundary_edges);  // boundaries are never pruned
-  EXPECT_EQ(pruned.corners, 5u);  // the free end is gone; the boundary still bends at (1, 0)
 }
 
 // --- the remesher on hand-built surfaces -----------------------------------
