@@ -191,6 +191,7 @@ class Remesher {
  private:
   static double sqr(double x) { return x * x; }
   const Vec3& point(VertexHandle v) const { return mesh_.point(v); }
+  Outgoing outgoing(VertexHandle v) const { return {mesh_, v}; }
 
   VertexClass classify(VertexHandle v) const {
     // Most vertices have no constrained edge: one flag instead of a
@@ -208,7 +209,7 @@ class Remesher {
   bool move_ok(VertexHandle v, const Vec3& q) const {
     const Vec3& p = point(v);
     ShapeGuard guard;
-    for (auto h : cm_.outgoing(v)) {
+    for (auto h : outgoing(v)) {
       if (mesh_.is_boundary(h)) continue;
       const Vec3& b = point(mesh_.to_vertex_handle(h));
       const Vec3& c = point(mesh_.to_vertex_handle(mesh_.next_halfedge_handle(h)));
@@ -231,7 +232,7 @@ class Remesher {
   // and projection puts it back lower down, so the tip erodes pass by pass.
   double move_error(VertexHandle v, const Vec3& q) const {
     Vec3 n(0, 0, 0);
-    for (auto h : cm_.outgoing(v)) {
+    for (auto h : outgoing(v)) {
       if (mesh_.is_boundary(h)) continue;
       const Vec3& b = point(mesh_.to_vertex_handle(h));
       const Vec3& c = point(mesh_.to_vertex_handle(mesh_.next_halfedge_handle(h)));
@@ -325,7 +326,7 @@ class Remesher {
     const Vec3& p1 = point(v1);
     double error = 0;
     ShapeGuard guard;
-    for (auto g : cm_.outgoing(mesh_.from_vertex_handle(h))) {
+    for (auto g : outgoing(mesh_.from_vertex_handle(h))) {
       const VertexHandle b = mesh_.to_vertex_handle(g);
       // A collapse that makes an edge longer than 4/3 L would be split again
       // next pass: B&K's guard against split/collapse oscillation.
@@ -524,7 +525,7 @@ class Remesher {
     if (k.kind == VertexKind::kCurve) {
       Vec3 ends[2];
       int n = 0;
-      for (auto h : cm_.outgoing(v)) {
+      for (auto h : outgoing(v)) {
         if (cm_.curve_of(h) != kNoCurve && n < 2) ends[n++] = point(mesh_.to_vertex_handle(h));
       }
       // A bend sharper than a corner (made since detection, e.g. by a
@@ -540,7 +541,7 @@ class Remesher {
     // about twice as many obtuse faces (measured on the shared meshes).
     Vec3 centroid(0, 0, 0), normal(0, 0, 0);
     int valence = 0;
-    for (auto h : cm_.outgoing(v)) {
+    for (auto h : outgoing(v)) {
       centroid += point(mesh_.to_vertex_handle(h));
       ++valence;
       if (mesh_.is_boundary(h)) continue;

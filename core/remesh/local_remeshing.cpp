@@ -26,9 +26,10 @@
 #include "geometry/aabb_tree.h"
 #include "mesh/input_error.h"
 #include "mesh/openmesh_convert.h"
-#include "mesh/vertex_faces.h"
 #include "remesh/constrained_mesh.h"
 #include "remesh/feature_detection.h"
+#include "remesh/local/input_orientation.h"
+#include "remesh/local/star_placement.h"
 
 #include <algorithm>
 #include <array>
@@ -43,6 +44,13 @@
 namespace nonobtuse {
 namespace {
 
+using local::better;
+using local::InputOrientation;
+using local::kProgress;
+using local::Score;
+using local::Site;
+using local::Star;
+using local::StarFace;
 using OpenMesh::EdgeHandle;
 using OpenMesh::FaceHandle;
 using OpenMesh::HalfedgeHandle;
@@ -51,24 +59,9 @@ using OpenMesh::VertexHandle;
 constexpr double kPi = std::numbers::pi;
 constexpr double kDegToRad = kPi / 180.0;
 constexpr double kInf = std::numeric_limits<double>::infinity();
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-// A repair must raise the worst margin (or the total deficit) of its patch by
-// at least this (radians, ~6e-4°): finite progress per accepted repair.
-constexpr double kProgress = 1e-5;
-// Largest distance, in target lengths, of a rewritten face's centroid from the
-// input, unless the faces it replaces were further already: keeps the repairs
-// from cutting tips and thin parts (the Hausdorff bound).
-constexpr double kMaxFaceError = 0.25;
 // Largest distance, in target lengths, between the two diagonals of a flip
 // (the height of their tetrahedron): flipping across a bend cuts the shape.
 constexpr double kMaxFlipError = 0.1;
-// Largest distance, in target lengths, from a moved or removed vertex's old
-// place to the faces that replace its star (isotropic_remeshing's move limit).
-constexpr double kMaxMoveError = 0.1;
-// Pattern search: evaluations per placement, and the smallest step relative
-// to the first; beyond these the margin gained is below float32 noise.
-constexpr int kMaxEvaluations = 72;
-constexpr double kMinStepRatio = 1.0 / 256;
 // Seed 000 processes obtuse faces in batches of k; a round takes every bad
 // face once, and this many rounds with nothing accepted end the repairs.
 constexpr int kStallRounds = 2;
@@ -85,47 +78,10 @@ constexpr int kRelaxSweeps = 3;
 // Radius, in target lengths, of the input's orientation around a point
 // (InputOrientation): what a face folded over is compared with.
 constexpr double kOrientationRadius = 0.5;
-// Least |sum of area-weighted normals| / sum of areas for that orientation to
-// count (0.9: the faces within about 25° of their mean); below it the input
-// is not flat at that scale (a crease, a thin part) and nothing is relaxed.
-constexpr double kMinCoherence = 0.9;
 
 inline double sqr(double x) {
   return x * x;
 }
-
-// Worst margin of a patch, and the sum of its faces' negative margins: the
-// second orders patches with the same worst face (e.g. the worst is stuck at
-// a boundary corner, and a repair fixes another face).
-struct Score {
-  double worst = kInf;
-  double deficit = 0;  // <= 0
-  bool valid = true;
-  int worst_face = 0;  // index in the fan, where evaluate() finds it
-
-  void add(double margin) {
-    worst = std::min(worst, margin);
-    if (margin < 0) deficit += margin;
-  }
-};
-
-// Whether a is better than b by a finite step, and not worse in its worst face.
-inline bool better(const Score& a, const Score& b) {
-  if (!a.valid) return false;
-  if (!b.valid) return true;
-  if (a.worst > b.worst + kProgress) return true;
-  if (a.worst < b.worst - 1e-12) return false;
-  return a.deficit > b.deficit + kProgress;
-}
-
-// A face of the fan a repair would build around one vertex p: (p, b, c).
-struct StarFace {
-  Vec3 b, c;
-  Vec3 ref;        // unit normal the new face must agree with (the face it replaces)
-  Vec3 outer;      // normal of the face across (b, c), if it must not fold onto it
-  bool has_outer;  // false across a curve or the boundary, or if already folded
-  double lo;       // θmin + m for this face (lower near the boundary once relaxed)
-};
 
 // A bad face as seen at the start of a round: how many rounds in a row it
 // has been bad with these vertices and no better than `margin`.
@@ -138,88 +94,6 @@ struct StuckFace {
 inline bool by_key(const StuckFace& x, const StuckFace& y) {
   return x.key < y.key;
 }
-
-// Where a placed vertex may go: anywhere on the surface, along one curve, or nowhere.
-struct Site {
-  VertexKind kind = VertexKind::kFree;
-  int32_t curve = kNoCurve;
-  Vec3 normal{0, 0, 1};   // for the tangent plane of a free vertex
-  Vec3 tangent{1, 0, 0};  // along the curve of a curve vertex
-};
-
-// The input's orientation around a point, at the scale of the target
-// length: the area-weighted normal of the input faces near the closest one
-// (those sharing a vertex with it, and outwards while a vertex is within
-// kOrientationRadius L of its centroid), computed per input face when first
-// asked. A scan's sub-length folds (a 177.6° sliver standing across a 0.02 L
-// step of the bunny) weigh nothing in it.
-class InputOrientation {
- public:
-  InputOrientation(const TriangleMesh& input, const AabbTree& surface, double radius)
-      : input_(input), surface_(surface), radius2_(radius * radius) {}
-
-  Vec3 normal_near(const Vec3& p) {
-    if (around_.first.empty()) build();
-    const uint32_t t = surface_.closest_point(p).triangle;
-    if (!known_[t]) {
-      normal_[t] = smoothed(t);
-      known_[t] = 1;
-    }
-    return normal_[t];
-  }
-
- private:
-  void build() {
-    around_ = vertex_faces(input_);
-    normal_.assign(input_.triangles.size(), Vec3(0, 0, 0));
-    known_.assign(input_.triangles.size(), 0);
-    face_seen_.assign(input_.triangles.size(), 0);
-    vertex_seen_.assign(input_.positions.size(), 0);
-  }
-
-  Vec3 smoothed(uint32_t t) {
-    const Triangle& tt = input_.triangles[t];
-    const Vec3 centre =
-        (input_.positions[tt[0]] + input_.positions[tt[1]] + input_.positions[tt[2]]) / 3.0;
-    ++stamp_;
-    queue_.assign(tt.begin(), tt.end());
-    for (uint32_t v : tt) vertex_seen_[v] = stamp_;
-    Vec3 sum(0, 0, 0);
-    double total = 0;
-    for (size_t i = 0; i < queue_.size(); ++i) {
-      const uint32_t v = queue_[i];
-      for (uint32_t k = around_.first[v]; k < around_.first[v + 1]; ++k) {
-        const uint32_t f = around_.faces[k];
-        if (face_seen_[f] == stamp_) continue;
-        face_seen_[f] = stamp_;
-        const Triangle& g = input_.triangles[f];
-        const Vec3 &a = input_.positions[g[0]], &b = input_.positions[g[1]];
-        const Vec3 n = (b - a) % (input_.positions[g[2]] - a);
-        sum += n;
-        total += n.norm();
-        for (uint32_t w : g) {
-          if (vertex_seen_[w] == stamp_) continue;
-          vertex_seen_[w] = stamp_;
-          if ((input_.positions[w] - centre).sqrnorm() <= radius2_) queue_.push_back(w);
-        }
-      }
-    }
-    // Across a crease or around a thin part the normals cancel: no one
-    // orientation there.
-    const double n = sum.norm();
-    return n > kMinCoherence * total && n > 0 ? sum / n : Vec3(0, 0, 0);
-  }
-
-  const TriangleMesh& input_;
-  const AabbTree& surface_;
-  const double radius2_;
-  VertexFaces around_;
-  std::vector<uint32_t> queue_;  // the BFS
-  std::vector<Vec3> normal_;
-  std::vector<uint8_t> known_;
-  std::vector<uint32_t> face_seen_, vertex_seen_;
-  uint32_t stamp_ = 0;
-};
 
 class Repairer {
  public:
@@ -239,7 +113,8 @@ class Repairer {
                             options.angle_margin_deg) *
                            kDegToRad),
         lo_boundary_(lo_),
-        report_(report) {
+        report_(report),
+        star_(mesh, surface, curves, length, hi_) {
     mesh_.request_vertex_status();
     mesh_.request_edge_status();
     mesh_.request_halfedge_status();
@@ -466,16 +341,11 @@ class Repairer {
   // f(h) for the outgoing halfedges h of v, in circulator order (Outgoing).
   template <class F>
   void for_outgoing(VertexHandle v, const F& f) const {
-    for (HalfedgeHandle h : cm_.outgoing(v)) f(h);
+    for (HalfedgeHandle h : Outgoing(mesh_, v)) f(h);
   }
 
   double margin(const Vec3& a, const Vec3& b, const Vec3& c, double lo) const {
-    const Vec3 ab = b - a, ac = c - a, bc = c - b;
-    const double cross = (ab % ac).norm();  // the same at every corner: 2 * area
-    const double A = std::atan2(cross, ab | ac);
-    const double B = std::atan2(cross, -(ab | bc));
-    const double C = kPi - A - B;
-    return std::min(std::min({A, B, C}) - lo, hi_ - std::max({A, B, C}));
+    return local::angle_margin(a, b, c, lo, hi_);
   }
 
   double face_lo(bool boundary) const { return boundary ? lo_boundary_ : lo_; }
@@ -532,192 +402,7 @@ class Repairer {
       s.has_outer = (s.outer | s.ref) > 0;
     }
     s.lo = face_lo(centre_on_boundary || mesh_.is_boundary(vb) || mesh_.is_boundary(vc));
-    star_.push_back(s);
-  }
-
-  // Margin of fan face f around p, or NaN if it turns over, folds onto its
-  // outer neighbour, or (max_edge2 > 0) has a fan edge longer than allowed.
-  double fan_margin(const Vec3& p, const StarFace& f, double max_edge2) const {
-    const Vec3 n = face_normal(p, f.b, f.c);
-    if ((n | f.ref) <= 0 || (f.has_outer && (n | f.outer) <= 0)) return kNaN;
-    if (max_edge2 > 0 && (f.b - p).sqrnorm() > max_edge2) return kNaN;
-    return margin(p, f.b, f.c, f.lo);
-  }
-
-  // Score of the fan around p; invalid if a face is (see fan_margin).
-  Score evaluate(const Vec3& p, double max_edge2 = 0) const {
-    Score s;
-    for (size_t i = 0; i < star_.size(); ++i) {
-      const double m = fan_margin(p, star_[i], max_edge2);
-      if (std::isnan(m)) {
-        s.valid = false;
-        return s;
-      }
-      if (m < s.worst) s.worst_face = static_cast<int>(i);
-      s.add(m);
-    }
-    return s;
-  }
-
-  // evaluate(p), or an invalid score if p cannot be better() than `rival`.
-  // Most of a pattern search's candidates are worse than its current point,
-  // nearly always in the face that is worst there: that face's margin alone
-  // tells, and saves the other faces' angles (atan2 is most of the cost of
-  // a placement after the projection). The rest are summed in fan order, so
-  // the score is bit for bit evaluate()'s.
-  Score evaluate_against(const Vec3& p, const Score& rival, double max_edge2) const {
-    if (!rival.valid || star_.empty()) return evaluate(p, max_edge2);
-    // better() refuses a worst margin below this, whatever the deficit.
-    const double cutoff = rival.worst - 1e-12;
-    const size_t first = static_cast<size_t>(rival.worst_face);
-    const double m_first = fan_margin(p, star_[first], max_edge2);
-    Score s;
-    if (std::isnan(m_first) || m_first < cutoff) {
-      s.valid = false;
-      return s;
-    }
-    for (size_t i = 0; i < star_.size(); ++i) {
-      const double m = i == first ? m_first : fan_margin(p, star_[i], max_edge2);
-      if (std::isnan(m) || m < cutoff) {
-        s.valid = false;
-        return s;
-      }
-      if (m < s.worst) s.worst_face = static_cast<int>(i);
-      s.add(m);
-    }
-    return s;
-  }
-
-  Vec3 project(const Site& site, const Vec3& q, const Vec3& fallback) const {
-    switch (site.kind) {
-      case VertexKind::kCorner:
-        return fallback;
-      case VertexKind::kCurve:
-        return curves_.closest_point(site.curve, q);
-      case VertexKind::kFree:
-        break;
-    }
-    // The search bound only prunes: any bound above the true distance gives
-    // the same point, and a query that finds nothing falls back to a wider
-    // one. `fallback` is usually a point on the surface next to q (the
-    // pattern search's current point), so |q - fallback| almost always
-    // bounds the distance, and prunes far more of the tree than 2 L.
-    const double near = (q - fallback).norm() + 1e-6 * length_;
-    ClosestPoint cp = surface_.closest_point(q, sqr(near));
-    if (!(cp.sqr_distance < kInf) && near < 2 * length_) {
-      cp = surface_.closest_point(q, sqr(2 * length_));
-    }
-    if (!(cp.sqr_distance < kInf)) cp = surface_.closest_point(q);
-    return cp.point;
-  }
-
-  // Pattern search for the best centre of star_, from `x` (already on its
-  // site, with score `at_x`); returns the best point and its score.
-  Vec3 place(const Site& site, Vec3 x, const Score& at_x, Score& best, double max_edge2 = 0) const {
-    best = at_x;
-    if (site.kind == VertexKind::kCorner || star_.empty()) return x;
-    double radius = 0;
-    for (const StarFace& f : star_) radius += (f.b - x).norm();
-    radius /= static_cast<double>(star_.size());
-    // Free vertices search 8 directions of the tangent plane, turned by the
-    // golden angle at each step: a fixed compass stalls on the ridges of a
-    // max-min objective, where the improving directions form a narrow cone.
-    Vec3 t1(0, 0, 0), t2(0, 0, 0);
-    if (site.kind == VertexKind::kFree) {
-      const Vec3 n = site.normal;
-      t1 = unit(std::abs(n[0]) < 0.6 ? Vec3(1, 0, 0) % n : Vec3(0, 1, 0) % n);
-      t2 = n % t1;
-    }
-    std::array<Vec3, 8> dirs;
-    int ndirs = 0;
-    double turn = 0;
-    auto make_dirs = [&] {
-      ndirs = 0;
-      if (site.kind == VertexKind::kCurve) {
-        dirs[ndirs++] = site.tangent;
-        dirs[ndirs++] = -site.tangent;
-        return;
-      }
-      for (int i = 0; i < 8; ++i) {
-        const double phi = turn + i * (kPi / 4);
-        dirs[ndirs++] = std::cos(phi) * t1 + std::sin(phi) * t2;
-      }
-      turn += 2.399963229728653;  // the golden angle
-    };
-    double step = 0.25 * radius;
-    const double min_step = step * kMinStepRatio;
-    int evaluations = 1;
-    while (step > min_step && evaluations < kMaxEvaluations) {
-      make_dirs();
-      Vec3 best_q = x;
-      Score best_s = best;
-      for (int i = 0; i < ndirs; ++i) {
-        const Vec3 q = project(site, x + step * dirs[i], x);
-        const Score s = evaluate_against(q, best_s, max_edge2);
-        ++evaluations;
-        if (better(s, best_s)) {
-          best_s = s;
-          best_q = q;
-        }
-      }
-      if (better(best_s, best)) {
-        best = best_s;
-        x = best_q;
-      } else {
-        step *= 0.5;
-      }
-    }
-    return x;
-  }
-
-  // The better of x (whose score is `score`) and the fan's centroid as a
-  // start; `score` becomes the start's.
-  Vec3 start_point(const Site& site, const Vec3& x, double max_edge2, Score& score) const {
-    if (site.kind != VertexKind::kFree || star_.empty()) return x;
-    Vec3 centroid(0, 0, 0);
-    for (const StarFace& f : star_) centroid += f.b + f.c;
-    centroid /= 2.0 * static_cast<double>(star_.size());
-    const Vec3 q = project(site, centroid, x);
-    const Score at_q = evaluate(q, max_edge2);
-    if (!better(at_q, score)) return x;
-    score = at_q;
-    return q;
-  }
-
-  // Whether the fan around p stays close to the input: every face centroid
-  // within kMaxFaceError L, or no further than the worst of `old_faces`.
-  bool close_to_input(const Vec3& p, const std::vector<FaceHandle>& old_faces) const {
-    const double limit2 = sqr(kMaxFaceError * length_);
-    double worst = 0;
-    for (const StarFace& f : star_) {
-      const Vec3 m = (p + f.b + f.c) / 3.0;
-      // Within the limit is all that matters, unless a face is beyond it:
-      // the bounded search prunes most of the tree, and finds the same
-      // distance whenever it is below the bound.
-      double d2 = surface_.closest_point(m, limit2).sqr_distance;
-      if (!(d2 < kInf)) d2 = surface_.closest_point(m).sqr_distance;
-      worst = std::max(worst, d2);
-    }
-    if (worst <= limit2) return true;
-    double before = 0;
-    for (FaceHandle f : old_faces) {
-      const HalfedgeHandle h = mesh_.halfedge_handle(f);
-      const Vec3 m = (point(from(h)) + point(to(h)) + point(to(next(h)))) / 3.0;
-      before = std::max(before, surface_.closest_point(m).sqr_distance);
-    }
-    return worst <= before;
-  }
-
-  // Whether the fan around p still passes within kMaxMoveError L of `old`, a
-  // point of the input the repair moves or removes (a vertex's old place):
-  // the face check above is one-sided, and a tip whose vertex slides down
-  // stays far from the output although every new face is close to the input.
-  bool covers(const Vec3& p, const Vec3& old) const {
-    const double limit2 = sqr(kMaxMoveError * length_);
-    for (const StarFace& f : star_) {
-      if ((closest_point_on_triangle(old, p, f.b, f.c) - old).sqrnorm() <= limit2) return true;
-    }
-    return false;
+    star_.add(s);
   }
 
   Site site_of(VertexHandle v, const VertexClass& k) const {
@@ -758,12 +443,13 @@ class Repairer {
       old_faces_.push_back(mesh_.face_handle(h));
     });
     const Vec3 p = point(v);
-    const Score before = evaluate(p);
+    const Score before = star_.evaluate(p);
     const Site site = site_of(v, k);
     Score at_start = before, after;
-    const Vec3 start = start_point(site, p, 0, at_start);
-    const Vec3 x = place(site, start, at_start, after);
-    if (!better(after, before) || !close_to_input(x, old_faces_) || !covers(x, p)) return false;
+    const Vec3 start = star_.start_point(site, p, 0, at_start);
+    const Vec3 x = star_.place(site, start, at_start, after);
+    if (!better(after, before) || !star_.close_to_input(x, old_faces_) || !star_.covers(x, p))
+      return false;
     if (is_journaling_) journal_.emplace_back(v, p);
     mesh_.set_point(v, x);
     note_changed(v);
@@ -940,7 +626,7 @@ class Repairer {
     p.site.normal =
         unit(face_normal(p.f) + (p.one_side ? Vec3(0, 0, 0) : face_normal(mesh_.face_handle(p.o))));
     const Vec3 mid = 0.5 * (point(p.a) + point(p.b));
-    p.start = project(p.site, mid, mid);
+    p.start = star_.project(p.site, mid, mid);
     p.nvariants = 0;
     return p;
   }
@@ -992,9 +678,9 @@ class Repairer {
         }
       }
       ++report_.attempts;
-      Score at_start = evaluate(p.start), s;
-      const Vec3 from_start = start_point(p.site, p.start, 0, at_start);
-      const Vec3 x = place(p.site, from_start, at_start, s);
+      Score at_start = star_.evaluate(p.start), s;
+      const Vec3 from_start = star_.start_point(p.site, p.start, 0, at_start);
+      const Vec3 x = star_.place(p.site, from_start, at_start, s);
       if (!better(s, var_before)) continue;
       if (!best.valid || better(s, best)) {
         best = s;
@@ -1015,7 +701,7 @@ class Repairer {
     for (int i = 0; i < p.nring; ++i) {
       if (mask >> i & 1) old_faces_.push_back(mesh_.face_handle(opp(p.ring[i])));
     }
-    if (!close_to_input(x, old_faces_)) return false;
+    if (!star_.close_to_input(x, old_faces_)) return false;
     const VertexHandle v = apply_split(p, mask, x);
     note_changed(v);
     ++report_.splits;
@@ -1050,9 +736,9 @@ class Repairer {
     split_region(p, mask);
     const Score region_before = score_around(region_);
     build_split_star(p, mask);
-    Score at_start = evaluate(p.start), s;
-    const Vec3 from_start = start_point(p.site, p.start, 0, at_start);
-    const Vec3 x = place(p.site, from_start, at_start, s);
+    Score at_start = star_.evaluate(p.start), s;
+    const Vec3 from_start = star_.start_point(p.site, p.start, 0, at_start);
+    const Vec3 x = star_.place(p.site, from_start, at_start, s);
     if (!s.valid) return false;
     ++report_.attempts;
     const size_t saved_relocations = report_.relocations;
@@ -1153,9 +839,9 @@ class Repairer {
 
   // A quick look at a variant: its score at the start point and a few steps.
   void place_quick(const Site& site, const Vec3& start, Score& s) const {
-    s = evaluate(start);
+    s = star_.evaluate(start);
     Score t = s;
-    start_point(site, start, 0, t);
+    star_.start_point(site, start, 0, t);
     if (better(t, s)) s = t;
   }
 
@@ -1240,14 +926,14 @@ class Repairer {
     }
     const Vec3 mid = kept.kind == VertexKind::kCorner
                          ? point(v1)
-                         : project(site, 0.5 * (point(v0) + point(v1)), point(v1));
-    Score at_mid = evaluate(mid, hi2_), at_v1 = evaluate(point(v1), hi2_);
+                         : star_.project(site, 0.5 * (point(v0) + point(v1)), point(v1));
+    Score at_mid = star_.evaluate(mid, hi2_), at_v1 = star_.evaluate(point(v1), hi2_);
     const bool from_mid = better(at_mid, at_v1);
     Score at_start = from_mid ? at_mid : at_v1, after;
-    const Vec3 start = start_point(site, from_mid ? mid : point(v1), hi2_, at_start);
-    const Vec3 x = place(site, start, at_start, after, hi2_);
-    if (!better(after, before) || !close_to_input(x, old_faces_)) return false;
-    if (!covers(x, point(v0)) || !covers(x, point(v1))) return false;
+    const Vec3 start = star_.start_point(site, from_mid ? mid : point(v1), hi2_, at_start);
+    const Vec3 x = star_.place(site, start, at_start, after, hi2_);
+    if (!better(after, before) || !star_.close_to_input(x, old_faces_)) return false;
+    if (!star_.covers(x, point(v0)) || !star_.covers(x, point(v1))) return false;
     cm_.collapse(h);
     mesh_.set_point(v1, x);
     note_changed(v1);
@@ -1439,7 +1125,7 @@ class Repairer {
   const double lo_, hi_, lo_boundary_final_;
   double lo_boundary_;
   LocalReport& report_;
-  std::vector<StarFace> star_;
+  Star star_;
   std::vector<FaceHandle> old_faces_, candidates_, bad_, changed_, faces_;
   std::vector<VertexHandle> neighbours_, region_;
   std::vector<EdgeHandle> flipped_;
