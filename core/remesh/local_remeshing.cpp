@@ -21,6 +21,10 @@
 // Why positions are judged by angle margin in radians and accepted with a
 // small epsilon: the loop must make finite progress per accepted repair, or
 // a vertex could creep by 1e-15 per round until the round budget runs out.
+//
+// The repairs of one face are in local/repairs.{h,cpp}, how a repair is
+// scored and where it puts its vertex in local/star_placement.{h,cpp}; this
+// file holds the rounds (which faces, and when to give up) and remesh_local.
 #include "remesh/local_remeshing.h"
 
 #include "geometry/aabb_tree.h"
@@ -29,11 +33,11 @@
 #include "remesh/constrained_mesh.h"
 #include "remesh/feature_detection.h"
 #include "remesh/local/input_orientation.h"
+#include "remesh/local/repairs.h"
 #include "remesh/local/star_placement.h"
 
 #include <algorithm>
 #include <array>
-#include <chrono>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -44,13 +48,9 @@
 namespace nonobtuse {
 namespace {
 
-using local::better;
 using local::InputOrientation;
 using local::kProgress;
-using local::Score;
-using local::Site;
-using local::Star;
-using local::StarFace;
+using local::Repairs;
 using OpenMesh::EdgeHandle;
 using OpenMesh::FaceHandle;
 using OpenMesh::HalfedgeHandle;
@@ -59,9 +59,6 @@ using OpenMesh::VertexHandle;
 constexpr double kPi = std::numbers::pi;
 constexpr double kDegToRad = kPi / 180.0;
 constexpr double kInf = std::numeric_limits<double>::infinity();
-// Largest distance, in target lengths, between the two diagonals of a flip
-// (the height of their tetrahedron): flipping across a bend cuts the shape.
-constexpr double kMaxFlipError = 0.1;
 // Seed 000 processes obtuse faces in batches of k; a round takes every bad
 // face once, and this many rounds with nothing accepted end the repairs.
 constexpr int kStallRounds = 2;
@@ -71,17 +68,9 @@ constexpr double kRoundProgress = 1e-3;
 // Rounds a bad face may stay as it is before its relaxed splits wait for
 // the deep rounds.
 constexpr int kStuckRounds = 3;
-// Split variants (which ring edges to flip) tried with their neighbours moving.
-constexpr int kSplitVariants = 3;
-// Sweeps over a split's new vertex and its ring.
-constexpr int kRelaxSweeps = 3;
 // Radius, in target lengths, of the input's orientation around a point
 // (InputOrientation): what a face folded over is compared with.
 constexpr double kOrientationRadius = 0.5;
-
-inline double sqr(double x) {
-  return x * x;
-}
 
 // A bad face as seen at the start of a round: how many rounds in a row it
 // has been bad with these vertices and no better than `margin`.
@@ -95,42 +84,22 @@ inline bool by_key(const StuckFace& x, const StuckFace& y) {
   return x.key < y.key;
 }
 
-class Repairer {
+// The rounds of repairs (seed 000's batches): each round takes every bad
+// face once, and rounds that help too little make a stall, which in turn
+// relaxes the boundary bound, releases features, makes the repairs patient
+// and (once) forces splits, before the rounds give up.
+class Rounds {
  public:
-  Repairer(TriMesh& mesh, OpenMesh::EPropHandleT<int32_t> curve, const AabbTree& surface,
-           InputOrientation& orientation, const CurveProjector& curves, const LocalOptions& options,
-           double length, LocalReport& report)
+  Rounds(TriMesh& mesh, OpenMesh::EPropHandleT<int32_t> curve, const AabbTree& surface,
+         InputOrientation& orientation, const CurveProjector& curves, const LocalOptions& options,
+         double length, LocalReport& report)
       : mesh_(mesh),
         cm_(mesh, curve),
-        surface_(surface),
-        orientation_(orientation),
-        curves_(curves),
-        length_(length),
-        hi2_(sqr(4.0 / 3.0 * length)),
-        lo_((options.angles.min_angle_deg + options.angle_margin_deg) * kDegToRad),
-        hi_((options.angles.max_angle_deg - options.angle_margin_deg) * kDegToRad),
-        lo_boundary_final_((std::min(options.boundary_min_angle_deg, options.angles.min_angle_deg) +
-                            options.angle_margin_deg) *
-                           kDegToRad),
-        lo_boundary_(lo_),
-        report_(report),
-        star_(mesh, surface, curves, length, hi_) {
-    mesh_.request_vertex_status();
-    mesh_.request_edge_status();
-    mesh_.request_halfedge_status();
-    mesh_.request_face_status();
-  }
+        repairs_(mesh, curve, surface, orientation, curves, options, length, report),
+        report_(report) {}
 
-  // Margin of face f against the current bound: < 0 means outside it.
-  double face_margin(FaceHandle f) const {
-    HalfedgeHandle h = mesh_.halfedge_handle(f);
-    const VertexHandle a = mesh_.from_vertex_handle(h), b = mesh_.to_vertex_handle(h);
-    const VertexHandle c = mesh_.to_vertex_handle(mesh_.next_halfedge_handle(h));
-    const bool boundary = mesh_.is_boundary(a) || mesh_.is_boundary(b) || mesh_.is_boundary(c);
-    return margin(point(a), point(b), point(c), boundary ? lo_boundary_ : lo_);
-  }
-
-  // Runs the repair rounds; returns false if stopped by `keep_going`.
+  // Runs rounds until no face is bad, they stall, max_rounds pass or
+  // keep_going(round, bad faces) is false.
   template <class KeepGoing>
   void run(int max_rounds, const KeepGoing& keep_going) {
     candidates_.clear();
@@ -144,7 +113,7 @@ class Repairer {
         break;
       }
     }
-    if (!has_boundary) lo_boundary_ = lo_boundary_final_;
+    if (!has_boundary) repairs_.relax_boundary_bound();
     int quiet_rounds = 0;
     size_t best_count = std::numeric_limits<size_t>::max();
     double best_deficit = -kInf;
@@ -164,8 +133,7 @@ class Repairer {
       } else if (++quiet_rounds > kStallRounds) {
         // Once θmin stalls next to the boundary, accept the boundary bound
         // there and go on with what is left.
-        if (lo_boundary_ > lo_boundary_final_) {
-          lo_boundary_ = lo_boundary_final_;
+        if (repairs_.relax_boundary_bound()) {
           quiet_rounds = 0;
           best_count = std::numeric_limits<size_t>::max();
           best_deficit = -kInf;
@@ -179,10 +147,9 @@ class Repairer {
           best_count = std::numeric_limits<size_t>::max();
           best_deficit = -kInf;
           collect_bad();
-        } else if (!patient_) {
+        } else if (repairs_.be_patient()) {
           // The last few faces may only need a wider relaxation than the
           // rounds could afford on every bad face: give them that.
-          patient_ = true;
           quiet_rounds = 0;
           best_count = std::numeric_limits<size_t>::max();
           best_deficit = -kInf;
@@ -204,16 +171,16 @@ class Repairer {
         return;
       }
       report_.rounds = round + 1;
-      changed_.clear();
+      changed().clear();
       const bool deep = quiet_rounds > 0;
       for (FaceHandle f : bad_) {
-        if (mesh_.status(f).deleted() || face_margin(f) >= 0) continue;
-        repair(f, deep);
+        if (mesh_.status(f).deleted() || repairs_.face_margin(f) >= 0) continue;
+        repairs_.repair(f, deep, is_stuck(f));
       }
       // Still-bad faces, plus every face a repair rewrote, are the next
       // round's candidates: a face no repair touched cannot have changed.
       candidates_ = bad_;
-      candidates_.insert(candidates_.end(), changed_.begin(), changed_.end());
+      candidates_.insert(candidates_.end(), changed().begin(), changed().end());
     }
     collect_bad();
     keep_better_of_snapshot();
@@ -221,6 +188,8 @@ class Repairer {
   }
 
  private:
+  std::vector<FaceHandle>& changed() { return repairs_.changed(); }
+
   // Drops the feature (not boundary) edges of the bad faces, or with
   // `around`, every feature edge at their vertices; returns how many.
   size_t release_features(bool around) {
@@ -230,21 +199,22 @@ class Repairer {
       if (cm_.curve(e) == kNoCurve || mesh_.is_boundary(e)) return;
       cm_.set_curve(e, kNoCurve);
       ++released;
-      if (!mesh_.is_boundary(g)) changed_.push_back(mesh_.face_handle(g));
-      if (!mesh_.is_boundary(opp(g))) changed_.push_back(mesh_.face_handle(opp(g)));
+      if (!mesh_.is_boundary(g)) changed().push_back(mesh_.face_handle(g));
+      if (!mesh_.is_boundary(mesh_.opposite_halfedge_handle(g)))
+        changed().push_back(mesh_.face_handle(mesh_.opposite_halfedge_handle(g)));
     };
     for (FaceHandle f : bad_) {
       HalfedgeHandle h = mesh_.halfedge_handle(f);
-      for (int i = 0; i < 3; ++i, h = next(h)) {
+      for (int i = 0; i < 3; ++i, h = mesh_.next_halfedge_handle(h)) {
         if (around) {
-          for_outgoing(from(h), release);
+          for (HalfedgeHandle g : Outgoing(mesh_, mesh_.from_vertex_handle(h))) release(g);
         } else {
           release(h);
         }
       }
     }
     report_.released_feature_edges += released;
-    candidates_.insert(candidates_.end(), changed_.begin(), changed_.end());
+    candidates_.insert(candidates_.end(), changed().begin(), changed().end());
     return released;
   }
 
@@ -264,9 +234,9 @@ class Repairer {
     size_t released = 0;
     stuck_next_.clear();
     for (FaceHandle f : bad_) {
-      const bool release = hopeless(f);
+      const bool release = repairs_.hopeless(f);
       if (!release) {
-        const StuckFace now{face_key(f), face_margin(f), 1};
+        const StuckFace now{face_key(f), repairs_.face_margin(f), 1};
         const auto it = std::lower_bound(stuck_.begin(), stuck_.end(), now, by_key);
         StuckFace next = now;
         if (it != stuck_.end() && it->key == now.key && now.margin < it->margin + kProgress) {
@@ -277,7 +247,7 @@ class Repairer {
       }
       if (!release) continue;
       HalfedgeHandle h = mesh_.halfedge_handle(f);
-      for (int i = 0; i < 3; ++i, h = next(h)) {
+      for (int i = 0; i < 3; ++i, h = mesh_.next_halfedge_handle(h)) {
         const EdgeHandle e = mesh_.edge_handle(h);
         if (cm_.curve(e) == kNoCurve || mesh_.is_boundary(e)) continue;
         cm_.set_curve(e, kNoCurve);
@@ -300,748 +270,10 @@ class Repairer {
   std::array<int, 3> face_key(FaceHandle f) const {
     HalfedgeHandle h = mesh_.halfedge_handle(f);
     std::array<int, 3> k{};
-    for (int i = 0; i < 3; ++i, h = next(h)) k[i] = from(h).idx();
+    for (int i = 0; i < 3; ++i, h = mesh_.next_halfedge_handle(h))
+      k[i] = mesh_.from_vertex_handle(h).idx();
     std::sort(k.begin(), k.end());
     return k;
-  }
-
-  bool hopeless(FaceHandle f) const {
-    const HalfedgeHandle first = mesh_.halfedge_handle(f);
-    HalfedgeHandle h = first;
-    bool boundary = false;
-    for (int i = 0; i < 3; ++i, h = next(h)) boundary = boundary || mesh_.is_boundary(from(h));
-    const double lo = boundary ? lo_boundary_final_ : lo_;
-    h = first;
-    for (int i = 0; i < 3; ++i, h = next(h)) {
-      const HalfedgeHandle in = mesh_.prev_halfedge_handle(h);
-      if (cm_.curve_of(h) == kNoCurve || cm_.curve_of(in) == kNoCurve) continue;
-      // Boundary edges are never released: nothing to gain.
-      if (mesh_.is_boundary(mesh_.edge_handle(h)) && mesh_.is_boundary(mesh_.edge_handle(in))) {
-        continue;
-      }
-      const VertexHandle v = from(h);
-      if (cm_.classify(v).kind != VertexKind::kCorner) continue;
-      const Vec3 u = point(to(h)) - point(v), w = point(from(in)) - point(v);
-      if (std::atan2((u % w).norm(), u | w) < lo) return true;
-    }
-    return false;
-  }
-
-  size_t accepted() const {
-    return report_.flips + report_.relocations + report_.splits + report_.collapses +
-           report_.smoothing_moves;
-  }
-
-  const Vec3& point(VertexHandle v) const { return mesh_.point(v); }
-  VertexHandle to(HalfedgeHandle h) const { return mesh_.to_vertex_handle(h); }
-  VertexHandle from(HalfedgeHandle h) const { return mesh_.from_vertex_handle(h); }
-  HalfedgeHandle next(HalfedgeHandle h) const { return mesh_.next_halfedge_handle(h); }
-  HalfedgeHandle opp(HalfedgeHandle h) const { return mesh_.opposite_halfedge_handle(h); }
-
-  // f(h) for the outgoing halfedges h of v, in circulator order (Outgoing).
-  template <class F>
-  void for_outgoing(VertexHandle v, const F& f) const {
-    for (HalfedgeHandle h : Outgoing(mesh_, v)) f(h);
-  }
-
-  double margin(const Vec3& a, const Vec3& b, const Vec3& c, double lo) const {
-    return local::angle_margin(a, b, c, lo, hi_);
-  }
-
-  double face_lo(bool boundary) const { return boundary ? lo_boundary_ : lo_; }
-
-  static Vec3 face_normal(const Vec3& a, const Vec3& b, const Vec3& c) { return (b - a) % (c - a); }
-  Vec3 face_normal(FaceHandle f) const {
-    const HalfedgeHandle h = mesh_.halfedge_handle(f);
-    return face_normal(point(from(h)), point(to(h)), point(to(next(h))));
-  }
-  static Vec3 unit(const Vec3& v) {
-    const double n = v.norm();
-    return n > 0 ? v / n : v;
-  }
-
-  void add_face_score(FaceHandle f, Score& s) const { s.add(face_margin(f)); }
-
-  // --- the fan of a repair and where to put its centre ----------------------
-
-  // The orientation a face that a repair rewrites must keep: its own normal,
-  // unless it is folded over, i.e. facing away from a neighbour and more than
-  // 90° off the input's orientation around it (InputOrientation); then the
-  // input's. A fold of the mesh (faces standing on a scan's sub-length step,
-  // crumpled by the repairs into a cluster of tiny faces) could otherwise
-  // never be unfolded: every move or collapse that lays its faces flat turns
-  // them by more than 90°.
-  Vec3 reference_normal(FaceHandle f) {
-    const Vec3 n = face_normal(f);
-    bool folded = false;
-    HalfedgeHandle h = mesh_.halfedge_handle(f);
-    for (int i = 0; i < 3 && !folded; ++i, h = next(h)) {
-      const HalfedgeHandle o = opp(h);
-      if (!mesh_.is_boundary(o) && (face_normal(mesh_.face_handle(o)) | n) <= 0) folded = true;
-    }
-    const Vec3 own = unit(n);
-    if (!folded) return own;
-    h = mesh_.halfedge_handle(f);
-    const Vec3 centre = (point(from(h)) + point(to(h)) + point(to(next(h)))) / 3.0;
-    const Vec3 input = orientation_.normal_near(centre);
-    return (own | input) > 0 || input.sqrnorm() == 0 ? own : input;
-  }
-
-  // Adds the fan face on ring halfedge g (b -> c), which today belongs to one
-  // of the faces the repair replaces.
-  void add_star_face(HalfedgeHandle g, bool centre_on_boundary) {
-    StarFace s;
-    const VertexHandle vb = from(g), vc = to(g);
-    s.b = point(vb);
-    s.c = point(vc);
-    s.ref = reference_normal(mesh_.face_handle(g));
-    const HalfedgeHandle o = opp(g);
-    s.has_outer = false;
-    if (!mesh_.is_boundary(o) && cm_.curve_of(g) == kNoCurve) {
-      s.outer = face_normal(mesh_.face_handle(o));
-      s.has_outer = (s.outer | s.ref) > 0;
-    }
-    s.lo = face_lo(centre_on_boundary || mesh_.is_boundary(vb) || mesh_.is_boundary(vc));
-    star_.add(s);
-  }
-
-  Site site_of(VertexHandle v, const VertexClass& k) const {
-    Site s;
-    s.kind = k.kind;
-    s.curve = k.curve;
-    Vec3 n(0, 0, 0);
-    Vec3 ends[2];
-    int count = 0;
-    for_outgoing(v, [&](HalfedgeHandle h) {
-      if (!mesh_.is_boundary(h)) n += face_normal(mesh_.face_handle(h));
-      if (cm_.curve_of(h) != kNoCurve && count < 2) ends[count++] = point(to(h));
-    });
-    s.normal = unit(n);
-    if (k.kind == VertexKind::kCurve && count == 2) s.tangent = unit(ends[1] - ends[0]);
-    return s;
-  }
-
-  void note_changed(VertexHandle v) {
-    for_outgoing(v, [&](HalfedgeHandle h) {
-      if (!mesh_.is_boundary(h)) changed_.push_back(mesh_.face_handle(h));
-    });
-  }
-
-  // --- repairs --------------------------------------------------------------
-
-  // Moves v to the best place in its feasible region, if that improves its star.
-  bool relocate(VertexHandle v, bool smoothing = false) {
-    const VertexClass k = cm_.classify(v);
-    if (k.kind == VertexKind::kCorner) return false;
-    ++report_.attempts;
-    star_.clear();
-    old_faces_.clear();
-    const bool on_boundary = mesh_.is_boundary(v);
-    for_outgoing(v, [&](HalfedgeHandle h) {
-      if (mesh_.is_boundary(h)) return;
-      add_star_face(next(h), on_boundary);
-      old_faces_.push_back(mesh_.face_handle(h));
-    });
-    const Vec3 p = point(v);
-    const Score before = star_.evaluate(p);
-    const Site site = site_of(v, k);
-    Score at_start = before, after;
-    const Vec3 start = star_.start_point(site, p, 0, at_start);
-    const Vec3 x = star_.place(site, start, at_start, after);
-    if (!better(after, before) || !star_.close_to_input(x, old_faces_) || !star_.covers(x, p))
-      return false;
-    if (is_journaling_) journal_.emplace_back(v, p);
-    mesh_.set_point(v, x);
-    note_changed(v);
-    ++(smoothing ? report_.smoothing_moves : report_.relocations);
-    return true;
-  }
-
-  // Whether flipping e keeps its two faces' orientation and stays within
-  // kMaxFlipError of the shape.
-  bool flip_geometry_ok(EdgeHandle e) const {
-    const HalfedgeHandle h = mesh_.halfedge_handle(e, 0), o = mesh_.halfedge_handle(e, 1);
-    const Vec3 &pa = point(from(h)), &pb = point(to(h));
-    const Vec3 &pc = point(to(next(h))), &pd = point(to(next(o)));
-    const Vec3 n = face_normal(pa, pb, pc) + face_normal(pb, pa, pd);
-    const Vec3 m0 = face_normal(pa, pd, pc), m1 = face_normal(pd, pb, pc);
-    if ((m0 | n) <= 0 || (m1 | n) <= 0 || (m0 | m1) <= 0) return false;
-    // Height of tetrahedron (a, b, c, d) between its diagonals: what the flip
-    // takes off or adds to the shape.
-    const Vec3 cross = (pb - pa) % (pd - pc);
-    const double cn = cross.norm();
-    return !(cn > 0 && std::abs((pc - pa) | cross) / cn > kMaxFlipError * length_);
-  }
-
-  // After the stall: flips e even if that makes its faces worse, lets the
-  // four vertices and their ring move, and keeps the result only if the
-  // whole region got better; otherwise undoes it exactly. E.g. a boundary
-  // vertex on a straight stretch, at the foot of a right triangle's altitude,
-  // needs a third face from across the hypotenuse's other end before any
-  // position of it can make both its faces acute.
-  bool flip_relaxed(EdgeHandle e) {
-    if (cm_.curve(e) != kNoCurve || mesh_.is_boundary(e) || !mesh_.is_flip_ok(e)) return false;
-    if (!flip_geometry_ok(e)) return false;
-    ++report_.attempts;
-    const HalfedgeHandle h = mesh_.halfedge_handle(e, 0), o = mesh_.halfedge_handle(e, 1);
-    region_.assign({from(h), to(h), to(next(h)), to(next(o))});
-    for (size_t i = 0; i < 4; ++i) {
-      for_outgoing(region_[i], [&](HalfedgeHandle g) {
-        if (std::find(region_.begin(), region_.end(), to(g)) == region_.end()) {
-          region_.push_back(to(g));
-        }
-      });
-    }
-    const Score before = score_around(region_);
-    const size_t saved_relocations = report_.relocations;
-    journal_.clear();
-    is_journaling_ = true;
-    mesh_.flip(e);
-    for (int sweep = 0; sweep < kRelaxSweeps; ++sweep) {
-      for (VertexHandle r : region_) relocate(r);
-    }
-    is_journaling_ = false;
-    report_.relocations = saved_relocations;
-    for (VertexHandle r : region_) note_changed(r);
-    if (better(score_around(region_), before)) {
-      ++report_.flips;
-      return true;
-    }
-    for (auto it = journal_.rbegin(); it != journal_.rend(); ++it) {
-      mesh_.set_point(it->first, it->second);
-    }
-    mesh_.flip(e);
-    return false;
-  }
-
-  // Flips e if the two faces' worst margin improves (Delaunay-like maximin).
-  bool flip_if_better(EdgeHandle e) {
-    if (cm_.curve(e) != kNoCurve || mesh_.is_boundary(e) || !mesh_.is_flip_ok(e)) return false;
-    ++report_.attempts;
-    const HalfedgeHandle h = mesh_.halfedge_handle(e, 0), o = mesh_.halfedge_handle(e, 1);
-    const VertexHandle a = from(h), b = to(h), c = to(next(h)), d = to(next(o));
-    const Vec3 &pa = point(a), &pb = point(b), &pc = point(c), &pd = point(d);
-    Score before, after;
-    add_face_score(mesh_.face_handle(h), before);
-    add_face_score(mesh_.face_handle(o), before);
-    const bool ba = mesh_.is_boundary(a), bb = mesh_.is_boundary(b);
-    const bool bc = mesh_.is_boundary(c), bd = mesh_.is_boundary(d);
-    // Faces (a, b, c), (b, a, d) become (a, d, c), (d, b, c).
-    after.add(margin(pa, pd, pc, face_lo(ba || bd || bc)));
-    after.add(margin(pd, pb, pc, face_lo(bd || bb || bc)));
-    if (!better(after, before) || !flip_geometry_ok(e)) return false;
-    mesh_.flip(e);
-    changed_.push_back(mesh_.face_handle(h));
-    changed_.push_back(mesh_.face_handle(o));
-    ++report_.flips;
-    return true;
-  }
-
-  // Splits the longest edge of obtuse face f (the edge opposite its largest
-  // angle): see split_edge.
-  bool split_obtuse(FaceHandle f, bool relax = true) {
-    return split_edge(longest_halfedge(f), relax);
-  }
-
-  // --- splits: enumeration, placement, commit ------------------------------
-
-  // A split variant: which ring edges to flip outwards (a bit per ring
-  // halfedge), and how good a quick look at it found it.
-  struct SplitVariant {
-    unsigned mask;
-    Score score;
-  };
-
-  // The split of one edge as it stands, and the variants to try.
-  struct SplitPlan {
-    FaceHandle f;             // the face of h
-    EdgeHandle e;             // the edge to split
-    HalfedgeHandle o;         // h's opposite
-    bool one_side;            // e is a boundary edge: one face
-    VertexHandle a, b, c, d;  // h's ends, and the faces' third vertices
-    // Ring halfedges of the two (or one) faces, in order around the new vertex.
-    std::array<HalfedgeHandle, 4> ring;
-    int nring;
-    std::array<bool, 4> expandable;         // the ring edge may be flipped outwards
-    std::array<VertexHandle, 4> outer;      // the vertex across it
-    bool centre_boundary;                   // the new vertex is on the boundary
-    Site site;                              // where the new vertex may go
-    Vec3 start;                             // the edge's midpoint, on the site
-    std::array<SplitVariant, 16> variants;  // best first
-    int nvariants;
-  };
-
-  // Splits the edge of h (a halfedge of a face f), flipping up to one edge of
-  // each new face pair outwards so that the new vertex gets valence 5 or 6,
-  // and places the vertex optimally; keeps the best of these variants if it
-  // beats the faces it replaces, or (relax) lets the region around it move.
-  // No edge at `keep` is flipped (the split is there to give it an edge).
-  // With `force`, the first relaxed variant is kept whatever its score.
-  bool split_edge(HalfedgeHandle h, bool relax, VertexHandle keep = VertexHandle(),
-                  bool force = false) {
-    SplitPlan plan = plan_split(h, keep);
-    enumerate_split_variants(plan);
-    if (plan.nvariants == 0) return false;
-    unsigned mask = 0;
-    Vec3 x;
-    // The placement runs (and counts its attempts) even when forced.
-    if (place_split(plan, mask, x) && !force && commit_split(plan, mask, x)) return true;
-    if (!relax) return false;
-    return split_relaxed(plan, force);
-  }
-
-  // The faces and the ring of a split of h's edge, which ring edges could be
-  // flipped outwards, and the new vertex's site and start; no variants yet.
-  SplitPlan plan_split(HalfedgeHandle h, VertexHandle keep) const {
-    SplitPlan p;
-    p.f = mesh_.face_handle(h);
-    p.e = mesh_.edge_handle(h);
-    const int32_t cid = cm_.curve(p.e);
-    p.o = opp(h);
-    p.one_side = mesh_.is_boundary(p.o);
-    p.a = from(h);
-    p.b = to(h);
-    p.c = to(next(h));
-    p.d = p.one_side ? VertexHandle() : to(next(p.o));
-    p.ring = {next(h), next(next(h)), HalfedgeHandle(), HalfedgeHandle()};
-    p.nring = 2;
-    if (!p.one_side) {
-      p.ring[2] = next(p.o);
-      p.ring[3] = next(next(p.o));
-      p.nring = 4;
-    }
-    p.expandable = {};
-    for (int i = 0; i < p.nring; ++i) {
-      const HalfedgeHandle g = p.ring[i];
-      if (cm_.curve_of(g) != kNoCurve || mesh_.is_boundary(opp(g))) continue;
-      if (from(g) == keep || to(g) == keep) continue;
-      p.outer[i] = to(next(opp(g)));
-      p.expandable[i] =
-          p.outer[i] != p.a && p.outer[i] != p.b && p.outer[i] != p.c && p.outer[i] != p.d;
-    }
-    p.centre_boundary = p.one_side || (cid != kNoCurve && mesh_.is_boundary(p.e));
-    p.site.kind = cid != kNoCurve ? VertexKind::kCurve : VertexKind::kFree;
-    p.site.curve = cid;
-    p.site.tangent = unit(point(p.b) - point(p.a));
-    p.site.normal =
-        unit(face_normal(p.f) + (p.one_side ? Vec3(0, 0, 0) : face_normal(mesh_.face_handle(p.o))));
-    const Vec3 mid = 0.5 * (point(p.a) + point(p.b));
-    p.start = star_.project(p.site, mid, mid);
-    p.nvariants = 0;
-    return p;
-  }
-
-  // Enumeration: every set of ring edges that may be flipped outwards at
-  // once (each expandable, no two towards the same outer vertex), scored by
-  // a quick look (place_quick) and sorted best first.
-  void enumerate_split_variants(SplitPlan& p) {
-    p.nvariants = 0;
-    const unsigned full = (1u << p.nring) - 1;
-    for (unsigned mask = 0; mask <= full; ++mask) {
-      bool ok = true;
-      for (int i = 0; i < p.nring && ok; ++i) {
-        if ((mask >> i & 1) == 0) continue;
-        if (!p.expandable[i]) ok = false;
-        for (int j = 0; j < i && ok; ++j) {
-          if ((mask >> j & 1) && p.outer[j] == p.outer[i]) ok = false;
-        }
-      }
-      if (!ok) continue;
-      build_split_star(p, mask);
-      Score s;
-      place_quick(p.site, p.start, s);
-      p.variants[p.nvariants++] = {mask, s};
-    }
-    std::stable_sort(
-        p.variants.begin(), p.variants.begin() + p.nvariants,
-        [](const SplitVariant& x, const SplitVariant& y) { return better(x.score, y.score); });
-  }
-
-  // Placement: the first three variants with the new vertex placed
-  // optimally (pattern search); the best that beats the faces it replaces
-  // (the edge's and those across its flipped edges). False if none does.
-  bool place_split(const SplitPlan& p, unsigned& best_mask, Vec3& best_x) {
-    Score before;
-    add_face_score(p.f, before);
-    if (!p.one_side) add_face_score(mesh_.face_handle(p.o), before);
-    Score best;
-    best.valid = false;
-    best_mask = 0;
-    best_x = p.start;
-    for (int k = 0; k < std::min(p.nvariants, 3); ++k) {
-      if (!p.variants[k].score.valid) break;
-      build_split_star(p, p.variants[k].mask);
-      Score var_before = before;
-      for (int i = 0; i < p.nring; ++i) {
-        if (p.variants[k].mask >> i & 1) {
-          add_face_score(mesh_.face_handle(opp(p.ring[i])), var_before);
-        }
-      }
-      ++report_.attempts;
-      Score at_start = star_.evaluate(p.start), s;
-      const Vec3 from_start = star_.start_point(p.site, p.start, 0, at_start);
-      const Vec3 x = star_.place(p.site, from_start, at_start, s);
-      if (!better(s, var_before)) continue;
-      if (!best.valid || better(s, best)) {
-        best = s;
-        best_mask = p.variants[k].mask;
-        best_x = x;
-      }
-    }
-    return best.valid;
-  }
-
-  // Commit: splits with variant `mask` at x if its faces stay close to the
-  // input; false (and nothing changed) otherwise.
-  bool commit_split(const SplitPlan& p, unsigned mask, const Vec3& x) {
-    build_split_star(p, mask);
-    old_faces_.clear();
-    old_faces_.push_back(p.f);
-    if (!p.one_side) old_faces_.push_back(mesh_.face_handle(p.o));
-    for (int i = 0; i < p.nring; ++i) {
-      if (mask >> i & 1) old_faces_.push_back(mesh_.face_handle(opp(p.ring[i])));
-    }
-    if (!star_.close_to_input(x, old_faces_)) return false;
-    const VertexHandle v = apply_split(p, mask, x);
-    note_changed(v);
-    ++report_.splits;
-    return true;
-  }
-
-  // The new vertex alone cannot do it: its neighbours must give way too.
-  // Tries the variants in order (all of them once patient_), each committed
-  // with its region relaxed (relax_split) and undone unless it pays.
-  bool split_relaxed(SplitPlan& p, bool force) {
-    std::array<std::pair<VertexHandle, VertexHandle>, 4> ring_ends;
-    for (int i = 0; i < p.nring; ++i) ring_ends[i] = {from(p.ring[i]), to(p.ring[i])};
-    const int tried = patient_ ? p.nvariants : std::min(p.nvariants, kSplitVariants);
-    for (int k = 0; k < tried; ++k) {
-      if (!p.variants[k].score.valid) break;
-      if (k > 0) {  // an undo rebuilt the faces: find the ring again
-        for (int i = 0; i < p.nring; ++i) {
-          p.ring[i] = mesh_.find_halfedge(ring_ends[i].first, ring_ends[i].second);
-        }
-      }
-      if (relax_split(p, p.variants[k].mask, force)) return true;
-    }
-    return false;
-  }
-
-  // Commit with relaxation: splits with variant `mask`, lets the new vertex
-  // and its region move (each move improving its own star), and keeps the
-  // result only if the whole region got better (or `force`); otherwise
-  // undoes it exactly (flips are involutions, and collapsing the new vertex
-  // into a restores the edge).
-  bool relax_split(const SplitPlan& p, unsigned mask, bool force) {
-    split_region(p, mask);
-    const Score region_before = score_around(region_);
-    build_split_star(p, mask);
-    Score at_start = star_.evaluate(p.start), s;
-    const Vec3 from_start = star_.start_point(p.site, p.start, 0, at_start);
-    const Vec3 x = star_.place(p.site, from_start, at_start, s);
-    if (!s.valid) return false;
-    ++report_.attempts;
-    const size_t saved_relocations = report_.relocations;
-    journal_.clear();
-    is_journaling_ = true;
-    const VertexHandle v = apply_split(p, mask, x);
-    for (int sweep = 0; sweep < kRelaxSweeps; ++sweep) {
-      relocate(v);
-      for (VertexHandle r : region_) relocate(r);
-    }
-    relocate(v);
-    is_journaling_ = false;
-    region_.push_back(v);
-    const Score region_after = score_around(region_);
-    if (force || better(region_after, region_before)) {
-      note_changed(v);
-      for (VertexHandle r : region_) note_changed(r);
-      report_.relocations = saved_relocations;
-      ++report_.splits;
-      ++report_.split_relaxations;
-      return true;
-    }
-    report_.relocations = saved_relocations;
-    undo_split(v);
-    region_.pop_back();
-    for (VertexHandle r : region_) note_changed(r);
-    return false;
-  }
-
-  // region_: the vertices that move with a relaxed split, those of the
-  // edge's faces and across its flipped edges, and after the stall their
-  // ring too.
-  void split_region(const SplitPlan& p, unsigned mask) {
-    region_.assign({p.a, p.b, p.c});
-    if (!p.one_side) region_.push_back(p.d);
-    for (int i = 0; i < p.nring; ++i) {
-      if (mask >> i & 1) region_.push_back(p.outer[i]);
-    }
-    if (patient_) {
-      // After the stall, the region's own ring gives way too.
-      const size_t inner = region_.size();
-      for (size_t i = 0; i < inner; ++i) {
-        for_outgoing(region_[i], [&](HalfedgeHandle g) {
-          if (std::find(region_.begin(), region_.end(), to(g)) == region_.end()) {
-            region_.push_back(to(g));
-          }
-        });
-      }
-    }
-  }
-
-  // Splits p's edge at x with the ring halfedges in `mask` flipped outwards;
-  // returns the new vertex. The flipped edges are remembered for undo_split.
-  VertexHandle apply_split(const SplitPlan& p, unsigned mask, const Vec3& x) {
-    // The edges to flip are named by their vertices, which the split keeps.
-    std::array<std::pair<VertexHandle, VertexHandle>, 4> pairs;
-    int npairs = 0;
-    for (int i = 0; i < p.nring; ++i) {
-      if (mask >> i & 1) pairs[npairs++] = {from(p.ring[i]), to(p.ring[i])};
-    }
-    split_new_end_ = from(mesh_.halfedge_handle(p.e, 0));
-    const VertexHandle v = cm_.split(p.e, x);  // a new edge joins v and split_new_end_
-    flipped_.clear();
-    for (int i = 0; i < npairs; ++i) {
-      const HalfedgeHandle g = mesh_.find_halfedge(pairs[i].first, pairs[i].second);
-      const EdgeHandle fe = mesh_.edge_handle(g);
-      if (mesh_.is_flip_ok(fe)) {
-        mesh_.flip(fe);
-        flipped_.push_back(fe);
-      }
-    }
-    return v;
-  }
-
-  // Collapsing v into the end its new edge joins removes that edge and keeps
-  // the split edge's handle (and curve) for the restored edge.
-  void undo_split(VertexHandle v) {
-    for (auto it = journal_.rbegin(); it != journal_.rend(); ++it) {
-      mesh_.set_point(it->first, it->second);
-    }
-    for (auto it = flipped_.rbegin(); it != flipped_.rend(); ++it) mesh_.flip(*it);
-    mesh_.collapse(mesh_.find_halfedge(v, split_new_end_));
-  }
-
-  Score score_around(const std::vector<VertexHandle>& vs) {
-    faces_.clear();
-    for (VertexHandle v : vs) {
-      for_outgoing(v, [&](HalfedgeHandle h) {
-        if (!mesh_.is_boundary(h)) faces_.push_back(mesh_.face_handle(h));
-      });
-    }
-    std::sort(faces_.begin(), faces_.end());
-    faces_.erase(std::unique(faces_.begin(), faces_.end()), faces_.end());
-    Score s;
-    for (FaceHandle f : faces_) add_face_score(f, s);
-    return s;
-  }
-
-  // A quick look at a variant: its score at the start point and a few steps.
-  void place_quick(const Site& site, const Vec3& start, Score& s) const {
-    s = star_.evaluate(start);
-    Score t = s;
-    star_.start_point(site, start, 0, t);
-    if (better(t, s)) s = t;
-  }
-
-  // star_: the fan around the new vertex of variant `mask`.
-  void build_split_star(const SplitPlan& p, unsigned mask) {
-    star_.clear();
-    for (int i = 0; i < p.nring; ++i) {
-      if (mask >> i & 1) {
-        const HalfedgeHandle o = opp(p.ring[i]);
-        add_star_face(next(o), p.centre_boundary);
-        add_star_face(next(next(o)), p.centre_boundary);
-      } else {
-        add_star_face(p.ring[i], p.centre_boundary);
-      }
-    }
-  }
-
-  HalfedgeHandle longest_halfedge(FaceHandle f) const {
-    HalfedgeHandle h = mesh_.halfedge_handle(f), best = h;
-    double longest = -1;
-    for (int i = 0; i < 3; ++i, h = next(h)) {
-      const double l = (point(to(h)) - point(from(h))).sqrnorm();
-      if (l > longest) {
-        longest = l;
-        best = h;
-      }
-    }
-    return best;
-  }
-
-  // Collapses an edge of face f (shortest first) into one optimally placed
-  // vertex, if that beats the faces of both ends.
-  bool collapse_small(FaceHandle f) {
-    std::array<HalfedgeHandle, 3> hs;
-    HalfedgeHandle h = mesh_.halfedge_handle(f);
-    for (int i = 0; i < 3; ++i, h = next(h)) hs[i] = h;
-    auto len = [&](HalfedgeHandle g) { return (point(to(g)) - point(from(g))).sqrnorm(); };
-    std::sort(hs.begin(), hs.end(), [&](HalfedgeHandle x, HalfedgeHandle y) {
-      const double lx = len(x), ly = len(y);
-      return lx != ly ? lx < ly : x.idx() < y.idx();
-    });
-    for (HalfedgeHandle g : hs) {
-      if (try_collapse(g)) return true;
-    }
-    return false;
-  }
-
-  bool try_collapse(HalfedgeHandle h) {
-    const EdgeHandle e = mesh_.edge_handle(h);
-    VertexHandle v0 = from(h), v1 = to(h);
-    const VertexClass k0 = cm_.classify(v0), k1 = cm_.classify(v1);
-    // Remove v0 into v1 (OpenMesh's collapse(h)); prefer removing the freer end.
-    if (!cm_.may_remove(k0, e)) {
-      if (!cm_.may_remove(k1, e)) return false;
-      h = opp(h);
-      std::swap(v0, v1);
-    }
-    const VertexClass kept = cm_.classify(v1);
-    if (!cm_.link_condition_ok(h) || !cm_.merges_ok(h)) return false;
-    ++report_.attempts;
-    star_.clear();
-    old_faces_.clear();
-    const bool centre_boundary = mesh_.is_boundary(v0) || mesh_.is_boundary(v1);
-    Score before;
-    for (VertexHandle w : {v0, v1}) {
-      const VertexHandle other = w == v0 ? v1 : v0;
-      for_outgoing(w, [&](HalfedgeHandle g) {
-        if (mesh_.is_boundary(g)) return;
-        const FaceHandle fg = mesh_.face_handle(g);
-        const bool shared = to(g) == other || to(next(g)) == other;
-        if (shared && w == v1) return;  // counted once, from v0
-        old_faces_.push_back(fg);
-        add_face_score(fg, before);
-        if (!shared) add_star_face(next(g), centre_boundary);
-      });
-    }
-    Site site = site_of(v1, kept);
-    if (kept.kind == VertexKind::kFree) {
-      Vec3 n(0, 0, 0);
-      for (FaceHandle fo : old_faces_) n += face_normal(fo);
-      site.normal = unit(n);
-    }
-    const Vec3 mid = kept.kind == VertexKind::kCorner
-                         ? point(v1)
-                         : star_.project(site, 0.5 * (point(v0) + point(v1)), point(v1));
-    Score at_mid = star_.evaluate(mid, hi2_), at_v1 = star_.evaluate(point(v1), hi2_);
-    const bool from_mid = better(at_mid, at_v1);
-    Score at_start = from_mid ? at_mid : at_v1, after;
-    const Vec3 start = star_.start_point(site, from_mid ? mid : point(v1), hi2_, at_start);
-    const Vec3 x = star_.place(site, start, at_start, after, hi2_);
-    if (!better(after, before) || !star_.close_to_input(x, old_faces_)) return false;
-    if (!star_.covers(x, point(v0)) || !star_.covers(x, point(v1))) return false;
-    cm_.collapse(h);
-    mesh_.set_point(v1, x);
-    note_changed(v1);
-    ++report_.collapses;
-    return true;
-  }
-
-  // Seed 000's order for one bad face: cheap flips and moves first, then the
-  // split (obtuse) or collapse (small angle); in a deep round, first move the
-  // vertices around the face to make room.
-  void repair(FaceHandle f, bool deep) {
-    std::array<VertexHandle, 3> vs;
-    std::array<EdgeHandle, 3> es;
-    HalfedgeHandle h = mesh_.halfedge_handle(f);
-    for (int i = 0; i < 3; ++i, h = next(h)) {
-      vs[i] = from(h);
-      es[i] = mesh_.edge_handle(h);
-    }
-    const bool obtuse = is_obtuse_face(f);
-    if (obtuse) {
-      if (flip_if_better(mesh_.edge_handle(longest_halfedge(f)))) return;
-    } else {
-      for (EdgeHandle e : es) {
-        if (flip_if_better(e)) return;
-      }
-    }
-    if (deep) {
-      // Neighbours of the face's vertices give way first (their stars may only
-      // get better), so the face's own vertices have room to move.
-      neighbours_.clear();
-      for (VertexHandle v : vs) {
-        for_outgoing(v, [&](HalfedgeHandle g) { neighbours_.push_back(to(g)); });
-      }
-      std::sort(neighbours_.begin(), neighbours_.end());
-      neighbours_.erase(std::unique(neighbours_.begin(), neighbours_.end()), neighbours_.end());
-      for (VertexHandle n : neighbours_) {
-        if (n != vs[0] && n != vs[1] && n != vs[2]) relocate(n, true);
-      }
-    }
-    bool moved = false;
-    for (VertexHandle v : vs) {
-      if (mesh_.status(f).deleted()) return;
-      if (relocate(v)) moved = true;
-      if (face_margin(f) >= 0) return;
-    }
-    if (moved && !deep) return;
-    const bool relax = deep || !is_stuck(f);
-    if (obtuse) {
-      if (split_obtuse(f, relax) || !patient_ || mesh_.status(f).deleted()) return;
-      // A boundary vertex with two faces on a straight stretch of boundary has
-      // one of them >= 90° wherever it moves, and a split next to it only
-      // moves the problem to the new vertex: remove it instead.
-      const VertexHandle apex = to(next(longest_halfedge(f)));
-      outgoing_.clear();
-      for_outgoing(apex, [&](HalfedgeHandle g) { outgoing_.push_back(g); });
-      for (HalfedgeHandle g : outgoing_) {
-        if (try_collapse(g)) return;
-      }
-      for (EdgeHandle e : es) {
-        if (flip_relaxed(e)) return;
-      }
-    } else if (!collapse_small(f)) {
-      // A small angle in a face that is also nearly obtuse can still go by
-      // splitting the long edge.
-      split_obtuse(f, relax);
-    }
-  }
-
-  // Whether boundary vertex v has too few faces for its angle: their corners
-  // at v sum to more than θmax - m each (two faces on a straight stretch of
-  // boundary share 180°), so one of them stays obtuse wherever v and its ring
-  // move along the boundary.
-  bool short_of_faces(VertexHandle v) const {
-    if (!mesh_.is_boundary(v)) return false;
-    double sum = 0;
-    int n = 0;
-    for_outgoing(v, [&](HalfedgeHandle g) {
-      if (mesh_.is_boundary(g)) return;
-      const Vec3 u = point(to(g)) - point(v), w = point(to(next(g))) - point(v);
-      sum += std::atan2((u % w).norm(), u | w);
-      ++n;
-    });
-    return n > 0 && sum > n * hi_;
-  }
-
-  // Gives the vertex at obtuse face f's largest angle, a boundary vertex short
-  // of faces, another edge whatever that costs its region (see force_splits):
-  // splits an interior edge opposite it in one of its other faces, with no
-  // flip of an edge at it, so the new vertex joins it. Splitting f's own
-  // longest edge (split_obtuse) does that too, unless that edge is on the
-  // boundary (f sits in a corner of the boundary): then the new vertex is a
-  // boundary vertex on a straight stretch, as short of faces as the first.
-  bool split_opposite(FaceHandle f) {
-    const HalfedgeHandle longest = longest_halfedge(f);
-    const VertexHandle apex = to(next(longest));
-    // By their ends: a split undone rebuilds the faces, and their handles.
-    opposite_.clear();
-    for_outgoing(apex, [&](HalfedgeHandle g) {
-      if (mesh_.is_boundary(g)) return;
-      const HalfedgeHandle o = next(g);
-      if (o == longest || mesh_.is_boundary(mesh_.edge_handle(o))) return;
-      opposite_.emplace_back(from(o), to(o));
-    });
-    for (const auto& [x, y] : opposite_) {
-      const HalfedgeHandle o = mesh_.find_halfedge(x, y);
-      if (o.is_valid() && !mesh_.is_boundary(o) && split_edge(o, true, apex, true)) return true;
-    }
-    return false;
   }
 
   // The last resort, once everything else stalled, for boundary vertices short
@@ -1059,8 +291,11 @@ class Repairer {
     forced_ = true;
     size_t n = 0;
     for (FaceHandle f : bad_) {
-      if (mesh_.status(f).deleted() || face_margin(f) >= 0 || !is_obtuse_face(f)) continue;
-      if (!short_of_faces(to(next(longest_halfedge(f))))) continue;
+      if (mesh_.status(f).deleted() || repairs_.face_margin(f) >= 0 || !repairs_.is_obtuse_face(f))
+        continue;
+      if (!repairs_.short_of_faces(
+              mesh_.to_vertex_handle(mesh_.next_halfedge_handle(repairs_.longest_halfedge(f)))))
+        continue;
       if (n == 0) {
         snapshot_ = mesh_;
         snapshot_report_ = report_;
@@ -1068,10 +303,10 @@ class Repairer {
         snapshot_deficit_ = deficit_;
         has_snapshot_ = true;
       }
-      if (split_opposite(f)) ++n;
+      if (repairs_.split_opposite(f)) ++n;
     }
     candidates_ = bad_;
-    candidates_.insert(candidates_.end(), changed_.begin(), changed_.end());
+    candidates_.insert(candidates_.end(), changed().begin(), changed().end());
     return n;
   }
 
@@ -1095,12 +330,6 @@ class Repairer {
     deficit_ = snapshot_deficit_;
   }
 
-  bool is_obtuse_face(FaceHandle f) const {
-    const HalfedgeHandle h = mesh_.halfedge_handle(f);
-    const Vec3 &a = point(from(h)), &b = point(to(h)), &c = point(to(next(h)));
-    return margin(a, b, c, -kInf) < 0;
-  }
-
   void collect_bad() {
     std::sort(candidates_.begin(), candidates_.end());
     candidates_.erase(std::unique(candidates_.begin(), candidates_.end()), candidates_.end());
@@ -1108,7 +337,7 @@ class Repairer {
     deficit_ = 0;
     for (FaceHandle f : candidates_) {
       if (mesh_.status(f).deleted()) continue;
-      const double m = face_margin(f);
+      const double m = repairs_.face_margin(f);
       if (m < 0) {
         bad_.push_back(f);
         deficit_ += m;
@@ -1118,30 +347,16 @@ class Repairer {
 
   TriMesh& mesh_;
   ConstrainedMesh cm_;
-  const AabbTree& surface_;
-  InputOrientation& orientation_;
-  const CurveProjector& curves_;
-  const double length_, hi2_;
-  const double lo_, hi_, lo_boundary_final_;
-  double lo_boundary_;
+  Repairs repairs_;
   LocalReport& report_;
-  Star star_;
-  std::vector<FaceHandle> old_faces_, candidates_, bad_, changed_, faces_;
-  std::vector<VertexHandle> neighbours_, region_;
-  std::vector<EdgeHandle> flipped_;
-  std::vector<HalfedgeHandle> outgoing_;
-  std::vector<std::pair<VertexHandle, VertexHandle>> opposite_;
-  std::vector<StuckFace> stuck_, stuck_next_;  // sorted by key
-  std::vector<std::pair<VertexHandle, Vec3>> journal_;
-  bool is_journaling_ = false;
+  std::vector<FaceHandle> candidates_, bad_;
+  std::vector<StuckFace> stuck_, stuck_next_;   // sorted by key
   bool forced_ = false, has_snapshot_ = false;  // force_splits ran; its snapshot is kept
   TriMesh snapshot_;
   LocalReport snapshot_report_;
   std::vector<FaceHandle> snapshot_bad_;
   double snapshot_deficit_ = 0;
-  bool patient_ = false;  // after the stall: every split variant, a wider region
-  double deficit_ = 0;    // sum of the bad faces' margins, from collect_bad
-  VertexHandle split_new_end_;
+  double deficit_ = 0;  // sum of the bad faces' margins, from collect_bad
 };
 
 void validate(const LocalOptions& o) {
@@ -1267,8 +482,8 @@ TriangleMesh remesh_local(const TriangleMesh& input, const LocalOptions& options
   const double attempt_budget =
       std::max(50000.0, options.max_attempts_per_face * static_cast<double>(mesh.n_faces()));
   InputOrientation orientation(input, surface, kOrientationRadius * length);
-  Repairer repairer(mesh, curve, surface, orientation, curves, options, length, r);
-  repairer.run(options.max_rounds, [&](int round, size_t bad) {
+  Rounds rounds(mesh, curve, surface, orientation, curves, options, length, r);
+  rounds.run(options.max_rounds, [&](int round, size_t bad) {
     // Bad faces fall roughly geometrically; report rounds on a saturating scale.
     stop.checkpoint(0.5 + 0.5 * (1.0 - 1.0 / (1.0 + 0.1 * round)), "local");
     (void)bad;

@@ -38,11 +38,36 @@ inline Vec3 unit(const Vec3& v) {
   return n > 0 ? v / n : v;
 }
 
+// Star::project, here so that the pattern search's calls are inlined.
+inline Vec3 on_site(const Site& site, const Vec3& q, const Vec3& fallback, const AabbTree& surface_,
+                    const CurveProjector& curves_, double length_) {
+  switch (site.kind) {
+    case VertexKind::kCorner:
+      return fallback;
+    case VertexKind::kCurve:
+      return curves_.closest_point(site.curve, q);
+    case VertexKind::kFree:
+      break;
+  }
+  // The search bound only prunes: any bound above the true distance gives
+  // the same point, and a query that finds nothing falls back to a wider
+  // one. `fallback` is usually a point on the surface next to q (the
+  // pattern search's current point), so |q - fallback| almost always
+  // bounds the distance, and prunes far more of the tree than 2 L.
+  const double near = (q - fallback).norm() + 1e-6 * length_;
+  ClosestPoint cp = surface_.closest_point(q, sqr(near));
+  if (!(cp.sqr_distance < kInf) && near < 2 * length_) {
+    cp = surface_.closest_point(q, sqr(2 * length_));
+  }
+  if (!(cp.sqr_distance < kInf)) cp = surface_.closest_point(q);
+  return cp.point;
+}
+
 }  // namespace
 
 // Margin of fan face f around p, or NaN if it turns over, folds onto its
 // outer neighbour, or (max_edge2 > 0) has a fan edge longer than allowed.
-double Star::fan_margin(const Vec3& p, const StarFace& f, double max_edge2) const {
+inline double Star::fan_margin(const Vec3& p, const StarFace& f, double max_edge2) const {
   const Vec3 n = face_normal(p, f.b, f.c);
   if ((n | f.ref) <= 0 || (f.has_outer && (n | f.outer) <= 0)) return kNaN;
   if (max_edge2 > 0 && (f.b - p).sqrnorm() > max_edge2) return kNaN;
@@ -70,7 +95,7 @@ Score Star::evaluate(const Vec3& p, double max_edge2) const {
 // tells, and saves the other faces' angles (atan2 is most of the cost of
 // a placement after the projection). The rest are summed in fan order, so
 // the score is bit for bit evaluate()'s.
-Score Star::evaluate_against(const Vec3& p, const Score& rival, double max_edge2) const {
+inline Score Star::evaluate_against(const Vec3& p, const Score& rival, double max_edge2) const {
   if (!rival.valid || faces_.empty()) return evaluate(p, max_edge2);
   // better() refuses a worst margin below this, whatever the deficit.
   const double cutoff = rival.worst - 1e-12;
@@ -94,26 +119,7 @@ Score Star::evaluate_against(const Vec3& p, const Score& rival, double max_edge2
 }
 
 Vec3 Star::project(const Site& site, const Vec3& q, const Vec3& fallback) const {
-  switch (site.kind) {
-    case VertexKind::kCorner:
-      return fallback;
-    case VertexKind::kCurve:
-      return curves_.closest_point(site.curve, q);
-    case VertexKind::kFree:
-      break;
-  }
-  // The search bound only prunes: any bound above the true distance gives
-  // the same point, and a query that finds nothing falls back to a wider
-  // one. `fallback` is usually a point on the surface next to q (the
-  // pattern search's current point), so |q - fallback| almost always
-  // bounds the distance, and prunes far more of the tree than 2 L.
-  const double near = (q - fallback).norm() + 1e-6 * length_;
-  ClosestPoint cp = surface_.closest_point(q, sqr(near));
-  if (!(cp.sqr_distance < kInf) && near < 2 * length_) {
-    cp = surface_.closest_point(q, sqr(2 * length_));
-  }
-  if (!(cp.sqr_distance < kInf)) cp = surface_.closest_point(q);
-  return cp.point;
+  return on_site(site, q, fallback, surface_, curves_, length_);
 }
 
 // Pattern search for the best centre of faces_, from `x` (already on its
@@ -157,7 +163,7 @@ Vec3 Star::place(const Site& site, Vec3 x, const Score& at_x, Score& best, doubl
     Vec3 best_q = x;
     Score best_s = best;
     for (int i = 0; i < ndirs; ++i) {
-      const Vec3 q = project(site, x + step * dirs[i], x);
+      const Vec3 q = on_site(site, x + step * dirs[i], x, surface_, curves_, length_);
       const Score s = evaluate_against(q, best_s, max_edge2);
       ++evaluations;
       if (better(s, best_s)) {

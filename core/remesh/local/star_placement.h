@@ -116,8 +116,9 @@ class Star {
   bool covers(const Vec3& p, const Vec3& old) const;
 
  private:
-  double fan_margin(const Vec3& p, const StarFace& f, double max_edge2) const;
-  Score evaluate_against(const Vec3& p, const Score& rival, double max_edge2) const;
+  // Inline, defined in star_placement.cpp (the pattern search's hot loop).
+  inline double fan_margin(const Vec3& p, const StarFace& f, double max_edge2) const;
+  inline Score evaluate_against(const Vec3& p, const Score& rival, double max_edge2) const;
 
   const TriMesh& mesh_;
   const AabbTree& surface_;
