@@ -10,26 +10,19 @@ namespace nonobtuse {
 bool ConstrainedMesh::link_condition_ok(HalfedgeHandle h) {
   const HalfedgeHandle o = mesh_.opposite_halfedge_handle(h);
   const VertexHandle v0 = mesh_.to_vertex_handle(o), v1 = mesh_.to_vertex_handle(h);
+  // vl and vr, the vertices opposite the edge (invalid on a boundary side);
+  // false if a face of the edge has its two other edges on the boundary: it
+  // would collapse to a dangling edge.
   VertexHandle vl, vr;
-  if (!mesh_.is_boundary(h)) {
-    const HalfedgeHandle h1 = mesh_.next_halfedge_handle(h);
-    const HalfedgeHandle h2 = mesh_.next_halfedge_handle(h1);
-    vl = mesh_.to_vertex_handle(h1);
-    // A face with two boundary edges would collapse to a dangling edge.
-    if (mesh_.is_boundary(mesh_.opposite_halfedge_handle(h1)) &&
-        mesh_.is_boundary(mesh_.opposite_halfedge_handle(h2))) {
-      return false;
-    }
-  }
-  if (!mesh_.is_boundary(o)) {
-    const HalfedgeHandle o1 = mesh_.next_halfedge_handle(o);
-    const HalfedgeHandle o2 = mesh_.next_halfedge_handle(o1);
-    vr = mesh_.to_vertex_handle(o1);
-    if (mesh_.is_boundary(mesh_.opposite_halfedge_handle(o1)) &&
-        mesh_.is_boundary(mesh_.opposite_halfedge_handle(o2))) {
-      return false;
-    }
-  }
+  auto opposite = [&](HalfedgeHandle g, VertexHandle& v) {
+    if (mesh_.is_boundary(g)) return true;
+    const HalfedgeHandle g1 = mesh_.next_halfedge_handle(g);
+    const HalfedgeHandle g2 = mesh_.next_halfedge_handle(g1);
+    v = mesh_.to_vertex_handle(g1);
+    return !(mesh_.is_boundary(mesh_.opposite_halfedge_handle(g1)) &&
+             mesh_.is_boundary(mesh_.opposite_halfedge_handle(g2)));
+  };
+  if (!opposite(h, vl) || !opposite(o, vr)) return false;
   if (vl == vr) return false;
   // The two ends may share no neighbour but the two opposite vertices, or
   // the collapse would pinch the surface into a non-manifold edge.

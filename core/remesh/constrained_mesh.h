@@ -141,7 +141,11 @@ class ConstrainedMesh {
   }
 
   // merge_ok for both faces of h (one at the boundary) when h's from-vertex
-  // is collapsed into its to-vertex.
+  // is collapsed into its to-vertex: (prev(h), next(h)) on h's face,
+  // (next(o), prev(o)) on the opposite one. On the opposite face the cap
+  // test reads the corner at the far vertex from a zero-length side, which
+  // is never a cap: there two constrained edges never merge. The outputs
+  // depend on it, so it stays as it is until a change that may alter them.
   bool merges_ok(HalfedgeHandle h) const {
     const HalfedgeHandle o = mesh_.opposite_halfedge_handle(h);
     if (!mesh_.is_boundary(h) &&
