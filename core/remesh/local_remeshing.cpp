@@ -21,17 +21,23 @@
 // Why positions are judged by angle margin in radians and accepted with a
 // small epsilon: the loop must make finite progress per accepted repair, or
 // a vertex could creep by 1e-15 per round until the round budget runs out.
+//
+// The repairs of one face are in local/repairs.{h,cpp}, how a repair is
+// scored and where it puts its vertex in local/star_placement.{h,cpp}; this
+// file holds the rounds (which faces, and when to give up) and remesh_local.
 #include "remesh/local_remeshing.h"
 
 #include "geometry/aabb_tree.h"
 #include "mesh/input_error.h"
 #include "mesh/openmesh_convert.h"
-#include "mesh/vertex_faces.h"
+#include "remesh/constrained_mesh.h"
 #include "remesh/feature_detection.h"
+#include "remesh/local/input_orientation.h"
+#include "remesh/local/repairs.h"
+#include "remesh/local/star_placement.h"
 
 #include <algorithm>
 #include <array>
-#include <chrono>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -42,6 +48,9 @@
 namespace nonobtuse {
 namespace {
 
+using local::InputOrientation;
+using local::kProgress;
+using local::Repairs;
 using OpenMesh::EdgeHandle;
 using OpenMesh::FaceHandle;
 using OpenMesh::HalfedgeHandle;
@@ -50,24 +59,6 @@ using OpenMesh::VertexHandle;
 constexpr double kPi = std::numbers::pi;
 constexpr double kDegToRad = kPi / 180.0;
 constexpr double kInf = std::numeric_limits<double>::infinity();
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-// A repair must raise the worst margin (or the total deficit) of its patch by
-// at least this (radians, ~6e-4°): finite progress per accepted repair.
-constexpr double kProgress = 1e-5;
-// Largest distance, in target lengths, of a rewritten face's centroid from the
-// input, unless the faces it replaces were further already: keeps the repairs
-// from cutting tips and thin parts (the Hausdorff bound).
-constexpr double kMaxFaceError = 0.25;
-// Largest distance, in target lengths, between the two diagonals of a flip
-// (the height of their tetrahedron): flipping across a bend cuts the shape.
-constexpr double kMaxFlipError = 0.1;
-// Largest distance, in target lengths, from a moved or removed vertex's old
-// place to the faces that replace its star (isotropic_remeshing's move limit).
-constexpr double kMaxMoveError = 0.1;
-// Pattern search: evaluations per placement, and the smallest step relative
-// to the first; beyond these the margin gained is below float32 noise.
-constexpr int kMaxEvaluations = 72;
-constexpr double kMinStepRatio = 1.0 / 256;
 // Seed 000 processes obtuse faces in batches of k; a round takes every bad
 // face once, and this many rounds with nothing accepted end the repairs.
 constexpr int kStallRounds = 2;
@@ -77,56 +68,9 @@ constexpr double kRoundProgress = 1e-3;
 // Rounds a bad face may stay as it is before its relaxed splits wait for
 // the deep rounds.
 constexpr int kStuckRounds = 3;
-// Split variants (which ring edges to flip) tried with their neighbours moving.
-constexpr int kSplitVariants = 3;
-// Sweeps over a split's new vertex and its ring.
-constexpr int kRelaxSweeps = 3;
 // Radius, in target lengths, of the input's orientation around a point
 // (InputOrientation): what a face folded over is compared with.
 constexpr double kOrientationRadius = 0.5;
-// Least |sum of area-weighted normals| / sum of areas for that orientation to
-// count (0.9: the faces within about 25° of their mean); below it the input
-// is not flat at that scale (a crease, a thin part) and nothing is relaxed.
-constexpr double kMinCoherence = 0.9;
-// As remesh_isotropic: a length given in the wrong unit must fail fast.
-constexpr double kMaxPredictedFaces = 50e6;
-
-inline double sqr(double x) {
-  return x * x;
-}
-
-// Worst margin of a patch, and the sum of its faces' negative margins: the
-// second orders patches with the same worst face (e.g. the worst is stuck at
-// a boundary corner, and a repair fixes another face).
-struct Score {
-  double worst = kInf;
-  double deficit = 0;  // <= 0
-  bool valid = true;
-  int worst_face = 0;  // index in the fan, where evaluate() finds it
-
-  void add(double margin) {
-    worst = std::min(worst, margin);
-    if (margin < 0) deficit += margin;
-  }
-};
-
-// Whether a is better than b by a finite step, and not worse in its worst face.
-inline bool better(const Score& a, const Score& b) {
-  if (!a.valid) return false;
-  if (!b.valid) return true;
-  if (a.worst > b.worst + kProgress) return true;
-  if (a.worst < b.worst - 1e-12) return false;
-  return a.deficit > b.deficit + kProgress;
-}
-
-// A face of the fan a repair would build around one vertex p: (p, b, c).
-struct StarFace {
-  Vec3 b, c;
-  Vec3 ref;        // unit normal the new face must agree with (the face it replaces)
-  Vec3 outer;      // normal of the face across (b, c), if it must not fold onto it
-  bool has_outer;  // false across a curve or the boundary, or if already folded
-  double lo;       // θmin + m for this face (lower near the boundary once relaxed)
-};
 
 // A bad face as seen at the start of a round: how many rounds in a row it
 // has been bad with these vertices and no better than `margin`.
@@ -140,128 +84,22 @@ inline bool by_key(const StuckFace& x, const StuckFace& y) {
   return x.key < y.key;
 }
 
-struct VertexClass {
-  VertexKind kind = VertexKind::kFree;
-  int32_t curve = kNoCurve;
-};
-
-// Where a placed vertex may go: anywhere on the surface, along one curve, or nowhere.
-struct Site {
-  VertexKind kind = VertexKind::kFree;
-  int32_t curve = kNoCurve;
-  Vec3 normal{0, 0, 1};   // for the tangent plane of a free vertex
-  Vec3 tangent{1, 0, 0};  // along the curve of a curve vertex
-};
-
-// The input's orientation around a point, at the scale of the target
-// length: the area-weighted normal of the input faces near the closest one
-// (those sharing a vertex with it, and outwards while a vertex is within
-// kOrientationRadius L of its centroid), computed per input face when first
-// asked. A scan's sub-length folds (a 177.6° sliver standing across a 0.02 L
-// step of the bunny) weigh nothing in it.
-class InputOrientation {
+// The rounds of repairs (seed 000's batches): each round takes every bad
+// face once, and rounds that help too little make a stall, which in turn
+// relaxes the boundary bound, releases features, makes the repairs patient
+// and (once) forces splits, before the rounds give up.
+class Rounds {
  public:
-  InputOrientation(const TriangleMesh& input, const AabbTree& surface, double radius)
-      : input_(input), surface_(surface), radius2_(radius * radius) {}
-
-  Vec3 normal_near(const Vec3& p) {
-    if (around_.first.empty()) build();
-    const uint32_t t = surface_.closest_point(p).triangle;
-    if (!known_[t]) {
-      normal_[t] = smoothed(t);
-      known_[t] = 1;
-    }
-    return normal_[t];
-  }
-
- private:
-  void build() {
-    around_ = vertex_faces(input_);
-    normal_.assign(input_.triangles.size(), Vec3(0, 0, 0));
-    known_.assign(input_.triangles.size(), 0);
-    face_seen_.assign(input_.triangles.size(), 0);
-    vertex_seen_.assign(input_.positions.size(), 0);
-  }
-
-  Vec3 smoothed(uint32_t t) {
-    const Triangle& tt = input_.triangles[t];
-    const Vec3 centre =
-        (input_.positions[tt[0]] + input_.positions[tt[1]] + input_.positions[tt[2]]) / 3.0;
-    ++stamp_;
-    queue_.assign(tt.begin(), tt.end());
-    for (uint32_t v : tt) vertex_seen_[v] = stamp_;
-    Vec3 sum(0, 0, 0);
-    double total = 0;
-    for (size_t i = 0; i < queue_.size(); ++i) {
-      const uint32_t v = queue_[i];
-      for (uint32_t k = around_.first[v]; k < around_.first[v + 1]; ++k) {
-        const uint32_t f = around_.faces[k];
-        if (face_seen_[f] == stamp_) continue;
-        face_seen_[f] = stamp_;
-        const Triangle& g = input_.triangles[f];
-        const Vec3 &a = input_.positions[g[0]], &b = input_.positions[g[1]];
-        const Vec3 n = (b - a) % (input_.positions[g[2]] - a);
-        sum += n;
-        total += n.norm();
-        for (uint32_t w : g) {
-          if (vertex_seen_[w] == stamp_) continue;
-          vertex_seen_[w] = stamp_;
-          if ((input_.positions[w] - centre).sqrnorm() <= radius2_) queue_.push_back(w);
-        }
-      }
-    }
-    // Across a crease or around a thin part the normals cancel: no one
-    // orientation there.
-    const double n = sum.norm();
-    return n > kMinCoherence * total && n > 0 ? sum / n : Vec3(0, 0, 0);
-  }
-
-  const TriangleMesh& input_;
-  const AabbTree& surface_;
-  const double radius2_;
-  VertexFaces around_;
-  std::vector<uint32_t> queue_;  // the BFS
-  std::vector<Vec3> normal_;
-  std::vector<uint8_t> known_;
-  std::vector<uint32_t> face_seen_, vertex_seen_;
-  uint32_t stamp_ = 0;
-};
-
-class Repairer {
- public:
-  Repairer(TriMesh& mesh, OpenMesh::EPropHandleT<int32_t> curve, const AabbTree& surface,
-           InputOrientation& orientation, const CurveProjector& curves, const LocalOptions& options,
-           double length, LocalReport& report)
+  Rounds(TriMesh& mesh, OpenMesh::EPropHandleT<int32_t> curve, const AabbTree& surface,
+         InputOrientation& orientation, const CurveProjector& curves, const LocalOptions& options,
+         double length, LocalReport& report)
       : mesh_(mesh),
-        curve_(curve),
-        surface_(surface),
-        orientation_(orientation),
-        curves_(curves),
-        length_(length),
-        hi2_(sqr(4.0 / 3.0 * length)),
-        lo_((options.angles.min_angle_deg + options.angle_margin_deg) * kDegToRad),
-        hi_((options.angles.max_angle_deg - options.angle_margin_deg) * kDegToRad),
-        lo_boundary_final_((std::min(options.boundary_min_angle_deg, options.angles.min_angle_deg) +
-                            options.angle_margin_deg) *
-                           kDegToRad),
-        lo_boundary_(lo_),
-        report_(report) {
-    mesh_.request_vertex_status();
-    mesh_.request_edge_status();
-    mesh_.request_halfedge_status();
-    mesh_.request_face_status();
-  }
+        cm_(mesh, curve),
+        repairs_(mesh, curve, surface, orientation, curves, options, length, report),
+        report_(report) {}
 
-  // Margin of face f against the current bound: < 0 means outside it.
-  double face_margin(FaceHandle f) const {
-    HalfedgeHandle h = mesh_.halfedge_handle(f);
-    const VertexHandle a = mesh_.from_vertex_handle(h), b = mesh_.to_vertex_handle(h);
-    const VertexHandle c = mesh_.to_vertex_handle(mesh_.next_halfedge_handle(h));
-    const bool boundary = mesh_.is_boundary(a) || mesh_.is_boundary(b) || mesh_.is_boundary(c);
-    return margin(point(a), point(b), point(c), boundary ? lo_boundary_ : lo_);
-  }
-
-  // Runs the repair rounds; returns false if stopped by `keep_going`.
+  // Runs rounds until no face is bad, they stall, max_rounds pass or
+  // keep_going(round, bad faces) is false.
   template <class KeepGoing>
   void run(int max_rounds, const KeepGoing& keep_going) {
     candidates_.clear();
@@ -275,7 +113,7 @@ class Repairer {
         break;
       }
     }
-    if (!has_boundary) lo_boundary_ = lo_boundary_final_;
+    if (!has_boundary) repairs_.relax_boundary_bound();
     int quiet_rounds = 0;
     size_t best_count = std::numeric_limits<size_t>::max();
     double best_deficit = -kInf;
@@ -295,8 +133,7 @@ class Repairer {
       } else if (++quiet_rounds > kStallRounds) {
         // Once θmin stalls next to the boundary, accept the boundary bound
         // there and go on with what is left.
-        if (lo_boundary_ > lo_boundary_final_) {
-          lo_boundary_ = lo_boundary_final_;
+        if (repairs_.relax_boundary_bound()) {
           quiet_rounds = 0;
           best_count = std::numeric_limits<size_t>::max();
           best_deficit = -kInf;
@@ -310,10 +147,9 @@ class Repairer {
           best_count = std::numeric_limits<size_t>::max();
           best_deficit = -kInf;
           collect_bad();
-        } else if (!patient_) {
+        } else if (repairs_.be_patient()) {
           // The last few faces may only need a wider relaxation than the
           // rounds could afford on every bad face: give them that.
-          patient_ = true;
           quiet_rounds = 0;
           best_count = std::numeric_limits<size_t>::max();
           best_deficit = -kInf;
@@ -335,16 +171,16 @@ class Repairer {
         return;
       }
       report_.rounds = round + 1;
-      changed_.clear();
+      changed().clear();
       const bool deep = quiet_rounds > 0;
       for (FaceHandle f : bad_) {
-        if (mesh_.status(f).deleted() || face_margin(f) >= 0) continue;
-        repair(f, deep);
+        if (mesh_.status(f).deleted() || repairs_.face_margin(f) >= 0) continue;
+        repairs_.repair(f, deep, is_stuck(f));
       }
       // Still-bad faces, plus every face a repair rewrote, are the next
       // round's candidates: a face no repair touched cannot have changed.
       candidates_ = bad_;
-      candidates_.insert(candidates_.end(), changed_.begin(), changed_.end());
+      candidates_.insert(candidates_.end(), changed().begin(), changed().end());
     }
     collect_bad();
     keep_better_of_snapshot();
@@ -352,30 +188,33 @@ class Repairer {
   }
 
  private:
+  std::vector<FaceHandle>& changed() { return repairs_.changed(); }
+
   // Drops the feature (not boundary) edges of the bad faces, or with
   // `around`, every feature edge at their vertices; returns how many.
   size_t release_features(bool around) {
     size_t released = 0;
     auto release = [&](HalfedgeHandle g) {
       const EdgeHandle e = mesh_.edge_handle(g);
-      if (curve(e) == kNoCurve || mesh_.is_boundary(e)) return;
-      set_curve(e, kNoCurve);
+      if (cm_.curve(e) == kNoCurve || mesh_.is_boundary(e)) return;
+      cm_.set_curve(e, kNoCurve);
       ++released;
-      if (!mesh_.is_boundary(g)) changed_.push_back(mesh_.face_handle(g));
-      if (!mesh_.is_boundary(opp(g))) changed_.push_back(mesh_.face_handle(opp(g)));
+      if (!mesh_.is_boundary(g)) changed().push_back(mesh_.face_handle(g));
+      if (!mesh_.is_boundary(mesh_.opposite_halfedge_handle(g)))
+        changed().push_back(mesh_.face_handle(mesh_.opposite_halfedge_handle(g)));
     };
     for (FaceHandle f : bad_) {
       HalfedgeHandle h = mesh_.halfedge_handle(f);
-      for (int i = 0; i < 3; ++i, h = next(h)) {
+      for (int i = 0; i < 3; ++i, h = mesh_.next_halfedge_handle(h)) {
         if (around) {
-          for_outgoing(from(h), release);
+          for (HalfedgeHandle g : Outgoing(mesh_, mesh_.from_vertex_handle(h))) release(g);
         } else {
           release(h);
         }
       }
     }
     report_.released_feature_edges += released;
-    candidates_.insert(candidates_.end(), changed_.begin(), changed_.end());
+    candidates_.insert(candidates_.end(), changed().begin(), changed().end());
     return released;
   }
 
@@ -395,9 +234,9 @@ class Repairer {
     size_t released = 0;
     stuck_next_.clear();
     for (FaceHandle f : bad_) {
-      const bool release = hopeless(f);
+      const bool release = repairs_.hopeless(f);
       if (!release) {
-        const StuckFace now{face_key(f), face_margin(f), 1};
+        const StuckFace now{face_key(f), repairs_.face_margin(f), 1};
         const auto it = std::lower_bound(stuck_.begin(), stuck_.end(), now, by_key);
         StuckFace next = now;
         if (it != stuck_.end() && it->key == now.key && now.margin < it->margin + kProgress) {
@@ -408,10 +247,10 @@ class Repairer {
       }
       if (!release) continue;
       HalfedgeHandle h = mesh_.halfedge_handle(f);
-      for (int i = 0; i < 3; ++i, h = next(h)) {
+      for (int i = 0; i < 3; ++i, h = mesh_.next_halfedge_handle(h)) {
         const EdgeHandle e = mesh_.edge_handle(h);
-        if (curve(e) == kNoCurve || mesh_.is_boundary(e)) continue;
-        set_curve(e, kNoCurve);
+        if (cm_.curve(e) == kNoCurve || mesh_.is_boundary(e)) continue;
+        cm_.set_curve(e, kNoCurve);
         ++released;
       }
     }
@@ -431,959 +270,10 @@ class Repairer {
   std::array<int, 3> face_key(FaceHandle f) const {
     HalfedgeHandle h = mesh_.halfedge_handle(f);
     std::array<int, 3> k{};
-    for (int i = 0; i < 3; ++i, h = next(h)) k[i] = from(h).idx();
+    for (int i = 0; i < 3; ++i, h = mesh_.next_halfedge_handle(h))
+      k[i] = mesh_.from_vertex_handle(h).idx();
     std::sort(k.begin(), k.end());
     return k;
-  }
-
-  bool hopeless(FaceHandle f) const {
-    const HalfedgeHandle first = mesh_.halfedge_handle(f);
-    HalfedgeHandle h = first;
-    bool boundary = false;
-    for (int i = 0; i < 3; ++i, h = next(h)) boundary = boundary || mesh_.is_boundary(from(h));
-    const double lo = boundary ? lo_boundary_final_ : lo_;
-    h = first;
-    for (int i = 0; i < 3; ++i, h = next(h)) {
-      const HalfedgeHandle in = mesh_.prev_halfedge_handle(h);
-      if (curve_of(h) == kNoCurve || curve_of(in) == kNoCurve) continue;
-      // Boundary edges are never released: nothing to gain.
-      if (mesh_.is_boundary(mesh_.edge_handle(h)) && mesh_.is_boundary(mesh_.edge_handle(in))) {
-        continue;
-      }
-      const VertexHandle v = from(h);
-      if (classify(v).kind != VertexKind::kCorner) continue;
-      const Vec3 u = point(to(h)) - point(v), w = point(from(in)) - point(v);
-      if (std::atan2((u % w).norm(), u | w) < lo) return true;
-    }
-    return false;
-  }
-
-  size_t accepted() const {
-    return report_.flips + report_.relocations + report_.splits + report_.collapses +
-           report_.smoothing_moves;
-  }
-
-  const Vec3& point(VertexHandle v) const { return mesh_.point(v); }
-  int32_t curve(EdgeHandle e) const { return mesh_.property(curve_, e); }
-  int32_t curve_of(HalfedgeHandle h) const { return curve(mesh_.edge_handle(h)); }
-  void set_curve(EdgeHandle e, int32_t c) { mesh_.property(curve_, e) = c; }
-  VertexHandle to(HalfedgeHandle h) const { return mesh_.to_vertex_handle(h); }
-  VertexHandle from(HalfedgeHandle h) const { return mesh_.from_vertex_handle(h); }
-  HalfedgeHandle next(HalfedgeHandle h) const { return mesh_.next_halfedge_handle(h); }
-  HalfedgeHandle opp(HalfedgeHandle h) const { return mesh_.opposite_halfedge_handle(h); }
-
-  // Outgoing halfedges of v, in circulator order (as isotropic_remeshing's
-  // Outgoing, without the smart circulators' checks).
-  template <class F>
-  void for_outgoing(VertexHandle v, const F& f) const {
-    const HalfedgeHandle start = mesh_.halfedge_handle(v);
-    if (!start.is_valid()) return;
-    HalfedgeHandle h = start;
-    do {
-      f(h);
-      h = next(opp(h));
-    } while (h != start);
-  }
-
-  double margin(const Vec3& a, const Vec3& b, const Vec3& c, double lo) const {
-    const Vec3 ab = b - a, ac = c - a, bc = c - b;
-    const double cross = (ab % ac).norm();  // the same at every corner: 2 * area
-    const double A = std::atan2(cross, ab | ac);
-    const double B = std::atan2(cross, -(ab | bc));
-    const double C = kPi - A - B;
-    return std::min(std::min({A, B, C}) - lo, hi_ - std::max({A, B, C}));
-  }
-
-  double face_lo(bool boundary) const { return boundary ? lo_boundary_ : lo_; }
-
-  static Vec3 face_normal(const Vec3& a, const Vec3& b, const Vec3& c) { return (b - a) % (c - a); }
-  Vec3 face_normal(FaceHandle f) const {
-    const HalfedgeHandle h = mesh_.halfedge_handle(f);
-    return face_normal(point(from(h)), point(to(h)), point(to(next(h))));
-  }
-  static Vec3 unit(const Vec3& v) {
-    const double n = v.norm();
-    return n > 0 ? v / n : v;
-  }
-
-  void add_face_score(FaceHandle f, Score& s) const { s.add(face_margin(f)); }
-
-  VertexClass classify(VertexHandle v) const {
-    int count = 0;
-    int32_t first = kNoCurve;
-    bool same = true;
-    for_outgoing(v, [&](HalfedgeHandle h) {
-      const int32_t c = curve_of(h);
-      if (c == kNoCurve) return;
-      if (count++ == 0) {
-        first = c;
-      } else if (c != first) {
-        same = false;
-      }
-    });
-    if (count == 0) return {VertexKind::kFree, kNoCurve};
-    if (count == 2 && same) return {VertexKind::kCurve, first};
-    return {VertexKind::kCorner, kNoCurve};
-  }
-
-  // --- the fan of a repair and where to put its centre ----------------------
-
-  // The orientation a face that a repair rewrites must keep: its own normal,
-  // unless it is folded over, i.e. facing away from a neighbour and more than
-  // 90° off the input's orientation around it (InputOrientation); then the
-  // input's. A fold of the mesh (faces standing on a scan's sub-length step,
-  // crumpled by the repairs into a cluster of tiny faces) could otherwise
-  // never be unfolded: every move or collapse that lays its faces flat turns
-  // them by more than 90°.
-  Vec3 reference_normal(FaceHandle f) {
-    const Vec3 n = face_normal(f);
-    bool folded = false;
-    HalfedgeHandle h = mesh_.halfedge_handle(f);
-    for (int i = 0; i < 3 && !folded; ++i, h = next(h)) {
-      const HalfedgeHandle o = opp(h);
-      if (!mesh_.is_boundary(o) && (face_normal(mesh_.face_handle(o)) | n) <= 0) folded = true;
-    }
-    const Vec3 own = unit(n);
-    if (!folded) return own;
-    h = mesh_.halfedge_handle(f);
-    const Vec3 centre = (point(from(h)) + point(to(h)) + point(to(next(h)))) / 3.0;
-    const Vec3 input = orientation_.normal_near(centre);
-    return (own | input) > 0 || input.sqrnorm() == 0 ? own : input;
-  }
-
-  // Adds the fan face on ring halfedge g (b -> c), which today belongs to one
-  // of the faces the repair replaces.
-  void add_star_face(HalfedgeHandle g, bool centre_on_boundary) {
-    StarFace s;
-    const VertexHandle vb = from(g), vc = to(g);
-    s.b = point(vb);
-    s.c = point(vc);
-    s.ref = reference_normal(mesh_.face_handle(g));
-    const HalfedgeHandle o = opp(g);
-    s.has_outer = false;
-    if (!mesh_.is_boundary(o) && curve_of(g) == kNoCurve) {
-      s.outer = face_normal(mesh_.face_handle(o));
-      s.has_outer = (s.outer | s.ref) > 0;
-    }
-    s.lo = face_lo(centre_on_boundary || mesh_.is_boundary(vb) || mesh_.is_boundary(vc));
-    star_.push_back(s);
-  }
-
-  // Margin of fan face f around p, or NaN if it turns over, folds onto its
-  // outer neighbour, or (max_edge2 > 0) has a fan edge longer than allowed.
-  double fan_margin(const Vec3& p, const StarFace& f, double max_edge2) const {
-    const Vec3 n = face_normal(p, f.b, f.c);
-    if ((n | f.ref) <= 0 || (f.has_outer && (n | f.outer) <= 0)) return kNaN;
-    if (max_edge2 > 0 && (f.b - p).sqrnorm() > max_edge2) return kNaN;
-    return margin(p, f.b, f.c, f.lo);
-  }
-
-  // Score of the fan around p; invalid if a face is (see fan_margin).
-  Score evaluate(const Vec3& p, double max_edge2 = 0) const {
-    Score s;
-    for (size_t i = 0; i < star_.size(); ++i) {
-      const double m = fan_margin(p, star_[i], max_edge2);
-      if (std::isnan(m)) {
-        s.valid = false;
-        return s;
-      }
-      if (m < s.worst) s.worst_face = static_cast<int>(i);
-      s.add(m);
-    }
-    return s;
-  }
-
-  // evaluate(p), or an invalid score if p cannot be better() than `rival`.
-  // Most of a pattern search's candidates are worse than its current point,
-  // nearly always in the face that is worst there: that face's margin alone
-  // tells, and saves the other faces' angles (atan2 is most of the cost of
-  // a placement after the projection). The rest are summed in fan order, so
-  // the score is bit for bit evaluate()'s.
-  Score evaluate_against(const Vec3& p, const Score& rival, double max_edge2) const {
-    if (!rival.valid || star_.empty()) return evaluate(p, max_edge2);
-    // better() refuses a worst margin below this, whatever the deficit.
-    const double cutoff = rival.worst - 1e-12;
-    const size_t first = static_cast<size_t>(rival.worst_face);
-    const double m_first = fan_margin(p, star_[first], max_edge2);
-    Score s;
-    if (std::isnan(m_first) || m_first < cutoff) {
-      s.valid = false;
-      return s;
-    }
-    for (size_t i = 0; i < star_.size(); ++i) {
-      const double m = i == first ? m_first : fan_margin(p, star_[i], max_edge2);
-      if (std::isnan(m) || m < cutoff) {
-        s.valid = false;
-        return s;
-      }
-      if (m < s.worst) s.worst_face = static_cast<int>(i);
-      s.add(m);
-    }
-    return s;
-  }
-
-  Vec3 project(const Site& site, const Vec3& q, const Vec3& fallback) const {
-    switch (site.kind) {
-      case VertexKind::kCorner:
-        return fallback;
-      case VertexKind::kCurve:
-        return curves_.closest_point(site.curve, q);
-      case VertexKind::kFree:
-        break;
-    }
-    // The search bound only prunes: any bound above the true distance gives
-    // the same point, and a query that finds nothing falls back to a wider
-    // one. `fallback` is usually a point on the surface next to q (the
-    // pattern search's current point), so |q - fallback| almost always
-    // bounds the distance, and prunes far more of the tree than 2 L.
-    const double near = (q - fallback).norm() + 1e-6 * length_;
-    ClosestPoint cp = surface_.closest_point(q, sqr(near));
-    if (!(cp.sqr_distance < kInf) && near < 2 * length_) {
-      cp = surface_.closest_point(q, sqr(2 * length_));
-    }
-    if (!(cp.sqr_distance < kInf)) cp = surface_.closest_point(q);
-    return cp.point;
-  }
-
-  // Pattern search for the best centre of star_, from `x` (already on its
-  // site, with score `at_x`); returns the best point and its score.
-  Vec3 place(const Site& site, Vec3 x, const Score& at_x, Score& best, double max_edge2 = 0) const {
-    best = at_x;
-    if (site.kind == VertexKind::kCorner || star_.empty()) return x;
-    double radius = 0;
-    for (const StarFace& f : star_) radius += (f.b - x).norm();
-    radius /= static_cast<double>(star_.size());
-    // Free vertices search 8 directions of the tangent plane, turned by the
-    // golden angle at each step: a fixed compass stalls on the ridges of a
-    // max-min objective, where the improving directions form a narrow cone.
-    Vec3 t1(0, 0, 0), t2(0, 0, 0);
-    if (site.kind == VertexKind::kFree) {
-      const Vec3 n = site.normal;
-      t1 = unit(std::abs(n[0]) < 0.6 ? Vec3(1, 0, 0) % n : Vec3(0, 1, 0) % n);
-      t2 = n % t1;
-    }
-    std::array<Vec3, 8> dirs;
-    int ndirs = 0;
-    double turn = 0;
-    auto make_dirs = [&] {
-      ndirs = 0;
-      if (site.kind == VertexKind::kCurve) {
-        dirs[ndirs++] = site.tangent;
-        dirs[ndirs++] = -site.tangent;
-        return;
-      }
-      for (int i = 0; i < 8; ++i) {
-        const double phi = turn + i * (kPi / 4);
-        dirs[ndirs++] = std::cos(phi) * t1 + std::sin(phi) * t2;
-      }
-      turn += 2.399963229728653;  // the golden angle
-    };
-    double step = 0.25 * radius;
-    const double min_step = step * kMinStepRatio;
-    int evaluations = 1;
-    while (step > min_step && evaluations < kMaxEvaluations) {
-      make_dirs();
-      Vec3 best_q = x;
-      Score best_s = best;
-      for (int i = 0; i < ndirs; ++i) {
-        const Vec3 q = project(site, x + step * dirs[i], x);
-        const Score s = evaluate_against(q, best_s, max_edge2);
-        ++evaluations;
-        if (better(s, best_s)) {
-          best_s = s;
-          best_q = q;
-        }
-      }
-      if (better(best_s, best)) {
-        best = best_s;
-        x = best_q;
-      } else {
-        step *= 0.5;
-      }
-    }
-    return x;
-  }
-
-  // The better of x (whose score is `score`) and the fan's centroid as a
-  // start; `score` becomes the start's.
-  Vec3 start_point(const Site& site, const Vec3& x, double max_edge2, Score& score) const {
-    if (site.kind != VertexKind::kFree || star_.empty()) return x;
-    Vec3 centroid(0, 0, 0);
-    for (const StarFace& f : star_) centroid += f.b + f.c;
-    centroid /= 2.0 * static_cast<double>(star_.size());
-    const Vec3 q = project(site, centroid, x);
-    const Score at_q = evaluate(q, max_edge2);
-    if (!better(at_q, score)) return x;
-    score = at_q;
-    return q;
-  }
-
-  // Whether the fan around p stays close to the input: every face centroid
-  // within kMaxFaceError L, or no further than the worst of `old_faces`.
-  bool close_to_input(const Vec3& p, const std::vector<FaceHandle>& old_faces) const {
-    const double limit2 = sqr(kMaxFaceError * length_);
-    double worst = 0;
-    for (const StarFace& f : star_) {
-      const Vec3 m = (p + f.b + f.c) / 3.0;
-      // Within the limit is all that matters, unless a face is beyond it:
-      // the bounded search prunes most of the tree, and finds the same
-      // distance whenever it is below the bound.
-      double d2 = surface_.closest_point(m, limit2).sqr_distance;
-      if (!(d2 < kInf)) d2 = surface_.closest_point(m).sqr_distance;
-      worst = std::max(worst, d2);
-    }
-    if (worst <= limit2) return true;
-    double before = 0;
-    for (FaceHandle f : old_faces) {
-      const HalfedgeHandle h = mesh_.halfedge_handle(f);
-      const Vec3 m = (point(from(h)) + point(to(h)) + point(to(next(h)))) / 3.0;
-      before = std::max(before, surface_.closest_point(m).sqr_distance);
-    }
-    return worst <= before;
-  }
-
-  // Whether the fan around p still passes within kMaxMoveError L of `old`, a
-  // point of the input the repair moves or removes (a vertex's old place):
-  // the face check above is one-sided, and a tip whose vertex slides down
-  // stays far from the output although every new face is close to the input.
-  bool covers(const Vec3& p, const Vec3& old) const {
-    const double limit2 = sqr(kMaxMoveError * length_);
-    for (const StarFace& f : star_) {
-      if ((closest_point_on_triangle(old, p, f.b, f.c) - old).sqrnorm() <= limit2) return true;
-    }
-    return false;
-  }
-
-  Site site_of(VertexHandle v, const VertexClass& k) const {
-    Site s;
-    s.kind = k.kind;
-    s.curve = k.curve;
-    Vec3 n(0, 0, 0);
-    Vec3 ends[2];
-    int count = 0;
-    for_outgoing(v, [&](HalfedgeHandle h) {
-      if (!mesh_.is_boundary(h)) n += face_normal(mesh_.face_handle(h));
-      if (curve_of(h) != kNoCurve && count < 2) ends[count++] = point(to(h));
-    });
-    s.normal = unit(n);
-    if (k.kind == VertexKind::kCurve && count == 2) s.tangent = unit(ends[1] - ends[0]);
-    return s;
-  }
-
-  void note_changed(VertexHandle v) {
-    for_outgoing(v, [&](HalfedgeHandle h) {
-      if (!mesh_.is_boundary(h)) changed_.push_back(mesh_.face_handle(h));
-    });
-  }
-
-  // --- repairs --------------------------------------------------------------
-
-  // Moves v to the best place in its feasible region, if that improves its star.
-  bool relocate(VertexHandle v, bool smoothing = false) {
-    const VertexClass k = classify(v);
-    if (k.kind == VertexKind::kCorner) return false;
-    ++report_.attempts;
-    star_.clear();
-    old_faces_.clear();
-    const bool on_boundary = mesh_.is_boundary(v);
-    for_outgoing(v, [&](HalfedgeHandle h) {
-      if (mesh_.is_boundary(h)) return;
-      add_star_face(next(h), on_boundary);
-      old_faces_.push_back(mesh_.face_handle(h));
-    });
-    const Vec3 p = point(v);
-    const Score before = evaluate(p);
-    const Site site = site_of(v, k);
-    Score at_start = before, after;
-    const Vec3 start = start_point(site, p, 0, at_start);
-    const Vec3 x = place(site, start, at_start, after);
-    if (!better(after, before) || !close_to_input(x, old_faces_) || !covers(x, p)) return false;
-    if (is_journaling_) journal_.emplace_back(v, p);
-    mesh_.set_point(v, x);
-    note_changed(v);
-    ++(smoothing ? report_.smoothing_moves : report_.relocations);
-    return true;
-  }
-
-  // Whether flipping e keeps its two faces' orientation and stays within
-  // kMaxFlipError of the shape.
-  bool flip_geometry_ok(EdgeHandle e) const {
-    const HalfedgeHandle h = mesh_.halfedge_handle(e, 0), o = mesh_.halfedge_handle(e, 1);
-    const Vec3 &pa = point(from(h)), &pb = point(to(h));
-    const Vec3 &pc = point(to(next(h))), &pd = point(to(next(o)));
-    const Vec3 n = face_normal(pa, pb, pc) + face_normal(pb, pa, pd);
-    const Vec3 m0 = face_normal(pa, pd, pc), m1 = face_normal(pd, pb, pc);
-    if ((m0 | n) <= 0 || (m1 | n) <= 0 || (m0 | m1) <= 0) return false;
-    // Height of tetrahedron (a, b, c, d) between its diagonals: what the flip
-    // takes off or adds to the shape.
-    const Vec3 cross = (pb - pa) % (pd - pc);
-    const double cn = cross.norm();
-    return !(cn > 0 && std::abs((pc - pa) | cross) / cn > kMaxFlipError * length_);
-  }
-
-  // After the stall: flips e even if that makes its faces worse, lets the
-  // four vertices and their ring move, and keeps the result only if the
-  // whole region got better; otherwise undoes it exactly. E.g. a boundary
-  // vertex on a straight stretch, at the foot of a right triangle's altitude,
-  // needs a third face from across the hypotenuse's other end before any
-  // position of it can make both its faces acute.
-  bool flip_relaxed(EdgeHandle e) {
-    if (curve(e) != kNoCurve || mesh_.is_boundary(e) || !mesh_.is_flip_ok(e)) return false;
-    if (!flip_geometry_ok(e)) return false;
-    ++report_.attempts;
-    const HalfedgeHandle h = mesh_.halfedge_handle(e, 0), o = mesh_.halfedge_handle(e, 1);
-    region_.assign({from(h), to(h), to(next(h)), to(next(o))});
-    for (size_t i = 0; i < 4; ++i) {
-      for_outgoing(region_[i], [&](HalfedgeHandle g) {
-        if (std::find(region_.begin(), region_.end(), to(g)) == region_.end()) {
-          region_.push_back(to(g));
-        }
-      });
-    }
-    const Score before = score_around(region_);
-    const size_t saved_relocations = report_.relocations;
-    journal_.clear();
-    is_journaling_ = true;
-    mesh_.flip(e);
-    for (int sweep = 0; sweep < kRelaxSweeps; ++sweep) {
-      for (VertexHandle r : region_) relocate(r);
-    }
-    is_journaling_ = false;
-    report_.relocations = saved_relocations;
-    for (VertexHandle r : region_) note_changed(r);
-    if (better(score_around(region_), before)) {
-      ++report_.flips;
-      return true;
-    }
-    for (auto it = journal_.rbegin(); it != journal_.rend(); ++it) {
-      mesh_.set_point(it->first, it->second);
-    }
-    mesh_.flip(e);
-    return false;
-  }
-
-  // Flips e if the two faces' worst margin improves (Delaunay-like maximin).
-  bool flip_if_better(EdgeHandle e) {
-    if (curve(e) != kNoCurve || mesh_.is_boundary(e) || !mesh_.is_flip_ok(e)) return false;
-    ++report_.attempts;
-    const HalfedgeHandle h = mesh_.halfedge_handle(e, 0), o = mesh_.halfedge_handle(e, 1);
-    const VertexHandle a = from(h), b = to(h), c = to(next(h)), d = to(next(o));
-    const Vec3 &pa = point(a), &pb = point(b), &pc = point(c), &pd = point(d);
-    Score before, after;
-    add_face_score(mesh_.face_handle(h), before);
-    add_face_score(mesh_.face_handle(o), before);
-    const bool ba = mesh_.is_boundary(a), bb = mesh_.is_boundary(b);
-    const bool bc = mesh_.is_boundary(c), bd = mesh_.is_boundary(d);
-    // Faces (a, b, c), (b, a, d) become (a, d, c), (d, b, c).
-    after.add(margin(pa, pd, pc, face_lo(ba || bd || bc)));
-    after.add(margin(pd, pb, pc, face_lo(bd || bb || bc)));
-    if (!better(after, before) || !flip_geometry_ok(e)) return false;
-    mesh_.flip(e);
-    changed_.push_back(mesh_.face_handle(h));
-    changed_.push_back(mesh_.face_handle(o));
-    ++report_.flips;
-    return true;
-  }
-
-  // Splits the longest edge of obtuse face f (the edge opposite its largest
-  // angle): see split_edge.
-  bool split_obtuse(FaceHandle f, bool relax = true) {
-    return split_edge(longest_halfedge(f), relax);
-  }
-
-  // Splits the edge of h (a halfedge of a face f), flipping up to one edge of
-  // each new face pair outwards so that the new vertex gets valence 5 or 6,
-  // and places the vertex optimally; keeps the best of these variants if it
-  // beats the faces it replaces, or (relax) lets the region around it move.
-  // No edge at `keep` is flipped (the split is there to give it an edge).
-  // With `force`, the first relaxed variant is kept whatever its score.
-  bool split_edge(HalfedgeHandle h, bool relax, VertexHandle keep = VertexHandle(),
-                  bool force = false) {
-    const FaceHandle f = mesh_.face_handle(h);
-    const EdgeHandle e = mesh_.edge_handle(h);
-    const int32_t cid = curve(e);
-    const HalfedgeHandle o = opp(h);
-    const bool one_side = mesh_.is_boundary(o);
-    const VertexHandle a = from(h), b = to(h), c = to(next(h));
-    const VertexHandle d = one_side ? VertexHandle() : to(next(o));
-    // Ring halfedges of the two (or one) faces, in order around the new vertex.
-    std::array<HalfedgeHandle, 4> ring{next(h), next(next(h)), HalfedgeHandle(), HalfedgeHandle()};
-    int nring = 2;
-    if (!one_side) {
-      ring[2] = next(o);
-      ring[3] = next(next(o));
-      nring = 4;
-    }
-    std::array<bool, 4> expandable{};
-    std::array<VertexHandle, 4> outer;
-    for (int i = 0; i < nring; ++i) {
-      const HalfedgeHandle g = ring[i];
-      if (curve_of(g) != kNoCurve || mesh_.is_boundary(opp(g))) continue;
-      if (from(g) == keep || to(g) == keep) continue;
-      outer[i] = to(next(opp(g)));
-      expandable[i] = outer[i] != a && outer[i] != b && outer[i] != c && outer[i] != d;
-    }
-    const bool centre_boundary = one_side || (cid != kNoCurve && mesh_.is_boundary(e));
-    Site site;
-    site.kind = cid != kNoCurve ? VertexKind::kCurve : VertexKind::kFree;
-    site.curve = cid;
-    site.tangent = unit(point(b) - point(a));
-    site.normal =
-        unit(face_normal(f) + (one_side ? Vec3(0, 0, 0) : face_normal(mesh_.face_handle(o))));
-    const Vec3 mid = 0.5 * (point(a) + point(b));
-    const Vec3 start = project(site, mid, mid);
-
-    // Variants: a bit per ring halfedge, set = flip it outwards.
-    struct Variant {
-      unsigned mask;
-      Score score;
-    };
-    std::array<Variant, 16> variants;
-    int nvariants = 0;
-    const unsigned full = (1u << nring) - 1;
-    for (unsigned mask = 0; mask <= full; ++mask) {
-      bool ok = true;
-      for (int i = 0; i < nring && ok; ++i) {
-        if ((mask >> i & 1) == 0) continue;
-        if (!expandable[i]) ok = false;
-        for (int j = 0; j < i && ok; ++j) {
-          if ((mask >> j & 1) && outer[j] == outer[i]) ok = false;
-        }
-      }
-      if (!ok) continue;
-      build_split_star(ring, nring, mask, centre_boundary);
-      Score s;
-      place_quick(site, start, s);
-      variants[nvariants++] = {mask, s};
-    }
-    if (nvariants == 0) return false;
-    std::stable_sort(variants.begin(), variants.begin() + nvariants,
-                     [](const Variant& x, const Variant& y) { return better(x.score, y.score); });
-    Score before;
-    add_face_score(f, before);
-    if (!one_side) add_face_score(mesh_.face_handle(o), before);
-    Score best;
-    best.valid = false;
-    unsigned best_mask = 0;
-    Vec3 best_x = start;
-    for (int k = 0; k < std::min(nvariants, 3); ++k) {
-      if (!variants[k].score.valid) break;
-      build_split_star(ring, nring, variants[k].mask, centre_boundary);
-      Score var_before = before;
-      for (int i = 0; i < nring; ++i) {
-        if (variants[k].mask >> i & 1) add_face_score(mesh_.face_handle(opp(ring[i])), var_before);
-      }
-      ++report_.attempts;
-      Score at_start = evaluate(start), s;
-      const Vec3 from_start = start_point(site, start, 0, at_start);
-      const Vec3 x = place(site, from_start, at_start, s);
-      if (!better(s, var_before)) continue;
-      if (!best.valid || better(s, best)) {
-        best = s;
-        best_mask = variants[k].mask;
-        best_x = x;
-      }
-    }
-    if (best.valid && !force) {
-      build_split_star(ring, nring, best_mask, centre_boundary);
-      old_faces_.clear();
-      old_faces_.push_back(f);
-      if (!one_side) old_faces_.push_back(mesh_.face_handle(o));
-      for (int i = 0; i < nring; ++i) {
-        if (best_mask >> i & 1) old_faces_.push_back(mesh_.face_handle(opp(ring[i])));
-      }
-      if (close_to_input(best_x, old_faces_)) {
-        const VertexHandle v = apply_split(e, cid, ring, nring, best_mask, best_x);
-        note_changed(v);
-        ++report_.splits;
-        return true;
-      }
-    }
-    if (!relax) return false;
-    // The new vertex alone cannot do it: its neighbours must give way too.
-    // Split, let the new vertex and its ring move (each move improving its
-    // own star), and keep the result only if the whole region got better;
-    // otherwise undo it exactly (flips are involutions, and collapsing the new
-    // vertex into a restores the edge).
-    std::array<std::pair<VertexHandle, VertexHandle>, 4> ring_ends;
-    for (int i = 0; i < nring; ++i) ring_ends[i] = {from(ring[i]), to(ring[i])};
-    const int tried = patient_ ? nvariants : std::min(nvariants, kSplitVariants);
-    for (int k = 0; k < tried; ++k) {
-      if (!variants[k].score.valid) break;
-      const unsigned mask = variants[k].mask;
-      if (k > 0) {  // an undo rebuilt the faces: find the ring again
-        for (int i = 0; i < nring; ++i) {
-          ring[i] = mesh_.find_halfedge(ring_ends[i].first, ring_ends[i].second);
-        }
-      }
-      region_.assign({a, b, c});
-      if (!one_side) region_.push_back(d);
-      for (int i = 0; i < nring; ++i) {
-        if (mask >> i & 1) region_.push_back(outer[i]);
-      }
-      if (patient_) {
-        // After the stall, the region's own ring gives way too.
-        const size_t inner = region_.size();
-        for (size_t i = 0; i < inner; ++i) {
-          for_outgoing(region_[i], [&](HalfedgeHandle g) {
-            if (std::find(region_.begin(), region_.end(), to(g)) == region_.end()) {
-              region_.push_back(to(g));
-            }
-          });
-        }
-      }
-      const Score region_before = score_around(region_);
-      build_split_star(ring, nring, mask, centre_boundary);
-      Score at_start = evaluate(start), s;
-      const Vec3 from_start = start_point(site, start, 0, at_start);
-      const Vec3 x = place(site, from_start, at_start, s);
-      if (!s.valid) continue;
-      ++report_.attempts;
-      const size_t saved_relocations = report_.relocations;
-      journal_.clear();
-      is_journaling_ = true;
-      const VertexHandle v = apply_split(e, cid, ring, nring, mask, x);
-      for (int sweep = 0; sweep < kRelaxSweeps; ++sweep) {
-        relocate(v);
-        for (VertexHandle r : region_) relocate(r);
-      }
-      relocate(v);
-      is_journaling_ = false;
-      region_.push_back(v);
-      const Score region_after = score_around(region_);
-      if (force || better(region_after, region_before)) {
-        note_changed(v);
-        for (VertexHandle r : region_) note_changed(r);
-        report_.relocations = saved_relocations;
-        ++report_.splits;
-        ++report_.split_relaxations;
-        return true;
-      }
-      report_.relocations = saved_relocations;
-      undo_split(v);
-      region_.pop_back();
-      for (VertexHandle r : region_) note_changed(r);
-    }
-    return false;
-  }
-
-  // Splits e at x with the ring halfedges in `mask` flipped outwards; returns
-  // the new vertex. The flipped edges are remembered for undo_split.
-  VertexHandle apply_split(EdgeHandle e, int32_t cid, const std::array<HalfedgeHandle, 4>& ring,
-                           int nring, unsigned mask, const Vec3& x) {
-    // The edges to flip are named by their vertices, which the split keeps.
-    std::array<std::pair<VertexHandle, VertexHandle>, 4> pairs;
-    int npairs = 0;
-    for (int i = 0; i < nring; ++i) {
-      if (mask >> i & 1) pairs[npairs++] = {from(ring[i]), to(ring[i])};
-    }
-    const HalfedgeHandle h = mesh_.halfedge_handle(e, 0);
-    const VertexHandle a = from(h);
-    split_new_end_ = a;
-    const VertexHandle v = mesh_.add_vertex(x);
-    mesh_.split(e, v);  // e now joins v and to(h); a new edge joins v and a
-    for_outgoing(v, [&](HalfedgeHandle g) { set_curve(mesh_.edge_handle(g), kNoCurve); });
-    if (cid != kNoCurve) {
-      set_curve(e, cid);
-      set_curve(mesh_.edge_handle(mesh_.find_halfedge(v, a)), cid);
-    }
-    flipped_.clear();
-    for (int i = 0; i < npairs; ++i) {
-      const HalfedgeHandle g = mesh_.find_halfedge(pairs[i].first, pairs[i].second);
-      const EdgeHandle fe = mesh_.edge_handle(g);
-      if (mesh_.is_flip_ok(fe)) {
-        mesh_.flip(fe);
-        flipped_.push_back(fe);
-      }
-    }
-    return v;
-  }
-
-  // Collapsing v into the end its new edge joins removes that edge and keeps
-  // the split edge's handle (and curve) for the restored edge.
-  void undo_split(VertexHandle v) {
-    for (auto it = journal_.rbegin(); it != journal_.rend(); ++it) {
-      mesh_.set_point(it->first, it->second);
-    }
-    for (auto it = flipped_.rbegin(); it != flipped_.rend(); ++it) mesh_.flip(*it);
-    mesh_.collapse(mesh_.find_halfedge(v, split_new_end_));
-  }
-
-  Score score_around(const std::vector<VertexHandle>& vs) {
-    faces_.clear();
-    for (VertexHandle v : vs) {
-      for_outgoing(v, [&](HalfedgeHandle h) {
-        if (!mesh_.is_boundary(h)) faces_.push_back(mesh_.face_handle(h));
-      });
-    }
-    std::sort(faces_.begin(), faces_.end());
-    faces_.erase(std::unique(faces_.begin(), faces_.end()), faces_.end());
-    Score s;
-    for (FaceHandle f : faces_) add_face_score(f, s);
-    return s;
-  }
-
-  // A quick look at a variant: its score at the start point and a few steps.
-  void place_quick(const Site& site, const Vec3& start, Score& s) const {
-    s = evaluate(start);
-    Score t = s;
-    start_point(site, start, 0, t);
-    if (better(t, s)) s = t;
-  }
-
-  void build_split_star(const std::array<HalfedgeHandle, 4>& ring, int nring, unsigned mask,
-                        bool centre_boundary) {
-    star_.clear();
-    for (int i = 0; i < nring; ++i) {
-      if (mask >> i & 1) {
-        const HalfedgeHandle o = opp(ring[i]);
-        add_star_face(next(o), centre_boundary);
-        add_star_face(next(next(o)), centre_boundary);
-      } else {
-        add_star_face(ring[i], centre_boundary);
-      }
-    }
-  }
-
-  HalfedgeHandle longest_halfedge(FaceHandle f) const {
-    HalfedgeHandle h = mesh_.halfedge_handle(f), best = h;
-    double longest = -1;
-    for (int i = 0; i < 3; ++i, h = next(h)) {
-      const double l = (point(to(h)) - point(from(h))).sqrnorm();
-      if (l > longest) {
-        longest = l;
-        best = h;
-      }
-    }
-    return best;
-  }
-
-  bool may_remove(const VertexClass& k, EdgeHandle e) const {
-    if (k.kind == VertexKind::kFree) return true;
-    return k.kind == VertexKind::kCurve && curve(e) != kNoCurve;
-  }
-
-  static bool is_cap_corner(const Vec3& p, const Vec3& q, const Vec3& r) {
-    const Vec3 a = q - p, b = r - p;
-    return (a | b) < -0.8660254037844386 * a.norm() * b.norm();
-  }
-
-  // As in isotropic_remeshing: two constrained edges merge only around a cap.
-  bool merge_ok(HalfedgeHandle lost, HalfedgeHandle kept) const {
-    if (curve_of(lost) == kNoCurve || curve_of(kept) == kNoCurve) return true;
-    if (mesh_.is_boundary(mesh_.edge_handle(lost)) || mesh_.is_boundary(mesh_.edge_handle(kept))) {
-      return false;
-    }
-    return is_cap_corner(point(to(lost)), point(from(kept)), point(from(lost)));
-  }
-
-  // OpenMesh's is_collapse_ok without its allocation (as isotropic_remeshing).
-  bool link_condition_ok(HalfedgeHandle h) {
-    const HalfedgeHandle o = opp(h);
-    const VertexHandle v0 = to(o), v1 = to(h);
-    VertexHandle vl, vr;
-    if (!mesh_.is_boundary(h)) {
-      const HalfedgeHandle h1 = next(h), h2 = next(h1);
-      vl = to(h1);
-      if (mesh_.is_boundary(opp(h1)) && mesh_.is_boundary(opp(h2))) return false;
-    }
-    if (!mesh_.is_boundary(o)) {
-      const HalfedgeHandle o1 = next(o), o2 = next(o1);
-      vr = to(o1);
-      if (mesh_.is_boundary(opp(o1)) && mesh_.is_boundary(opp(o2))) return false;
-    }
-    if (vl == vr) return false;
-    ring_.clear();
-    for_outgoing(v0, [&](HalfedgeHandle g) { ring_.push_back(to(g)); });
-    bool ok = true;
-    for_outgoing(v1, [&](HalfedgeHandle g) {
-      const VertexHandle w = to(g);
-      if (w == vl || w == vr) return;
-      if (std::find(ring_.begin(), ring_.end(), w) != ring_.end()) ok = false;
-    });
-    if (!ok) return false;
-    return !(mesh_.is_boundary(v0) && mesh_.is_boundary(v1) && !mesh_.is_boundary(h) &&
-             !mesh_.is_boundary(o));
-  }
-
-  // Collapses an edge of face f (shortest first) into one optimally placed
-  // vertex, if that beats the faces of both ends.
-  bool collapse_small(FaceHandle f) {
-    std::array<HalfedgeHandle, 3> hs;
-    HalfedgeHandle h = mesh_.halfedge_handle(f);
-    for (int i = 0; i < 3; ++i, h = next(h)) hs[i] = h;
-    auto len = [&](HalfedgeHandle g) { return (point(to(g)) - point(from(g))).sqrnorm(); };
-    std::sort(hs.begin(), hs.end(), [&](HalfedgeHandle x, HalfedgeHandle y) {
-      const double lx = len(x), ly = len(y);
-      return lx != ly ? lx < ly : x.idx() < y.idx();
-    });
-    for (HalfedgeHandle g : hs) {
-      if (try_collapse(g)) return true;
-    }
-    return false;
-  }
-
-  bool try_collapse(HalfedgeHandle h) {
-    const EdgeHandle e = mesh_.edge_handle(h);
-    VertexHandle v0 = from(h), v1 = to(h);
-    const VertexClass k0 = classify(v0), k1 = classify(v1);
-    // Remove v0 into v1 (OpenMesh's collapse(h)); prefer removing the freer end.
-    if (!may_remove(k0, e)) {
-      if (!may_remove(k1, e)) return false;
-      h = opp(h);
-      std::swap(v0, v1);
-    }
-    const VertexClass kept = classify(v1);
-    if (!link_condition_ok(h)) return false;
-    const HalfedgeHandle o = opp(h);
-    if (!mesh_.is_boundary(h) && !merge_ok(mesh_.prev_halfedge_handle(h), next(h))) return false;
-    if (!mesh_.is_boundary(o) && !merge_ok(next(o), mesh_.prev_halfedge_handle(o))) return false;
-    ++report_.attempts;
-    star_.clear();
-    old_faces_.clear();
-    const bool centre_boundary = mesh_.is_boundary(v0) || mesh_.is_boundary(v1);
-    Score before;
-    for (VertexHandle w : {v0, v1}) {
-      const VertexHandle other = w == v0 ? v1 : v0;
-      for_outgoing(w, [&](HalfedgeHandle g) {
-        if (mesh_.is_boundary(g)) return;
-        const FaceHandle fg = mesh_.face_handle(g);
-        const bool shared = to(g) == other || to(next(g)) == other;
-        if (shared && w == v1) return;  // counted once, from v0
-        old_faces_.push_back(fg);
-        add_face_score(fg, before);
-        if (!shared) add_star_face(next(g), centre_boundary);
-      });
-    }
-    Site site = site_of(v1, kept);
-    if (kept.kind == VertexKind::kFree) {
-      Vec3 n(0, 0, 0);
-      for (FaceHandle fo : old_faces_) n += face_normal(fo);
-      site.normal = unit(n);
-    }
-    const Vec3 mid = kept.kind == VertexKind::kCorner
-                         ? point(v1)
-                         : project(site, 0.5 * (point(v0) + point(v1)), point(v1));
-    Score at_mid = evaluate(mid, hi2_), at_v1 = evaluate(point(v1), hi2_);
-    const bool from_mid = better(at_mid, at_v1);
-    Score at_start = from_mid ? at_mid : at_v1, after;
-    const Vec3 start = start_point(site, from_mid ? mid : point(v1), hi2_, at_start);
-    const Vec3 x = place(site, start, at_start, after, hi2_);
-    if (!better(after, before) || !close_to_input(x, old_faces_)) return false;
-    if (!covers(x, point(v0)) || !covers(x, point(v1))) return false;
-    auto merge = [&](HalfedgeHandle lost, HalfedgeHandle keep) {
-      if (curve_of(keep) == kNoCurve) set_curve(mesh_.edge_handle(keep), curve_of(lost));
-    };
-    if (!mesh_.is_boundary(h)) merge(mesh_.prev_halfedge_handle(h), next(h));
-    if (!mesh_.is_boundary(o)) merge(next(o), mesh_.prev_halfedge_handle(o));
-    mesh_.collapse(h);
-    mesh_.set_point(v1, x);
-    note_changed(v1);
-    ++report_.collapses;
-    return true;
-  }
-
-  // Seed 000's order for one bad face: cheap flips and moves first, then the
-  // split (obtuse) or collapse (small angle); in a deep round, first move the
-  // vertices around the face to make room.
-  void repair(FaceHandle f, bool deep) {
-    std::array<VertexHandle, 3> vs;
-    std::array<EdgeHandle, 3> es;
-    HalfedgeHandle h = mesh_.halfedge_handle(f);
-    for (int i = 0; i < 3; ++i, h = next(h)) {
-      vs[i] = from(h);
-      es[i] = mesh_.edge_handle(h);
-    }
-    const bool obtuse = is_obtuse_face(f);
-    if (obtuse) {
-      if (flip_if_better(mesh_.edge_handle(longest_halfedge(f)))) return;
-    } else {
-      for (EdgeHandle e : es) {
-        if (flip_if_better(e)) return;
-      }
-    }
-    if (deep) {
-      // Neighbours of the face's vertices give way first (their stars may only
-      // get better), so the face's own vertices have room to move.
-      neighbours_.clear();
-      for (VertexHandle v : vs) {
-        for_outgoing(v, [&](HalfedgeHandle g) { neighbours_.push_back(to(g)); });
-      }
-      std::sort(neighbours_.begin(), neighbours_.end());
-      neighbours_.erase(std::unique(neighbours_.begin(), neighbours_.end()), neighbours_.end());
-      for (VertexHandle n : neighbours_) {
-        if (n != vs[0] && n != vs[1] && n != vs[2]) relocate(n, true);
-      }
-    }
-    bool moved = false;
-    for (VertexHandle v : vs) {
-      if (mesh_.status(f).deleted()) return;
-      if (relocate(v)) moved = true;
-      if (face_margin(f) >= 0) return;
-    }
-    if (moved && !deep) return;
-    const bool relax = deep || !is_stuck(f);
-    if (obtuse) {
-      if (split_obtuse(f, relax) || !patient_ || mesh_.status(f).deleted()) return;
-      // A boundary vertex with two faces on a straight stretch of boundary has
-      // one of them >= 90° wherever it moves, and a split next to it only
-      // moves the problem to the new vertex: remove it instead.
-      const VertexHandle apex = to(next(longest_halfedge(f)));
-      outgoing_.clear();
-      for_outgoing(apex, [&](HalfedgeHandle g) { outgoing_.push_back(g); });
-      for (HalfedgeHandle g : outgoing_) {
-        if (try_collapse(g)) return;
-      }
-      for (EdgeHandle e : es) {
-        if (flip_relaxed(e)) return;
-      }
-    } else if (!collapse_small(f)) {
-      // A small angle in a face that is also nearly obtuse can still go by
-      // splitting the long edge.
-      split_obtuse(f, relax);
-    }
-  }
-
-  // Whether boundary vertex v has too few faces for its angle: their corners
-  // at v sum to more than θmax - m each (two faces on a straight stretch of
-  // boundary share 180°), so one of them stays obtuse wherever v and its ring
-  // move along the boundary.
-  bool short_of_faces(VertexHandle v) const {
-    if (!mesh_.is_boundary(v)) return false;
-    double sum = 0;
-    int n = 0;
-    for_outgoing(v, [&](HalfedgeHandle g) {
-      if (mesh_.is_boundary(g)) return;
-      const Vec3 u = point(to(g)) - point(v), w = point(to(next(g))) - point(v);
-      sum += std::atan2((u % w).norm(), u | w);
-      ++n;
-    });
-    return n > 0 && sum > n * hi_;
-  }
-
-  // Gives the vertex at obtuse face f's largest angle, a boundary vertex short
-  // of faces, another edge whatever that costs its region (see force_splits):
-  // splits an interior edge opposite it in one of its other faces, with no
-  // flip of an edge at it, so the new vertex joins it. Splitting f's own
-  // longest edge (split_obtuse) does that too, unless that edge is on the
-  // boundary (f sits in a corner of the boundary): then the new vertex is a
-  // boundary vertex on a straight stretch, as short of faces as the first.
-  bool split_opposite(FaceHandle f) {
-    const HalfedgeHandle longest = longest_halfedge(f);
-    const VertexHandle apex = to(next(longest));
-    // By their ends: a split undone rebuilds the faces, and their handles.
-    opposite_.clear();
-    for_outgoing(apex, [&](HalfedgeHandle g) {
-      if (mesh_.is_boundary(g)) return;
-      const HalfedgeHandle o = next(g);
-      if (o == longest || mesh_.is_boundary(mesh_.edge_handle(o))) return;
-      opposite_.emplace_back(from(o), to(o));
-    });
-    for (const auto& [x, y] : opposite_) {
-      const HalfedgeHandle o = mesh_.find_halfedge(x, y);
-      if (o.is_valid() && !mesh_.is_boundary(o) && split_edge(o, true, apex, true)) return true;
-    }
-    return false;
   }
 
   // The last resort, once everything else stalled, for boundary vertices short
@@ -1401,8 +291,11 @@ class Repairer {
     forced_ = true;
     size_t n = 0;
     for (FaceHandle f : bad_) {
-      if (mesh_.status(f).deleted() || face_margin(f) >= 0 || !is_obtuse_face(f)) continue;
-      if (!short_of_faces(to(next(longest_halfedge(f))))) continue;
+      if (mesh_.status(f).deleted() || repairs_.face_margin(f) >= 0 || !repairs_.is_obtuse_face(f))
+        continue;
+      if (!repairs_.short_of_faces(
+              mesh_.to_vertex_handle(mesh_.next_halfedge_handle(repairs_.longest_halfedge(f)))))
+        continue;
       if (n == 0) {
         snapshot_ = mesh_;
         snapshot_report_ = report_;
@@ -1410,10 +303,10 @@ class Repairer {
         snapshot_deficit_ = deficit_;
         has_snapshot_ = true;
       }
-      if (split_opposite(f)) ++n;
+      if (repairs_.split_opposite(f)) ++n;
     }
     candidates_ = bad_;
-    candidates_.insert(candidates_.end(), changed_.begin(), changed_.end());
+    candidates_.insert(candidates_.end(), changed().begin(), changed().end());
     return n;
   }
 
@@ -1437,12 +330,6 @@ class Repairer {
     deficit_ = snapshot_deficit_;
   }
 
-  bool is_obtuse_face(FaceHandle f) const {
-    const HalfedgeHandle h = mesh_.halfedge_handle(f);
-    const Vec3 &a = point(from(h)), &b = point(to(h)), &c = point(to(next(h)));
-    return margin(a, b, c, -kInf) < 0;
-  }
-
   void collect_bad() {
     std::sort(candidates_.begin(), candidates_.end());
     candidates_.erase(std::unique(candidates_.begin(), candidates_.end()), candidates_.end());
@@ -1450,7 +337,7 @@ class Repairer {
     deficit_ = 0;
     for (FaceHandle f : candidates_) {
       if (mesh_.status(f).deleted()) continue;
-      const double m = face_margin(f);
+      const double m = repairs_.face_margin(f);
       if (m < 0) {
         bad_.push_back(f);
         deficit_ += m;
@@ -1459,31 +346,17 @@ class Repairer {
   }
 
   TriMesh& mesh_;
-  OpenMesh::EPropHandleT<int32_t> curve_;
-  const AabbTree& surface_;
-  InputOrientation& orientation_;
-  const CurveProjector& curves_;
-  const double length_, hi2_;
-  const double lo_, hi_, lo_boundary_final_;
-  double lo_boundary_;
+  ConstrainedMesh cm_;
+  Repairs repairs_;
   LocalReport& report_;
-  std::vector<StarFace> star_;
-  std::vector<FaceHandle> old_faces_, candidates_, bad_, changed_, faces_;
-  std::vector<VertexHandle> ring_, neighbours_, region_;
-  std::vector<EdgeHandle> flipped_;
-  std::vector<HalfedgeHandle> outgoing_;
-  std::vector<std::pair<VertexHandle, VertexHandle>> opposite_;
-  std::vector<StuckFace> stuck_, stuck_next_;  // sorted by key
-  std::vector<std::pair<VertexHandle, Vec3>> journal_;
-  bool is_journaling_ = false;
+  std::vector<FaceHandle> candidates_, bad_;
+  std::vector<StuckFace> stuck_, stuck_next_;   // sorted by key
   bool forced_ = false, has_snapshot_ = false;  // force_splits ran; its snapshot is kept
   TriMesh snapshot_;
   LocalReport snapshot_report_;
   std::vector<FaceHandle> snapshot_bad_;
   double snapshot_deficit_ = 0;
-  bool patient_ = false;  // after the stall: every split variant, a wider region
-  double deficit_ = 0;    // sum of the bad faces' margins, from collect_bad
-  VertexHandle split_new_end_;
+  double deficit_ = 0;  // sum of the bad faces' margins, from collect_bad
 };
 
 void validate(const LocalOptions& o) {
@@ -1609,8 +482,8 @@ TriangleMesh remesh_local(const TriangleMesh& input, const LocalOptions& options
   const double attempt_budget =
       std::max(50000.0, options.max_attempts_per_face * static_cast<double>(mesh.n_faces()));
   InputOrientation orientation(input, surface, kOrientationRadius * length);
-  Repairer repairer(mesh, curve, surface, orientation, curves, options, length, r);
-  repairer.run(options.max_rounds, [&](int round, size_t bad) {
+  Rounds rounds(mesh, curve, surface, orientation, curves, options, length, r);
+  rounds.run(options.max_rounds, [&](int round, size_t bad) {
     // Bad faces fall roughly geometrically; report rounds on a saturating scale.
     stop.checkpoint(0.5 + 0.5 * (1.0 - 1.0 / (1.0 + 0.1 * round)), "local");
     (void)bad;
