@@ -116,9 +116,9 @@ TEST(GuaranteedDeformToFit, StopsWhenAskedAndStaysValid) {
   const SphereCase s(0.15);
   TriMesh mesh = to_openmesh(s.initial);
   DeformReport r;
-  DeformOptions o;
-  o.keep_going = [] { return false; };
-  deform_to_fit(mesh, s.fit, o, &r);
+  // A budget so small that it is spent before the first vertex.
+  const StopToken spent({}, 1e-9);
+  deform_to_fit(mesh, s.fit, {.stop = &spent}, &r);
   EXPECT_TRUE(r.stopped);
   expect_closed_in_bound(from_openmesh(mesh), 30, "stopped fit");
 }
@@ -152,6 +152,19 @@ TEST(GuaranteedDecimation, NonobtuseCollapsesNeverLeaveTheBound) {
   expect_closed_in_bound(out, 0, "after nonobtuse decimation");
   EXPECT_EQ(measure_quality(out).euler_characteristic, 2);
   EXPECT_LT(surface_distance(out, s.input).hausdorff, 0.1);
+}
+
+TEST(GuaranteedDecimation, StopsOnASpentBudgetAndStaysValid) {
+  const SphereCase s(0.1);
+  TriMesh mesh = to_openmesh(s.initial);
+  const size_t before = mesh.n_faces();
+  const StopToken spent({}, 1e-9);
+  DecimationReport r;
+  decimate_nonobtuse(mesh, s.fit, {.target_faces = before / 2, .stop = &spent}, &r);
+  EXPECT_TRUE(r.stopped);
+  EXPECT_EQ(r.collapses, 0u);
+  EXPECT_EQ(mesh.n_faces(), before);
+  expect_closed_in_bound(from_openmesh(mesh), 30, "stopped decimation");
 }
 
 TEST(GuaranteedDecimation, ThirtyDegreeBoundHoldsWhateverCollapses) {

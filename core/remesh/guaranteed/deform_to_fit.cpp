@@ -119,7 +119,7 @@ void deform_to_fit(TriMesh& mesh, const SurfaceFit& fit, const DeformOptions& o,
     std::fill(next.begin(), next.end(), 0);
     ++r.passes;
     for (size_t i = 0; i < order.size(); ++i) {
-      if (o.keep_going && (i & 1023) == 0 && !o.keep_going()) {
+      if (o.stop && (i & 1023) == 0 && o.stop->expired()) {
         r.stopped = true;
         break;
       }
@@ -195,7 +195,7 @@ size_t fit_flips(TriMesh& mesh, const SurfaceFit& fit, const DeformOptions& o, i
   for (int pass = 0; pass < passes; ++pass) {
     size_t flipped = 0;
     for (auto e : mesh.edges()) {
-      if (o.keep_going && (e.idx() & 1023) == 0 && !o.keep_going()) return flips + flipped;
+      if (o.stop && (e.idx() & 1023) == 0 && o.stop->expired()) return flips + flipped;
       if (mesh.is_boundary(e) || !mesh.is_flip_ok(e)) continue;
       const auto h0 = mesh.halfedge_handle(e, 0), h1 = mesh.halfedge_handle(e, 1);
       // Faces (b, a, c) and (a, b, d), counter-clockwise.
@@ -227,7 +227,7 @@ size_t valence_flips(TriMesh& mesh, const SurfaceFit& fit, const DeformOptions& 
   std::vector<TriMesh::VertexHandle> ring;
   std::vector<Vec3> points, new_points;
   for (auto v : mesh.vertices()) {
-    if (o.keep_going && (v.idx() & 1023) == 0 && !o.keep_going()) break;
+    if (o.stop && (v.idx() & 1023) == 0 && o.stop->expired()) break;
     if (mesh.is_boundary(v) || mesh.valence(v) > 5) continue;
     const Vec3 x = mesh.point(v);
     // A vertex with a target of its own (a feature curve or corner) is
@@ -311,7 +311,7 @@ void constrained_smoothing(TriMesh& mesh, const DeformOptions& o, DeformReport* 
   Ring ring;
   ++r.passes;
   for (auto v : mesh.vertices()) {
-    if (o.keep_going && (v.idx() & 1023) == 0 && !o.keep_going()) {
+    if (o.stop && (v.idx() & 1023) == 0 && o.stop->expired()) {
       r.stopped = true;
       break;
     }

@@ -8,6 +8,7 @@
 #include "mesh/openmesh_convert.h"
 #include "remesh/guaranteed/ring_check.h"
 #include "remesh/guaranteed/surface_fit.h"
+#include "remesh/stage.h"
 
 #include <cstddef>
 #include <functional>
@@ -26,9 +27,10 @@ struct DeformOptions {
   // an input feature curve or corner instead of onto the surface's planes;
   // smoothing leaves such vertices alone.
   std::function<bool(int vertex, const Vec3& x, Vec3* target)> feature_target = {};
-  // Called between vertex batches; returning false stops early (the mesh is
-  // valid at every point: each move keeps the bound).
-  std::function<bool()> keep_going = {};
+  // Polled every 1024 vertices (edges, in the flips): once its time budget
+  // is spent, the call stops early (the mesh is valid at every point: each
+  // move keeps the bound). Not owned; nullptr = never stops.
+  const StopToken* stop = nullptr;
 };
 
 struct DeformReport {
@@ -36,7 +38,7 @@ struct DeformReport {
   size_t rejected = 0;     // QP optima the exact check refused at every step length
   size_t evaluations = 0;  // QPs solved
   int passes = 0;
-  bool stopped = false;  // keep_going returned false
+  bool stopped = false;  // the stop token's time budget ran out
   DeformReport& operator+=(const DeformReport& o);
 };
 

@@ -282,7 +282,7 @@ TriangleMesh remesh_guaranteed(const TriangleMesh& input, const GuaranteedOption
   const SurfaceFit fit(input, tree, 0.35 * r.grid.h);
   DeformOptions deform{.alpha = o.alpha, .max_passes = o.fit_passes};
   deform.bound.min_angle_deg = o.min_angle_deg;
-  deform.keep_going = [&stop] { return !stop.expired(); };
+  deform.stop = &stop;
   // Fit the fine midpoint surface first, so that decimation's quadrics see
   // the input's shape, then decimate to the target and fit again.
   deform_to_fit(mesh, fit, deform, &r.fit);
@@ -322,10 +322,8 @@ TriangleMesh remesh_guaranteed(const TriangleMesh& input, const GuaranteedOption
   r.seconds_fit = seconds_since(t);
 
   t = Clock::now();
-  DecimationOptions decimation{.target_faces = target_faces,
-                               .alpha = o.alpha,
-                               .bound = deform.bound,
-                               .keep_going = deform.keep_going};
+  DecimationOptions decimation{
+      .target_faces = target_faces, .alpha = o.alpha, .bound = deform.bound, .stop = &stop};
   // Only a clear excess is worth the collapse queue: at θmin = 30° few
   // collapses of a fitted midpoint surface keep the bound.
   if (mesh.n_faces() > 1.1 * double(target_faces)) {

@@ -159,7 +159,7 @@ class Decimator {
     }
     queued_.assign(mesh_.n_edges(), kInfinite);
     for (auto e : mesh_.edges()) {
-      if (o_.keep_going && (e.idx() & 1023) == 0 && !o_.keep_going()) {
+      if (o_.stop && (e.idx() & 1023) == 0 && o_.stop->expired()) {
         r_.stopped = true;
         r_.faces_after = faces;
         return;
@@ -194,7 +194,7 @@ class Decimator {
       for (auto out : mesh_.voh_range(kept)) push(out);
       if (++since_check == 256) {
         since_check = 0;
-        if (o_.keep_going && !o_.keep_going()) {
+        if (o_.stop && o_.stop->expired()) {
           r_.stopped = true;
           break;
         }

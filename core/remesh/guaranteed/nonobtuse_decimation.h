@@ -7,9 +7,9 @@
 #include "mesh/openmesh_convert.h"
 #include "remesh/guaranteed/ring_check.h"
 #include "remesh/guaranteed/surface_fit.h"
+#include "remesh/stage.h"
 
 #include <cstddef>
-#include <functional>
 #include <iosfwd>
 #include <vector>
 
@@ -19,7 +19,9 @@ struct DecimationOptions {
   size_t target_faces = 0;  // stop at or below this many faces
   double alpha = 0.5;       // fit (quadric) vs smoothness weight of the placement, in (0, 1]
   RingCheckOptions bound = {};
-  std::function<bool()> keep_going = {};  // checked every few hundred collapses
+  // Polled every 256 collapses (every 1024 edges while queueing): once its time budget is spent,
+  // decimation stops (every triangle still in bound). Not owned; nullptr = never stops.
+  const StopToken* stop = nullptr;
 };
 
 struct DecimationReport {
@@ -28,7 +30,7 @@ struct DecimationReport {
   size_t infeasible = 0;   // evaluations with no in-bound placement (cost infinite)
   size_t faces_before = 0, faces_after = 0;
   bool reached_target = false;
-  bool stopped = false;  // keep_going returned false
+  bool stopped = false;  // the stop token's time budget ran out
 };
 
 // Collapses edges, cheapest first, until the mesh has at most target_faces
