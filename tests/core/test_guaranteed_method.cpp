@@ -12,8 +12,11 @@
 #include "quality/mesh_quality.h"
 #include "quality/surface_distance.h"
 #include "remesh/guaranteed/deform_to_fit.h"
+#include "remesh/guaranteed/inside_outside.h"
+#include "remesh/guaranteed/midpoint_cubes.h"
 #include "remesh/guaranteed/nonobtuse_decimation.h"
 #include "remesh/guaranteed/ring_check.h"
+#include "remesh/guaranteed/surface_fit.h"
 #include "remesh/isotropic_remeshing.h"
 #include "test_paths.h"
 

@@ -13,6 +13,7 @@
 #include "mesh/openmesh_convert.h"
 #include "mesh/triangle_mesh.h"
 #include "remesh/guaranteed/ring_check.h"
+#include "remesh/guaranteed/stage_reports.h"  // ApexReport
 
 #include <cstddef>
 #include <cstdint>
@@ -32,20 +33,6 @@ struct ApexOptions {
   // face's size already leans by ~55°, and 75° refused useful ones).
   double max_normal_turn_deg = 89;
   RingCheckOptions bound = {};  // θmin, θmax, margin
-};
-
-struct ApexReport {
-  size_t misses = 0;       // faces with a miss farther than the distance
-  size_t face_splits = 0;  // 1-to-3 insertions made
-  size_t edge_splits = 0;  // 2-to-4 insertions made
-  size_t infeasible = 0;   // misses where no insertion kept the bound
-  ApexReport& operator+=(const ApexReport& o) {
-    misses += o.misses;
-    face_splits += o.face_splits;
-    edge_splits += o.edge_splits;
-    infeasible += o.infeasible;
-    return *this;
-  }
 };
 
 // One round over the misses of `mesh` against `input`, both ways: input

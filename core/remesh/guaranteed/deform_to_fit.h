@@ -7,12 +7,13 @@
 
 #include "mesh/openmesh_convert.h"
 #include "remesh/guaranteed/ring_check.h"
+#include "remesh/guaranteed/stage_reports.h"  // DeformReport
 #include "remesh/guaranteed/surface_fit.h"
 #include "remesh/stage.h"
 
 #include <cstddef>
+#include <cstdint>
 #include <functional>
-#include <iosfwd>
 #include <vector>
 
 namespace nonobtuse {
@@ -31,15 +32,6 @@ struct DeformOptions {
   // is spent, the call stops early (the mesh is valid at every point: each
   // move keeps the bound). Not owned; nullptr = never stops.
   const StopToken* stop = nullptr;
-};
-
-struct DeformReport {
-  size_t moves = 0;        // accepted vertex moves
-  size_t rejected = 0;     // QP optima the exact check refused at every step length
-  size_t evaluations = 0;  // QPs solved
-  int passes = 0;
-  bool stopped = false;  // the stop token's time budget ran out
-  DeformReport& operator+=(const DeformReport& o);
 };
 
 // Greedy constrained fit: each pass visits the vertices whose neighbourhood
@@ -82,7 +74,5 @@ size_t valence_flips(TriMesh& mesh, const SurfaceFit& fit, const DeformOptions& 
 // feasible region (normal motion penalised by smooth_normal_stiffness).
 void constrained_smoothing(TriMesh& mesh, const DeformOptions& options,
                            DeformReport* report = nullptr);
-
-std::ostream& operator<<(std::ostream& os, const DeformReport& r);
 
 }  // namespace nonobtuse

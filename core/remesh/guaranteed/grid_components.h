@@ -14,6 +14,7 @@
 #pragma once
 
 #include "geometry/aabb_tree.h"
+#include "remesh/guaranteed/stage_reports.h"  // GridComponentReport
 #include "remesh/guaranteed/voxel_grid.h"
 
 #include <cstddef>
@@ -22,15 +23,6 @@ namespace nonobtuse {
 
 struct GridComponentOptions {
   int max_chain = 3;  // samples flipped per join or opening at most, >= 1; default 3
-};
-
-struct GridComponentReport {
-  size_t pieces = 0;      // inside components (6-connected)
-  size_t voids = 0;       // outside components cut off from the exterior (18-connected)
-  size_t joined = 0;      // pieces joined to another
-  size_t opened = 0;      // voids opened to the exterior
-  size_t unresolved = 0;  // extra components with no chain short enough
-  size_t flipped_samples = 0;
 };
 
 // Joins or opens, smallest first, the components of `grid` beyond the

@@ -4,13 +4,11 @@
 #pragma once
 
 #include "mesh/triangle_mesh.h"
+#include "remesh/guaranteed/stage_reports.h"  // InsideOutsideReport
 #include "remesh/guaranteed/voxel_grid.h"
 
-#include <array>
 #include <cstddef>
 #include <cstdint>
-#include <iosfwd>
-#include <string>
 #include <vector>
 
 namespace nonobtuse {
@@ -34,22 +32,6 @@ struct InsideOutsideOptions {
   // the grid by ~1e-7 of its extent at most; default off.
   bool float_exact = false;
   size_t max_samples = 100'000'000;  // hard limit; beyond it h grows (with a warning); default 1e8
-};
-
-struct InsideOutsideReport {
-  std::array<int, 3> dims{0, 0, 0};  // samples per axis
-  double h = 0;                      // cube edge, mesh units
-  size_t samples = 0, inside_samples = 0;
-  size_t evaluated_samples = 0;   // winding numbers evaluated through the BVH
-  size_t propagated_samples = 0;  // derived from a neighbour across the faces between them
-  // Classified a whole surface-free block at a time; layers shared by two
-  // blocks count twice (capped at `samples`).
-  size_t filled_samples = 0;
-  size_t reoriented_faces = 0;    // by repair_orientation
-  size_t open_edges = 0;          // input edges with one face, or whose faces do not cancel
-  size_t non_manifold_edges = 0;  // input edges with more than two faces
-  double seconds = 0;
-  std::vector<std::string> warnings;
 };
 
 // Samples a grid of cube size h over the input's bounding box (of the
@@ -166,7 +148,5 @@ class WindingNumber {
 
 // Reference: the sum of all faces' exact solid angles / 4 pi. O(F).
 double winding_number_brute_force(const TriangleMesh& mesh, const Vec3& q);
-
-std::ostream& operator<<(std::ostream& os, const InsideOutsideReport& r);
 
 }  // namespace nonobtuse

@@ -4,13 +4,12 @@
 #pragma once
 
 #include "mesh/triangle_mesh.h"
+#include "remesh/guaranteed/stage_reports.h"  // MidpointCubesReport
 #include "remesh/guaranteed/voxel_grid.h"
 
 #include <array>
 #include <cstddef>
 #include <cstdint>
-#include <iosfwd>
-#include <string>
 #include <vector>
 
 namespace nonobtuse {
@@ -88,17 +87,6 @@ struct MidpointCubesOptions {
   size_t max_faces = 0;
 };
 
-struct MidpointCubesReport {
-  size_t cubes = 0;            // cubes visited (the grid's, plus the outside layer)
-  size_t surface_cubes = 0;    // cubes the surface passes through
-  size_t centre_vertices = 0;  // vertices placed at cube centres
-  size_t vertices = 0, faces = 0;
-  bool truncated = false;  // options.max_faces was reached: the mesh is empty
-  double min_angle_deg = 0,
-         max_angle_deg = 0;  // table angles of the cases used (exact up to rounding)
-  std::vector<std::string> warnings;
-};
-
 // Extracts the midpoint surface between the inside and the outside samples of
 // `grid`: vertices at the midpoints of sign-changing grid edges (shared by
 // the up to four cubes around the edge, so the mesh is welded) and at the
@@ -111,7 +99,5 @@ struct MidpointCubesReport {
 TriangleMesh extract_midpoint_surface(const VoxelGrid& grid,
                                       const MidpointCubesOptions& options = {},
                                       MidpointCubesReport* report = nullptr);
-
-std::ostream& operator<<(std::ostream& os, const MidpointCubesReport& r);
 
 }  // namespace nonobtuse

@@ -6,11 +6,12 @@
 
 #include "mesh/openmesh_convert.h"
 #include "remesh/guaranteed/ring_check.h"
+#include "remesh/guaranteed/stage_reports.h"  // DecimationReport
 #include "remesh/guaranteed/surface_fit.h"
 #include "remesh/stage.h"
 
 #include <cstddef>
-#include <iosfwd>
+#include <cstdint>
 #include <vector>
 
 namespace nonobtuse {
@@ -22,15 +23,6 @@ struct DecimationOptions {
   // Polled every 256 collapses (every 1024 edges while queueing): once its time budget is spent,
   // decimation stops (every triangle still in bound). Not owned; nullptr = never stops.
   const StopToken* stop = nullptr;
-};
-
-struct DecimationReport {
-  size_t collapses = 0;
-  size_t evaluations = 0;  // candidate collapses placed by the QP
-  size_t infeasible = 0;   // evaluations with no in-bound placement (cost infinite)
-  size_t faces_before = 0, faces_after = 0;
-  bool reached_target = false;
-  bool stopped = false;  // the stop token's time budget ran out
 };
 
 // Collapses edges, cheapest first, until the mesh has at most target_faces
@@ -57,7 +49,5 @@ void decimate_nonobtuse(TriMesh& mesh, const SurfaceFit& fit, const DecimationOp
 std::vector<uint32_t> collapse_cones(TriMesh& mesh, const SurfaceFit& fit,
                                      const DecimationOptions& options, double min_distance,
                                      DecimationReport* report = nullptr);
-
-std::ostream& operator<<(std::ostream& os, const DecimationReport& r);
 
 }  // namespace nonobtuse

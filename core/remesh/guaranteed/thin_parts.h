@@ -7,6 +7,7 @@
 #pragma once
 
 #include "mesh/triangle_mesh.h"
+#include "remesh/guaranteed/stage_reports.h"  // ThinPartReport
 #include "remesh/guaranteed/voxel_grid.h"
 
 #include <cstddef>
@@ -22,14 +23,6 @@ struct ThinPartOptions {
   // Growth passes (each grows a part by at least one layer of samples
   // where points are still missed); default 4.
   int max_passes = 4;
-};
-
-struct ThinPartReport {
-  size_t input_points = 0;     // points of the input measured (vertices, plus points
-                               // across triangles larger than a cell)
-  size_t missed_points = 0;    // farther than the distance (all unsettled when none
-                               // of their cell's corners touches a part to grow)
-  size_t flipped_samples = 0;  // samples whose side changed
 };
 
 // Measures the input's points against `surface` (extracted from `grid`) and
