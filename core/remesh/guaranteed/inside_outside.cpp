@@ -185,55 +185,74 @@ WindingNumber::WindingNumber(const TriangleMesh& mesh, double far_field_ratio)
     faces[f].c = mesh.positions[t[2]];
     centroid[f] = (faces[f].a + faces[f].b + faces[f].c) / 3.0;
   }
-  {
-    const std::vector<EdgeUse> uses = edge_uses(mesh);
-    for (size_t i = 0; i < uses.size();) {
-      size_t j = i;
-      int balance = 0;
-      while (j < uses.size() && uses[j].key == uses[i].key) balance += uses[j++].forward ? 1 : -1;
-      if (balance != 0) {
-        const Vec3 a = mesh.positions[uses[i].key >> 32],
-                   b = mesh.positions[uses[i].key & 0xffffffffu];
-        open_.push_back({a, b, std::abs(balance) * (b - a).norm()});
-      }
-      i = j;
-    }
+  collect_open_edges(mesh);
+  cluster_open_edges();
+  const std::vector<uint32_t> order = build_hierarchy(centroid);
+  faces_.resize(nf);
+  for (size_t i = 0; i < nf; ++i) {
+    Face& f = faces_[i] = faces[order[i]];
+    f.centroid = (f.a + f.b + f.c) / 3.0;
+    f.area_normal = 0.5 * OpenMesh::cross(f.b - f.a, f.c - f.a);
+    f.radius2 = std::max(
+        {(f.a - f.centroid).sqrnorm(), (f.b - f.centroid).sqrnorm(), (f.c - f.centroid).sqrnorm()});
   }
-  // Open edges in spatial clusters of <= 16 (median splits), so the bound
-  // of smooth_change_bound() costs a few terms far from the holes.
-  {
-    std::vector<std::pair<uint32_t, uint32_t>> ranges{{0u, uint32_t(open_.size())}};
-    while (!ranges.empty()) {
-      const auto [first, count] = ranges.back();
-      ranges.pop_back();
-      if (count == 0) continue;
-      Vec3 lo(std::numeric_limits<double>::infinity()),
-          hi(-std::numeric_limits<double>::infinity());
-      for (uint32_t i = first; i < first + count; ++i) {
-        lo = vmin(lo, vmin(open_[i].a, open_[i].b));
-        hi = vmax(hi, vmax(open_[i].a, open_[i].b));
-      }
-      if (count > 16) {
-        const Vec3 ext = hi - lo;
-        const int axis = ext[0] >= ext[1] && ext[0] >= ext[2] ? 0 : (ext[1] >= ext[2] ? 1 : 2);
-        const uint32_t half = count / 2;
-        std::nth_element(open_.begin() + first, open_.begin() + first + half,
-                         open_.begin() + first + count, [&](const OpenEdge& x, const OpenEdge& y) {
-                           return x.a[axis] + x.b[axis] < y.a[axis] + y.b[axis];
-                         });
-        ranges.push_back({first, half});
-        ranges.push_back({first + half, count - half});
-        continue;
-      }
-      OpenCluster c;
-      c.centre = 0.5 * (lo + hi);
-      c.radius = 0.5 * (hi - lo).norm();
-      c.first = first;
-      c.count = count;
-      for (uint32_t i = first; i < first + count; ++i) c.weight += open_[i].weight;
-      open_clusters_.push_back(c);
+  summarise_nodes();
+}
+
+void WindingNumber::collect_open_edges(const TriangleMesh& mesh) {
+  const std::vector<EdgeUse> uses = edge_uses(mesh);
+  for (size_t i = 0; i < uses.size();) {
+    size_t j = i;
+    int balance = 0;
+    while (j < uses.size() && uses[j].key == uses[i].key) balance += uses[j++].forward ? 1 : -1;
+    if (balance != 0) {
+      const Vec3 a = mesh.positions[uses[i].key >> 32],
+                 b = mesh.positions[uses[i].key & 0xffffffffu];
+      open_.push_back({a, b, std::abs(balance) * (b - a).norm()});
     }
+    i = j;
   }
+}
+
+// Spatial clusters of <= 16 (median splits), so that the bound of
+// smooth_change_bound() costs a few terms far from the holes.
+void WindingNumber::cluster_open_edges() {
+  std::vector<std::pair<uint32_t, uint32_t>> ranges{{0u, uint32_t(open_.size())}};
+  while (!ranges.empty()) {
+    const auto [first, count] = ranges.back();
+    ranges.pop_back();
+    if (count == 0) continue;
+    Vec3 lo(std::numeric_limits<double>::infinity()), hi(-std::numeric_limits<double>::infinity());
+    for (uint32_t i = first; i < first + count; ++i) {
+      lo = vmin(lo, vmin(open_[i].a, open_[i].b));
+      hi = vmax(hi, vmax(open_[i].a, open_[i].b));
+    }
+    if (count > 16) {
+      const Vec3 ext = hi - lo;
+      const int axis = ext[0] >= ext[1] && ext[0] >= ext[2] ? 0 : (ext[1] >= ext[2] ? 1 : 2);
+      const uint32_t half = count / 2;
+      std::nth_element(open_.begin() + first, open_.begin() + first + half,
+                       open_.begin() + first + count, [&](const OpenEdge& x, const OpenEdge& y) {
+                         return x.a[axis] + x.b[axis] < y.a[axis] + y.b[axis];
+                       });
+      ranges.push_back({first, half});
+      ranges.push_back({first + half, count - half});
+      continue;
+    }
+    OpenCluster c;
+    c.centre = 0.5 * (lo + hi);
+    c.radius = 0.5 * (hi - lo).norm();
+    c.first = first;
+    c.count = count;
+    for (uint32_t i = first; i < first + count; ++i) c.weight += open_[i].weight;
+    open_clusters_.push_back(c);
+  }
+}
+
+// Median splits of the faces' centroids along the box's longest axis, down
+// to leaves of kLeafSize.
+std::vector<uint32_t> WindingNumber::build_hierarchy(const std::vector<Vec3>& centroid) {
+  const size_t nf = centroid.size();
   std::vector<uint32_t> order(nf);
   std::iota(order.begin(), order.end(), 0u);
   nodes_.reserve(2 * nf / kLeafSize + 2);
@@ -272,16 +291,12 @@ WindingNumber::WindingNumber(const TriangleMesh& mesh, double far_field_ratio)
     tasks.push_back({left, task.first, mid - task.first});
     tasks.push_back({left + 1, mid, task.first + task.count - mid});
   }
-  faces_.resize(nf);
-  for (size_t i = 0; i < nf; ++i) {
-    Face& f = faces_[i] = faces[order[i]];
-    f.centroid = (f.a + f.b + f.c) / 3.0;
-    f.area_normal = 0.5 * OpenMesh::cross(f.b - f.a, f.c - f.a);
-    f.radius2 = std::max(
-        {(f.a - f.centroid).sqrnorm(), (f.b - f.centroid).sqrnorm(), (f.c - f.centroid).sqrnorm()});
-  }
+  return order;
+}
 
-  // Moments bottom-up: children always come after their parent.
+// Boxes, centres, dipoles, first moments and radii, bottom-up: children
+// always come after their parent.
+void WindingNumber::summarise_nodes() {
   for (size_t n = nodes_.size(); n-- > 0;) {
     Node& node = nodes_[n];
     node.lo = Vec3(std::numeric_limits<double>::infinity());
@@ -508,31 +523,23 @@ double winding_number_brute_force(const TriangleMesh& mesh, const Vec3& q) {
   return omega / kFourPi;
 }
 
-VoxelGrid classify_inside_outside(const TriangleMesh& input, const InsideOutsideOptions& options,
-                                  InsideOutsideReport* report) {
-  assert(options.cell_size > 0 && options.padding >= 1);
-  assert(options.threshold > 0 && options.threshold < 1);
-  const auto start = std::chrono::steady_clock::now();
-  InsideOutsideReport local;
-  InsideOutsideReport& rep = report ? *report : local;
-  rep = {};
-  if (input.empty()) return {};
+namespace {
 
-  // Only the faces' corners define the box: scans often carry unused vertices.
-  Vec3 lo(std::numeric_limits<double>::infinity()), hi(-std::numeric_limits<double>::infinity());
+// The box of the vertices faces use: scans often carry unused vertices.
+void face_box(const TriangleMesh& input, Vec3& lo, Vec3& hi) {
+  lo = Vec3(std::numeric_limits<double>::infinity());
+  hi = Vec3(-std::numeric_limits<double>::infinity());
   for (const Triangle& t : input.triangles)
     for (uint32_t v : t) {
       lo = vmin(lo, input.positions[v]);
       hi = vmax(hi, input.positions[v]);
     }
-  const double diagonal = (hi - lo).norm();
-  if (!std::isfinite(diagonal)) {  // finite corners whose difference overflows
-    rep.warnings.push_back("the input's extent overflows a double: no grid");
-    return {};
-  }
-  double h = options.absolute_cell_size ? options.cell_size : options.cell_size * diagonal;
-  if (!(h > 0)) h = diagonal > 0 ? diagonal : 1;
-  std::array<int, 3> dims;
+}
+
+// The cell size, from `h` up, at which the box [lo, hi] plus the padding fits
+// the sample limit (raised with a warning); `dims` receives its samples per axis.
+double limit_samples(const Vec3& lo, const Vec3& hi, const InsideOutsideOptions& options, double h,
+                     std::array<int, 3>& dims, InsideOutsideReport& rep) {
   // In double: an extent of 1e30 cells must not overflow an int on its way
   // to being refused (dims are set only once the product fits the limit).
   auto size_for = [&](double cell) {
@@ -555,34 +562,75 @@ VoxelGrid classify_inside_outside(const TriangleMesh& input, const InsideOutside
     rep.warnings.push_back("grid limited to " + std::to_string(options.max_samples) +
                            " samples: cell size raised to " + std::to_string(h));
   }
+  return h;
+}
+
+// The grid of `dims` samples at cell size h centred on the box [lo, hi].
+VoxelGrid centred_grid(const Vec3& lo, const Vec3& hi, double h, const std::array<int, 3>& dims,
+                       bool float_exact) {
   const Vec3 centre = 0.5 * (lo + hi);
   // The small odd shift keeps samples off planes through the box's centre or
   // at whole cells from it (flat CAD faces, a flat sheet), where the winding
   // number is exactly 1/2 and its side would be decided by the sign of a zero.
   const Vec3 shift = h * Vec3(0.0123581, 0.0213455, 0.0171237);
   Vec3 origin = centre - 0.5 * h * Vec3(dims[0] - 1, dims[1] - 1, dims[2] - 1) + shift;
-  if (options.float_exact) snap_to_float_lattice(origin, h, dims);
-  VoxelGrid grid(origin, h, dims);
-  rep.dims = dims;
-  rep.h = h;
-  rep.samples = grid.inside.size();
+  if (float_exact) snap_to_float_lattice(origin, h, dims);
+  return VoxelGrid(origin, h, dims);
+}
 
-  TriangleMesh mesh = input;
-  {
-    const std::vector<EdgeUse> uses = edge_uses(mesh);
-    for (size_t i = 0; i < uses.size();) {
-      size_t j = i;
-      int balance = 0;
-      while (j < uses.size() && uses[j].key == uses[i].key) balance += uses[j++].forward ? 1 : -1;
-      rep.open_edges += balance != 0;
-      rep.non_manifold_edges += j - i > 2;
-      i = j;
+// The input's open edges (one face, or faces that do not cancel) and
+// non-manifold edges (more than two faces), for the report.
+void count_edges(const TriangleMesh& mesh, InsideOutsideReport& rep) {
+  const std::vector<EdgeUse> uses = edge_uses(mesh);
+  for (size_t i = 0; i < uses.size();) {
+    size_t j = i;
+    int balance = 0;
+    while (j < uses.size() && uses[j].key == uses[i].key) balance += uses[j++].forward ? 1 : -1;
+    rep.open_edges += balance != 0;
+    rep.non_manifold_edges += j - i > 2;
+    i = j;
+  }
+}
+
+struct Block {  // sample index box [lo, hi], inclusive
+  std::array<int, 3> lo, hi;
+};
+
+// Splits every axis of `b` longer than one cell in half; the halves share
+// their middle layer so each block still has its samples on its corners.
+void split_block(const Block& b, const std::array<int, 3>& ext, std::vector<Block>& blocks) {
+  std::array<std::array<int, 2>, 3> lo_options, hi_options;
+  std::array<int, 3> parts;
+  for (int a = 0; a < 3; ++a) {
+    if (ext[a] <= 1) {
+      parts[a] = 1;
+      lo_options[a] = {b.lo[a], b.lo[a]};
+      hi_options[a] = {b.hi[a], b.hi[a]};
+    } else {
+      const int m = b.lo[a] + ext[a] / 2;
+      parts[a] = 2;
+      lo_options[a] = {b.lo[a], m};
+      hi_options[a] = {m, b.hi[a]};
     }
   }
-  if (options.repair_orientation) rep.reoriented_faces = repair_orientation(mesh);
-  const WindingNumber winding(mesh, options.far_field_ratio);
+  for (int z = 0; z < parts[2]; ++z)
+    for (int y = 0; y < parts[1]; ++y)
+      for (int x = 0; x < parts[0]; ++x)
+        blocks.push_back({{lo_options[0][x], lo_options[1][y], lo_options[2][z]},
+                          {hi_options[0][x], hi_options[1][y], hi_options[2][z]}});
+}
 
-  // Octree over sample index boxes [lo, hi] (inclusive).
+// Classifies every sample of `grid` by an octree over sample index boxes:
+// a block no face's box touches is filled from its 8 corners and centre when
+// they agree clearly (w is harmonic there and, for closed input, constant);
+// the samples of the cubes next to the surface are derived from known
+// neighbours where that is decidable, and evaluated where it is not. The
+// state stays in locals captured by the two lambdas: the hot loops keep it
+// in registers.
+void classify_samples(VoxelGrid& grid, const WindingNumber& winding, double threshold,
+                      double tolerance, InsideOutsideReport& rep) {
+  const double h = grid.h, t = threshold;
+  const std::array<int, 3>& dims = grid.dims;
   std::vector<float> w(grid.inside.size(), std::numeric_limits<float>::quiet_NaN());
   // Bound on |w - true w| of each known sample, beyond the far-field error
   // that every evaluation shares; infinite = not a propagation source.
@@ -591,8 +639,10 @@ VoxelGrid classify_inside_outside(const TriangleMesh& input, const InsideOutside
   // Propagation costs O(open edges) per step for the bound: beyond this many
   // open edges evaluating directly is cheaper.
   const bool propagate = winding.open_edges() <= kMaxOpenEdgesToPropagate;
-  const double tolerance = 1e-9 * diagonal;
-  const double t = options.threshold;
+  // w at (i, j, k) from a known neighbour: its w plus the exact jump across
+  // the faces between them, with the smooth part's change bounded (zero for
+  // closed input). False where that is undecidable or the bound could cross
+  // the threshold.
   auto derive = [&](int i, int j, int k) {
     const size_t index = grid.index(i, j, k);
     for (int axis = 0; axis < 3; ++axis) {
@@ -618,6 +668,7 @@ VoxelGrid classify_inside_outside(const TriangleMesh& input, const InsideOutside
     }
     return false;
   };
+  // w at (i, j, k): known, derived, or evaluated.
   auto value = [&](int i, int j, int k) {
     float& v = w[grid.index(i, j, k)];
     if (std::isnan(v) && !(propagate && derive(i, j, k))) {
@@ -626,9 +677,6 @@ VoxelGrid classify_inside_outside(const TriangleMesh& input, const InsideOutside
       ++rep.evaluated_samples;
     }
     return double(v);
-  };
-  struct Block {
-    std::array<int, 3> lo, hi;
   };
   std::vector<Block> blocks{{{0, 0, 0}, {dims[0] - 1, dims[1] - 1, dims[2] - 1}}};
   Vec3 batch_point[8];
@@ -666,34 +714,11 @@ VoxelGrid classify_inside_outside(const TriangleMesh& input, const InsideOutside
           continue;
         }
       }
-      // Split every axis longer than one cell in half; the halves share their
-      // middle layer so each block still has its samples on its corners.
-      std::array<std::array<int, 2>, 3> lo_options, hi_options;
-      std::array<int, 3> parts;
-      for (int a = 0; a < 3; ++a) {
-        if (ext[a] <= 1) {
-          parts[a] = 1;
-          lo_options[a] = {b.lo[a], b.lo[a]};
-          hi_options[a] = {b.hi[a], b.hi[a]};
-        } else {
-          const int m = b.lo[a] + ext[a] / 2;
-          parts[a] = 2;
-          lo_options[a] = {b.lo[a], m};
-          hi_options[a] = {m, b.hi[a]};
-        }
-      }
-      for (int z = 0; z < parts[2]; ++z)
-        for (int y = 0; y < parts[1]; ++y)
-          for (int x = 0; x < parts[0]; ++x)
-            blocks.push_back({{lo_options[0][x], lo_options[1][y], lo_options[2][z]},
-                              {hi_options[0][x], hi_options[1][y], hi_options[2][z]}});
+      split_block(b, ext, blocks);
       continue;
     }
-    // A cube next to the surface. Each new sample is first derived from a
-    // known neighbour: w there plus the exact jump across the faces between
-    // them, with the smooth part's change bounded (zero for closed input).
-    // Only where that is undecidable, or the bound could cross the
-    // threshold, is the winding number evaluated (the rest in one traversal).
+    // A cube next to the surface: each new sample derived where it can be,
+    // the rest evaluated in one traversal.
     size_t n = 0;
     for (int k = b.lo[2]; k <= b.hi[2]; ++k)
       for (int j = b.lo[1]; j <= b.hi[1]; ++j)
@@ -715,6 +740,42 @@ VoxelGrid classify_inside_outside(const TriangleMesh& input, const InsideOutside
         for (int i = b.lo[0]; i <= b.hi[0]; ++i)
           grid.inside[grid.index(i, j, k)] = w[grid.index(i, j, k)] >= t ? 1 : 0;
   }
+}
+
+}  // namespace
+
+VoxelGrid classify_inside_outside(const TriangleMesh& input, const InsideOutsideOptions& options,
+                                  InsideOutsideReport* report) {
+  assert(options.cell_size > 0 && options.padding >= 1);
+  assert(options.threshold > 0 && options.threshold < 1);
+  const auto start = std::chrono::steady_clock::now();
+  InsideOutsideReport local;
+  InsideOutsideReport& rep = report ? *report : local;
+  rep = {};
+  if (input.empty()) return {};
+
+  Vec3 lo, hi;
+  face_box(input, lo, hi);
+  const double diagonal = (hi - lo).norm();
+  if (!std::isfinite(diagonal)) {  // finite corners whose difference overflows
+    rep.warnings.push_back("the input's extent overflows a double: no grid");
+    return {};
+  }
+  double h = options.absolute_cell_size ? options.cell_size : options.cell_size * diagonal;
+  if (!(h > 0)) h = diagonal > 0 ? diagonal : 1;
+  std::array<int, 3> dims;
+  h = limit_samples(lo, hi, options, h, dims, rep);
+  VoxelGrid grid = centred_grid(lo, hi, h, dims, options.float_exact);
+  rep.dims = dims;
+  rep.h = grid.h;
+  rep.samples = grid.inside.size();
+
+  TriangleMesh mesh = input;
+  count_edges(mesh, rep);
+  if (options.repair_orientation) rep.reoriented_faces = repair_orientation(mesh);
+  const WindingNumber winding(mesh, options.far_field_ratio);
+  classify_samples(grid, winding, options.threshold, 1e-9 * diagonal, rep);
+
   rep.filled_samples = std::min(rep.filled_samples, rep.samples);
   rep.inside_samples = grid.count_inside();
   if (rep.inside_samples == 0)

@@ -139,6 +139,14 @@ class WindingNumber {
     double radius = 0, weight = 0;
     uint32_t first = 0, count = 0;
   };
+  // Construction, in order: the open edges (faces that do not cancel) and
+  // their clusters, the BVH over the faces (returns the face order it
+  // sorted them into, which faces_ then follows), and each node's far field.
+  void collect_open_edges(const TriangleMesh& mesh);
+  void cluster_open_edges();
+  std::vector<uint32_t> build_hierarchy(const std::vector<Vec3>& centroid);
+  void summarise_nodes();
+
   std::vector<Node> nodes_;
   std::vector<Face> faces_;
   std::vector<OpenEdge> open_;
