@@ -2,7 +2,10 @@
 
 #include "io/draco_codec.h"
 #include "io/gltf_read.h"
-#include "io/simple_formats.h"
+#include "io/obj_format.h"
+#include "io/off_format.h"
+#include "io/ply_format.h"
+#include "io/stl_format.h"
 #include "mesh/input_error.h"
 #include "mesh/weld.h"
 

@@ -1,0 +1,356 @@
+// PLY after Paul Bourke's description of Greg Turk's format.
+#include "io/ply_format.h"
+
+#include "io/format_support.h"
+
+#include <algorithm>
+#include <bit>
+#include <cassert>
+#include <cstring>
+#include <utility>
+#include <vector>
+
+namespace nonobtuse {
+
+using namespace io_format;
+
+namespace {
+
+// clang-format off
+enum class PlyType : uint8_t { kInt8, kUint8, kInt16, kUint16, kInt32, kUint32, kFloat32, kFloat64 };
+// clang-format on
+
+bool parse_ply_type(std::string_view s, PlyType& type) {
+  static constexpr std::pair<std::string_view, PlyType> kNames[] = {
+      {"char", PlyType::kInt8},      {"int8", PlyType::kInt8},       {"uchar", PlyType::kUint8},
+      {"uint8", PlyType::kUint8},    {"short", PlyType::kInt16},     {"int16", PlyType::kInt16},
+      {"ushort", PlyType::kUint16},  {"uint16", PlyType::kUint16},   {"int", PlyType::kInt32},
+      {"int32", PlyType::kInt32},    {"uint", PlyType::kUint32},     {"uint32", PlyType::kUint32},
+      {"float", PlyType::kFloat32},  {"float32", PlyType::kFloat32}, {"double", PlyType::kFloat64},
+      {"float64", PlyType::kFloat64}};
+  for (const auto& [n, t] : kNames) {
+    if (n == s) return type = t, true;
+  }
+  return false;
+}
+
+size_t ply_size(PlyType t) {
+  constexpr size_t kSizes[] = {1, 1, 2, 2, 4, 4, 4, 8};
+  return kSizes[static_cast<int>(t)];
+}
+
+bool is_integer(PlyType t) {
+  return t < PlyType::kFloat32;
+}
+
+struct PlyProperty {
+  std::string_view name;
+  PlyType type = PlyType::kFloat32;  // of the value, or of the list entries
+  bool is_list = false;
+  PlyType count_type = PlyType::kUint8;
+  int axis = -1;  // 0, 1, 2 for vertex x, y, z
+  bool is_face_indices = false;
+};
+
+struct PlyElement {
+  std::string_view name;
+  uint64_t count = 0;
+  std::vector<PlyProperty> properties;
+};
+
+enum class PlyFormat { kAscii, kLittleEndian, kBigEndian };
+
+struct PlyHeader {
+  PlyFormat format = PlyFormat::kAscii;
+  std::vector<PlyElement> elements;
+  size_t body_offset = 0;
+  size_t body_line = 0;  // line of the first body byte, for ascii messages
+  uint64_t vertex_count = 0;
+};
+
+PlyHeader parse_ply_header(std::string_view bytes, const std::string& name) {
+  PlyHeader h;
+  Lines lines(bytes);
+  std::vector<std::string_view> t;
+  std::string_view line;
+  if (lines.next(line)) split(line, t, false);
+  if (t.size() != 1 || t[0] != "ply") {
+    fail(Code::kBadMagic, name, "not a PLY file (the first line must be 'ply')");
+  }
+  bool has_format = false, has_end = false;
+  while (!has_end && lines.next(line)) {
+    split(line, t, false);
+    const std::string where = at_line(name, lines.number());
+    if (t.empty() || t[0] == "comment" || t[0] == "obj_info") continue;
+    if (t[0] == "format" && t.size() >= 2) {
+      has_format = true;
+      if (t[1] == "ascii") {
+        h.format = PlyFormat::kAscii;
+      } else if (t[1] == "binary_little_endian") {
+        h.format = PlyFormat::kLittleEndian;
+      } else if (t[1] == "binary_big_endian") {
+        h.format = PlyFormat::kBigEndian;
+      } else {
+        fail(Code::kUnsupported, where, "unknown PLY format " + quoted(t[1]));
+      }
+    } else if (t[0] == "element" && t.size() == 3) {
+      const uint64_t count = parse_count(
+          t[2], [&] { return where; }, "element count");
+      h.elements.push_back({t[1], count, {}});
+    } else if (t[0] == "property" && !h.elements.empty() &&
+               (t.size() == 3 || (t.size() == 5 && t[1] == "list"))) {
+      PlyProperty p;
+      p.is_list = t.size() == 5;
+      p.name = t.back();
+      if (!parse_ply_type(t[t.size() - 2], p.type) ||
+          (p.is_list && !parse_ply_type(t[2], p.count_type))) {
+        fail(Code::kMalformed, where, "unknown property type in " + quoted(line));
+      }
+      if (p.is_list && !is_integer(p.count_type)) {
+        fail(Code::kUnsupported, where, "list count type must be an integer type");
+      }
+      h.elements.back().properties.push_back(p);
+    } else if (t[0] == "end_header" && t.size() == 1) {
+      has_end = true;
+    } else {
+      fail(Code::kMalformed, where, "bad header line " + quoted(line));
+    }
+  }
+  if (!has_end) fail(Code::kTruncated, name, "PLY header has no end_header line");
+  if (!has_format) fail(Code::kMalformed, name, "PLY header has no format line");
+  h.body_offset = lines.offset();
+  h.body_line = lines.number() + 1;
+  return h;
+}
+
+// Finds x, y, z and the face index list, and checks every declared count against the bytes left
+// before anything is reserved.
+void lay_out_ply(PlyHeader& h, std::string_view bytes, const std::string& name) {
+  bool has_vertex = false, has_face = false;
+  for (PlyElement& e : h.elements) {
+    if (e.name == "vertex") {
+      if (has_vertex) fail(Code::kMalformed, name, "PLY header declares two vertex elements");
+      has_vertex = true;
+      h.vertex_count = e.count;
+      for (int axis = 0; axis < 3; ++axis) {
+        const char* axis_name = axis == 0 ? "x" : axis == 1 ? "y" : "z";
+        auto it = std::find_if(e.properties.begin(), e.properties.end(),
+                               [&](const PlyProperty& p) { return p.name == axis_name; });
+        if (it == e.properties.end() || it->is_list) {
+          fail(Code::kMalformed, name,
+               std::string("vertex element has no scalar property ") + axis_name);
+        }
+        it->axis = axis;
+      }
+    } else if (e.name == "face") {
+      if (has_face) fail(Code::kMalformed, name, "PLY header declares two face elements");
+      has_face = true;
+      auto it = std::find_if(e.properties.begin(), e.properties.end(), [](const PlyProperty& p) {
+        return p.is_list && (p.name == "vertex_indices" || p.name == "vertex_index");
+      });
+      if (it == e.properties.end()) {
+        fail(Code::kMalformed, name, "face element has no vertex_indices list");
+      }
+      if (!is_integer(it->type)) {
+        fail(Code::kUnsupported, name, "face indices must have an integer type");
+      }
+      it->is_face_indices = true;
+    }
+  }
+  if (h.vertex_count > kMaxVertices) {
+    fail(Code::kTooLarge, name, std::to_string(h.vertex_count) + " vertices declared");
+  }
+  // An ascii value takes at least a digit and a separator (the last one may lack the separator).
+  const bool ascii = h.format == PlyFormat::kAscii;
+  uint64_t remaining = bytes.size() - h.body_offset + (ascii ? 1 : 0);
+  for (const PlyElement& e : h.elements) {
+    uint64_t min_size = 0;
+    for (const PlyProperty& p : e.properties) {
+      min_size += ascii ? 2 : ply_size(p.is_list ? p.count_type : p.type);
+    }
+    if (min_size > 0 && e.count > remaining / min_size) {
+      fail(Code::kTruncated, name,
+           "element '" + std::string(e.name) + "' declares " + std::to_string(e.count) +
+               " items of at least " + std::to_string(min_size) + " bytes, but only " +
+               std::to_string(bytes.size() - h.body_offset) + " bytes follow the header");
+    }
+    remaining -= e.count * min_size;
+  }
+}
+
+class PlyAsciiReader {
+ public:
+  PlyAsciiReader(std::string_view body, size_t line, const std::string& name)
+      : tokens_(body, line), name_(name) {}
+
+  // Ascii values of every type parse as double; all PLY integers are exact in a double.
+  double read(PlyType) {
+    const std::string_view t = tokens_.next();
+    if (t.empty()) fail(Code::kTruncated, where(), "file ends inside the element data");
+    double v = 0;
+    if (parse_double(t, v) == Number::kBad) {
+      fail(Code::kMalformed, where(), "bad number " + quoted(t));
+    }
+    return v;
+  }
+  void skip(PlyType type, uint64_t n) {
+    for (uint64_t i = 0; i < n; ++i) read(type);
+  }
+  std::string where() const { return at_line(name_, tokens_.line()); }
+
+ private:
+  Tokens tokens_;
+  const std::string& name_;
+};
+
+class PlyBinaryReader {
+ public:
+  PlyBinaryReader(std::string_view bytes, size_t offset, bool big_endian, const std::string& name)
+      : bytes_(bytes),
+        pos_(offset),
+        swap_(big_endian != (std::endian::native == std::endian::big)),
+        name_(name) {}
+
+  double read(PlyType type) {
+    const size_t n = ply_size(type);
+    if (bytes_.size() - pos_ < n) {
+      fail(Code::kTruncated, where(), "file ends inside the element data");
+    }
+    unsigned char b[8];
+    std::memcpy(b, bytes_.data() + pos_, n);
+    if (swap_) std::reverse(b, b + n);
+    pos_ += n;
+    switch (type) {
+      case PlyType::kInt8:
+        return as<int8_t>(b);
+      case PlyType::kUint8:
+        return as<uint8_t>(b);
+      case PlyType::kInt16:
+        return as<int16_t>(b);
+      case PlyType::kUint16:
+        return as<uint16_t>(b);
+      case PlyType::kInt32:
+        return as<int32_t>(b);
+      case PlyType::kUint32:
+        return as<uint32_t>(b);
+      case PlyType::kFloat32:
+        return as<float>(b);
+      case PlyType::kFloat64:
+        return as<double>(b);
+    }
+    return 0;
+  }
+  void skip(PlyType type, uint64_t n) {
+    if (n > (bytes_.size() - pos_) / ply_size(type)) {
+      fail(Code::kTruncated, where(),
+           "list of " + std::to_string(n) + " entries runs past the end");
+    }
+    pos_ += n * ply_size(type);
+  }
+  std::string where() const { return at_byte(name_, pos_); }
+
+ private:
+  template <class T>
+  static double as(const unsigned char* b) {
+    T v;
+    std::memcpy(&v, b, sizeof v);
+    return static_cast<double>(v);
+  }
+
+  std::string_view bytes_;
+  size_t pos_;
+  bool swap_;
+  const std::string& name_;
+};
+
+template <class Reader>
+void read_ply_body(Reader& in, const PlyHeader& h, TriangleMesh& mesh) {
+  for (const PlyElement& e : h.elements) {
+    if (e.properties.empty()) continue;  // nothing to read, however large the count
+    const bool is_vertex = e.name == "vertex";
+    for (uint64_t item = 0; item < e.count; ++item) {
+      Vec3 p(0, 0, 0);
+      for (const PlyProperty& prop : e.properties) {
+        if (!prop.is_list) {
+          const double v = in.read(prop.type);
+          if (prop.axis < 0) continue;
+          if (!std::isfinite(v)) {
+            fail(Code::kNonFinite, in.where(),
+                 "vertex " + std::to_string(item) + " has a non-finite coordinate");
+          }
+          p[prop.axis] = v;
+          continue;
+        }
+        const double count = in.read(prop.count_type);
+        if (!(count >= 0 && count <= double(kMaxVertices) && count == std::floor(count))) {
+          fail(Code::kMalformed, in.where(), "bad list count " + number_text(count));
+        }
+        const auto n = static_cast<uint64_t>(count);
+        if (!prop.is_face_indices) {
+          in.skip(prop.type, n);
+          continue;
+        }
+        const auto face = [item] { return "face " + std::to_string(item); };
+        if (n < 3) {
+          fail(Code::kMalformed, in.where(),
+               face() + " has " + std::to_string(n) + " corners, needs at least 3");
+        }
+        Fan fan(mesh.triangles);
+        for (uint64_t k = 0; k < n; ++k) {
+          const double v = in.read(prop.type);
+          if (v != std::floor(v)) {
+            fail(Code::kMalformed, in.where(), face() + ": bad index " + number_text(v));
+          }
+          if (v < 0 || v >= double(h.vertex_count)) {
+            fail(Code::kOutOfRange, in.where(),
+                 face() + ": index " + number_text(v) + " out of range (" +
+                     std::to_string(h.vertex_count) + " vertices)");
+          }
+          fan.add(static_cast<uint32_t>(v));
+        }
+      }
+      if (is_vertex) mesh.positions.push_back(p);
+    }
+  }
+}
+
+}  // namespace
+
+TriangleMesh read_ply(std::string_view bytes, const std::string& name) {
+  PlyHeader h = parse_ply_header(bytes, name);
+  lay_out_ply(h, bytes, name);
+  TriangleMesh mesh;
+  for (const PlyElement& e : h.elements) {
+    if (e.name == "vertex") mesh.positions.reserve(e.count);
+    if (e.name == "face") mesh.triangles.reserve(e.count);
+  }
+  if (h.format == PlyFormat::kAscii) {
+    PlyAsciiReader in(bytes.substr(h.body_offset), h.body_line, name);
+    read_ply_body(in, h, mesh);
+  } else {
+    PlyBinaryReader in(bytes, h.body_offset, h.format == PlyFormat::kBigEndian, name);
+    read_ply_body(in, h, mesh);
+  }
+  return mesh;
+}
+
+std::string write_ply(const TriangleMesh& mesh) {
+  assert(mesh.positions.size() <= uint64_t{std::numeric_limits<int32_t>::max()});
+  std::string out =
+      "ply\nformat binary_little_endian 1.0\ncomment written by nonobtuse\nelement vertex " +
+      std::to_string(mesh.positions.size()) +
+      "\nproperty double x\nproperty double y\nproperty double z\nelement face " +
+      std::to_string(mesh.triangles.size()) +
+      "\nproperty list uchar int vertex_indices\nend_header\n";
+  out.reserve(out.size() + mesh.positions.size() * 24 + mesh.triangles.size() * 13);
+  for (const Vec3& p : mesh.positions) {
+    for (int axis = 0; axis < 3; ++axis) append_le(out, std::bit_cast<uint64_t>(p[axis]), 8);
+  }
+  for (const Triangle& t : mesh.triangles) {
+    out.push_back(3);
+    for (uint32_t v : t) append_le(out, v, 4);
+  }
+  return out;
+}
+
+}  // namespace nonobtuse
