@@ -50,6 +50,11 @@ struct ReadOptions {
   uint64_t max_buffer_bytes = 2ull << 30;
 };
 
+// What each format reads and refuses (and with which InputErrorCode) is in its header:
+// gltf_read.h (glb, gltf), draco_codec.h (drc), obj_format.h, off_format.h, ply_format.h,
+// stl_format.h. Every unit of a glTF or drc file, and every STL, is welded by mesh/weld.h's rule;
+// OBJ, PLY and OFF keep their vertices as the file lists them.
+
 // Reads a mesh file. Format from the extension, else sniffed. Throws InputError.
 MeshDocument read_mesh_file(const std::string& path, const ReadOptions& options = {});
 // Reads bytes (e.g. an upload). `format` kUnknown = sniff; `name` names it in errors.

@@ -2,12 +2,11 @@
 #include "io/stl_format.h"
 
 #include "io/format_support.h"
+#include "mesh/weld.h"
 
 #include <algorithm>
-#include <array>
 #include <bit>
 #include <cassert>
-#include <unordered_map>
 #include <vector>
 
 namespace nonobtuse {
@@ -16,38 +15,23 @@ using namespace io_format;
 
 namespace {
 
-// Welds corners by exact bit pattern, in first-seen order; 0.0 and -0.0 stay apart.
+// Welds corners under core/mesh/weld's rule, refusing more vertices than uint32 indices hold.
 class Welder {
  public:
-  explicit Welder(TriangleMesh& mesh) : mesh_(mesh) {}
+  explicit Welder(TriangleMesh& mesh) : positions_(mesh.positions), welder_(mesh.positions) {}
 
   template <class Where>
   uint32_t add(const Vec3& p, const Where& where) {
-    const Key key{std::bit_cast<uint64_t>(p[0]), std::bit_cast<uint64_t>(p[1]),
-                  std::bit_cast<uint64_t>(p[2])};
-    const auto [it, inserted] =
-        map_.try_emplace(key, static_cast<uint32_t>(mesh_.positions.size()));
-    if (inserted) {
-      if (mesh_.positions.size() >= kMaxVertices) {
-        fail(Code::kTooLarge, where(), "more than 2^32-1 vertices");
-      }
-      mesh_.positions.push_back(p);
-    }
-    return it->second;
+    const uint32_t v = welder_.add(p);
+    if (positions_.size() > kMaxVertices)
+      fail(Code::kTooLarge, where(), "more than 2^32-1 vertices");
+    return v;
   }
-  void reserve(size_t n) { map_.reserve(n); }
+  void reserve(size_t n) { welder_.reserve(n); }
 
  private:
-  using Key = std::array<uint64_t, 3>;
-  struct Hash {
-    size_t operator()(const Key& k) const {
-      uint64_t h = 0;
-      for (uint64_t x : k) h = (h ^ x) * 0x9E3779B97F4A7C15ull, h ^= h >> 29;
-      return static_cast<size_t>(h);
-    }
-  };
-  TriangleMesh& mesh_;
-  std::unordered_map<Key, uint32_t, Hash> map_;
+  const std::vector<Vec3>& positions_;
+  PositionWelder welder_;
 };
 
 uint32_t load_le32(const char* p) {

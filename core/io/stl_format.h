@@ -5,9 +5,10 @@
 // with "solid"), otherwise ascii (`solid ... facet normal ... outer loop vertex x y z ... endloop
 // endfacet ... endsolid`, keywords in any case, several solids allowed). Normals and attributes
 // are ignored; a facet with more than 3 vertices is fan-triangulated.
-// - STL stores no shared vertices: corners are welded by bitwise-equal position in first-seen
-//   order (0.0 and -0.0 stay apart). Binary float32 values widen to double exactly; ascii values
-//   parse to the correctly rounded double.
+// - STL stores no shared vertices: corners are welded by core/mesh/weld's rule (equal
+//   coordinates, +0.0 and -0.0 one point), so the mesh is the one an OBJ of the same surface
+//   describes. Binary float32 values widen to double exactly; ascii values parse to the
+//   correctly rounded double.
 //
 // Refused, with an InputError whose message starts with `name`, then the line (ascii) or byte
 // offset (binary):

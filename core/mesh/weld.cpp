@@ -33,18 +33,34 @@ BitKey key_of(const Vec3& p) {
 
 }  // namespace
 
+class PositionWelder::Index {
+ public:
+  std::unordered_map<BitKey, uint32_t, BitKeyHash> map;
+};
+
+PositionWelder::PositionWelder(std::vector<Vec3>& positions)
+    : index_(std::make_unique<Index>()), positions_(positions) {}
+
+PositionWelder::~PositionWelder() = default;
+
+void PositionWelder::reserve(size_t n) {
+  index_->map.reserve(n);
+}
+
+uint32_t PositionWelder::add(const Vec3& p) {
+  const auto [it, inserted] =
+      index_->map.try_emplace(key_of(p), static_cast<uint32_t>(positions_.size()));
+  if (inserted) positions_.push_back(p);
+  return it->second;
+}
+
 TriangleMesh weld_by_position(const TriangleMesh& mesh) {
   TriangleMesh out;
-  std::unordered_map<BitKey, uint32_t, BitKeyHash> index;
-  index.reserve(mesh.positions.size());
-  std::vector<uint32_t> remap(mesh.positions.size());
   out.positions.reserve(mesh.positions.size());
-  for (size_t i = 0; i < mesh.positions.size(); ++i) {
-    auto [it, inserted] =
-        index.try_emplace(key_of(mesh.positions[i]), static_cast<uint32_t>(out.positions.size()));
-    if (inserted) out.positions.push_back(mesh.positions[i]);
-    remap[i] = it->second;
-  }
+  PositionWelder welder(out.positions);
+  welder.reserve(mesh.positions.size());
+  std::vector<uint32_t> remap(mesh.positions.size());
+  for (size_t i = 0; i < mesh.positions.size(); ++i) remap[i] = welder.add(mesh.positions[i]);
   out.triangles.reserve(mesh.triangles.size());
   for (const Triangle& t : mesh.triangles) {
     out.triangles.push_back({remap[t[0]], remap[t[1]], remap[t[2]]});
