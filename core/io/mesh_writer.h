@@ -36,7 +36,4 @@ struct WriteResult {
 WriteResult write_mesh(const MeshDocument& source, const std::vector<TriangleMesh>& outputs,
                        const WriteOptions& options = {});
 
-// Area-weighted unit vertex normals; (0, 0, 1) where no face gives a direction.
-std::vector<Vec3> vertex_normals(const TriangleMesh& mesh);
-
 }  // namespace nonobtuse

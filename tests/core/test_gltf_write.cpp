@@ -6,6 +6,7 @@
 #include "gltf_fixtures.h"
 #include "io/mesh_document.h"
 #include "io/mesh_writer.h"
+#include "mesh/normals.h"
 #include "mesh/input_error.h"
 #include "test_paths.h"
 
