@@ -277,11 +277,6 @@ MeshDocument decode_upload(std::string_view bytes, MeshFormat format, const Uplo
                        : e.code() == InputErrorCode::kUnknownFormat ? 415
                                                                     : 422;
     throw ApiError(status, code, e.what());
-  } catch (const nlohmann::json::exception& e) {
-    // core's glTF reader lets nlohmann's out_of_range (a number like 1e999 in the
-    // JSON) escape as is; it is still bad input (tests/server/fuzz_crashers/).
-    throw ApiError(422, "malformed",
-                   std::string("upload: the glTF JSON is not usable (") + e.what() + ")");
   }
 }
 

@@ -51,12 +51,16 @@ json parse_json(std::string_view text, const std::string& name) {
     json doc = json::parse(text.begin(), text.end(), limit_depth);
     if (!doc.is_object()) fail(InputErrorCode::kMalformed, name + ": glTF JSON is not an object");
     return doc;
-  } catch (const json::out_of_range& e) {
-    // e.g. a number literal beyond double range (1e999)
-    fail(InputErrorCode::kMalformed, name + ": JSON value out of range (" + e.what() + ")");
   } catch (const json::parse_error& e) {
     fail(InputErrorCode::kMalformed,
          name + ": broken JSON at byte " + std::to_string(e.byte) + " (" + e.what() + ")");
+  } catch (const json::out_of_range& e) {
+    // e.g. a number literal beyond double range (1e999)
+    fail(InputErrorCode::kMalformed, name + ": JSON value out of range (" + e.what() + ")");
+  } catch (const json::exception& e) {
+    // Whatever else nlohmann may throw while parsing is still the file's fault: no nlohmann
+    // exception leaves core/io, so callers need to catch InputError only.
+    fail(InputErrorCode::kMalformed, name + ": unusable JSON (" + e.what() + ")");
   }
 }
 

@@ -202,6 +202,17 @@ TEST(BadInput, BrokenJson) {
   expect_error(make_glb(std::string("[1, 2]"), ""), InputErrorCode::kMalformed, {"not an object"});
 }
 
+// nlohmann reports a number beyond double range as out_of_range, not as a parse error: it is
+// still the file's fault (tests/server/fuzz_crashers/gltf-number-overflow), an InputError.
+TEST(BadInput, JsonNumberBeyondDoubleRange) {
+  std::string text = Triangle1().doc.dump();
+  text.insert(text.size() - 1, ", \"extras\": [1e999]");
+  expect_error(make_glb(text, Triangle1().bin), InputErrorCode::kMalformed, {"out of range"});
+  expect_error(text, InputErrorCode::kMalformed, {"out of range"}, MeshFormat::kGltf);
+  expect_error("{\"asset\": {\"version\": \"2.0\"}, \"x\": -1e400}", InputErrorCode::kMalformed,
+               {"out of range"});
+}
+
 TEST(BadInput, JsonNestedTenThousandLevels) {
   const std::string arrays = std::string(10000, '[') + std::string(10000, ']');
   expect_error(arrays, InputErrorCode::kMalformed, {"nested deeper"}, MeshFormat::kGltf);
