@@ -33,9 +33,12 @@ BitKey key_of(const Vec3& p) {
 
 }  // namespace
 
+// The rule, once: point -> index of its first occurrence, keyed by key_of.
+using PointIndex = std::unordered_map<BitKey, uint32_t, BitKeyHash>;
+
 class PositionWelder::Index {
  public:
-  std::unordered_map<BitKey, uint32_t, BitKeyHash> map;
+  PointIndex map;
 };
 
 PositionWelder::PositionWelder(std::vector<Vec3>& positions)
@@ -54,13 +57,19 @@ uint32_t PositionWelder::add(const Vec3& p) {
   return it->second;
 }
 
+// PositionWelder's loop, spelled out: a whole mesh welds without a call per vertex.
 TriangleMesh weld_by_position(const TriangleMesh& mesh) {
   TriangleMesh out;
-  out.positions.reserve(mesh.positions.size());
-  PositionWelder welder(out.positions);
-  welder.reserve(mesh.positions.size());
+  PointIndex index;
+  index.reserve(mesh.positions.size());
   std::vector<uint32_t> remap(mesh.positions.size());
-  for (size_t i = 0; i < mesh.positions.size(); ++i) remap[i] = welder.add(mesh.positions[i]);
+  out.positions.reserve(mesh.positions.size());
+  for (size_t i = 0; i < mesh.positions.size(); ++i) {
+    auto [it, inserted] =
+        index.try_emplace(key_of(mesh.positions[i]), static_cast<uint32_t>(out.positions.size()));
+    if (inserted) out.positions.push_back(mesh.positions[i]);
+    remap[i] = it->second;
+  }
   out.triangles.reserve(mesh.triangles.size());
   for (const Triangle& t : mesh.triangles) {
     out.triangles.push_back({remap[t[0]], remap[t[1]], remap[t[2]]});
