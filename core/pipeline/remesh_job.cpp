@@ -29,18 +29,19 @@ class Stopwatch {
 QuantisationRefinement refine_quantisation(const MeshDocument& doc,
                                            const std::vector<TriangleMesh>& outputs,
                                            const MeshQuality& before, const QualityOptions& bounds,
-                                           WriteOptions& write, WriteResult& written,
-                                           MeshQuality& output) {
+                                           EncodedOutput& encoded, MeshQuality& output,
+                                           const EncodeFn& encode) {
   QuantisationRefinement r;
-  if (!write.draco || !before.bound_met() || output.bound_met()) return r;
+  if (!encoded.options.draco || !before.bound_met() || output.bound_met()) return r;
   // The angle bound is the product's promise: finer quantisation is tried
   // (the requested bits are a minimum) before the result is given up as is.
-  const int asked = write.draco_position_bits;
+  const int asked = encoded.options.draco_position_bits;
   const size_t outside = output.triangles_outside_bound;
+  WriteOptions write = encoded.options;
   while (write.draco_position_bits < 30 && !output.bound_met()) {
     write.draco_position_bits = std::min(30, write.draco_position_bits + 2);
-    written = write_mesh(doc, outputs, write);
-    output = measure_quality(written.decoded, bounds);
+    encoded = encode(doc, outputs, write);
+    output = measure_quality(encoded.decoded, bounds);
   }
   r.raised_from = asked;
   r.warning = "Draco position quantisation raised from " + std::to_string(asked) + " to " +
@@ -54,15 +55,23 @@ WriteResult write_mesh_keeping_bound(const MeshDocument& doc,
                                      const std::vector<TriangleMesh>& outputs,
                                      const QualityOptions& bounds, WriteOptions& write,
                                      QuantisationRefinement* refinement) {
-  WriteResult written = write_mesh(doc, outputs, write);
-  if (!write.draco) return written;
-  MeshQuality output = measure_quality(written.decoded, bounds);
-  if (output.bound_met()) return written;  // the usual case: no need to measure the outputs
-  TriangleMesh all;
-  for (const TriangleMesh& mesh : outputs) append(all, mesh);
-  const QuantisationRefinement r = refine_quantisation(doc, outputs, measure_quality(all, bounds),
-                                                       bounds, write, written, output);
-  if (refinement) *refinement = r;
+  EncodedOutput encoded = encode_output(doc, outputs, write);
+  if (write.draco) {
+    MeshQuality output = measure_quality(encoded.decoded, bounds);
+    if (!output.bound_met()) {  // the usual case needs no measuring of the outputs
+      TriangleMesh all;
+      for (const TriangleMesh& mesh : outputs) append(all, mesh);
+      const QuantisationRefinement r =
+          refine_quantisation(doc, outputs, measure_quality(all, bounds), bounds, encoded, output);
+      if (refinement) *refinement = r;
+      write.draco_position_bits = encoded.options.draco_position_bits;
+    }
+  }
+  WriteResult written;
+  written.bytes = assemble_output(doc, encoded, write.report_json);
+  written.warnings = std::move(encoded.warnings);
+  written.decoded = std::move(encoded.decoded);
+  written.max_position_shift = encoded.max_position_shift;
   return written;
 }
 
@@ -113,19 +122,19 @@ JobResult run_remesh_job(const std::function<MeshDocument()>& read, const JobOpt
   report.input = measure_quality(input, bounds);
   double report_ms = clock.lap_ms();
 
-  WriteOptions write = options.write;
-  WriteResult written = write_mesh(doc, outputs, write);
+  EncodedOutput encoded = options.encode(doc, outputs, options.write);
   double write_ms = clock.lap_ms();
 
   TriangleMesh before_encoding;
   for (const TriangleMesh& mesh : outputs) append(before_encoding, mesh);
   const MeshQuality before = measure_quality(before_encoding, bounds);
-  report.output = measure_quality(written.decoded, bounds);
+  report.output = measure_quality(encoded.decoded, bounds);
   if (options.keep_bound_when_quantising) {
     const QuantisationRefinement refined =
-        refine_quantisation(doc, outputs, before, bounds, write, written, report.output);
+        refine_quantisation(doc, outputs, before, bounds, encoded, report.output, options.encode);
     if (refined.raised_from > 0) report.warnings.push_back(refined.warning);
   }
+  const WriteOptions& write = encoded.options;
   report.bound_met = report.output.bound_met();
   report.encoding.draco =
       write.draco && (write.format == MeshFormat::kGlb || write.format == MeshFormat::kGltf);
@@ -136,8 +145,8 @@ JobResult run_remesh_job(const std::function<MeshDocument()>& read, const JobOpt
   report.encoding.below_min_before = before.triangles_below_min_angle;
   // Draco reorders and merges vertices: its shift is the surface distance it causes.
   report.encoding.max_position_shift =
-      report.encoding.draco ? surface_distance(written.decoded, before_encoding).hausdorff
-                            : written.max_position_shift;
+      report.encoding.draco ? surface_distance(encoded.decoded, before_encoding).hausdorff
+                            : encoded.max_position_shift;
   if (before.bound_met() && !report.bound_met) {
     report.warnings.push_back(
         "storing positions (" +
@@ -146,23 +155,23 @@ JobResult run_remesh_job(const std::function<MeshDocument()>& read, const JobOpt
         std::to_string(report.output.triangles_outside_bound) + " triangles");
   }
   if (options.measure_distance) {
-    report.error = surface_distance(written.decoded, input);
+    report.error = surface_distance(encoded.decoded, input);
   }
-  for (const std::string& w : written.warnings) report.warnings.push_back(w);
+  for (const std::string& w : encoded.warnings) report.warnings.push_back(w);
   report_ms += clock.lap_ms();
 
+  std::string report_json;
   if (options.embed_report) {
     // The embedded copy cannot contain its own write time: it carries the time of the
-    // first write (the same bytes without the report) and the total up to then.
+    // encoding (the geometry is encoded before the report is known) and the total up to then.
     RunReport draft = report;
     draft.timings_ms.emplace_back("report", report_ms);
     draft.timings_ms.emplace_back("write", write_ms);
     draft.timings_ms.emplace_back("total", total.elapsed_ms());
-    write.report_json = options.embed_report(draft);
-    written = write_mesh(doc, outputs, write);
-    write_ms += clock.lap_ms();
+    report_json = options.embed_report(draft);
   }
-  result.bytes = std::move(written.bytes);
+  result.bytes = assemble_output(doc, encoded, report_json);
+  write_ms += clock.lap_ms();
   report.timings_ms.emplace_back("report", report_ms);
   report.timings_ms.emplace_back("write", write_ms);
   report.timings_ms.emplace_back("total", total.lap_ms());

@@ -42,19 +42,26 @@ struct QuantisationRefinement {
   std::string warning;  // what was done, for the report
 };
 
-// With Draco in `write`: when `written` (write_mesh of `outputs`, whose
-// decoded mesh measures `output`) breaks `bounds` although `before` (the
-// outputs as remeshed) met them, rewrites with the position bits raised 2 at
-// a time (up to 30) until the decoded mesh meets them; `write`, `written`
-// and `output` end as the last try.
+// Encodes the outputs for one WriteOptions: encode_output, or a wrapper of it
+// in a test that counts encodes.
+using EncodeFn = std::function<EncodedOutput(const MeshDocument&, const std::vector<TriangleMesh>&,
+                                             const WriteOptions&)>;
+
+// With Draco in `encoded.options`: when `encoded` (of `outputs`, whose decoded
+// mesh measures `output`) breaks `bounds` although `before` (the outputs as
+// remeshed) met them, encodes again with the position bits raised 2 at a time
+// (up to 30) until the decoded mesh meets them. Each bit depth is encoded
+// once; `encoded` and `output` end as the last try.
 QuantisationRefinement refine_quantisation(const MeshDocument& doc,
                                            const std::vector<TriangleMesh>& outputs,
                                            const MeshQuality& before, const QualityOptions& bounds,
-                                           WriteOptions& write, WriteResult& written,
-                                           MeshQuality& output);
+                                           EncodedOutput& encoded, MeshQuality& output,
+                                           const EncodeFn& encode = encode_output);
 
-// write_mesh, then refine_quantisation against `bounds` with the outputs'
-// own quality as `before` (for re-encoding a stored result in another form).
+// write_mesh, then refine_quantisation against `bounds` with the outputs' own
+// quality as `before` (for re-encoding a stored result in another form). The
+// file is assembled once, around the last encoding, with write.report_json;
+// `write.draco_position_bits` ends as the bits used.
 WriteResult write_mesh_keeping_bound(const MeshDocument& doc,
                                      const std::vector<TriangleMesh>& outputs,
                                      const QualityOptions& bounds, WriteOptions& write,
@@ -68,7 +75,11 @@ struct JobOptions {
   // quantised mesh breaks an angle bound the remesher met; default on.
   bool keep_bound_when_quantising = true;
   // Serialises the report for embedding into the glTF asset extras (empty: not embedded).
+  // The report goes into the container assembled around the encoded geometry: embedding it
+  // encodes nothing again.
   std::function<std::string(const RunReport&)> embed_report;
+  // Encodes the outputs, once and then once per raised Draco bit depth.
+  EncodeFn encode = encode_output;
 };
 
 struct JobResult {

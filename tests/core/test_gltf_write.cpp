@@ -1,4 +1,4 @@
-// Tests for the glTF writer (core/io/mesh_writer.cpp): round trips OBJ -> GLB/glTF/Draco GLB ->
+// Tests for the glTF writer (core/io/gltf_write.cpp): round trips OBJ -> GLB/glTF/Draco GLB ->
 // reader on the shared meshes, WriteResult::decoded against what the reader sees, preservation of
 // a hand-built document (strip, fan and points primitives, transforms, names, extras, material),
 // and the Khronos glTF-Validator on every kind of file the writer produces.
@@ -6,8 +6,8 @@
 #include "gltf_fixtures.h"
 #include "io/mesh_document.h"
 #include "io/mesh_writer.h"
-#include "mesh/normals.h"
 #include "mesh/input_error.h"
+#include "mesh/normals.h"
 #include "test_paths.h"
 
 #include <gtest/gtest.h>
@@ -290,6 +290,44 @@ TEST(GltfWrite, OutputNormalsAreRecomputedUnitVectors) {
     const Vec3 v(n[0], n[1], n[2]);
     ASSERT_NEAR(v.norm(), 1.0, 1e-6) << i;
     ASSERT_NEAR((v - expected[i]).norm(), 0.0, 1e-6) << i;
+  }
+}
+
+// Fields the reader does not need may hold junk the writer still meets: a primitive's
+// "extensions" that is no object, a skinned node whose "name" is no string. They once escaped as
+// nlohmann type errors (an internal error instead of a file); now the output is written.
+TEST(GltfWrite, JunkInFieldsTheReaderSkipsIsNoInternalError) {
+  std::string bin;
+  append_values<float>(bin, {0, 0, 0, 1, 0, 0, 0, 1, 0});             // 0: 36 bytes
+  append_values<uint16_t>(bin, {0, 1, 2, 0});                         // 36: 8 bytes
+  append_values<uint8_t>(bin, {0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0});  // 44: 12 bytes
+  json doc = json::parse(R"({
+    "asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": [0]}],
+    "nodes": [{"mesh": 0, "skin": 0, "name": 5}], "skins": [{"joints": [0]}],
+    "meshes": [{"primitives": [{"attributes": {"POSITION": 0, "JOINTS_0": 2}, "indices": 1,
+                                "extensions": 5}]}],
+    "accessors": [
+      {"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3",
+       "min": [0, 0, 0], "max": [1, 1, 0]},
+      {"bufferView": 1, "componentType": 5123, "count": 3, "type": "SCALAR"},
+      {"bufferView": 2, "componentType": 5121, "count": 3, "type": "VEC4"}],
+    "bufferViews": [{"buffer": 0, "byteOffset": 0, "byteLength": 36},
+                    {"buffer": 0, "byteOffset": 36, "byteLength": 6},
+                    {"buffer": 0, "byteOffset": 44, "byteLength": 12}],
+    "buffers": [{"byteLength": 56}]
+  })");
+  const MeshDocument read = read_mesh_bytes(make_glb(doc, bin), "junk.glb");
+  for (bool draco : {false, true}) {
+    SCOPED_TRACE(draco ? "draco" : "float32");
+    WriteResult w;
+    ASSERT_NO_THROW(w = write_mesh(read, unit_meshes(read), output(MeshFormat::kGlb, draco)));
+    ASSERT_EQ(w.warnings.size(), 1u);
+    EXPECT_NE(w.warnings[0].find("node '': skin removed"), std::string::npos) << w.warnings[0];
+    const json out = split_glb_checked(w.bytes).doc;
+    EXPECT_FALSE(out["nodes"][0].contains("skin"));
+    EXPECT_EQ(out["nodes"][0]["name"], 5);
+    EXPECT_EQ(out["meshes"][0]["primitives"][0].contains("extensions"), draco);
+    EXPECT_EQ(read_mesh_bytes(w.bytes, "back.glb").triangle_count(), 1u);
   }
 }
 

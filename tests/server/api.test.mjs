@@ -168,6 +168,17 @@ describe('jobs', () => {
     assert.equal(r.status, 0, r.stderr);
     const strip = ({ timings_ms: _t, units: _u, ...rest }) => rest;
     assert.deepEqual(strip(done.report), strip(JSON.parse(readFileSync(rep, 'utf8'))));
+    // The file too: the server's GLB is the CLI's plus the embedded report (which has timings,
+    // so it is compared apart), with the same geometry byte for byte.
+    const res = await request(`${server.url}${done.links.result}`);
+    assert.equal(res.status, 200);
+    const served = glbChunks(res.buf);
+    const written = glbChunks(readFileSync(out));
+    assert.ok(served.json.asset.extras.nonobtuse_report);
+    delete served.json.asset.extras.nonobtuse_report;
+    if (Object.keys(served.json.asset.extras).length === 0) delete served.json.asset.extras;
+    assert.deepEqual(served.json, written.json);
+    assert.ok(Buffer.compare(served.bin, written.bin) === 0, 'the BIN chunks differ');
   });
 
   test('method guaranteed: 0 obtuse, also in a Draco re-encoding of the result at fewer bits', async () => {
