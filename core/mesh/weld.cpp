@@ -36,9 +36,14 @@ BitKey key_of(const Vec3& p) {
 // The rule, once: point -> index of its first occurrence, keyed by key_of.
 using PointIndex = std::unordered_map<BitKey, uint32_t, BitKeyHash>;
 
+// The same table for PositionWelder, but its own instantiation (a hasher type of its own): with
+// two users of one instantiation g++ stops inlining the insertion into weld_by_position, which then
+// costs 3% more instructions per weld.
+struct WelderHash : BitKeyHash {};
+
 class PositionWelder::Index {
  public:
-  PointIndex map;
+  std::unordered_map<BitKey, uint32_t, WelderHash> map;
 };
 
 PositionWelder::PositionWelder(std::vector<Vec3>& positions)
