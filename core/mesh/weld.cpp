@@ -33,9 +33,39 @@ BitKey key_of(const Vec3& p) {
 
 }  // namespace
 
+// The rule, once: point -> index of its first occurrence, keyed by key_of.
+using PointIndex = std::unordered_map<BitKey, uint32_t, BitKeyHash>;
+
+// The same table for PositionWelder, but its own instantiation (a hasher type of its own): with
+// two users of one instantiation g++ stops inlining the insertion into weld_by_position, which then
+// costs 3% more instructions per weld.
+struct WelderHash : BitKeyHash {};
+
+class PositionWelder::Index {
+ public:
+  std::unordered_map<BitKey, uint32_t, WelderHash> map;
+};
+
+PositionWelder::PositionWelder(std::vector<Vec3>& positions)
+    : index_(std::make_unique<Index>()), positions_(positions) {}
+
+PositionWelder::~PositionWelder() = default;
+
+void PositionWelder::reserve(size_t n) {
+  index_->map.reserve(n);
+}
+
+uint32_t PositionWelder::add(const Vec3& p) {
+  const auto [it, inserted] =
+      index_->map.try_emplace(key_of(p), static_cast<uint32_t>(positions_.size()));
+  if (inserted) positions_.push_back(p);
+  return it->second;
+}
+
+// PositionWelder's loop, spelled out: a whole mesh welds without a call per vertex.
 TriangleMesh weld_by_position(const TriangleMesh& mesh) {
   TriangleMesh out;
-  std::unordered_map<BitKey, uint32_t, BitKeyHash> index;
+  PointIndex index;
   index.reserve(mesh.positions.size());
   std::vector<uint32_t> remap(mesh.positions.size());
   out.positions.reserve(mesh.positions.size());
