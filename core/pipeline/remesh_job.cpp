@@ -77,24 +77,15 @@ WriteResult write_mesh_keeping_bound(const MeshDocument& doc,
   return written;
 }
 
-JobResult run_remesh_job(const std::function<MeshDocument()>& read, const JobOptions& options,
-                         const ProgressFn& progress) {
-  validate(options.remesh);
-  const QualityOptions bounds = options.remesh.angles;
-  JobResult result;
-  RunReport& report = result.report;
-  report.options = options.remesh;
-  Stopwatch total, clock;
+namespace {
 
-  const MeshDocument doc = read();
-  report.timings_ms.emplace_back("read", clock.lap_ms());
-  report.warnings = doc.warnings;
-
-  // Repair first, for every unit: only what is left decides whether there
-  // is anything to remesh.
+// Repair first, for every unit: only what is left decides whether there is
+// anything to remesh. Returns the repaired units (none without repair).
+std::vector<TriangleMesh> repair_units(const MeshDocument& doc, const JobOptions& options,
+                                       RunReport& report) {
   report.repair = options.repair;
-  std::vector<TriangleMesh> repaired(options.repair ? doc.units.size() : 0);
   report.units.resize(doc.units.size());
+  std::vector<TriangleMesh> repaired(options.repair ? doc.units.size() : 0);
   size_t faces_left = 0;
   for (size_t i = 0; i < doc.units.size(); ++i) {
     const MeshUnit& unit = doc.units[i];
@@ -115,16 +106,22 @@ JobResult run_remesh_job(const std::function<MeshDocument()>& read, const JobOpt
                          " triangles, all degenerate (repeated vertices or zero area): nothing "
                          "to remesh");
   }
-  report.timings_ms.emplace_back("repair", clock.lap_ms());
+  return repaired;
+}
 
-  // Progress of the remeshing stage is scaled into [0.05, 0.85] by face share.
+// Each unit on its own, with its share of a face target and of the progress
+// scale [0.05, 0.85] (both by input faces).
+std::vector<TriangleMesh> remesh_units(const MeshDocument& doc,
+                                       const std::vector<TriangleMesh>& repaired,
+                                       const JobOptions& options, const ProgressFn& progress,
+                                       RunReport& report) {
   const double faces_total = std::max<double>(1, static_cast<double>(doc.triangle_count()));
   double faces_done = 0;
   std::vector<TriangleMesh> outputs;
   outputs.reserve(doc.units.size());
   for (size_t i = 0; i < doc.units.size(); ++i) {
     const MeshUnit& unit = doc.units[i];
-    const TriangleMesh& mesh = options.repair ? repaired[i] : unit.mesh;
+    const TriangleMesh& mesh = repaired.empty() ? unit.mesh : repaired[i];
     RemeshOptions unit_options = options.remesh;
     if (options.remesh.target_faces > 0) {  // the face target is for the whole document
       unit_options.target_faces =
@@ -145,16 +142,14 @@ JobResult run_remesh_job(const std::function<MeshDocument()>& read, const JobOpt
       report.warnings.push_back(unit.name + ": " + w);
     faces_done += unit.mesh.triangles.size();
   }
-  report.timings_ms.emplace_back("remesh", clock.lap_ms());
-  if (progress && !progress(0.85, "report")) throw Cancelled();
+  return outputs;
+}
 
-  const TriangleMesh input = doc.combined();
-  report.input = measure_quality(input, bounds);
-  double report_ms = clock.lap_ms();
-
-  EncodedOutput encoded = options.encode(doc, outputs, options.write);
-  double write_ms = clock.lap_ms();
-
+// The output as stored against the remesher's own: what float32 or Draco did
+// to the angles and positions, with the bits raised where Draco broke the bound.
+void measure_storage(const MeshDocument& doc, const std::vector<TriangleMesh>& outputs,
+                     const JobOptions& options, EncodedOutput& encoded, RunReport& report) {
+  const QualityOptions bounds = options.remesh.angles;
   TriangleMesh before_encoding;
   for (const TriangleMesh& mesh : outputs) append(before_encoding, mesh);
   const MeshQuality before = measure_quality(before_encoding, bounds);
@@ -184,6 +179,37 @@ JobResult run_remesh_job(const std::function<MeshDocument()>& read, const JobOpt
         ") moved angles outside the bound: " +
         std::to_string(report.output.triangles_outside_bound) + " triangles");
   }
+}
+
+}  // namespace
+
+JobResult run_remesh_job(const std::function<MeshDocument()>& read, const JobOptions& options,
+                         const ProgressFn& progress) {
+  validate(options.remesh);
+  JobResult result;
+  RunReport& report = result.report;
+  report.options = options.remesh;
+  Stopwatch total, clock;
+
+  const MeshDocument doc = read();
+  report.timings_ms.emplace_back("read", clock.lap_ms());
+  report.warnings = doc.warnings;
+
+  const std::vector<TriangleMesh> repaired = repair_units(doc, options, report);
+  report.timings_ms.emplace_back("repair", clock.lap_ms());
+
+  const std::vector<TriangleMesh> outputs = remesh_units(doc, repaired, options, progress, report);
+  report.timings_ms.emplace_back("remesh", clock.lap_ms());
+  if (progress && !progress(0.85, "report")) throw Cancelled();
+
+  const TriangleMesh input = doc.combined();
+  report.input = measure_quality(input, options.remesh.angles);
+  double report_ms = clock.lap_ms();
+
+  EncodedOutput encoded = options.encode(doc, outputs, options.write);
+  double write_ms = clock.lap_ms();
+
+  measure_storage(doc, outputs, options, encoded, report);
   if (options.measure_distance) {
     report.error = surface_distance(encoded.decoded, input);
   }

@@ -64,6 +64,14 @@ GlbParts split_glb_checked(const std::string& bytes) {
   return split_glb(bytes);
 }
 
+WriteOptions write_options(MeshFormat format, bool draco, int bits) {
+  WriteOptions options;
+  options.format = format;
+  options.draco = draco;
+  options.draco_position_bits = bits;
+  return options;
+}
+
 std::string make_glb(const std::string& json_text, std::string bin) {
   std::string text = json_text;
   while (text.size() % 4 != 0) text.push_back(' ');

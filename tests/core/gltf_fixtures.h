@@ -4,6 +4,7 @@
 // half a quantisation step, a scratch directory per test and the names of shared-model tests.
 #pragma once
 
+#include "io/mesh_writer.h"
 #include "mesh/triangle_mesh.h"
 
 #include <gtest/gtest.h>
@@ -49,6 +50,10 @@ GlbParts split_glb(const std::string& bytes);
 GlbParts split_glb_checked(const std::string& bytes);
 
 // A GLB of `json_text` (padded with spaces) and `bin` (padded with zeros; no BIN chunk if empty).
+// WriteOptions by field (designated initializers that skip report_json trip
+// -Wmissing-field-initializers).
+WriteOptions write_options(MeshFormat format, bool draco = false, int bits = 16);
+
 std::string make_glb(const std::string& json_text, std::string bin);
 std::string make_glb(const nlohmann::json& doc, std::string bin);
 

@@ -30,16 +30,6 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 using namespace test;
 
-// WriteOptions by field (designated initializers that skip report_json trip
-// -Wmissing-field-initializers).
-WriteOptions output(MeshFormat format, bool draco = false, int bits = 16) {
-  WriteOptions options;
-  options.format = format;
-  options.draco = draco;
-  options.draco_position_bits = bits;
-  return options;
-}
-
 WriteOptions with_report(WriteOptions options, std::string report) {
   options.report_json = std::move(report);
   return options;
@@ -176,7 +166,7 @@ TEST_P(GltfWriteShared, ObjToGlbGltfAndDracoReadsBack) {
 
   for (MeshFormat format : {MeshFormat::kGlb, MeshFormat::kGltf}) {
     SCOPED_TRACE(to_string(format));
-    const WriteResult written = write_mesh(obj, {input}, output(format));
+    const WriteResult written = write_mesh(obj, {input}, write_options(format));
     EXPECT_EQ(sniff_format(written.bytes), format);
     const MeshDocument back =
         read_mesh_bytes(written.bytes, model + "." + to_string(format), MeshFormat::kUnknown);
@@ -188,7 +178,7 @@ TEST_P(GltfWriteShared, ObjToGlbGltfAndDracoReadsBack) {
     expect_same_mesh(written.decoded, back.combined());
   }
 
-  const WriteResult draco = write_mesh(obj, {input}, output(MeshFormat::kGlb, true, 16));
+  const WriteResult draco = write_mesh(obj, {input}, write_options(MeshFormat::kGlb, true, 16));
   EXPECT_LT(draco.bytes.size(), input.triangles.size() * 12) << "Draco should compress";
   const MeshDocument back = read_mesh_bytes(draco.bytes, model + ".draco.glb");
   ASSERT_EQ(back.units.size(), 1u);
@@ -204,7 +194,7 @@ TEST(GltfWrite, GlbToGltfWithDataUriReadsBackTheSame) {
   for (const char* model : {"spot", "stanford-bunny"}) {
     SCOPED_TRACE(model);
     const MeshDocument glb = read_mesh_file(test::shared_mesh(std::string(model) + ".glb"));
-    const WriteResult gltf = write_mesh(glb, unit_meshes(glb), output(MeshFormat::kGltf));
+    const WriteResult gltf = write_mesh(glb, unit_meshes(glb), write_options(MeshFormat::kGltf));
     EXPECT_NE(gltf.bytes.find("\"uri\": \"data:application/octet-stream;base64,"),
               std::string::npos);
     const MeshDocument back = read_mesh_bytes(gltf.bytes, "back.gltf");
@@ -226,7 +216,8 @@ TEST(GltfWrite, DecodedIsWhatTheReaderSeesEvenWhenVerticesMerge) {
   const MeshDocument spot = read_mesh_file(test::shared_mesh("spot.obj"));
   for (int bits : {6, 10, 14}) {
     SCOPED_TRACE(bits);
-    const WriteResult w = write_mesh(spot, unit_meshes(spot), output(MeshFormat::kGlb, true, bits));
+    const WriteResult w =
+        write_mesh(spot, unit_meshes(spot), write_options(MeshFormat::kGlb, true, bits));
     const MeshDocument back = read_mesh_bytes(w.bytes, "coarse.glb");
     EXPECT_EQ(back.triangle_count(), 5856u);
     expect_same_mesh(w.decoded, back.combined());
@@ -249,7 +240,7 @@ TEST(GltfWrite, DecodedIsWhatTheReaderSeesEvenWhenVerticesMerge) {
 TEST(GltfWrite, DecodedOfStlOutputIsRoundedToFloat) {
   // The simple formats keep doubles, except STL: `decoded` must hold the float32 positions.
   const MeshDocument obj = read_mesh_file(test::shared_mesh("spot.obj"));
-  const WriteResult stl = write_mesh(obj, unit_meshes(obj), output(MeshFormat::kStl));
+  const WriteResult stl = write_mesh(obj, unit_meshes(obj), write_options(MeshFormat::kStl));
   ASSERT_EQ(stl.decoded.positions.size(), obj.units[0].mesh.positions.size());
   size_t unrounded = 0;
   for (size_t i = 0; i < stl.decoded.positions.size(); ++i) {
@@ -260,15 +251,15 @@ TEST(GltfWrite, DecodedOfStlOutputIsRoundedToFloat) {
     }
   }
   EXPECT_EQ(unrounded, 0u);
-  const WriteResult obj_out = write_mesh(obj, unit_meshes(obj), output(MeshFormat::kObj));
+  const WriteResult obj_out = write_mesh(obj, unit_meshes(obj), write_options(MeshFormat::kObj));
   expect_same_mesh(obj_out.decoded, obj.units[0].mesh);
   EXPECT_FALSE(obj_out.bytes.empty());
 }
 
 TEST(GltfWrite, ReportJsonGoesIntoAssetExtras) {
   const MeshDocument glb = read_mesh_file(test::shared_mesh("spot.glb"));
-  const WriteResult w = write_mesh(glb, unit_meshes(glb),
-                                   with_report(output(MeshFormat::kGltf), R"({"faces": 5856})"));
+  const WriteResult w = write_mesh(
+      glb, unit_meshes(glb), with_report(write_options(MeshFormat::kGltf), R"({"faces": 5856})"));
   const json doc = json::parse(w.bytes);
   EXPECT_EQ(doc["asset"]["extras"]["nonobtuse_report"]["faces"], 5856);
   EXPECT_EQ(doc["asset"]["version"], "2.0");
@@ -320,7 +311,8 @@ TEST(GltfWrite, JunkInFieldsTheReaderSkipsIsNoInternalError) {
   for (bool draco : {false, true}) {
     SCOPED_TRACE(draco ? "draco" : "float32");
     WriteResult w;
-    ASSERT_NO_THROW(w = write_mesh(read, unit_meshes(read), output(MeshFormat::kGlb, draco)));
+    ASSERT_NO_THROW(
+        w = write_mesh(read, unit_meshes(read), write_options(MeshFormat::kGlb, draco)));
     ASSERT_EQ(w.warnings.size(), 1u);
     EXPECT_NE(w.warnings[0].find("node '': skin removed"), std::string::npos) << w.warnings[0];
     const json out = split_glb_checked(w.bytes).doc;
@@ -447,9 +439,9 @@ TEST(GltfDocument, WritingKeepsNodesMaterialsExtrasAndPointsAndValidates) {
     WriteOptions options;
   };
   const Variant variants[] = {
-      {"out.glb", output(MeshFormat::kGlb)},
-      {"out.gltf", output(MeshFormat::kGltf)},
-      {"out_draco.glb", output(MeshFormat::kGlb, true)},
+      {"out.glb", write_options(MeshFormat::kGlb)},
+      {"out.gltf", write_options(MeshFormat::kGltf)},
+      {"out_draco.glb", write_options(MeshFormat::kGlb, true)},
   };
   for (const Variant& v : variants) {
     SCOPED_TRACE(v.file);
@@ -542,9 +534,9 @@ TEST(GltfValidator, WrittenSharedModelsHaveNoErrors) {
     const MeshDocument doc = read_mesh_file(test::shared_mesh(std::string(model) + ".draco.glb"));
     const std::vector<TriangleMesh> units = unit_meshes(doc);  // method none: the units as read
     const std::pair<const char*, WriteOptions> variants[] = {
-        {".glb", output(MeshFormat::kGlb)},
-        {".gltf", output(MeshFormat::kGltf)},
-        {".draco.glb", output(MeshFormat::kGlb, true)},
+        {".glb", write_options(MeshFormat::kGlb)},
+        {".gltf", write_options(MeshFormat::kGltf)},
+        {".draco.glb", write_options(MeshFormat::kGlb, true)},
     };
     for (const auto& [suffix, options] : variants) {
       const WriteResult w = write_mesh(doc, units, options);

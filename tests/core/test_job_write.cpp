@@ -22,14 +22,6 @@ namespace {
 using nlohmann::json;
 using namespace test;
 
-WriteOptions output(MeshFormat format, bool draco = false, int bits = 16) {
-  WriteOptions options;
-  options.format = format;
-  options.draco = draco;
-  options.draco_position_bits = bits;
-  return options;
-}
-
 std::vector<TriangleMesh> unit_meshes(const MeshDocument& doc) {
   std::vector<TriangleMesh> meshes;
   for (const MeshUnit& u : doc.units) meshes.push_back(u.mesh);
@@ -82,7 +74,7 @@ TEST(EncodeAssemble, TheReportGoesAroundTheSameGeometry) {
   const MeshDocument glb = read_mesh_file(test::shared_mesh("spot.glb"));
   for (bool draco : {false, true}) {
     SCOPED_TRACE(draco ? "draco" : "float32");
-    const WriteOptions options = output(MeshFormat::kGlb, draco);
+    const WriteOptions options = write_options(MeshFormat::kGlb, draco);
     const EncodedOutput encoded = encode_output(glb, unit_meshes(glb), options);
     const std::string plain = assemble_output(glb, encoded);
     const std::string with = assemble_output(glb, encoded, R"({"faces": 5856})");
@@ -104,10 +96,11 @@ TEST(EncodeAssemble, TheReportGoesAroundTheSameGeometry) {
 
 TEST(EncodeAssemble, SimpleFormatsIgnoreTheReport) {
   const MeshDocument obj = read_mesh_file(test::shared_mesh("spot.obj"));
-  const EncodedOutput encoded = encode_output(obj, unit_meshes(obj), output(MeshFormat::kObj));
+  const EncodedOutput encoded =
+      encode_output(obj, unit_meshes(obj), write_options(MeshFormat::kObj));
   EXPECT_EQ(assemble_output(obj, encoded, R"({"faces": 1})"), assemble_output(obj, encoded));
   EXPECT_EQ(assemble_output(obj, encoded),
-            write_mesh(obj, unit_meshes(obj), output(MeshFormat::kObj)).bytes);
+            write_mesh(obj, unit_meshes(obj), write_options(MeshFormat::kObj)).bytes);
 }
 
 // As the server runs a job (report embedded) and as the CLI does (not embedded): one encode each,
@@ -118,7 +111,7 @@ TEST(JobWrite, EmbeddingTheReportEncodesNothingAgain) {
     SCOPED_TRACE(draco ? "draco" : "float32");
     JobOptions job;
     job.remesh.method = RemeshMethod::kNone;
-    job.write = output(MeshFormat::kGlb, draco, 16);
+    job.write = write_options(MeshFormat::kGlb, draco, 16);
 
     EncodeCounter cli_encodes;
     job.encode = cli_encodes.fn();
@@ -142,10 +135,11 @@ TEST(JobWrite, EmbeddingTheReportEncodesNothingAgain) {
     json report;
     without_report(server.bytes, &report);
     EXPECT_EQ(report, json::parse(embedded));
-    // The draft has read, remesh, report, write and total; the returned report the same names.
-    EXPECT_EQ(report["timings"], 5);
-    ASSERT_EQ(server.report.timings_ms.size(), 5u);
-    EXPECT_EQ(server.report.timings_ms[3].first, "write");
+    // The draft has read, repair, remesh, report, write and total; the returned report the same
+    // names.
+    EXPECT_EQ(report["timings"], 6);
+    ASSERT_EQ(server.report.timings_ms.size(), 6u);
+    EXPECT_EQ(server.report.timings_ms[4].first, "write");
     EXPECT_EQ(server.report.output.faces, cli.report.output.faces);
     EXPECT_EQ(server.report.encoding.position_bits, cli.report.encoding.position_bits);
   }
@@ -158,7 +152,7 @@ TEST(JobWrite, EachRaisedBitDepthIsEncodedOnce) {
   constexpr int kAsked = 4;
   JobOptions job;
   job.remesh.method = RemeshMethod::kNone;
-  job.write = output(MeshFormat::kGlb, true, kAsked);
+  job.write = write_options(MeshFormat::kGlb, true, kAsked);
   job.measure_distance = false;
 
   EncodeCounter plain;
@@ -191,7 +185,7 @@ TEST(JobWrite, EachRaisedBitDepthIsEncodedOnce) {
 // last encoding with the report it is given.
 TEST(JobWrite, KeepingTheBoundAssemblesAroundTheLastEncoding) {
   const MeshDocument doc = document_of(icosphere(2));
-  WriteOptions write = output(MeshFormat::kGlb, true, 4);
+  WriteOptions write = write_options(MeshFormat::kGlb, true, 4);
   write.report_json = R"({"stored": true})";
   QuantisationRefinement refinement;
   const WriteResult written =
