@@ -39,17 +39,32 @@ size_t ply_size(PlyType t) {
   return kSizes[static_cast<int>(t)];
 }
 
-bool is_integer(PlyType t) {
-  return t < PlyType::kFloat32;
+// The largest value of an unsigned integer type, which a writer that stores -1 in it leaves;
+// 0 for the signed and floating-point types.
+double unsigned_all_ones(PlyType t) {
+  switch (t) {
+    case PlyType::kUint8:
+      return 255;
+    case PlyType::kUint16:
+      return 65535;
+    case PlyType::kUint32:
+      return 4294967295.0;
+    default:
+      return 0;
+  }
 }
+
+// What the reader does with a property: nothing (skip it), a vertex coordinate, or the index list
+// of a face or of a triangle strip.
+enum class PlyRole : uint8_t { kSkip, kAxis, kFaceIndices, kStripIndices };
 
 struct PlyProperty {
   std::string_view name;
   PlyType type = PlyType::kFloat32;  // of the value, or of the list entries
   bool is_list = false;
   PlyType count_type = PlyType::kUint8;
+  PlyRole role = PlyRole::kSkip;
   int axis = -1;  // 0, 1, 2 for vertex x, y, z
-  bool is_face_indices = false;
 };
 
 struct PlyElement {
@@ -106,9 +121,6 @@ PlyHeader parse_ply_header(std::string_view bytes, const std::string& name) {
           (p.is_list && !parse_ply_type(t[2], p.count_type))) {
         fail(Code::kMalformed, where, "unknown property type in " + quoted(line));
       }
-      if (p.is_list && !is_integer(p.count_type)) {
-        fail(Code::kUnsupported, where, "list count type must be an integer type");
-      }
       h.elements.back().properties.push_back(p);
     } else if (t[0] == "end_header" && t.size() == 1) {
       has_end = true;
@@ -126,7 +138,7 @@ PlyHeader parse_ply_header(std::string_view bytes, const std::string& name) {
 // Finds x, y, z and the face index list, and checks every declared count against the bytes left
 // before anything is reserved.
 void lay_out_ply(PlyHeader& h, std::string_view bytes, const std::string& name) {
-  bool has_vertex = false, has_face = false;
+  bool has_vertex = false, has_face = false, has_strips = false;
   for (PlyElement& e : h.elements) {
     if (e.name == "vertex") {
       if (has_vertex) fail(Code::kMalformed, name, "PLY header declares two vertex elements");
@@ -140,21 +152,24 @@ void lay_out_ply(PlyHeader& h, std::string_view bytes, const std::string& name) 
           fail(Code::kMalformed, name,
                std::string("vertex element has no scalar property ") + axis_name);
         }
+        it->role = PlyRole::kAxis;
         it->axis = axis;
       }
-    } else if (e.name == "face") {
-      if (has_face) fail(Code::kMalformed, name, "PLY header declares two face elements");
-      has_face = true;
+    } else if (e.name == "face" || e.name == "tristrips") {
+      const bool is_face = e.name == "face";
+      bool& seen = is_face ? has_face : has_strips;
+      if (seen) {
+        fail(Code::kMalformed, name,
+             "PLY header declares two " + std::string(e.name) + " elements");
+      }
+      seen = true;
       auto it = std::find_if(e.properties.begin(), e.properties.end(), [](const PlyProperty& p) {
         return p.is_list && (p.name == "vertex_indices" || p.name == "vertex_index");
       });
       if (it == e.properties.end()) {
-        fail(Code::kMalformed, name, "face element has no vertex_indices list");
+        fail(Code::kMalformed, name, std::string(e.name) + " element has no vertex_indices list");
       }
-      if (!is_integer(it->type)) {
-        fail(Code::kUnsupported, name, "face indices must have an integer type");
-      }
-      it->is_face_indices = true;
+      it->role = is_face ? PlyRole::kFaceIndices : PlyRole::kStripIndices;
     }
   }
   if (h.vertex_count > kMaxVertices) {
@@ -263,6 +278,29 @@ class PlyBinaryReader {
   const std::string& name_;
 };
 
+// Decodes one triangle strip entry by entry. Triangle j of a strip is (s[j], s[j+1], s[j+2]) with
+// every odd one flipped, so that all keep the first one's orientation; the parity restarts with
+// each strip. Triangles with a repeated index are the zero-area joints strippers use to turn
+// corners or swap parity: they are skipped, but still count for the parity.
+class Strip {
+ public:
+  explicit Strip(std::vector<Triangle>& out) : out_(out) {}
+  void restart() { count_ = 0; }
+  void add(uint32_t v) {
+    if (count_ >= 2 && a_ != b_ && b_ != v && a_ != v) {
+      out_.push_back(count_ % 2 == 0 ? Triangle{a_, b_, v} : Triangle{b_, a_, v});
+    }
+    a_ = b_;
+    b_ = v;
+    ++count_;
+  }
+
+ private:
+  std::vector<Triangle>& out_;
+  uint32_t a_ = 0, b_ = 0;
+  uint64_t count_ = 0;  // entries of the current strip so far
+};
+
 template <class Reader>
 void read_ply_body(Reader& in, const PlyHeader& h, TriangleMesh& mesh) {
   for (const PlyElement& e : h.elements) {
@@ -273,7 +311,7 @@ void read_ply_body(Reader& in, const PlyHeader& h, TriangleMesh& mesh) {
       for (const PlyProperty& prop : e.properties) {
         if (!prop.is_list) {
           const double v = in.read(prop.type);
-          if (prop.axis < 0) continue;
+          if (prop.role != PlyRole::kAxis) continue;
           if (!std::isfinite(v)) {
             fail(Code::kNonFinite, in.where(),
                  "vertex " + std::to_string(item) + " has a non-finite coordinate");
@@ -281,32 +319,47 @@ void read_ply_body(Reader& in, const PlyHeader& h, TriangleMesh& mesh) {
           p[prop.axis] = v;
           continue;
         }
+        // Counts and indices of a floating-point type are fine as long as they are whole.
         const double count = in.read(prop.count_type);
         if (!(count >= 0 && count <= double(kMaxVertices) && count == std::floor(count))) {
           fail(Code::kMalformed, in.where(), "bad list count " + number_text(count));
         }
         const auto n = static_cast<uint64_t>(count);
-        if (!prop.is_face_indices) {
+        if (prop.role == PlyRole::kSkip || prop.role == PlyRole::kAxis) {
           in.skip(prop.type, n);
           continue;
         }
-        const auto face = [item] { return "face " + std::to_string(item); };
-        if (n < 3) {
+        const bool is_strip = prop.role == PlyRole::kStripIndices;
+        const auto what = [&] { return std::string(e.name) + " " + std::to_string(item); };
+        if (!is_strip && n < 3) {
           fail(Code::kMalformed, in.where(),
-               face() + " has " + std::to_string(n) + " corners, needs at least 3");
+               what() + " has " + std::to_string(n) + " corners, needs at least 3");
         }
+        // -1 restarts a strip; a writer that stored it in an unsigned type left the type's
+        // largest value, which is a restart too unless it is a real vertex index.
+        const double all_ones = unsigned_all_ones(prop.type);
+        const bool all_ones_restarts = all_ones > 0 && all_ones >= double(h.vertex_count);
         Fan fan(mesh.triangles);
+        Strip strip(mesh.triangles);
         for (uint64_t k = 0; k < n; ++k) {
           const double v = in.read(prop.type);
           if (v != std::floor(v)) {
-            fail(Code::kMalformed, in.where(), face() + ": bad index " + number_text(v));
+            fail(Code::kMalformed, in.where(), what() + ": bad index " + number_text(v));
+          }
+          if (is_strip && (v == -1 || (all_ones_restarts && v == all_ones))) {
+            strip.restart();
+            continue;
           }
           if (v < 0 || v >= double(h.vertex_count)) {
             fail(Code::kOutOfRange, in.where(),
-                 face() + ": index " + number_text(v) + " out of range (" +
+                 what() + ": index " + number_text(v) + " out of range (" +
                      std::to_string(h.vertex_count) + " vertices)");
           }
-          fan.add(static_cast<uint32_t>(v));
+          if (is_strip) {
+            strip.add(static_cast<uint32_t>(v));
+          } else {
+            fan.add(static_cast<uint32_t>(v));
+          }
         }
       }
       if (is_vertex) mesh.positions.push_back(p);

@@ -6,11 +6,13 @@
 
 #include <gtest/gtest.h>
 
+#include <charconv>
 #include <cmath>
 #include <cstring>
 #include <limits>
 #include <map>
 #include <random>
+#include <type_traits>
 
 namespace nonobtuse {
 namespace {
@@ -142,9 +144,28 @@ TEST(SimpleFormatsPly, BadInput) {
                {":3", "header line"});
   expect_error(read_ply, ply_header("ascii", "element face 0\nproperty list uchar int other\n"),
                InputErrorCode::kMalformed, {"vertex_indices"});
+  expect_error(read_ply, ply_header("ascii", "element tristrips 1\nproperty list int int other\n"),
+               InputErrorCode::kMalformed, {"tristrips element has no vertex_indices"});
   expect_error(read_ply,
-               ply_header("ascii", "element face 0\nproperty list uchar float vertex_indices\n"),
-               InputErrorCode::kUnsupported, {"integer"});
+               ply_header("ascii",
+                          "element tristrips 0\nproperty list int int vertex_indices\n"
+                          "element tristrips 0\nproperty list int int vertex_indices\n"),
+               InputErrorCode::kMalformed, {"two tristrips elements"});
+  // A strip index outside the vertices other than a restart, and a fractional one.
+  const std::string strips =
+      ply_header("ascii", "element vertex 3\n" + xyz +
+                              "element tristrips 1\nproperty list int int vertex_indices\n");
+  expect_error(read_ply, strips + "0 0 0\n1 0 0\n0 1 0\n4 0 1 2 3\n", InputErrorCode::kOutOfRange,
+               {":13", "tristrips 0", "index 3"});
+  expect_error(read_ply, strips + "0 0 0\n1 0 0\n0 1 0\n4 0 1 2 -2\n", InputErrorCode::kOutOfRange,
+               {"tristrips 0", "index -2"});
+  const std::string float_strips =
+      ply_header("ascii", "element vertex 3\n" + xyz +
+                              "element tristrips 1\nproperty list float float vertex_indices\n");
+  expect_error(read_ply, float_strips + "0 0 0\n1 0 0\n0 1 0\n3 0 1 1.5\n",
+               InputErrorCode::kMalformed, {"tristrips 0", "bad index 1.5"});
+  expect_error(read_ply, float_strips + "0 0 0\n1 0 0\n0 1 0\n2.5 0 1 2\n",
+               InputErrorCode::kMalformed, {"bad list count 2.5"});
   expect_error(read_ply, ply_header("ascii", "element vertex -1\n"), InputErrorCode::kMalformed,
                {"element count"});
   expect_error(read_ply,
@@ -161,6 +182,195 @@ TEST(SimpleFormatsPly, EmptyElementsAndZeroPropertyElements) {
                "e.ply");
   EXPECT_TRUE(mesh.positions.empty());
   EXPECT_TRUE(mesh.empty());
+}
+
+// Writes one PLY body value by value in any of the three formats, each value as its declared
+// type (ascii: the shortest text that reads back exactly).
+class PlyWriter {
+ public:
+  PlyWriter(const std::string& format, const std::string& elements)
+      : ascii_(format == "ascii"),
+        bytes_(ply_header(format, elements), format == "binary_big_endian") {}
+  template <class T>
+  PlyWriter& put(T v) {
+    if (!ascii_) {
+      bytes_.put(v);
+      return *this;
+    }
+    char buf[32];
+    const auto end = std::is_floating_point_v<T>
+                         ? std::to_chars(buf, buf + sizeof buf, v).ptr
+                         : std::to_chars(buf, buf + sizeof buf, static_cast<int64_t>(v)).ptr;
+    text_.append(buf, end);
+    text_.push_back(' ');
+    return *this;
+  }
+  // Ends an element item (a line in ascii).
+  PlyWriter& end() {
+    if (ascii_) text_.push_back('\n');
+    return *this;
+  }
+  std::string str() const { return bytes_.str() + text_; }
+
+ private:
+  bool ascii_;
+  Bytes bytes_;
+  std::string text_;
+};
+
+const char* const kPlyFormats[] = {"ascii", "binary_little_endian", "binary_big_endian"};
+
+// z of the normal of triangle t: the sign says which way it faces.
+double normal_z(const TriangleMesh& m, const Triangle& t) {
+  const Vec3 n = (m.positions[t[1]] - m.positions[t[0]]) % (m.positions[t[2]] - m.positions[t[0]]);
+  return n[2];
+}
+
+// A zigzag of 8 vertices in the z = 0 plane (even ones on y = 0, odd ones on y = 1), stored as
+// three strips separated by restarts: 0..4; 4 4 4 5 6 7, whose two leading joints (repeated
+// indices) are skipped but keep the parity; 1 1 2 3, whose one joint makes (1, 2, 3) an odd
+// triangle. Every strip triangle must face the same way as the first, whatever the index type.
+TEST(SimpleFormatsPly, TristripsWithRestartsAndAlternatingWinding) {
+  struct IndexType {
+    const char* name;
+    int64_t restart;  // as the writer stores -1 in this type
+  };
+  for (const IndexType type :
+       {IndexType{"int", -1}, IndexType{"uint", 4294967295}, IndexType{"int16", -1},
+        IndexType{"uchar", 255}, IndexType{"ushort", 65535}, IndexType{"float", -1},
+        IndexType{"float64", -1}, IndexType{"char", -1}}) {
+    for (const char* format : kPlyFormats) {
+      SCOPED_TRACE(std::string(format) + ", index type " + type.name);
+      PlyWriter w(format,
+                  "element vertex 8\nproperty float x\nproperty float y\n"
+                  "property float z\nproperty uchar confidence\n"
+                  "element tristrips 1\nproperty list int " +
+                      std::string(type.name) + " vertex_indices\n");
+      for (int v = 0; v < 8; ++v)
+        w.put(float(v / 2 + 0.5f * (v % 2))).put(float(v % 2)).put(0.f).put(uint8_t(7)).end();
+      const std::vector<int64_t> strip = {
+          0, 1, 2, 3, 4, type.restart, 4, 4, 4, 5, 6, 7, type.restart, 1, 1, 2, 3};
+      w.put(int32_t(strip.size()));
+      for (int64_t i : strip) {
+        const std::string t = type.name;
+        if (t == "int") w.put(int32_t(i));
+        if (t == "uint") w.put(uint32_t(i));
+        if (t == "int16") w.put(int16_t(i));
+        if (t == "uchar") w.put(uint8_t(i));
+        if (t == "ushort") w.put(uint16_t(i));
+        if (t == "float") w.put(float(i));
+        if (t == "float64") w.put(double(i));
+        if (t == "char") w.put(int8_t(i));
+      }
+      const TriangleMesh mesh = read_ply(w.end().str(), "strips.ply");
+      ASSERT_EQ(mesh.positions.size(), 8u);
+      EXPECT_EQ(mesh.triangles,
+                tris({{0, 1, 2}, {2, 1, 3}, {2, 3, 4}, {4, 5, 6}, {6, 5, 7}, {2, 1, 3}}));
+      for (const Triangle& t : mesh.triangles) {
+        EXPECT_GT(normal_z(mesh, t) * normal_z(mesh, mesh.triangles[0]), 0) << t[0] << t[1] << t[2];
+      }
+    }
+  }
+}
+
+// Stanford's scans (vrip's output) store tristrips after a vertex element with extra scalar
+// properties and no face element, in big-endian binary: they once read as "no triangles".
+TEST(SimpleFormatsPly, StanfordStyleBinaryTristrips) {
+  Bytes b(ply_header("binary_big_endian",
+                     "obj_info num_cols 2\nelement vertex 4\nproperty float x\nproperty float y\n"
+                     "property float z\nproperty float confidence\nproperty float intensity\n"
+                     "element range_grid 2\nproperty list uchar int vertex_indices\n"
+                     "element tristrips 1\nproperty list int int vertex_indices\n"),
+          true);
+  const float xy[4][2] = {{0, 0}, {0, 1}, {1, 0}, {1, 1}};
+  for (const auto& p : xy) b.put(p[0]).put(p[1]).put(0.f).put(0.5f).put(0.25f);
+  b.put(uint8_t(1)).put(int32_t(0)).put(uint8_t(0));  // range_grid: a list on another element
+  b.put(int32_t(5))
+      .put(int32_t(0))
+      .put(int32_t(1))
+      .put(int32_t(2))
+      .put(int32_t(3))
+      .put(int32_t(-1));
+  const TriangleMesh mesh = read_ply(b.str(), "scan.ply");
+  EXPECT_EQ(mesh.positions.size(), 4u);
+  EXPECT_EQ(mesh.triangles, tris({{0, 1, 2}, {2, 1, 3}}));
+}
+
+// Hostile strips: a list count far beyond the file, a strip cut off mid-way, a header that
+// declares more strips than the bytes can hold; each is a clear error before any large
+// allocation. Strips too short for a triangle, and a restart at either end, give no triangle.
+TEST(SimpleFormatsPly, HostileTristrips) {
+  const std::string header =
+      ply_header("binary_little_endian",
+                 "element vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+                 "element tristrips 1\nproperty list uint int vertex_indices\n");
+  auto body = [&](std::initializer_list<int32_t> entries, uint32_t count) {
+    Bytes b(header);
+    for (int v = 0; v < 3; ++v) b.put(float(v == 1)).put(float(v == 2)).put(0.f);
+    b.put(count);
+    for (int32_t i : entries) b.put(i);
+    return b.str();
+  };
+  expect_error(read_ply, body({0, 1, 2}, 4'000'000'000u), InputErrorCode::kTruncated,
+               {"ends inside"});
+  expect_error(read_ply, body({0, 1}, 3), InputErrorCode::kTruncated, {"ends inside"});
+  expect_error(
+      read_ply,
+      ply_header("binary_little_endian",
+                 "element vertex 0\nproperty float x\nproperty float y\nproperty float "
+                 "z\nelement tristrips 4000000000\nproperty list uint int vertex_indices\n"),
+      InputErrorCode::kTruncated, {"tristrips", "4000000000 items"});
+  EXPECT_TRUE(read_ply(body({-1, 0, 1, -1, 2, -1}, 6), "strips.ply").triangles.empty());
+  EXPECT_TRUE(read_ply(body({}, 0), "strips.ply").triangles.empty());
+  EXPECT_EQ(read_ply(body({-1, 0, 1, 2, -1}, 5), "strips.ply").triangles, tris({{0, 1, 2}}));
+}
+
+// Face lists whose count and index types are any PLY scalar type, next to lists of other types
+// on other elements that must be skipped by their own sizes.
+TEST(SimpleFormatsPly, FaceListsOfEveryScalarType) {
+  struct Types {
+    const char* count;
+    const char* index;
+  };
+  for (const Types types :
+       {Types{"char", "short"}, Types{"ushort", "uint16"}, Types{"float", "float32"},
+        Types{"double", "float64"}, Types{"int8", "int8"}, Types{"uint32", "uint"},
+        Types{"float32", "int"}, Types{"int16", "uchar"}}) {
+    for (const char* format : kPlyFormats) {
+      SCOPED_TRACE(std::string(format) + ": list " + types.count + " " + types.index);
+      PlyWriter w(format,
+                  "element vertex 4\nproperty double x\nproperty double y\n"
+                  "property double z\nproperty list float double normal_list\n"
+                  "element face 2\nproperty list " +
+                      std::string(types.count) + " " + types.index +
+                      " vertex_indices\n"
+                      "property list uint16 float texcoord\n"
+                      "element extra 1\nproperty list double int8 junk\n");
+      const double xyz[4][3] = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0.125}};
+      for (const auto& p : xyz) w.put(p[0]).put(p[1]).put(p[2]).put(2.f).put(0.5).put(-0.5).end();
+      auto value = [&](const std::string& type, double v) {
+        if (type == "char" || type == "int8") w.put(int8_t(v));
+        if (type == "uchar") w.put(uint8_t(v));
+        if (type == "short" || type == "int16") w.put(int16_t(v));
+        if (type == "ushort" || type == "uint16") w.put(uint16_t(v));
+        if (type == "int") w.put(int32_t(v));
+        if (type == "uint" || type == "uint32") w.put(uint32_t(v));
+        if (type == "float" || type == "float32") w.put(float(v));
+        if (type == "double" || type == "float64") w.put(double(v));
+      };
+      value(types.count, 4);
+      for (double i : {0, 1, 2, 3}) value(types.index, i);
+      w.put(uint16_t(2)).put(0.25f).put(0.75f).end();
+      value(types.count, 3);
+      for (double i : {3, 2, 0}) value(types.index, i);
+      w.put(uint16_t(0)).end();
+      w.put(3.0).put(int8_t(1)).put(int8_t(2)).put(int8_t(3)).end();
+      const TriangleMesh mesh = read_ply(w.str(), "f.ply");
+      ASSERT_EQ(mesh.positions.size(), 4u);
+      EXPECT_EQ(mesh.positions[3], Vec3(0, 1, 0.125));
+      EXPECT_EQ(mesh.triangles, tris({{0, 1, 2}, {0, 2, 3}, {3, 2, 0}}));
+    }
+  }
 }
 
 }  // namespace
