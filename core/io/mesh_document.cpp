@@ -132,8 +132,15 @@ MeshDocument read_any(std::string_view bytes, const std::string& name, MeshForma
     }
     // Text and simple binary formats keep the file's vertices as they are: they
     // already share vertices, and a report must describe the file as written.
-    case MeshFormat::kObj:
-      return single_unit(read_obj(bytes, name), format, name, options, false);
+    case MeshFormat::kObj: {
+      CornerAttributes attributes;
+      std::vector<std::string> warnings;
+      TriangleMesh mesh = read_obj_with_attributes(bytes, name, attributes, warnings);
+      MeshDocument doc = single_unit(std::move(mesh), format, name, options, false);
+      if (!attributes.empty()) doc.units[0].attributes = std::move(attributes);
+      doc.warnings.insert(doc.warnings.end(), warnings.begin(), warnings.end());
+      return doc;
+    }
     case MeshFormat::kPly:
       return single_unit(read_ply(bytes, name), format, name, options, false);
     case MeshFormat::kOff:

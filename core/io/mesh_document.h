@@ -4,10 +4,12 @@
 // materials, names and extras.
 #pragma once
 
+#include "io/corner_attributes.h"
 #include "mesh/triangle_mesh.h"
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -27,6 +29,10 @@ struct MeshUnit {
   int gltf_primitive = -1;
   TriangleMesh mesh;          // welded by position, in the primitive's local space
   size_t input_vertices = 0;  // vertex count before welding
+  // An OBJ's `vt`/`vn` values and the per-corner references of its faces, aligned with
+  // `mesh.triangles` as read (see corner_attributes.h); empty for files without them and for
+  // the other formats. Remeshing and the writers do not use them yet.
+  std::optional<CornerAttributes> attributes;
 };
 
 class GltfSource;  // the parsed glTF document and its buffers (opaque)

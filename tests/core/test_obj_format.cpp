@@ -3,6 +3,7 @@
 #include "io/obj_format.h"
 
 #include "format_test_support.h"
+#include "io/mesh_document.h"
 
 #include <gtest/gtest.h>
 
@@ -123,6 +124,112 @@ TEST(SimpleFormatsObj, BadInput) {
   // A forward reference that the rest of the file never defines.
   expect_error(read_obj, "f 1 2 7\n" + tri, InputErrorCode::kOutOfRange,
                {":1", "face 1", "index 7", "3 vertices"});
+}
+
+constexpr uint32_t kNone = CornerAttributes::kNone;
+
+// Texcoords and normals with every corner form, negative (relative) references and a quad: the
+// document keeps the values and each triangle corner's references, split like the positions,
+// while the geometry is what read_obj alone reads.
+TEST(SimpleFormatsObj, CornerReferencesSurviveIntoTheDocument) {
+  const std::string obj =
+      "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\n"
+      "vt 0 0\nvt 1 0\nvt 1 1 0.5\nvt 0.25\n"
+      "vn 0 0 1\nvn 0 0 -1\n"
+      "f 1/1/1 2/2/1 3/3/1 4/4/1\n"  // a quad: corners (0 1 2) and (0 2 3)
+      "f -4//-1 -2//-2 -1//-1\n"     // relative: vertices 1 3 4, normals 2 1 2
+      "f 1 2/-3 3\n"                 // a texcoord on one corner only
+      "vt 0.5 0.5\n"
+      "f 1/5 2/5 3/5\n";  // a forward-looking file: vt 5 is defined before its face
+  CornerAttributes attributes;
+  std::vector<std::string> warnings;
+  const TriangleMesh mesh = read_obj_with_attributes(obj, "a.obj", attributes, warnings);
+  EXPECT_TRUE(warnings.empty());
+  EXPECT_EQ(mesh.triangles, read_obj(obj, "a.obj").triangles);
+  EXPECT_EQ(mesh.triangles, tris({{0, 1, 2}, {0, 2, 3}, {0, 2, 3}, {0, 1, 2}, {0, 1, 2}}));
+  ASSERT_EQ(attributes.texcoords.size(), 5u);
+  EXPECT_EQ(attributes.texcoords[2], (std::array<double, 3>{1, 1, 0.5}));
+  EXPECT_EQ(attributes.texcoords[3], (std::array<double, 3>{0.25, 0, 0}));
+  ASSERT_EQ(attributes.normals.size(), 2u);
+  EXPECT_EQ(attributes.normals[1], Vec3(0, 0, -1));
+  EXPECT_EQ(attributes.corner_texcoords, (std::vector<uint32_t>{0, 1, 2, 0, 2, 3, kNone, kNone,
+                                                                kNone, kNone, 1, kNone, 4, 4, 4}));
+  EXPECT_EQ(attributes.corner_normals, (std::vector<uint32_t>{0, 0, 0, 0, 0, 0, 1, 0, 1, kNone,
+                                                              kNone, kNone, kNone, kNone, kNone}));
+
+  // Through read_mesh_bytes: the unit carries them, and nothing else changes.
+  const MeshDocument doc = read_mesh_bytes(obj, "a.obj");
+  ASSERT_EQ(doc.units.size(), 1u);
+  ASSERT_TRUE(doc.units[0].attributes.has_value());
+  EXPECT_EQ(doc.units[0].attributes->corner_texcoords, attributes.corner_texcoords);
+  EXPECT_EQ(doc.units[0].mesh.triangles, mesh.triangles);
+  EXPECT_TRUE(doc.warnings.empty());
+  // A file without vt / vn has no attributes; normals only leave the texcoord list empty.
+  EXPECT_FALSE(read_mesh_bytes("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n", "p.obj")
+                   .units[0]
+                   .attributes.has_value());
+  const MeshDocument normals_only =
+      read_mesh_bytes("v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 1\nf 1//1 2//1 3//1\n", "n.obj");
+  ASSERT_TRUE(normals_only.units[0].attributes.has_value());
+  EXPECT_TRUE(normals_only.units[0].attributes->corner_texcoords.empty());
+  EXPECT_EQ(normals_only.units[0].attributes->corner_normals, (std::vector<uint32_t>{0, 0, 0}));
+}
+
+// A bad texcoord or normal reference leaves the geometry readable: that kind is dropped whole,
+// with a warning naming the line, the face and the index.
+TEST(SimpleFormatsObj, BadCornerReferencesDropTheirKindNotTheFile) {
+  const std::string tri = "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvn 0 0 1\n";
+  struct Case {
+    std::string faces;
+    const char* warning;
+    bool texcoords_left, normals_left;
+  };
+  for (const Case& c : {Case{"f 1/1/1 2/1/1 3/9/1\n", "face 1: texcoord index 9", false, true},
+                        Case{"f 1/1/1 2/1/1 3/1/0\n", "face 1: normal index '0'", true, false},
+                        Case{"f 1/1/1 2/1/-2 3/1/1\n", "normal index '-2'", true, false},
+                        Case{"f 1/x/1 2/1/1 3/1/1\n", "texcoord index 'x'", false, true},
+                        Case{"vn 0 nan 1\nf 1//1 2//1 3//1\n", "normal 2 is no 3", true, false}}) {
+    SCOPED_TRACE(c.faces);
+    CornerAttributes attributes;
+    std::vector<std::string> warnings;
+    const TriangleMesh mesh =
+        read_obj_with_attributes(tri + c.faces, "w.obj", attributes, warnings);
+    EXPECT_EQ(mesh.triangles, tris({{0, 1, 2}}));
+    ASSERT_EQ(warnings.size(), 1u);
+    EXPECT_NE(warnings[0].find("w.obj:"), std::string::npos) << warnings[0];
+    EXPECT_NE(warnings[0].find(c.warning), std::string::npos) << warnings[0];
+    EXPECT_EQ(!attributes.texcoords.empty(), c.texcoords_left);
+    EXPECT_EQ(!attributes.normals.empty(), c.normals_left);
+    if (!c.texcoords_left) {
+      EXPECT_TRUE(attributes.corner_texcoords.empty());
+    }
+    if (!c.normals_left) {
+      EXPECT_TRUE(attributes.corner_normals.empty());
+    }
+  }
+  // The warning reaches the document.
+  const MeshDocument doc = read_mesh_bytes(tri + "f 1/1 2/1 3/7\n", "w.obj");
+  ASSERT_EQ(doc.warnings.size(), 1u);
+  EXPECT_NE(doc.warnings[0].find("texcoord index 7"), std::string::npos) << doc.warnings[0];
+}
+
+// The shared spot.obj (v/vt corners) and the dirty suzanne.obj (v//vn corners, quads).
+TEST(SimpleFormatsShared, ObjCornerReferences) {
+  for (const char* file : {"spot.obj", "dirty/suzanne.obj"}) {
+    SCOPED_TRACE(file);
+    const std::string path = shared_mesh(file);
+    CornerAttributes a;
+    std::vector<std::string> warnings;
+    const TriangleMesh mesh = read_obj_with_attributes(slurp(path), path, a, warnings);
+    EXPECT_TRUE(warnings.empty());
+    const bool is_spot = std::string(file) == "spot.obj";
+    const std::vector<uint32_t>& refs = is_spot ? a.corner_texcoords : a.corner_normals;
+    const size_t values = is_spot ? a.texcoords.size() : a.normals.size();
+    EXPECT_EQ(values, is_spot ? 3225u : 507u);
+    ASSERT_EQ(refs.size(), 3 * mesh.triangles.size());
+    EXPECT_TRUE(std::all_of(refs.begin(), refs.end(), [&](uint32_t i) { return i < values; }));
+    EXPECT_TRUE((is_spot ? a.corner_normals : a.corner_texcoords).empty());
+  }
 }
 
 }  // namespace
