@@ -13,6 +13,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <initializer_list>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -34,6 +35,19 @@ class TempDir {
  private:
   std::filesystem::path path_;
 };
+
+// --- Khronos glTF-Validator (tests/tools/validate_gltf.mjs)
+
+struct ValidatorReport {
+  int errors = -1;
+  int warnings = -1;
+  std::string messages;  // the first errors, as JSON
+};
+
+// Runs the validator once over all `files`; one report per file, by path.
+std::map<std::string, ValidatorReport> run_validator(const std::vector<std::string>& files);
+// EXPECTs a report for `file` with no errors.
+void expect_valid(const std::map<std::string, ValidatorReport>& reports, const std::string& file);
 
 // --- GLB bytes
 

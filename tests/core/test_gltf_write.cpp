@@ -35,49 +35,6 @@ WriteOptions with_report(WriteOptions options, std::string report) {
   return options;
 }
 
-struct ValidatorReport {
-  int errors = -1;
-  int warnings = -1;
-  std::string messages;
-};
-
-// Runs tests/tools/validate_gltf.mjs once over all `files`; one report per file, by path.
-std::map<std::string, ValidatorReport> run_validator(const std::vector<std::string>& files) {
-  std::string command = "node '" + std::string(NONOBTUSE_TEST_TOOLS) + "/validate_gltf.mjs'";
-  for (const std::string& f : files) command += " '" + f + "'";
-  command += " 2>&1";
-  std::map<std::string, ValidatorReport> reports;
-  FILE* pipe = popen(command.c_str(), "r");
-  if (pipe == nullptr) {
-    ADD_FAILURE() << "cannot run " << command;
-    return reports;
-  }
-  std::string output;
-  char chunk[4096];
-  while (size_t n = fread(chunk, 1, sizeof chunk, pipe)) output.append(chunk, n);
-  pclose(pipe);
-  std::istringstream lines(output);
-  std::string line;
-  while (std::getline(lines, line)) {
-    if (line.empty() || line[0] != '{') continue;
-    const json j = json::parse(line, nullptr, false);
-    if (j.is_discarded() || !j.contains("file")) continue;
-    ValidatorReport r;
-    r.errors = j.value("errors", -1);
-    r.warnings = j.value("warnings", -1);
-    r.messages = j.value("messages", json::array()).dump();
-    reports[j["file"].get<std::string>()] = r;
-  }
-  EXPECT_EQ(reports.size(), files.size()) << "validator output:\n" << output;
-  return reports;
-}
-
-void expect_valid(const std::map<std::string, ValidatorReport>& reports, const std::string& file) {
-  auto it = reports.find(file);
-  ASSERT_NE(it, reports.end()) << "no validator report for " << file;
-  EXPECT_EQ(it->second.errors, 0) << file << ": " << it->second.messages;
-}
-
 std::string decode_base64(std::string_view text) {
   std::string out;
   uint32_t acc = 0;
