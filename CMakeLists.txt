@@ -31,6 +31,7 @@ endif()
 
 find_package(OpenMesh REQUIRED)
 find_package(draco REQUIRED)
+find_package(meshoptimizer 0.18 REQUIRED)  # EXT/KHR_meshopt_compression decoding
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 

@@ -6,5 +6,5 @@ target_include_directories(remesh_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(remesh_core PUBLIC _USE_MATH_DEFINES)
 target_link_libraries(remesh_core
   PUBLIC OpenMeshCore Eigen3::Eigen
-  PRIVATE draco::draco nlohmann_json::nlohmann_json)
+  PRIVATE draco::draco meshoptimizer::meshoptimizer nlohmann_json::nlohmann_json)
 set_target_properties(remesh_core PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -7,7 +7,8 @@ set(NONOBTUSE_TEST_TOOLS ${PROJECT_SOURCE_DIR}/tests/tools)
 
 file(GLOB CORE_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/core/*.cpp)
 add_executable(core_tests ${CORE_TEST_SOURCES})
-target_link_libraries(core_tests PRIVATE remesh_core GTest::gtest_main GTest::gmock)
+# meshoptimizer's encoder builds the meshopt-compressed glTF the reader tests decode.
+target_link_libraries(core_tests PRIVATE remesh_core meshoptimizer::meshoptimizer GTest::gtest_main GTest::gmock)
 target_compile_definitions(core_tests PRIVATE
   NONOBTUSE_SHARED_MESHES="${NONOBTUSE_SHARED_MESHES}"
   NONOBTUSE_TEST_TOOLS="${NONOBTUSE_TEST_TOOLS}")

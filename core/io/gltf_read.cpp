@@ -9,14 +9,19 @@
 
 #include "io/draco_codec.h"
 #include "io/gltf_source.h"
+#include "io/meshopt_decode.h"
 #include "mesh/input_error.h"
 #include "mesh/weld.h"
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <sstream>
+#include <string_view>
 
 namespace nonobtuse {
 
@@ -28,6 +33,59 @@ constexpr uint32_t kGlbMagic = 0x46546C67;  // "glTF"
 constexpr uint32_t kChunkJson = 0x4E4F534A;
 constexpr uint32_t kChunkBin = 0x004E4942;
 constexpr int kMaxJsonDepth = 64;  // deeper nesting is no glTF, and costs stack to copy
+
+constexpr std::string_view kMeshoptExtensions[] = {"EXT_meshopt_compression",
+                                                   "KHR_meshopt_compression"};
+
+// Whether a required extension leaves a file readable here. Geometry encodings are decoded:
+// - KHR_draco_mesh_compression (draco_codec.h), KHR_mesh_quantization (integer and normalized
+//   accessors are read as any accessor is), EXT_ and KHR_meshopt_compression (the views are
+//   decoded on reading; the document then no longer uses them).
+// Everything else passes through into the output unchanged, which is safe when the extension
+// changes no vertex or index that remeshing reads or writes. Each, and why:
+// - KHR_materials_* (pbrSpecularGlossiness, unlit, clearcoat, sheen, transmission, volume, ior,
+//   specular, iridescence, anisotropy, emissive_strength, dispersion, diffuse_transmission, ...):
+//   they live in `materials` and describe shading; a remeshed primitive keeps its material index.
+// - KHR_materials_variants: the root's variant list and each primitive's material mappings,
+//   which the remeshed primitive keeps with its other extensions.
+// - KHR_texture_transform: a UV transform inside a texture reference, no vertex data.
+// - KHR_texture_basisu, EXT_texture_webp, EXT_texture_avif, MSFT_texture_dds: other image
+//   sources of a texture; images and their buffer views are copied as they are.
+// - MSFT_packing_normalRoughnessMetallic, MSFT_packing_occlusionRoughnessMetallic: other textures
+//   of a material.
+// - KHR_lights_punctual, EXT_lights_image_based: lights on nodes and scenes, which are kept.
+// - KHR_xmp_json_ld, KHR_xmp: metadata packets on any object.
+// - KHR_animation_pointer: animation channels that target material, node, light and camera
+//   properties by JSON pointer; those objects keep their indices (only accessors and buffer views
+//   are renumbered, and the writer renumbers the samplers' accessors).
+// - KHR_node_visibility: a visibility flag on nodes.
+// Not here, so refused when required: extensions that tie data to the vertices or indices being
+// replaced (CESIUM_primitive_outline, EXT_mesh_features, EXT_structural_metadata), or that place
+// a mesh where the report cannot see it (EXT_mesh_gpu_instancing), and every unknown one.
+bool is_readable_extension(std::string_view name) {
+  static constexpr std::string_view kKnown[] = {
+      "KHR_draco_mesh_compression",
+      "KHR_mesh_quantization",
+      "EXT_meshopt_compression",
+      "KHR_meshopt_compression",
+      "KHR_materials_variants",
+      "KHR_texture_transform",
+      "KHR_texture_basisu",
+      "EXT_texture_webp",
+      "EXT_texture_avif",
+      "MSFT_texture_dds",
+      "MSFT_packing_normalRoughnessMetallic",
+      "MSFT_packing_occlusionRoughnessMetallic",
+      "KHR_lights_punctual",
+      "EXT_lights_image_based",
+      "KHR_xmp_json_ld",
+      "KHR_xmp",
+      "KHR_animation_pointer",
+      "KHR_node_visibility",
+  };
+  if (name.starts_with("KHR_materials_")) return true;
+  return std::find(std::begin(kKnown), std::end(kKnown), name) != std::end(kKnown);
+}
 
 [[noreturn]] void fail(InputErrorCode code, const std::string& message) {
   throw InputError(code, message);
@@ -189,7 +247,11 @@ class GltfParser {
   GltfParser(GltfSource& source, const std::string& name, const ReadOptions& options)
       : src_(source), f_(name), options_(options) {}
 
+  // Loads every buffer. With meshopt-compressed views, a buffer may hold no data: the fallback
+  // the extension allows (tagged `fallback`, or without uri and not the GLB chunk) is never
+  // loaded, since the views that point at it are decoded instead.
   void load_buffers(std::string_view bin_chunk, bool has_bin, const std::filesystem::path& dir) {
+    const bool has_meshopt = uses_meshopt();
     const json& buffers = f_.array(src_.json, "buffers");
     for (size_t i = 0; i < buffers.size(); ++i) {
       const json& b = f_.object_at(src_.json, "buffers", static_cast<int64_t>(i));
@@ -202,8 +264,12 @@ class GltfParser {
       }
       std::string data;
       auto uri = b.find("uri");
-      if (uri == b.end()) {
-        if (i != 0 || !has_bin) {
+      const bool is_glb_chunk = uri == b.end() && i == 0 && has_bin;
+      if (has_meshopt && !is_glb_chunk && (uri == b.end() || is_meshopt_fallback(b))) {
+        no_data_.resize(i + 1, 0);
+        no_data_[i] = 1;
+      } else if (uri == b.end()) {
+        if (!is_glb_chunk) {
           fail(InputErrorCode::kMalformed,
                f_.name() + ": " + where + " has no uri and is not the GLB binary chunk");
         }
@@ -220,6 +286,65 @@ class GltfParser {
       }
       src_.buffers.push_back(std::move(data));
     }
+    no_data_.resize(src_.buffers.size(), 0);
+  }
+
+  // Replaces every EXT_/KHR_meshopt_compression view by its decoded bytes (a new buffer of its
+  // own) and removes the extension from the document, so that the rest of the reader and the
+  // writer see plain buffer views.
+  void decode_meshopt_views() {
+    if (!uses_meshopt()) return;
+    json& views = src_.json["bufferViews"];
+    uint64_t decoded_bytes = 0;
+    for (size_t i = 0; i < views.size(); ++i) {
+      json& view = views[i];
+      if (!view.is_object() || !view.contains("extensions") || !view["extensions"].is_object()) {
+        continue;
+      }
+      json& extensions = view["extensions"];
+      const char* ext_name = nullptr;
+      for (std::string_view n : kMeshoptExtensions) {
+        if (!extensions.contains(n)) continue;
+        if (ext_name) {
+          fail(InputErrorCode::kMalformed, f_.name() + ": bufferViews[" + std::to_string(i) +
+                                               "] uses both EXT_ and KHR_meshopt_compression");
+        }
+        ext_name = n.data();
+      }
+      if (!ext_name) continue;
+      const std::string where = "bufferViews[" + std::to_string(i) + "].extensions." + ext_name;
+      std::string decoded = decode_meshopt_view(view, extensions[ext_name], where, decoded_bytes);
+      decoded_bytes += decoded.size();
+      view["buffer"] = src_.buffers.size();
+      view["byteOffset"] = 0;
+      extensions.erase(ext_name);
+      if (extensions.empty()) view.erase("extensions");
+      src_.json["buffers"].push_back({{"byteLength", decoded.size()}});
+      src_.buffers.push_back(std::move(decoded));
+      no_data_.push_back(0);
+    }
+    for (json& b : src_.json["buffers"]) {
+      if (!b.is_object() || !b.contains("extensions") || !b["extensions"].is_object()) continue;
+      for (std::string_view n : kMeshoptExtensions) b["extensions"].erase(n);
+      if (b["extensions"].empty()) b.erase("extensions");
+    }
+    for (const char* list : {"extensionsUsed", "extensionsRequired"}) {
+      auto it = src_.json.find(list);
+      if (it == src_.json.end() || !it->is_array()) continue;
+      json kept = json::array();
+      for (const json& e : *it) {
+        if (!e.is_string() ||
+            std::find(std::begin(kMeshoptExtensions), std::end(kMeshoptExtensions),
+                      e.get<std::string>()) == std::end(kMeshoptExtensions)) {
+          kept.push_back(e);
+        }
+      }
+      if (kept.empty()) {
+        src_.json.erase(list);
+      } else {
+        *it = std::move(kept);
+      }
+    }
   }
 
   // Byte range of bufferViews[index], checked against its buffer.
@@ -233,6 +358,12 @@ class GltfParser {
     }
     const uint64_t offset = f_.integer(v, "byteOffset", where, 0);
     const uint64_t length = f_.integer(v, "byteLength", where);
+    if (no_data_[buffer]) {
+      fail(InputErrorCode::kMalformed, f_.name() + ": " + where + " points at buffers[" +
+                                           std::to_string(buffer) +
+                                           "], a meshopt fallback that holds no data, "
+                                           "without a meshopt extension of its own");
+    }
     const std::string& data = src_.buffers[buffer];
     if (offset > data.size() || length > data.size() - offset) {
       fail(InputErrorCode::kOutOfRange,
@@ -296,9 +427,9 @@ class GltfParser {
     return {reinterpret_cast<const uint8_t*>(view.data()) + offset, stride};
   }
 
-  // Every bufferView inside its buffer and every accessor with a bufferView inside its view,
-  // decoded or not: the writer copies what it does not decode (points and lines, images,
-  // animations) into the output, which must stay valid.
+  // Every bufferView inside its buffer, and every accessor's elements and sparse substitutions
+  // inside their views, decoded or not: the writer copies what it does not decode (points and
+  // lines, images, animations) into the output, which must stay valid.
   void check_views_and_accessors() {
     const json& views = f_.array(src_.json, "bufferViews");
     for (uint64_t i = 0; i < views.size(); ++i) buffer_view(i);
@@ -306,6 +437,9 @@ class GltfParser {
     for (uint64_t i = 0; i < accessors.size(); ++i) {
       const AccessorInfo info = accessor_info(i);
       if (accessors[i].contains("bufferView")) dense_range(i, info);
+      if (auto sparse = accessors[i].find("sparse"); sparse != accessors[i].end()) {
+        sparse_range(*sparse, info, accessor_where(static_cast<int64_t>(i)));
+      }
     }
   }
 
@@ -344,11 +478,8 @@ class GltfParser {
         }
       }
     } else {
-      if (a.find("sparse") == a.end()) {
-        fail(InputErrorCode::kMalformed,
-             f_.name() + ": " + where + " has neither bufferView nor sparse data");
-      }
-      // Nothing in the file backs these elements, so a few bytes could declare hundreds of
+      // Without a bufferView the elements are zeros (glTF 2.0, 5.1.1), before any sparse
+      // substitution. Nothing in the file backs them, so a few bytes could declare hundreds of
       // millions of them within the triangle budget: allow no more than the buffers hold bytes.
       uint64_t buffer_bytes = 0;
       for (const std::string& b : src_.buffers) buffer_bytes += b.size();
@@ -365,11 +496,20 @@ class GltfParser {
     return values;
   }
 
-  void apply_sparse(const json& sparse, const AccessorInfo& info, const std::string& where,
-                    std::vector<double>& values) {
+  struct SparseRange {
+    uint64_t count = 0;
+    uint32_t index_type = 0;
+    size_t index_size = 0;
+    const uint8_t* indices = nullptr;
+    const uint8_t* values = nullptr;
+  };
+
+  // Where the substitutions of a sparse accessor lie, checked to be inside their views.
+  SparseRange sparse_range(const json& sparse, const AccessorInfo& info, const std::string& where) {
     if (!sparse.is_object())
       fail(InputErrorCode::kMalformed, f_.name() + ": " + where + ".sparse is not an object");
-    const uint64_t count = f_.integer(sparse, "count", where + ".sparse");
+    SparseRange r;
+    r.count = f_.integer(sparse, "count", where + ".sparse");
     auto indices = sparse.find("indices");
     auto vals = sparse.find("values");
     if (indices == sparse.end() || !indices->is_object() || vals == sparse.end() ||
@@ -377,10 +517,10 @@ class GltfParser {
       fail(InputErrorCode::kMalformed,
            f_.name() + ": " + where + ".sparse needs indices and values");
     }
-    const uint32_t index_type =
+    r.index_type =
         static_cast<uint32_t>(f_.integer(*indices, "componentType", where + ".sparse.indices"));
-    const size_t index_size = component_size_of(index_type);
-    if (index_type != 5121 && index_type != 5123 && index_type != 5125) {
+    r.index_size = component_size_of(r.index_type);
+    if (r.index_type != 5121 && r.index_type != 5123 && r.index_type != 5125) {
       fail(InputErrorCode::kMalformed,
            f_.name() + ": " + where + ".sparse.indices.componentType is invalid");
     }
@@ -391,21 +531,37 @@ class GltfParser {
         buffer_view(f_.integer(*vals, "bufferView", where + ".sparse.values"));
     const uint64_t vo = f_.integer(*vals, "byteOffset", where + ".sparse.values", 0);
     const size_t element_size = info.component_size * info.components;
-    if (io > iv.size() || count > (iv.size() - io) / index_size || vo > vv.size() ||
-        count > (vv.size() - vo) / element_size) {
+    if (io > iv.size() || r.count > (iv.size() - io) / r.index_size || vo > vv.size() ||
+        r.count > (vv.size() - vo) / element_size) {
       fail(InputErrorCode::kOutOfRange, f_.name() + ": " + where + ".sparse (count " +
-                                            std::to_string(count) +
+                                            std::to_string(r.count) +
                                             ") reaches past its bufferViews");
     }
-    for (uint64_t k = 0; k < count; ++k) {
-      const uint64_t target = static_cast<uint64_t>(read_component(
-          reinterpret_cast<const uint8_t*>(iv.data()) + io + k * index_size, index_type, false));
+    // More substitutions than elements means some index repeats or is out of range (glTF 2.0
+    // requires strictly increasing indices below count).
+    if (r.count > info.count) {
+      fail(InputErrorCode::kOutOfRange, f_.name() + ": " + where + ".sparse.count " +
+                                            std::to_string(r.count) + " exceeds the count " +
+                                            std::to_string(info.count) + " of its accessor");
+    }
+    r.indices = reinterpret_cast<const uint8_t*>(iv.data()) + io;
+    r.values = reinterpret_cast<const uint8_t*>(vv.data()) + vo;
+    return r;
+  }
+
+  void apply_sparse(const json& sparse, const AccessorInfo& info, const std::string& where,
+                    std::vector<double>& values) {
+    const SparseRange r = sparse_range(sparse, info, where);
+    const size_t element_size = info.component_size * info.components;
+    for (uint64_t k = 0; k < r.count; ++k) {
+      const uint64_t target =
+          static_cast<uint64_t>(read_component(r.indices + k * r.index_size, r.index_type, false));
       if (target >= info.count) {
         fail(InputErrorCode::kOutOfRange, f_.name() + ": " + where + ".sparse index " +
                                               std::to_string(target) + " is not below count " +
                                               std::to_string(info.count));
       }
-      const uint8_t* e = reinterpret_cast<const uint8_t*>(vv.data()) + vo + k * element_size;
+      const uint8_t* e = r.values + k * element_size;
       for (int c = 0; c < info.components; ++c) {
         values[target * info.components + c] =
             read_component(e + c * info.component_size, info.component_type, info.normalized);
@@ -690,9 +846,165 @@ class GltfParser {
     return out;
   }
 
+  bool uses_meshopt() const {
+    auto views = src_.json.find("bufferViews");
+    if (views == src_.json.end() || !views->is_array()) return false;
+    for (const json& v : *views) {
+      if (!v.is_object()) continue;
+      auto ext = v.find("extensions");
+      if (ext == v.end() || !ext->is_object()) continue;
+      for (std::string_view n : kMeshoptExtensions) {
+        if (ext->contains(n)) return true;
+      }
+    }
+    return false;
+  }
+
+  static bool is_meshopt_fallback(const json& buffer) {
+    auto ext = buffer.find("extensions");
+    if (ext == buffer.end() || !ext->is_object()) return false;
+    for (std::string_view n : kMeshoptExtensions) {
+      auto e = ext->find(n);
+      if (e != ext->end() && e->is_object() && e->value("fallback", false) == true) return true;
+    }
+    return false;
+  }
+
+  struct MeshoptCodec {
+    MeshoptMode mode = MeshoptMode::kAttributes;
+    MeshoptFilter filter = MeshoptFilter::kNone;
+    std::string mode_name, filter_name;
+  };
+
+  // The extension's `mode` and `filter`, which select the decoder.
+  MeshoptCodec meshopt_codec(const json& ext, const std::string& where) const {
+    const std::string& name = f_.name();
+    auto text = [&](const char* key, const char* fallback) {
+      auto it = ext.find(key);
+      if (it == ext.end() && fallback) return std::string(fallback);
+      if (it == ext.end() || !it->is_string()) {
+        fail(InputErrorCode::kMalformed,
+             name + ": " + where + "." + key + " is missing or not a string");
+      }
+      return it->get<std::string>();
+    };
+    MeshoptCodec c{.mode_name = text("mode", nullptr), .filter_name = text("filter", "NONE")};
+    if (c.mode_name == "ATTRIBUTES") {
+      c.mode = MeshoptMode::kAttributes;
+    } else if (c.mode_name == "TRIANGLES") {
+      c.mode = MeshoptMode::kTriangles;
+    } else if (c.mode_name == "INDICES") {
+      c.mode = MeshoptMode::kIndices;
+    } else {
+      fail(InputErrorCode::kMalformed, name + ": " + where + ".mode '" + c.mode_name +
+                                           "' is none of ATTRIBUTES, TRIANGLES, INDICES");
+    }
+    if (c.filter_name == "NONE") {
+      c.filter = MeshoptFilter::kNone;
+    } else if (c.filter_name == "OCTAHEDRAL") {
+      c.filter = MeshoptFilter::kOctahedral;
+    } else if (c.filter_name == "QUATERNION") {
+      c.filter = MeshoptFilter::kQuaternion;
+    } else if (c.filter_name == "EXPONENTIAL") {
+      c.filter = MeshoptFilter::kExponential;
+    } else if (c.filter_name == "COLOR") {
+      fail(InputErrorCode::kUnsupported,
+           name + ": " + where + ".filter COLOR is not supported (meshoptimizer 0.18 lacks it)");
+    } else {
+      fail(InputErrorCode::kMalformed,
+           name + ": " + where + ".filter '" + c.filter_name + "' is not a meshopt filter");
+    }
+    return c;
+  }
+
+  // Which of the specification's layout rules, which are also the decoders' preconditions, a
+  // stream breaks; nullptr if none.
+  static const char* meshopt_layout_error(const MeshoptCodec& c, uint64_t stride, uint64_t count) {
+    if (c.mode == MeshoptMode::kAttributes) {
+      if (stride == 0 || stride % 4 != 0 || stride > 256) {
+        return "ATTRIBUTES needs a byteStride that is a multiple of 4, from 4 to 256";
+      }
+      if (c.filter == MeshoptFilter::kOctahedral && stride != 4 && stride != 8) {
+        return "OCTAHEDRAL needs byteStride 4 or 8";
+      }
+      if (c.filter == MeshoptFilter::kQuaternion && stride != 8) {
+        return "QUATERNION needs byteStride 8";
+      }
+      return nullptr;
+    }
+    if (stride != 2 && stride != 4) return "TRIANGLES and INDICES need byteStride 2 or 4";
+    if (c.filter != MeshoptFilter::kNone) return "TRIANGLES and INDICES take no filter";
+    if (c.mode == MeshoptMode::kTriangles && count % 3 != 0) {
+      return "TRIANGLES needs a count that is a multiple of 3";
+    }
+    return nullptr;
+  }
+
+  // The decoded bytes of one compressed view, after checking the extension's fields against the
+  // layout rules of the specification and the view they stand for.
+  std::string decode_meshopt_view(const json& view, const json& ext, const std::string& where,
+                                  uint64_t decoded_before) {
+    const std::string& name = f_.name();
+    if (!ext.is_object()) fail(InputErrorCode::kMalformed, name + ": " + where + " is no object");
+    const uint64_t buffer = f_.integer(ext, "buffer", where);
+    if (buffer >= src_.buffers.size()) {
+      fail(InputErrorCode::kOutOfRange,
+           name + ": " + where + ".buffer " + std::to_string(buffer) + " does not exist");
+    }
+    if (no_data_[buffer]) {
+      fail(InputErrorCode::kMalformed, name + ": " + where + ".buffer " + std::to_string(buffer) +
+                                           " is a fallback buffer that holds no data");
+    }
+    const uint64_t offset = f_.integer(ext, "byteOffset", where, 0);
+    const uint64_t length = f_.integer(ext, "byteLength", where);
+    const std::string& data = src_.buffers[buffer];
+    if (offset > data.size() || length > data.size() - offset) {
+      fail(InputErrorCode::kOutOfRange,
+           name + ": " + where + " (byteOffset " + std::to_string(offset) + ", byteLength " +
+               std::to_string(length) + ") is outside buffers[" + std::to_string(buffer) + "] of " +
+               std::to_string(data.size()) + " bytes");
+    }
+    const uint64_t stride = f_.integer(ext, "byteStride", where);
+    const uint64_t count = f_.integer(ext, "count", where);
+    const MeshoptCodec codec = meshopt_codec(ext, where);
+    if (const char* broken = meshopt_layout_error(codec, stride, count)) {
+      fail(InputErrorCode::kMalformed, name + ": " + where + " (mode " + codec.mode_name +
+                                           ", filter " + codec.filter_name + ", byteStride " +
+                                           std::to_string(stride) + "): " + broken);
+    }
+    const std::string view_where = where.substr(0, where.find(".extensions"));
+    const uint64_t view_length = f_.integer(view, "byteLength", view_where);
+    if (count > view_length / stride || count * stride != view_length) {
+      fail(InputErrorCode::kMalformed, name + ": " + where + " decodes to " +
+                                           std::to_string(count) + " x " + std::to_string(stride) +
+                                           " bytes, but " + view_where + ".byteLength is " +
+                                           std::to_string(view_length));
+    }
+    if (view.contains("byteStride") && f_.integer(view, "byteStride", view_where) != stride) {
+      fail(InputErrorCode::kMalformed,
+           name + ": " + where + ".byteStride differs from " + view_where + ".byteStride");
+    }
+    if (view_length >
+        options_.max_buffer_bytes - std::min(decoded_before, options_.max_buffer_bytes)) {
+      fail(InputErrorCode::kTooLarge,
+           name + ": " + where + " decodes to " + std::to_string(view_length) +
+               " bytes, over the buffer limit of " + std::to_string(options_.max_buffer_bytes));
+    }
+    // The densest codec (attributes) spends at least 2 bits on 16 bytes, 64:1; a stream that
+    // claims far more than that is no valid stream, and is refused before it takes the memory.
+    if (view_length / 256 > length) {
+      fail(InputErrorCode::kMalformed, name + ": " + where + " claims " +
+                                           std::to_string(view_length) + " bytes from " +
+                                           std::to_string(length) + " compressed bytes");
+    }
+    return decode_meshopt(std::string_view(data).substr(offset, length), count, stride, codec.mode,
+                          codec.filter, name + ": " + where);
+  }
+
   GltfSource& src_;
   Fields f_;
   const ReadOptions& options_;
+  std::vector<char> no_data_;  // per buffer: a meshopt fallback, never loaded
 };
 
 MeshDocument parse_document(std::shared_ptr<GltfSource> source, std::string_view bin_chunk,
@@ -710,8 +1022,7 @@ MeshDocument parse_document(std::shared_ptr<GltfSource> source, std::string_view
   if (auto req = source->json.find("extensionsRequired");
       req != source->json.end() && req->is_array()) {
     for (const json& e : *req) {
-      if (!e.is_string() || (e != "KHR_draco_mesh_compression" && e != "KHR_mesh_quantization" &&
-                             e != "KHR_materials_unlit" && e != "KHR_texture_transform")) {
+      if (!e.is_string() || !is_readable_extension(e.get<std::string>())) {
         fail(InputErrorCode::kUnsupported,
              name + ": required extension " + e.dump() + " is not supported");
       }
@@ -721,6 +1032,7 @@ MeshDocument parse_document(std::shared_ptr<GltfSource> source, std::string_view
   doc.format = format;
   GltfParser parser(*source, name, options);
   parser.load_buffers(bin_chunk, has_bin, dir);
+  parser.decode_meshopt_views();
   parser.check_views_and_accessors();
   parser.read_meshes(doc);
   doc.gltf = std::move(source);

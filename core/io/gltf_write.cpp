@@ -29,6 +29,7 @@ constexpr int kUnsignedInt = 5125;
 constexpr int kArrayBuffer = 34962;
 constexpr int kElementArrayBuffer = 34963;
 constexpr const char* kDraco = "KHR_draco_mesh_compression";
+constexpr const char* kQuantization = "KHR_mesh_quantization";
 
 // Visits every accessor index stored in the document, so that one function
 // both counts uses and renumbers them.
@@ -234,6 +235,47 @@ void set_extension_listed(json& doc, const char* list, const char* name, bool on
   } else {
     doc[list] = std::move(kept);
   }
+}
+
+// Whether an attribute left in the document stores a type that only KHR_mesh_quantization
+// allows: POSITION, NORMAL and TANGENT of another type than float, TEXCOORD_n of a signed or
+// non-normalized integer type, and morph targets of any integer type. Replaced primitives are
+// float32 and drop their texcoords and targets, so this is about the primitives kept as they were.
+bool needs_quantization(const json& doc) {
+  const auto list = doc.find("accessors");
+  if (list == doc.end() || !list->is_array()) return false;
+  const json& accessors = *list;
+  auto is_quantized = [&](const std::string& name, const json& ref, bool is_target) {
+    if (!ref.is_number_unsigned() || ref.get<size_t>() >= accessors.size()) return false;
+    const json& a = accessors[ref.get<size_t>()];
+    const int type = a.value("componentType", kFloat);
+    if (type == kFloat) return false;
+    if (is_target || name == "POSITION" || name == "NORMAL" || name == "TANGENT") return true;
+    const bool normalized = a.value("normalized", false);
+    return name.starts_with("TEXCOORD_") && (type == 5120 || type == 5122 || !normalized);
+  };
+  const auto meshes = doc.find("meshes");
+  if (meshes == doc.end() || !meshes->is_array()) return false;
+  for (const json& mesh : *meshes) {
+    if (!mesh.is_object() || !mesh.contains("primitives")) continue;
+    for (const json& prim : mesh["primitives"]) {
+      if (!prim.is_object()) continue;
+      if (prim.contains("attributes") && prim["attributes"].is_object()) {
+        for (const auto& [name, ref] : prim["attributes"].items()) {
+          if (is_quantized(name, ref, false)) return true;
+        }
+      }
+      if (prim.contains("targets") && prim["targets"].is_array()) {
+        for (const json& target : prim["targets"]) {
+          if (!target.is_object()) continue;
+          for (const auto& [name, ref] : target.items()) {
+            if (is_quantized(name, ref, true)) return true;
+          }
+        }
+      }
+    }
+  }
+  return false;
 }
 
 // A minimal document with one node and one mesh per unit, for sources that are no glTF.
@@ -501,6 +543,10 @@ void finish_document(json& doc, const std::string& data, bool any_draco, MeshFor
   }
   set_extension_listed(doc, "extensionsUsed", kDraco, any_draco || draco_left);
   set_extension_listed(doc, "extensionsRequired", kDraco, any_draco || draco_left);
+  if (!needs_quantization(doc)) {
+    set_extension_listed(doc, "extensionsUsed", kQuantization, false);
+    set_extension_listed(doc, "extensionsRequired", kQuantization, false);
+  }
 
   doc["asset"]["generator"] = "nonobtuse";
   if (!report_json.empty()) {

@@ -8,6 +8,7 @@
 #include "test_paths.h"
 
 #include <gtest/gtest.h>
+#include <meshoptimizer.h>
 #include <nlohmann/json.hpp>
 
 #include <cmath>
@@ -569,6 +570,12 @@ TEST(BadInput, PassThroughDataIsCheckedToo) {
   t = with_points();
   t.doc["bufferViews"][2]["byteLength"] = 100;
   expect_error(t.glb(), InputErrorCode::kOutOfRange, {"bufferViews[2]", "outside buffers[0]"});
+  // Sparse substitutions of an accessor nothing decodes, reaching past their view.
+  t = with_points();
+  t.doc["accessors"][2]["sparse"] = {{"count", 4},
+                                     {"indices", {{"bufferView", 1}, {"componentType", 5123}}},
+                                     {"values", {{"bufferView", 0}}}};
+  expect_error(t.glb(), InputErrorCode::kOutOfRange, {"accessors[2].sparse (count 4"});
   // An image's bufferView outside the buffer.
   t = Triangle1();
   t.doc["images"] = json::array({{{"bufferView", 2}, {"mimeType", "image/png"}}});
@@ -581,15 +588,131 @@ TEST(BadInput, PassThroughDataIsCheckedToo) {
 
 TEST(BadInput, UnsupportedRequiredExtension) {
   Triangle1 t;
-  t.doc["extensionsUsed"] = json::array({"EXT_meshopt_compression"});
-  t.doc["extensionsRequired"] = json::array({"EXT_meshopt_compression"});
+  t.doc["extensionsUsed"] = json::array({"KHR_materials_unlit", "EXT_future_geometry"});
+  t.doc["extensionsRequired"] = json::array({"KHR_materials_unlit", "EXT_future_geometry"});
   expect_error(t.glb(), InputErrorCode::kUnsupported,
-               {"required extension \"EXT_meshopt_compression\""});
+               {"required extension \"EXT_future_geometry\""});
   t.doc["extensionsRequired"] = json::array({5});
   expect_error(t.glb(), InputErrorCode::kUnsupported, {"required extension 5"});
   // Used but not required is fine.
   t.doc.erase("extensionsRequired");
   EXPECT_EQ(read_mesh_bytes(t.glb(), "ok.glb").triangle_count(), 1u);
+}
+
+// Triangle1 with both views compressed by meshoptimizer (positions as ATTRIBUTES, indices as
+// TRIANGLES) into the BIN chunk, their decoded layout in a fallback buffer without data.
+struct MeshoptTriangle {
+  json doc;
+  std::string bin;
+  MeshoptTriangle() {
+    const Triangle1 t;
+    std::string positions(meshopt_encodeVertexBufferBound(3, 12), '\0');
+    positions.resize(meshopt_encodeVertexBuffer(reinterpret_cast<unsigned char*>(positions.data()),
+                                                positions.size(), t.bin.data(), 3, 12));
+    const unsigned int idx[3] = {0, 1, 2};
+    std::string indices(meshopt_encodeIndexBufferBound(3, 3), '\0');
+    indices.resize(meshopt_encodeIndexBuffer(reinterpret_cast<unsigned char*>(indices.data()),
+                                             indices.size(), idx, 3));
+    bin = positions;
+    while (bin.size() % 4 != 0) bin.push_back('\0');
+    const size_t index_offset = bin.size();
+    bin += indices;
+    doc = t.doc;
+    doc["bufferViews"][0]["buffer"] = 1;
+    doc["bufferViews"][0]["extensions"]["EXT_meshopt_compression"] = {
+        {"buffer", 0},
+        {"byteLength", positions.size()},
+        {"byteStride", 12},
+        {"count", 3},
+        {"mode", "ATTRIBUTES"}};
+    doc["bufferViews"][1]["buffer"] = 1;
+    doc["bufferViews"][1]["extensions"]["EXT_meshopt_compression"] = {
+        {"buffer", 0},
+        {"byteOffset", index_offset},
+        {"byteLength", indices.size()},
+        {"byteStride", 2},
+        {"count", 3},
+        {"mode", "TRIANGLES"}};
+    doc["buffers"] = json::parse(R"([{"byteLength": 0},
+      {"byteLength": 44, "extensions": {"EXT_meshopt_compression": {"fallback": true}}}])");
+    doc["buffers"][0]["byteLength"] = bin.size();
+    doc["extensionsUsed"] = json::array({"EXT_meshopt_compression"});
+    doc["extensionsRequired"] = json::array({"EXT_meshopt_compression"});
+  }
+  std::string glb() const { return make_glb(doc, bin); }
+  json& positions() { return doc["bufferViews"][0]["extensions"]["EXT_meshopt_compression"]; }
+};
+
+TEST(BadInput, MeshoptViews) {
+  const MeshDocument ok = read_mesh_bytes(MeshoptTriangle().glb(), "ok.glb");
+  ASSERT_EQ(ok.triangle_count(), 1u);
+  EXPECT_EQ(ok.units[0].mesh.positions[1], Vec3(1, 0, 0));
+
+  const std::string at = "bufferViews[0].extensions.EXT_meshopt_compression";
+  MeshoptTriangle t;
+  t.positions()["mode"] = "VERTICES";
+  expect_error(t.glb(), InputErrorCode::kMalformed, {at + ".mode 'VERTICES'"});
+  t = MeshoptTriangle();
+  t.positions()["filter"] = "COLOR";
+  expect_error(t.glb(), InputErrorCode::kUnsupported, {at, "COLOR"});
+  t = MeshoptTriangle();
+  t.positions()["filter"] = "QUATERNION";  // needs byteStride 8
+  expect_error(t.glb(), InputErrorCode::kMalformed, {at, "QUATERNION needs byteStride 8"});
+  t = MeshoptTriangle();
+  t.doc["bufferViews"][1]["extensions"]["EXT_meshopt_compression"]["count"] = 4;
+  t.doc["bufferViews"][1]["byteLength"] = 8;
+  expect_error(t.glb(), InputErrorCode::kMalformed, {"multiple of 3"});
+  t = MeshoptTriangle();
+  t.positions()["count"] = 2;  // the view says 36 bytes
+  expect_error(t.glb(), InputErrorCode::kMalformed, {at, "2 x 12 bytes", "byteLength is 36"});
+  t = MeshoptTriangle();
+  t.positions()["byteLength"] = t.positions()["byteLength"].get<int>() - 1;  // cut off
+  expect_error(t.glb(), InputErrorCode::kMalformed, {at, "does not decode"});
+  t = MeshoptTriangle();
+  t.bin[0] = '\xa1';  // attribute codec version 1, which 0.18 predates
+  expect_error(t.glb(), InputErrorCode::kUnsupported, {at, "version 1"});
+  t = MeshoptTriangle();
+  t.bin[0] = '\x17';  // no header at all
+  expect_error(t.glb(), InputErrorCode::kMalformed, {at, "does not decode"});
+  t = MeshoptTriangle();
+  t.positions()["byteOffset"] = 1000;
+  expect_error(t.glb(), InputErrorCode::kOutOfRange, {at, "outside buffers[0]"});
+  t = MeshoptTriangle();
+  t.positions()["buffer"] = 1;
+  expect_error(t.glb(), InputErrorCode::kMalformed, {at, "holds no data"});
+  t = MeshoptTriangle();
+  t.doc["bufferViews"].push_back({{"buffer", 1}, {"byteLength", 4}});  // plain, into the fallback
+  expect_error(t.glb(), InputErrorCode::kMalformed, {"bufferViews[2]", "holds no data"});
+  t = MeshoptTriangle();
+  t.doc["bufferViews"][0]["extensions"]["KHR_meshopt_compression"] = t.positions();
+  expect_error(t.glb(), InputErrorCode::kMalformed, {"bufferViews[0]", "both"});
+  // A few bytes that claim a huge view are refused before the memory is taken.
+  t = MeshoptTriangle();
+  t.positions()["count"] = 100'000'000;
+  t.doc["bufferViews"][0]["byteLength"] = 1'200'000'000;
+  t.doc["buffers"][1]["byteLength"] = 1'200'000'000;
+  t.doc["accessors"][0]["count"] = 100'000'000;
+  expect_error(t.glb(), InputErrorCode::kMalformed, {at, "claims 1200000000 bytes"});
+  // Decoded views count against the buffer limit although the file's own buffers are within it:
+  // 1000 zero vertices (12000 bytes) compress to a few hundred.
+  t = MeshoptTriangle();
+  const std::string zeros(12'000, '\0');
+  std::string stream(meshopt_encodeVertexBufferBound(1000, 12), '\0');
+  stream.resize(meshopt_encodeVertexBuffer(reinterpret_cast<unsigned char*>(stream.data()),
+                                           stream.size(), zeros.data(), 1000, 12));
+  ASSERT_LT(stream.size(), 1000u);
+  t.positions()["byteOffset"] = t.bin.size();
+  t.positions()["byteLength"] = stream.size();
+  t.positions()["count"] = 1000;
+  t.bin += stream;
+  t.doc["buffers"][0]["byteLength"] = t.bin.size();
+  t.doc["bufferViews"][0]["byteLength"] = 12'000;
+  t.doc["accessors"][0]["count"] = 1000;
+  ReadOptions small;
+  small.max_buffer_bytes = 2000;
+  ASSERT_LT(t.bin.size(), small.max_buffer_bytes);
+  expect_error(t.glb(), InputErrorCode::kTooLarge, {at, "over the buffer limit"},
+               MeshFormat::kUnknown, small);
 }
 
 TEST(BadInput, DataUris) {
@@ -678,6 +801,27 @@ TEST(BadInput, RandomMutationsOfSharedGlbs) {
     }
     EXPECT_GT(errors, 30u) << name;
     RecordProperty(std::string(name) + "_errors", static_cast<int>(errors));
+  }
+}
+
+TEST(BadInput, RandomMutationsOfAMeshoptGlb) {
+  std::mt19937 rng(20261221);
+  const std::string file = MeshoptTriangle().glb();
+  size_t errors = 0;
+  for (int i = 0; i < 400; ++i) {
+    errors += read_or_input_error(mutate(file, rng), "meshopt mutation " + std::to_string(i));
+  }
+  EXPECT_GT(errors, 40u);
+  const MeshoptTriangle t;
+  const json flat = t.doc.flatten();
+  for (const auto& [pointer, value] : flat.items()) {
+    if (!value.is_number() && !value.is_string()) continue;
+    for (const json& r :
+         {json(-1), json(0), json(7), json(uint64_t(1) << 40), json("NONE"), json(nullptr)}) {
+      json doc = t.doc;
+      doc[json::json_pointer(pointer)] = r;
+      read_or_input_error(make_glb(doc, t.bin), pointer + " = " + r.dump());
+    }
   }
 }
 
