@@ -269,7 +269,9 @@ class GltfParser {
         no_data_.resize(i + 1, 0);
         no_data_[i] = 1;
       } else if (uri == b.end()) {
-        if (!is_glb_chunk) {
+        // An empty buffer without uri is what exporters write when nothing needs bytes (glTF asks
+        // for byteLength >= 1); only empty views can point at it.
+        if (!is_glb_chunk && length > 0) {
           fail(InputErrorCode::kMalformed,
                f_.name() + ": " + where + " has no uri and is not the GLB binary chunk");
         }
@@ -416,9 +418,11 @@ class GltfParser {
     }
     const uint64_t offset = f_.integer(a, "byteOffset", where, 0);
     // Every element must lie inside the view: check with the declared count before allocating.
-    if (info.count == 0 || offset > view.size() ||
-        (info.count - 1) > (view.size() - offset) / stride ||
-        offset + (info.count - 1) * stride + element_size > view.size()) {
+    // glTF 2.0 asks for count >= 1, but exporters write empty accessors on empty views (an unused
+    // attribute, a primitive without faces); they hold nothing, so nothing can be out of range.
+    if (offset > view.size() ||
+        (info.count > 0 && ((info.count - 1) > (view.size() - offset) / stride ||
+                            offset + (info.count - 1) * stride + element_size > view.size()))) {
       fail(InputErrorCode::kOutOfRange,
            f_.name() + ": " + where + " (count " + std::to_string(info.count) + ", byteOffset " +
                std::to_string(offset) + ", stride " + std::to_string(stride) +
@@ -572,7 +576,7 @@ class GltfParser {
   void read_meshes(MeshDocument& doc) {
     const json& meshes = f_.array(src_.json, "meshes");
     uint64_t triangles_seen = 0;
-    size_t other_primitives = 0;
+    size_t other_primitives = 0, empty_primitives = 0;
     for (size_t m = 0; m < meshes.size(); ++m) {
       const json& mesh = f_.object_at(src_.json, "meshes", static_cast<int64_t>(m));
       const std::string mesh_where = "meshes[" + std::to_string(m) + "]";
@@ -602,7 +606,15 @@ class GltfParser {
         if (auto name = mesh.find("name"); name != mesh.end() && name->is_string()) {
           unit.name += " ('" + name->get<std::string>() + "')";
         }
+        const size_t warnings_before = doc.warnings.size();
         TriangleMesh raw = read_primitive(prim, mode, where, triangles_seen, doc.warnings);
+        if (raw.triangles.empty()) {
+          // Nothing to remesh (empty accessors, fewer than 3 vertices): kept as it is, like points
+          // and lines, rather than written back with accessors of count 0, which glTF forbids.
+          doc.warnings.resize(warnings_before);
+          ++empty_primitives;
+          continue;
+        }
         unit.input_vertices = raw.positions.size();
         unit.mesh = weld_by_position(raw);
         doc.units.push_back(std::move(unit));
@@ -611,7 +623,10 @@ class GltfParser {
     if (doc.units.empty()) {
       fail(InputErrorCode::kEmpty,
            f_.name() + ": no triangle primitive to remesh (" + std::to_string(meshes.size()) +
-               " meshes, " + std::to_string(other_primitives) + " point/line primitives)");
+               " meshes, " + std::to_string(other_primitives) + " point/line primitives" +
+               (empty_primitives ? ", " + std::to_string(empty_primitives) + " without triangles"
+                                 : "") +
+               ")");
     }
   }
 

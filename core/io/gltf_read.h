@@ -12,6 +12,9 @@
 //   KHR_mesh_quantization's integer positions read as their integer or normalized values); an
 //   accessor without bufferView reads as zeros; sparse substitutions are applied. Every
 //   accessor's elements and sparse substitutions, used or not, must lie inside their views.
+//   Empty data that glTF's minimums forbid but exporters write is accepted: an accessor of
+//   count 0, a buffer of byteLength 0 without uri. A triangle primitive that holds no triangle
+//   is kept for the writer as it is, like points and lines.
 // - EXT_meshopt_compression / KHR_meshopt_compression: every compressed buffer view is decoded
 //   (attribute, triangle and index codecs, octahedral, quaternion and exponential filters) into a
 //   buffer of its own when the file is read, so the document then holds plain views and no longer

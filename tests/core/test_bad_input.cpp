@@ -330,8 +330,11 @@ TEST(BadInput, AccessorReachingPastItsBufferView) {
   t.doc["accessors"][1]["byteOffset"] = 2;
   expect_error(t.glb(), InputErrorCode::kOutOfRange, {"accessors[1]", "reaches past"});
   t = Triangle1();
+  // An empty POSITION accessor is no error of its own (exporters write empty ones), but then
+  // the indices point at no vertex.
   t.doc["accessors"][0]["count"] = 0;
-  expect_error(t.glb(), InputErrorCode::kOutOfRange, {"accessors[0] (count 0"});
+  expect_error(t.glb(), InputErrorCode::kOutOfRange,
+               {"accessors[1] (indices of meshes[0].primitives[0]) element 0", "only 0 vertices"});
   // A stride that fits one element but not the next ones.
   t = Triangle1();
   t.doc["bufferViews"][0]["byteStride"] = 16;

@@ -25,6 +25,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -667,6 +668,111 @@ TEST(GltfAccessors, ZeroLengthViewPlane) {
   } catch (const InputError& e) {
     EXPECT_EQ(e.code(), InputErrorCode::kOutOfRange);
     EXPECT_NE(std::string(e.what()).find("accessors[0]"), std::string::npos) << e.what();
+  }
+}
+
+// What exporters write around empty data, which glTF 2.0's minimums (count >= 1, byteLength >= 1)
+// forbid but which holds nothing that could be out of range: an unused accessor of count 0 on the
+// empty view, a second primitive whose indices are such an accessor, an empty buffer without uri.
+// Each reads as the plane (an empty primitive is kept as it is, no unit) and the default job
+// writes the plane remeshed.
+TEST(GltfAccessors, EmptyAccessorsOnEmptyViewsAreNoError) {
+  GlbParts g;
+  append_values<float>(g.bin, {0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0});
+  append_values<uint16_t>(g.bin, {0, 1, 2, 0, 2, 3});
+  const json plane = json::parse(R"({
+    "asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": [0]}], "nodes": [{"mesh": 0}],
+    "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "indices": 1}]}],
+    "accessors": [
+      {"bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3",
+       "min": [0, 0, 0], "max": [1, 1, 0]},
+      {"bufferView": 1, "componentType": 5123, "count": 6, "type": "SCALAR"}],
+    "bufferViews": [{"buffer": 0, "byteOffset": 0, "byteLength": 48},
+                    {"buffer": 0, "byteOffset": 48, "byteLength": 12},
+                    {"buffer": 0, "byteOffset": 60, "byteLength": 0}],
+    "buffers": [{"byteLength": 60}]})");
+  struct Case {
+    const char* what;
+    std::function<void(json&)> edit;
+    size_t primitives;  // of mesh 0, in the input and the output
+  };
+  const std::vector<Case> cases = {
+      {"unused accessor of count 0",
+       [](json& d) {
+         d["accessors"].push_back(
+             {{"bufferView", 2}, {"componentType", 5126}, {"count", 0}, {"type", "VEC2"}});
+       },
+       1},
+      {"primitive with indices of count 0",
+       [](json& d) {
+         d["accessors"].push_back(
+             {{"bufferView", 2}, {"componentType", 5123}, {"count", 0}, {"type", "SCALAR"}});
+         d["meshes"][0]["primitives"].push_back(
+             {{"attributes", {{"POSITION", 0}}}, {"indices", 2}});
+       },
+       2},
+      {"empty buffer without uri",
+       [](json& d) {
+         d["buffers"].push_back({{"byteLength", 0}});
+         d["bufferViews"][2]["buffer"] = 1;
+         d["bufferViews"][2]["byteOffset"] = 0;
+       },
+       1},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.what);
+    json d = plane;
+    c.edit(d);
+    const std::string bytes = make_glb(d, g.bin);
+    const MeshDocument doc = read_mesh_bytes(bytes, "empty.glb");
+    ASSERT_EQ(doc.units.size(), 1u);
+    EXPECT_EQ(doc.units[0].mesh.triangles, (std::vector<Triangle>{{0, 1, 2}, {0, 2, 3}}));
+    EXPECT_TRUE(doc.warnings.empty()) << doc.warnings[0];
+    JobOptions job;
+    job.write = write_options(MeshFormat::kGlb);
+    const JobResult result =
+        run_remesh_job([&] { return read_mesh_bytes(bytes, "empty.glb"); }, job);
+    EXPECT_GE(result.report.output.faces, 2u);
+    const GlbParts out = split_glb_checked(result.bytes);
+    EXPECT_EQ(out.doc["meshes"][0]["primitives"].size(), c.primitives);
+    const MeshDocument back = read_mesh_bytes(result.bytes, "back.glb");
+    EXPECT_EQ(back.units.size(), 1u);
+  }
+  // A file whose only triangle primitive is empty has nothing to remesh.
+  json only_empty = plane;
+  only_empty["accessors"][1]["count"] = 0;
+  only_empty["bufferViews"][1]["byteLength"] = 0;
+  try {
+    read_mesh_bytes(make_glb(only_empty, g.bin), "nothing.glb");
+    ADD_FAILURE() << "accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.code(), InputErrorCode::kEmpty);
+    EXPECT_NE(std::string(e.what()).find("1 without triangles"), std::string::npos) << e.what();
+  }
+  // An accessor of count 0 must still start inside its view.
+  json d = plane;
+  d["accessors"].push_back({{"bufferView", 2},
+                            {"byteOffset", 4},
+                            {"componentType", 5126},
+                            {"count", 0},
+                            {"type", "VEC2"}});
+  try {
+    read_mesh_bytes(make_glb(d, g.bin), "offset.glb");
+    ADD_FAILURE() << "accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.code(), InputErrorCode::kOutOfRange);
+    EXPECT_NE(std::string(e.what()).find("accessors[2]"), std::string::npos) << e.what();
+  }
+  // An empty buffer without uri cannot back a view with bytes.
+  d = plane;
+  d["buffers"].push_back({{"byteLength", 0}});
+  d["bufferViews"].push_back({{"buffer", 1}, {"byteLength", 4}});
+  try {
+    read_mesh_bytes(make_glb(d, g.bin), "nobytes.glb");
+    ADD_FAILURE() << "accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.code(), InputErrorCode::kOutOfRange);
+    EXPECT_NE(std::string(e.what()).find("bufferViews[3]"), std::string::npos) << e.what();
   }
 }
 
