@@ -8,6 +8,7 @@
 #include "io/gltf_read.h"
 
 #include "io/draco_codec.h"
+#include "io/gltf_attributes.h"
 #include "io/gltf_source.h"
 #include "io/meshopt_decode.h"
 #include "mesh/input_error.h"
@@ -607,7 +608,9 @@ class GltfParser {
           unit.name += " ('" + name->get<std::string>() + "')";
         }
         const size_t warnings_before = doc.warnings.size();
-        TriangleMesh raw = read_primitive(prim, mode, where, triangles_seen, doc.warnings);
+        std::vector<AttributeChannel> channels;
+        TriangleMesh raw =
+            read_primitive(prim, mode, where, triangles_seen, doc.warnings, channels);
         if (raw.triangles.empty()) {
           // Nothing to remesh (empty accessors, fewer than 3 vertices): kept as it is, like points
           // and lines, rather than written back with accessors of count 0, which glTF forbids.
@@ -617,6 +620,9 @@ class GltfParser {
         }
         unit.input_vertices = raw.positions.size();
         unit.mesh = weld_by_position(raw);
+        if (!channels.empty()) {
+          unit.vertex_attributes = make_vertex_attributes(raw, unit.mesh, std::move(channels));
+        }
         doc.units.push_back(std::move(unit));
       }
     }
@@ -632,15 +638,23 @@ class GltfParser {
 
  private:
   TriangleMesh read_primitive(const json& prim, uint64_t mode, const std::string& where,
-                              uint64_t& triangles_seen, std::vector<std::string>& warnings) {
+                              uint64_t& triangles_seen, std::vector<std::string>& warnings,
+                              std::vector<AttributeChannel>& channels) {
     auto attributes = prim.find("attributes");
     if (attributes == prim.end() || !attributes->is_object()) {
       fail(InputErrorCode::kMalformed, f_.name() + ": " + where + " has no attributes object");
     }
+    const bool is_draco = prim.contains("extensions") && prim["extensions"].is_object() &&
+                          prim["extensions"].contains("KHR_draco_mesh_compression");
     for (auto& [key, value] : attributes->items()) {
-      if (key != "POSITION" && key != "NORMAL") {
-        warnings.push_back(where + ": attribute " + key +
-                           " is dropped (remeshing does not carry it over yet)");
+      if (key == "POSITION" || (is_draco && key == "NORMAL")) continue;
+      if (key == "TANGENT") {
+        warnings.push_back(where +
+                           ": attribute TANGENT is dropped (viewers compute MikkTSpace "
+                           "tangents when it is absent)");
+      } else if (is_draco || !is_carried_attribute(key)) {
+        warnings.push_back(where + ": attribute " + key + " is dropped (remeshing does not carry " +
+                           (is_draco ? "Draco-compressed attributes" : "it") + " over yet)");
       }
     }
     if (auto targets = prim.find("targets"); targets != prim.end()) {
@@ -703,7 +717,27 @@ class GltfParser {
     }
     raw.triangles = assemble_triangles(indices, mode, where);
     triangles_seen += raw.triangles.size();
+    read_channels(*attributes, where, position_info.count, warnings, channels);
     return raw;
+  }
+
+  // The carried attributes of a plain primitive (gltf_attributes.h), one tuple per vertex.
+  void read_channels(const json& attributes, const std::string& where, uint64_t vertices,
+                     std::vector<std::string>& warnings, std::vector<AttributeChannel>& channels) {
+    for (auto& [key, value] : attributes.items()) {
+      if (key == "POSITION" || !is_carried_attribute(key)) continue;
+      const uint64_t accessor = f_.integer(attributes, key.c_str(), where + ".attributes");
+      const AccessorInfo info = accessor_info(accessor);
+      if (info.count != vertices || info.components < 1 || info.components > 4) {
+        warnings.push_back(where + ": attribute " + key + " is dropped (" +
+                           std::to_string(info.count) + " elements of " +
+                           std::to_string(info.components) + " components for " +
+                           std::to_string(vertices) + " vertices)");
+        continue;
+      }
+      channels.push_back({key, info.components, info.component_type, info.normalized,
+                          read_accessor(accessor, info.components)});
+    }
   }
 
   TriangleMesh read_draco_primitive(const json& prim, const json& draco, const json& attributes,
@@ -1047,6 +1081,7 @@ MeshDocument parse_document(std::shared_ptr<GltfSource> source, std::string_view
   doc.format = format;
   GltfParser parser(*source, name, options);
   parser.load_buffers(bin_chunk, has_bin, dir);
+  load_external_images(*source, dir, options.allow_external_files, doc.warnings);
   parser.decode_meshopt_views();
   parser.check_views_and_accessors();
   parser.read_meshes(doc);

@@ -6,8 +6,11 @@
 // primitive becomes one unit: POSITION and indices, or its KHR_draco_mesh_compression bitstream;
 // strips and fans become triangles with their winding; the unit is welded by mesh/weld.h's rule.
 // POINTS and LINES primitives, images, animations and skins are checked and kept for the writer,
-// as is the whole JSON document. Attributes other than POSITION and NORMAL, and morph targets,
-// are dropped with a warning. Every offset and count is checked before it is used.
+// as is the whole JSON document; images that are files next to a .gltf are read so that the
+// writer can embed them. TEXCOORD_n, COLOR_n, NORMAL, JOINTS_n, WEIGHTS_n and `_` attributes of
+// plain primitives are kept per vertex (MeshUnit::vertex_attributes, with the seams the file
+// stores); TANGENT, morph targets and the further attributes of Draco primitives are dropped
+// with a warning. Every offset and count is checked before it is used.
 // - Accessors: any layout (strides, offsets), any component type, normalized or not (so
 //   KHR_mesh_quantization's integer positions read as their integer or normalized values); an
 //   accessor without bufferView reads as zeros; sparse substitutions are applied. Every

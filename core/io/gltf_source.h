@@ -15,6 +15,9 @@ class GltfSource {
  public:
   nlohmann::json json;
   std::vector<std::string> buffers;  // bytes of buffers[i], fully loaded and size-checked
+  // Bytes of images[i] when its uri is a file next to the .gltf (the writer embeds them), else
+  // empty; may be shorter than the images list.
+  std::vector<std::string> images;
 };
 
 }  // namespace nonobtuse

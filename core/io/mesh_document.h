@@ -6,6 +6,7 @@
 
 #include "io/corner_attributes.h"
 #include "mesh/triangle_mesh.h"
+#include "mesh/vertex_attributes.h"
 
 #include <cstdint>
 #include <memory>
@@ -33,6 +34,9 @@ struct MeshUnit {
   // `mesh.triangles` as read (see corner_attributes.h); empty for files without them and for
   // the other formats. Remeshing and the writers do not use them yet.
   std::optional<CornerAttributes> attributes;
+  // A glTF primitive's TEXCOORD_n, COLOR_n, NORMAL, JOINTS_n/WEIGHTS_n and `_` attributes, per
+  // corner of `mesh.triangles` (see vertex_attributes.h); empty when it has none of them.
+  VertexAttributes vertex_attributes;
 };
 
 class GltfSource;  // the parsed glTF document and its buffers (opaque)

@@ -1,0 +1,103 @@
+#include "mesh/vertex_attributes.h"
+
+#include <cassert>
+#include <cmath>
+#include <cstring>
+#include <limits>
+
+namespace nonobtuse {
+
+AttributeRule rule_of(const AttributeChannel& channel) {
+  const std::string& n = channel.name;
+  if (n == "NORMAL") return AttributeRule::kNormal;
+  if (n.starts_with("JOINTS_")) return AttributeRule::kJoints;
+  if (n.starts_with("WEIGHTS_")) return AttributeRule::kWeights;
+  // Feature ids and other integer application data name things: a mix of two ids is a third,
+  // unrelated one.
+  if (n.starts_with("_") && channel.component_type != 5126 && !channel.normalized) {
+    return AttributeRule::kNearest;
+  }
+  return AttributeRule::kInterpolate;
+}
+
+const AttributeChannel* VertexAttributes::find(const std::string& name) const {
+  for (const AttributeChannel& c : channels)
+    if (c.name == name) return &c;
+  return nullptr;
+}
+
+namespace {
+
+constexpr uint32_t kUnset = std::numeric_limits<uint32_t>::max();
+
+bool same_values(const std::vector<AttributeChannel>& channels, uint32_t a, uint32_t b,
+                 double tolerance) {
+  for (const AttributeChannel& c : channels) {
+    const size_t n = static_cast<size_t>(c.components);
+    if (tolerance == 0) {
+      // Bitwise: a seam is where the file stores different numbers, however close.
+      if (std::memcmp(&c.values[a * n], &c.values[b * n], n * sizeof(double)) != 0) return false;
+      continue;
+    }
+    for (size_t i = 0; i < n; ++i) {
+      if (!(std::abs(c.values[a * n + i] - c.values[b * n + i]) <= tolerance)) return false;
+    }
+  }
+  return true;
+}
+
+}  // namespace
+
+void merge_equal_attribute_vertices(VertexAttributes& attributes, size_t welded_vertices,
+                                    double tolerance) {
+  const size_t count = attributes.size();
+  std::vector<uint32_t> merged(count, kUnset);
+  std::vector<std::vector<uint32_t>> at_position(welded_vertices);  // kept, new numbering
+  std::vector<uint32_t> kept_old;                                   // new -> old
+  for (Triangle& t : attributes.corners) {
+    for (uint32_t& a : t) {
+      if (merged[a] == kUnset) {
+        std::vector<uint32_t>& here = at_position[attributes.position_of[a]];
+        for (uint32_t k : here) {
+          if (same_values(attributes.channels, kept_old[k], a, tolerance)) {
+            merged[a] = k;
+            break;
+          }
+        }
+        if (merged[a] == kUnset) {
+          merged[a] = static_cast<uint32_t>(kept_old.size());
+          kept_old.push_back(a);
+          here.push_back(merged[a]);
+        }
+      }
+      a = merged[a];
+    }
+  }
+  std::vector<uint32_t> position_of(kept_old.size());
+  for (size_t k = 0; k < kept_old.size(); ++k) position_of[k] = attributes.position_of[kept_old[k]];
+  attributes.position_of = std::move(position_of);
+  for (AttributeChannel& c : attributes.channels) {
+    const size_t n = static_cast<size_t>(c.components);
+    std::vector<double> values(kept_old.size() * n);
+    for (size_t k = 0; k < kept_old.size(); ++k) {
+      for (size_t i = 0; i < n; ++i) values[k * n + i] = c.values[kept_old[k] * n + i];
+    }
+    c.values = std::move(values);
+  }
+}
+
+VertexAttributes make_vertex_attributes(const TriangleMesh& raw, const TriangleMesh& welded,
+                                        std::vector<AttributeChannel> channels) {
+  assert(raw.triangles.size() == welded.triangles.size());
+  VertexAttributes out;
+  out.channels = std::move(channels);
+  out.corners = raw.triangles;
+  out.position_of.assign(raw.positions.size(), 0);
+  for (size_t t = 0; t < raw.triangles.size(); ++t) {
+    for (int k = 0; k < 3; ++k) out.position_of[raw.triangles[t][k]] = welded.triangles[t][k];
+  }
+  merge_equal_attribute_vertices(out, welded.positions.size());
+  return out;
+}
+
+}  // namespace nonobtuse
