@@ -93,8 +93,44 @@ DracoDecoded decode_draco(std::string_view bytes, const std::string& where, int 
   return out;
 }
 
+namespace {
+
+draco::DataType draco_type(uint32_t component_type) {
+  switch (component_type) {
+    case 5120:
+      return draco::DT_INT8;
+    case 5121:
+      return draco::DT_UINT8;
+    case 5122:
+      return draco::DT_INT16;
+    case 5123:
+      return draco::DT_UINT16;
+    default:
+      return draco::DT_FLOAT32;
+  }
+}
+
+int add_extra_attribute(draco::Mesh& mesh, const DracoExtraAttribute& extra, uint32_t num_points) {
+  using Type = draco::GeometryAttribute::Type;
+  const Type type = extra.kind == DracoExtraAttribute::Kind::kTexcoord ? Type::TEX_COORD
+                    : extra.kind == DracoExtraAttribute::Kind::kColor  ? Type::COLOR
+                                                                       : Type::GENERIC;
+  const draco::DataType data_type = draco_type(extra.component_type);
+  const int64_t element = draco::DataTypeLength(data_type) * extra.components;
+  draco::GeometryAttribute layout;
+  layout.Init(type, nullptr, static_cast<uint8_t>(extra.components), data_type, false, element, 0);
+  const int id = mesh.AddAttribute(layout, true, num_points);
+  draco::PointAttribute* attribute = mesh.attribute(id);
+  for (uint32_t i = 0; i < num_points; ++i) {
+    attribute->SetAttributeValue(draco::AttributeValueIndex(i), extra.bytes.data() + i * element);
+  }
+  return id;
+}
+
+}  // namespace
+
 DracoEncoded encode_draco(const TriangleMesh& input, const std::vector<Vec3>& normals,
-                          int position_bits) {
+                          int position_bits, const std::vector<DracoExtraAttribute>& extra) {
   draco::Mesh mesh;
   const uint32_t num_points = static_cast<uint32_t>(input.positions.size());
   mesh.set_num_points(num_points);
@@ -115,6 +151,10 @@ DracoEncoded encode_draco(const TriangleMesh& input, const std::vector<Vec3>& no
   int normal_att = -1;
   if (!normals.empty()) {
     normal_att = add_vec3_attribute(draco::GeometryAttribute::NORMAL, normals);
+  }
+  std::vector<int> extra_atts;
+  for (const DracoExtraAttribute& e : extra) {
+    extra_atts.push_back(add_extra_attribute(mesh, e, num_points));
   }
   mesh.SetNumFaces(input.triangles.size());
   for (size_t f = 0; f < input.triangles.size(); ++f) {
@@ -138,6 +178,8 @@ DracoEncoded encode_draco(const TriangleMesh& input, const std::vector<Vec3>& no
   out.bytes.assign(buffer.data(), buffer.size());
   out.position_id = static_cast<int>(mesh.attribute(position_att)->unique_id());
   if (normal_att >= 0) out.normal_id = static_cast<int>(mesh.attribute(normal_att)->unique_id());
+  for (int att : extra_atts)
+    out.extra_ids.push_back(static_cast<int>(mesh.attribute(att)->unique_id()));
   return out;
 }
 

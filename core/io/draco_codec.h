@@ -27,13 +27,22 @@ struct DracoEncoded {
   std::string bytes;
   int position_id = -1;  // unique ids of the attributes in the bitstream
   int normal_id = -1;
+  std::vector<int> extra_ids;  // per DracoExtraAttribute
+};
+
+// A further per-vertex attribute, stored losslessly: packed elements of a glTF componentType.
+struct DracoExtraAttribute {
+  enum class Kind { kTexcoord, kColor, kGeneric } kind = Kind::kGeneric;
+  int components = 0;
+  uint32_t component_type = 5126;  // glTF's: 5120..5123 or 5126
+  std::string_view bytes;          // one element per vertex
 };
 
 // Encodes positions (quantised to `position_bits`, 0 = lossless float) and, if
-// given, per-vertex normals (quantised to 10 bits) with the edgebreaker coder.
-// Unreferenced vertices are not kept, and Draco may reorder vertices and faces:
+// given, per-vertex normals (quantised to 10 bits) and `extra` attributes with the edgebreaker
+// coder. Unreferenced vertices are not kept, and Draco may reorder vertices and faces:
 // decode the bytes again to learn what a reader will see.
 DracoEncoded encode_draco(const TriangleMesh& mesh, const std::vector<Vec3>& normals,
-                          int position_bits);
+                          int position_bits, const std::vector<DracoExtraAttribute>& extra = {});
 
 }  // namespace nonobtuse

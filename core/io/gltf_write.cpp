@@ -104,6 +104,7 @@ void for_each_buffer_view_ref(json& doc, const std::function<void(json&)>& visit
       }
     }
   }
+  for_each_extension_buffer_view_ref(doc, visit);
 }
 
 // Renumbers the references `for_each` visits, keeping only used entries of `list`.
@@ -314,11 +315,26 @@ json index_accessor(size_t count, size_t vertices) {
 }
 
 // Draco reorders and may merge vertices: `decoded` is what the bitstream decodes to.
+std::vector<DracoExtraAttribute> draco_extras(const std::vector<EncodedChannel>& channels) {
+  std::vector<DracoExtraAttribute> extras;
+  for (const EncodedChannel& c : channels) {
+    DracoExtraAttribute e;
+    if (c.name.starts_with("TEXCOORD_")) e.kind = DracoExtraAttribute::Kind::kTexcoord;
+    if (c.name.starts_with("COLOR_")) e.kind = DracoExtraAttribute::Kind::kColor;
+    const std::string type = c.accessor["type"].get<std::string>();
+    e.components = type == "SCALAR" ? 1 : type[3] - '0';
+    e.component_type = c.accessor["componentType"].get<uint32_t>();
+    e.bytes = c.bytes;
+    extras.push_back(e);
+  }
+  return extras;
+}
+
 GltfPrimitive encode_draco_primitive(const TriangleMesh& mesh, const std::vector<Vec3>& normals,
-                                     int position_bits, const std::string& unit_name,
-                                     TriangleMesh& decoded) {
+                                     const std::vector<EncodedChannel>& channels, int position_bits,
+                                     const std::string& unit_name, TriangleMesh& decoded) {
   GltfPrimitive prim;
-  DracoEncoded enc = encode_draco(mesh, normals, position_bits);
+  DracoEncoded enc = encode_draco(mesh, normals, position_bits, draco_extras(channels));
   DracoDecoded back = decode_draco(enc.bytes, "output " + unit_name);
   decoded = std::move(back.mesh);
   const size_t points = decoded.positions.size();
@@ -330,6 +346,13 @@ GltfPrimitive encode_draco_primitive(const TriangleMesh& mesh, const std::vector
   prim.draco = std::move(enc.bytes);
   prim.draco_position_id = enc.position_id;
   prim.draco_normal_id = enc.normal_id;
+  for (size_t i = 0; i < channels.size(); ++i) {
+    EncodedChannel c = channels[i];
+    c.accessor["count"] = points;
+    c.bytes.clear();
+    c.draco_id = enc.extra_ids[i];
+    prim.channels.push_back(std::move(c));
+  }
   return prim;
 }
 
@@ -373,15 +396,24 @@ bool has_attribute(const json& prim, const char* name) {
 
 // Skins and morph weights of meshes whose every primitive lost the attributes they need: a
 // replaced primitive loses JOINTS/WEIGHTS and targets, the others keep theirs.
+bool carries(const GltfPrimitive& prim, const char* name) {
+  return std::any_of(prim.channels.begin(), prim.channels.end(),
+                     [&](const EncodedChannel& c) { return c.name == name; });
+}
+
 void find_lost_bindings(const json& doc, const std::vector<std::pair<int, int>>& slots,
                         GltfEncoding& encoding) {
   const size_t meshes = doc.contains("meshes") ? doc["meshes"].size() : 0;
   std::vector<char> lost_skin(meshes, 0), lost_targets(meshes, 0), joints_left(meshes, 0),
       targets_left(meshes, 0);
   std::vector<std::vector<char>> replaced(meshes);
-  for (const auto& [m, p] : slots) {
+  for (size_t u = 0; u < slots.size(); ++u) {
+    const auto [m, p] = slots[u];
     const json& prim = doc["meshes"][m]["primitives"][p];
-    if (has_attribute(prim, "JOINTS_0") || has_attribute(prim, "WEIGHTS_0")) lost_skin[m] = 1;
+    if ((has_attribute(prim, "JOINTS_0") || has_attribute(prim, "WEIGHTS_0")) &&
+        !carries(encoding.primitives[u], "JOINTS_0")) {
+      lost_skin[m] = 1;
+    }
     if (prim.contains("targets")) lost_targets[m] = 1;
     replaced[m].resize(doc["meshes"][m]["primitives"].size(), 0);
     replaced[m][p] = 1;
@@ -480,6 +512,10 @@ json replaced_primitive(const json& old, const GltfPrimitive& e, Appended& add) 
     fresh["extensions"][kDraco] = {
         {"bufferView", add.view(e.draco, 0)},
         {"attributes", {{"POSITION", e.draco_position_id}, {"NORMAL", e.draco_normal_id}}}};
+    for (const EncodedChannel& c : e.channels) {
+      fresh["attributes"][c.name] = add.accessor(c.accessor);
+      fresh["extensions"][kDraco]["attributes"][c.name] = c.draco_id;
+    }
     return fresh;
   }
   json pos = e.position, nor = e.normal, idx = e.indices;
@@ -489,6 +525,11 @@ json replaced_primitive(const json& old, const GltfPrimitive& e, Appended& add) 
   fresh["attributes"] = {{"POSITION", add.accessor(std::move(pos))},
                          {"NORMAL", add.accessor(std::move(nor))}};
   fresh["indices"] = add.accessor(std::move(idx));
+  for (const EncodedChannel& c : e.channels) {
+    json a = c.accessor;
+    a["bufferView"] = add.view(c.bytes, kArrayBuffer);
+    fresh["attributes"][c.name] = add.accessor(std::move(a));
+  }
   return fresh;
 }
 
@@ -556,31 +597,59 @@ void finish_document(json& doc, const std::string& data, bool any_draco, MeshFor
   }
 }
 
+// The extensions that assembly will drop from unit `u`'s primitive (see
+// drop_dangling_attribute_extensions), named in warnings now: assembly has no place for them.
+void warn_dropped_extensions(const json& doc, std::pair<int, int> slot, const GltfPrimitive& prim,
+                             const std::string& unit_name, std::vector<std::string>& warnings) {
+  json probe = doc["meshes"][slot.first]["primitives"][slot.second];
+  probe["attributes"] = json::object();
+  for (const EncodedChannel& c : prim.channels) probe["attributes"][c.name] = 0;
+  for (const std::string& name : drop_dangling_attribute_extensions(doc, probe)) {
+    warnings.push_back(unit_name + ": extension " + name +
+                       " is dropped: the attributes it refers to were not carried over");
+  }
+}
+
 }  // namespace
 
 void encode_gltf(const MeshDocument& source, const std::vector<TriangleMesh>& outputs,
-                 const WriteOptions& options, GltfEncoding& encoding, EncodedOutput& out) {
+                 const std::vector<VertexAttributes>& attributes, const WriteOptions& options,
+                 GltfEncoding& encoding, EncodedOutput& out) {
   assert(outputs.size() == source.units.size());
   encoding.primitives.clear();
   encoding.primitives.reserve(outputs.size());
   for (size_t u = 0; u < outputs.size(); ++u) {
-    const TriangleMesh& mesh = outputs[u];
-    const std::vector<Vec3> normals = vertex_normals(mesh);
+    const bool has_attributes = u < attributes.size() && !attributes[u].empty();
+    const std::vector<Vec3> smooth = vertex_normals(outputs[u]);
+    const TriangleMesh mesh =
+        has_attributes ? split_at_seams(outputs[u], attributes[u]) : TriangleMesh();
+    const std::vector<Vec3> normals =
+        has_attributes ? split_normals(attributes[u], smooth) : std::vector<Vec3>();
+    const TriangleMesh& stored = has_attributes ? mesh : outputs[u];
+    const std::vector<EncodedChannel> channels =
+        has_attributes ? encode_channels(attributes[u]) : std::vector<EncodedChannel>();
     TriangleMesh decoded;
     if (options.draco) {
-      encoding.primitives.push_back(encode_draco_primitive(
-          mesh, normals, options.draco_position_bits, source.units[u].name, decoded));
+      encoding.primitives.push_back(
+          encode_draco_primitive(stored, has_attributes ? normals : smooth, channels,
+                                 options.draco_position_bits, source.units[u].name, decoded));
       out.max_position_shift = -1;
     } else {
-      encoding.primitives.push_back(
-          encode_plain_primitive(mesh, normals, decoded, out.max_position_shift));
+      encoding.primitives.push_back(encode_plain_primitive(
+          stored, has_attributes ? normals : smooth, decoded, out.max_position_shift));
+      encoding.primitives.back().channels = channels;
     }
     // A reader welds equal positions (float32 rounding or quantisation can merge vertices).
     append(out.decoded, weld_by_position(decoded));
   }
   if (source.gltf) {
-    find_lost_bindings(source.gltf->json, unit_slots(source), encoding);
+    const std::vector<std::pair<int, int>> slots = unit_slots(source);
+    find_lost_bindings(source.gltf->json, slots, encoding);
     out.warnings = lost_skin_warnings(source.gltf->json, encoding);
+    for (size_t u = 0; u < slots.size(); ++u) {
+      warn_dropped_extensions(source.gltf->json, slots[u], encoding.primitives[u],
+                              source.units[u].name, out.warnings);
+    }
   }
 }
 
@@ -597,9 +666,14 @@ std::string assemble_gltf(const MeshDocument& source, const GltfEncoding& encodi
     const auto [m, p] = slots[u];
     json& prim = doc["meshes"][m]["primitives"][p];
     prim = replaced_primitive(prim, encoding.primitives[u], added);
+    drop_dangling_attribute_extensions(doc, prim);
     any_draco |= encoding.primitives[u].is_draco;
   }
   drop_lost_bindings(doc, encoding);
+  if (source.gltf) {
+    embed_external_images(doc, *source.gltf, format == MeshFormat::kGlb,
+                          [&](std::string_view bytes) { return added.view(bytes, 0); });
+  }
   const std::string data = pack_buffer(doc, source, added);
   finish_document(doc, data, any_draco, format, report_json);
   if (format == MeshFormat::kGltf) {

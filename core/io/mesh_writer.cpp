@@ -60,9 +60,13 @@ void encode_simple(const MeshDocument& source, const std::vector<TriangleMesh>& 
 
 // encode_output into a geometry the caller owns (write_mesh moves the simple formats' file out).
 EncodedOutput encode(const MeshDocument& source, const std::vector<TriangleMesh>& outputs,
-                     const WriteOptions& options, EncodedGeometry& geometry) {
+                     const WriteOptions& options, const std::vector<VertexAttributes>& attributes,
+                     EncodedGeometry& geometry) {
   if (outputs.size() != source.units.size()) {
     throw std::invalid_argument("write_mesh: one output mesh per input unit is required");
+  }
+  if (!attributes.empty() && attributes.size() != outputs.size()) {
+    throw std::invalid_argument("write_mesh: attributes, when given, are one per output mesh");
   }
   if (options.draco && (options.draco_position_bits < 1 || options.draco_position_bits > 30)) {
     throw std::invalid_argument("Draco position quantisation must be 1..30 bits");
@@ -71,7 +75,7 @@ EncodedOutput encode(const MeshDocument& source, const std::vector<TriangleMesh>
   out.options = options;
   out.options.report_json.clear();
   if (is_gltf(options.format)) {
-    encode_gltf(source, outputs, options, geometry.gltf, out);
+    encode_gltf(source, outputs, attributes, options, geometry.gltf, out);
   } else {
     encode_simple(source, outputs, options, geometry.file, out);
   }
@@ -81,9 +85,10 @@ EncodedOutput encode(const MeshDocument& source, const std::vector<TriangleMesh>
 }  // namespace
 
 EncodedOutput encode_output(const MeshDocument& source, const std::vector<TriangleMesh>& outputs,
-                            const WriteOptions& options) {
+                            const WriteOptions& options,
+                            const std::vector<VertexAttributes>& attributes) {
   auto geometry = std::make_shared<EncodedGeometry>();
-  EncodedOutput out = encode(source, outputs, options, *geometry);
+  EncodedOutput out = encode(source, outputs, options, attributes, *geometry);
   out.geometry = std::move(geometry);
   return out;
 }
@@ -95,9 +100,10 @@ std::string assemble_output(const MeshDocument& source, const EncodedOutput& enc
 }
 
 WriteResult write_mesh(const MeshDocument& source, const std::vector<TriangleMesh>& outputs,
-                       const WriteOptions& options) {
+                       const WriteOptions& options,
+                       const std::vector<VertexAttributes>& attributes) {
   EncodedGeometry geometry;
-  EncodedOutput encoded = encode(source, outputs, options, geometry);
+  EncodedOutput encoded = encode(source, outputs, options, attributes, geometry);
   WriteResult result;
   result.bytes = is_gltf(options.format)
                      ? assemble_gltf(source, geometry.gltf, options.format, options.report_json)

@@ -52,13 +52,16 @@ struct WriteResult {
   double max_position_shift = 0;      // EncodedOutput's
 };
 
-// Encodes `outputs[i]` in place of `source.units[i]`: vertex normals are
-// recomputed, attributes that remeshing cannot carry over are dropped (named
-// in the warnings, as are skins whose joints go). Throws std::invalid_argument
-// when outputs.size() != source.units.size(), for Draco bits outside 1..30 or
-// a format that cannot be written (unknown, drc).
+// Encodes `outputs[i]` in place of `source.units[i]`. `attributes[i]`, when given and not
+// empty, holds the unit's carried attributes (pipeline/attribute_transfer.h): glTF output then
+// splits the vertices at its seams and stores every channel, and NORMAL when it has one; other
+// vertex normals are recomputed. Attributes that remeshing cannot carry over are dropped (named
+// in the warnings, as are skins whose joints go). Throws std::invalid_argument when
+// outputs.size() != source.units.size() or a non-empty `attributes` differs in size, for Draco
+// bits outside 1..30 or a format that cannot be written (unknown, drc).
 EncodedOutput encode_output(const MeshDocument& source, const std::vector<TriangleMesh>& outputs,
-                            const WriteOptions& options);
+                            const WriteOptions& options,
+                            const std::vector<VertexAttributes>& attributes = {});
 
 // The file's bytes around `encoded`, which must come from encode_output with
 // the same `source`. glTF output keeps the source's scenes, nodes, materials,
@@ -69,6 +72,7 @@ std::string assemble_output(const MeshDocument& source, const EncodedOutput& enc
 
 // encode_output, then assemble_output with options.report_json.
 WriteResult write_mesh(const MeshDocument& source, const std::vector<TriangleMesh>& outputs,
-                       const WriteOptions& options = {});
+                       const WriteOptions& options = {},
+                       const std::vector<VertexAttributes>& attributes = {});
 
 }  // namespace nonobtuse

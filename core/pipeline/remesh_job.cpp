@@ -1,6 +1,7 @@
 #include "pipeline/remesh_job.h"
 
 #include "mesh/input_error.h"
+#include "pipeline/attribute_transfer.h"
 
 #include <algorithm>
 #include <chrono>
@@ -32,7 +33,8 @@ QuantisationRefinement refine_quantisation(const MeshDocument& doc,
                                            const std::vector<TriangleMesh>& outputs,
                                            const MeshQuality& before, const QualityOptions& bounds,
                                            EncodedOutput& encoded, MeshQuality& output,
-                                           const EncodeFn& encode) {
+                                           const EncodeFn& encode,
+                                           const std::vector<VertexAttributes>& attributes) {
   QuantisationRefinement r;
   if (!encoded.options.draco || !before.bound_met() || output.bound_met()) return r;
   // The angle bound is the product's promise: finer quantisation is tried
@@ -42,7 +44,7 @@ QuantisationRefinement refine_quantisation(const MeshDocument& doc,
   WriteOptions write = encoded.options;
   while (write.draco_position_bits < 30 && !output.bound_met()) {
     write.draco_position_bits = std::min(30, write.draco_position_bits + 2);
-    encoded = encode(doc, outputs, write);
+    encoded = encode(doc, outputs, write, attributes);
     output = measure_quality(encoded.decoded, bounds);
   }
   r.raised_from = asked;
@@ -56,15 +58,17 @@ QuantisationRefinement refine_quantisation(const MeshDocument& doc,
 WriteResult write_mesh_keeping_bound(const MeshDocument& doc,
                                      const std::vector<TriangleMesh>& outputs,
                                      const QualityOptions& bounds, WriteOptions& write,
-                                     QuantisationRefinement* refinement) {
-  EncodedOutput encoded = encode_output(doc, outputs, write);
+                                     QuantisationRefinement* refinement,
+                                     const std::vector<VertexAttributes>& attributes) {
+  EncodedOutput encoded = encode_output(doc, outputs, write, attributes);
   if (write.draco) {
     MeshQuality output = measure_quality(encoded.decoded, bounds);
     if (!output.bound_met()) {  // the usual case needs no measuring of the outputs
       TriangleMesh all;
       for (const TriangleMesh& mesh : outputs) append(all, mesh);
       const QuantisationRefinement r =
-          refine_quantisation(doc, outputs, measure_quality(all, bounds), bounds, encoded, output);
+          refine_quantisation(doc, outputs, measure_quality(all, bounds), bounds, encoded, output,
+                              encode_output, attributes);
       if (refinement) *refinement = r;
       write.draco_position_bits = encoded.options.draco_position_bits;
     }
@@ -145,18 +149,38 @@ std::vector<TriangleMesh> remesh_units(const MeshDocument& doc,
   return outputs;
 }
 
+// Every unit's attributes carried onto its output; none at all (an empty list) when no unit has
+// any, so that such documents encode exactly as before.
+std::vector<VertexAttributes> transfer_units(const MeshDocument& doc,
+                                             const std::vector<TriangleMesh>& outputs,
+                                             RunReport& report) {
+  const bool any = std::any_of(doc.units.begin(), doc.units.end(),
+                               [](const MeshUnit& u) { return !u.vertex_attributes.empty(); });
+  std::vector<VertexAttributes> carried;
+  if (!any) return carried;
+  carried.resize(doc.units.size());
+  for (size_t i = 0; i < doc.units.size(); ++i) {
+    AttributeTransferReport r;
+    carried[i] =
+        transfer_attributes(doc.units[i].mesh, doc.units[i].vertex_attributes, outputs[i], &r);
+    report.units[i].attribute_charts = r.input_charts;
+  }
+  return carried;
+}
+
 // The output as stored against the remesher's own: what float32 or Draco did
 // to the angles and positions, with the bits raised where Draco broke the bound.
 void measure_storage(const MeshDocument& doc, const std::vector<TriangleMesh>& outputs,
-                     const JobOptions& options, EncodedOutput& encoded, RunReport& report) {
+                     const std::vector<VertexAttributes>& attributes, const JobOptions& options,
+                     EncodedOutput& encoded, RunReport& report) {
   const QualityOptions bounds = options.remesh.angles;
   TriangleMesh before_encoding;
   for (const TriangleMesh& mesh : outputs) append(before_encoding, mesh);
   const MeshQuality before = measure_quality(before_encoding, bounds);
   report.output = measure_quality(encoded.decoded, bounds);
   if (options.keep_bound_when_quantising) {
-    const QuantisationRefinement refined =
-        refine_quantisation(doc, outputs, before, bounds, encoded, report.output, options.encode);
+    const QuantisationRefinement refined = refine_quantisation(
+        doc, outputs, before, bounds, encoded, report.output, options.encode, attributes);
     if (refined.raised_from > 0) report.warnings.push_back(refined.warning);
   }
   const WriteOptions& write = encoded.options;
@@ -200,16 +224,18 @@ JobResult run_remesh_job(const std::function<MeshDocument()>& read, const JobOpt
 
   const std::vector<TriangleMesh> outputs = remesh_units(doc, repaired, options, progress, report);
   report.timings_ms.emplace_back("remesh", clock.lap_ms());
+  const std::vector<VertexAttributes> attributes = transfer_units(doc, outputs, report);
+  if (!attributes.empty()) report.timings_ms.emplace_back("attributes", clock.lap_ms());
   if (progress && !progress(0.85, "report")) throw Cancelled();
 
   const TriangleMesh input = doc.combined();
   report.input = measure_quality(input, options.remesh.angles);
   double report_ms = clock.lap_ms();
 
-  EncodedOutput encoded = options.encode(doc, outputs, options.write);
+  EncodedOutput encoded = options.encode(doc, outputs, options.write, attributes);
   double write_ms = clock.lap_ms();
 
-  measure_storage(doc, outputs, options, encoded, report);
+  measure_storage(doc, outputs, attributes, options, encoded, report);
   if (options.measure_distance) {
     report.error = surface_distance(encoded.decoded, input);
   }

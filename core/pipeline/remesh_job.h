@@ -31,6 +31,7 @@ struct UnitRun {
   size_t input_faces = 0, output_faces = 0;  // output as remeshed, before storage
   RepairReport repairs;                      // what repair changed before remeshing
   MethodReport method;                       // the method's own report for this unit
+  size_t attribute_charts = 0;               // input charts of the carried attributes (0: none)
 };
 
 struct RunReport {
@@ -54,19 +55,22 @@ struct QuantisationRefinement {
 
 // Encodes the outputs for one WriteOptions: encode_output, or a wrapper of it
 // in a test that counts encodes.
-using EncodeFn = std::function<EncodedOutput(const MeshDocument&, const std::vector<TriangleMesh>&,
-                                             const WriteOptions&)>;
+using EncodeFn =
+    std::function<EncodedOutput(const MeshDocument&, const std::vector<TriangleMesh>&,
+                                const WriteOptions&, const std::vector<VertexAttributes>&)>;
 
 // With Draco in `encoded.options`: when `encoded` (of `outputs`, whose decoded
 // mesh measures `output`) breaks `bounds` although `before` (the outputs as
 // remeshed) met them, encodes again with the position bits raised 2 at a time
 // (up to 30) until the decoded mesh meets them. Each bit depth is encoded
 // once; `encoded` and `output` end as the last try.
+// `attributes` are the outputs' carried attributes (empty: none), passed on to `encode`.
 QuantisationRefinement refine_quantisation(const MeshDocument& doc,
                                            const std::vector<TriangleMesh>& outputs,
                                            const MeshQuality& before, const QualityOptions& bounds,
                                            EncodedOutput& encoded, MeshQuality& output,
-                                           const EncodeFn& encode = encode_output);
+                                           const EncodeFn& encode = encode_output,
+                                           const std::vector<VertexAttributes>& attributes = {});
 
 // write_mesh, then refine_quantisation against `bounds` with the outputs' own
 // quality as `before` (for re-encoding a stored result in another form). The
@@ -75,7 +79,8 @@ QuantisationRefinement refine_quantisation(const MeshDocument& doc,
 WriteResult write_mesh_keeping_bound(const MeshDocument& doc,
                                      const std::vector<TriangleMesh>& outputs,
                                      const QualityOptions& bounds, WriteOptions& write,
-                                     QuantisationRefinement* refinement = nullptr);
+                                     QuantisationRefinement* refinement = nullptr,
+                                     const std::vector<VertexAttributes>& attributes = {});
 
 struct JobOptions {
   RemeshOptions remesh;

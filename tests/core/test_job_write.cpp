@@ -63,9 +63,9 @@ struct EncodeCounter {
   std::vector<int> bits;
   EncodeFn fn() {
     return [this](const MeshDocument& doc, const std::vector<TriangleMesh>& outputs,
-                  const WriteOptions& write) {
+                  const WriteOptions& write, const std::vector<VertexAttributes>& attributes) {
       bits.push_back(write.draco ? write.draco_position_bits : 0);
-      return encode_output(doc, outputs, write);
+      return encode_output(doc, outputs, write, attributes);
     };
   }
 };

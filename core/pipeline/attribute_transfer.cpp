@@ -1,0 +1,251 @@
+#include "pipeline/attribute_transfer.h"
+
+#include "geometry/aabb_tree.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numeric>
+#include <unordered_map>
+
+namespace nonobtuse {
+
+namespace {
+
+uint32_t find_root(std::vector<uint32_t>& parent, uint32_t x) {
+  while (parent[x] != x) x = parent[x] = parent[parent[x]];
+  return x;
+}
+
+// One chart's triangles as a mesh of their own, with a tree, and its triangles' input ids.
+struct Chart {
+  AabbTree tree;
+  std::vector<uint32_t> triangles;
+};
+
+std::vector<Chart> build_charts(const TriangleMesh& input, const std::vector<uint32_t>& chart_of,
+                                size_t chart_count) {
+  std::vector<std::vector<uint32_t>> members(chart_count);
+  for (uint32_t t = 0; t < chart_of.size(); ++t) members[chart_of[t]].push_back(t);
+  std::vector<Chart> charts(chart_count);
+  std::unordered_map<uint32_t, uint32_t> local;
+  for (size_t c = 0; c < chart_count; ++c) {
+    TriangleMesh part;
+    local.clear();
+    for (uint32_t t : members[c]) {
+      Triangle tri;
+      for (int k = 0; k < 3; ++k) {
+        const uint32_t v = input.triangles[t][k];
+        auto [it, inserted] = local.try_emplace(v, static_cast<uint32_t>(part.positions.size()));
+        if (inserted) part.positions.push_back(input.positions[v]);
+        tri[k] = it->second;
+      }
+      part.triangles.push_back(tri);
+    }
+    charts[c].tree = AabbTree(part);
+    charts[c].triangles = std::move(members[c]);
+  }
+  return charts;
+}
+
+// Where an output corner samples the input: a triangle and barycentric weights.
+struct Sample {
+  uint32_t triangle = 0;
+  Vec3 barycentric{1, 0, 0};
+};
+
+// The closest point to `p` on `chart`, taken on the side of the output face: a chart can touch
+// itself along a seam (a UV chart wrapped round a cylinder), where both sides are equally close.
+// A point moved slightly towards the face's centroid picks the side; it is kept unless another
+// triangle is truly closer to `p` itself.
+Sample sample_chart(const TriangleMesh& input, const Chart& chart, const Vec3& p,
+                    const Vec3& centroid) {
+  const Vec3 towards = p + 1e-3 * (centroid - p);
+  const ClosestPoint side = chart.tree.closest_point(towards);
+  Sample s;
+  s.triangle = chart.triangles[side.triangle];
+  const Triangle& t = input.triangles[s.triangle];
+  const Vec3 q = closest_point_on_triangle(p, input.positions[t[0]], input.positions[t[1]],
+                                           input.positions[t[2]], &s.barycentric);
+  const double d2 = (q - p).sqrnorm();
+  const ClosestPoint closer = chart.tree.closest_point(p, d2 * (1 - 1e-9));
+  if (closer.sqr_distance < d2 * (1 - 1e-9)) {
+    s.triangle = chart.triangles[closer.triangle];
+    s.barycentric = closer.barycentric;
+  }
+  return s;
+}
+
+struct SkinSet {
+  const AttributeChannel* joints;
+  const AttributeChannel* weights;
+  size_t joints_out, weights_out;  // channel indices in the output
+};
+
+// The merged, renormalised skin of a sample: at most 4 influences per set.
+void merge_skin(const std::vector<SkinSet>& sets, const Triangle& corners, const Vec3& b,
+                std::vector<AttributeChannel>& out, size_t corner) {
+  std::vector<std::pair<double, double>> influences;  // (weight, joint)
+  for (const SkinSet& s : sets) {
+    for (int k = 0; k < 3; ++k) {
+      for (int i = 0; i < 4; ++i) {
+        const double w = s.weights->values[corners[k] * 4 + i] * b[k];
+        if (w <= 0) continue;
+        const double j = s.joints->values[corners[k] * 4 + i];
+        auto it = std::find_if(influences.begin(), influences.end(),
+                               [&](const auto& x) { return x.second == j; });
+        if (it == influences.end()) {
+          influences.emplace_back(w, j);
+        } else {
+          it->first += w;
+        }
+      }
+    }
+  }
+  std::sort(influences.begin(), influences.end(), [](const auto& x, const auto& y) {
+    return x.first > y.first || (x.first == y.first && x.second < y.second);
+  });
+  influences.resize(std::min(influences.size(), 4 * sets.size()));
+  double sum = 0;
+  for (const auto& x : influences) sum += x.first;
+  for (size_t i = 0; i < 4 * sets.size(); ++i) {
+    const bool has = i < influences.size() && sum > 0;
+    out[sets[i / 4].weights_out].values[corner * 4 + i % 4] = has ? influences[i].first / sum : 0;
+    out[sets[i / 4].joints_out].values[corner * 4 + i % 4] = has ? influences[i].second : 0;
+  }
+}
+
+// Writes the values of `s` for output corner `corner` into every channel of `out`. Skins are
+// merged even at an input corner: exporters write weights that do not sum to 1 (CesiumMan's
+// do not), which glTF 2.0 forbids.
+void evaluate(const VertexAttributes& in, const std::vector<SkinSet>& skins,
+              const std::vector<char>& in_skin, const Sample& s, std::vector<AttributeChannel>& out,
+              size_t corner) {
+  const Triangle& c = in.corners[s.triangle];
+  const Vec3& b = s.barycentric;
+  int exact = -1;  // an input corner itself: copied, not recomputed
+  for (int k = 0; k < 3; ++k)
+    if (b[k] == 1.0) exact = k;
+  int nearest = 0;
+  for (int k = 1; k < 3; ++k)
+    if (b[k] > b[nearest]) nearest = k;
+  for (size_t ch = 0; ch < in.channels.size(); ++ch) {
+    const AttributeChannel& src = in.channels[ch];
+    const size_t n = static_cast<size_t>(src.components);
+    double* dst = &out[ch].values[corner * n];
+    if (in_skin[ch]) continue;
+    const AttributeRule rule = rule_of(src);
+    // Joints or weights without their partner set cannot be merged: treated as ids.
+    if (exact >= 0 || rule == AttributeRule::kNearest || rule == AttributeRule::kJoints ||
+        rule == AttributeRule::kWeights) {
+      const uint32_t from = c[exact >= 0 ? exact : nearest];
+      for (size_t i = 0; i < n; ++i) dst[i] = src.values[from * n + i];
+      continue;
+    }
+    double len2 = 0;
+    for (size_t i = 0; i < n; ++i) {
+      dst[i] = b[0] * src.values[c[0] * n + i] + b[1] * src.values[c[1] * n + i] +
+               b[2] * src.values[c[2] * n + i];
+      len2 += dst[i] * dst[i];
+    }
+    if (rule == AttributeRule::kNormal) {
+      const double len = std::sqrt(len2);
+      for (size_t i = 0; i < n; ++i)
+        dst[i] = len > 0 ? dst[i] / len : src.values[c[nearest] * n + i];
+    }
+  }
+  if (!skins.empty()) merge_skin(skins, c, b, out, corner);
+}
+
+// JOINTS_n with WEIGHTS_n of the same n, both VEC4; a set without its partner is interpolated
+// like any other data (there is nothing to merge it with).
+std::vector<SkinSet> skin_sets(const VertexAttributes& in) {
+  std::vector<SkinSet> sets;
+  for (size_t j = 0; j < in.channels.size(); ++j) {
+    const AttributeChannel& joints = in.channels[j];
+    if (rule_of(joints) != AttributeRule::kJoints || joints.components != 4) continue;
+    const std::string weights_name = "WEIGHTS_" + joints.name.substr(7);
+    for (size_t w = 0; w < in.channels.size(); ++w) {
+      if (in.channels[w].name == weights_name && in.channels[w].components == 4) {
+        sets.push_back({&joints, &in.channels[w], j, w});
+      }
+    }
+  }
+  return sets;
+}
+
+}  // namespace
+
+std::vector<uint32_t> attribute_charts(const VertexAttributes& attributes, size_t* chart_count) {
+  const size_t faces = attributes.corners.size();
+  std::vector<uint32_t> parent(faces);
+  std::iota(parent.begin(), parent.end(), 0u);
+  std::unordered_map<uint64_t, uint32_t> edge_face;
+  edge_face.reserve(faces * 2);
+  for (uint32_t t = 0; t < faces; ++t) {
+    const Triangle& c = attributes.corners[t];
+    for (int k = 0; k < 3; ++k) {
+      const uint64_t a = std::min(c[k], c[(k + 1) % 3]), b = std::max(c[k], c[(k + 1) % 3]);
+      auto [it, inserted] = edge_face.try_emplace(a << 32 | b, t);
+      if (!inserted) parent[find_root(parent, t)] = find_root(parent, it->second);
+    }
+  }
+  std::vector<uint32_t> chart(faces), dense(faces, UINT32_MAX);
+  size_t count = 0;
+  for (uint32_t t = 0; t < faces; ++t) {
+    const uint32_t r = find_root(parent, t);
+    if (dense[r] == UINT32_MAX) dense[r] = static_cast<uint32_t>(count++);
+    chart[t] = dense[r];
+  }
+  if (chart_count) *chart_count = count;
+  return chart;
+}
+
+VertexAttributes transfer_attributes(const TriangleMesh& input, const VertexAttributes& attributes,
+                                     const TriangleMesh& output, AttributeTransferReport* report) {
+  const auto start = std::chrono::steady_clock::now();
+  VertexAttributes out;
+  if (attributes.empty() || output.triangles.empty() || input.triangles.empty()) return out;
+  size_t chart_count = 0;
+  const std::vector<uint32_t> chart_of = attribute_charts(attributes, &chart_count);
+  const std::vector<Chart> charts = build_charts(input, chart_of, chart_count);
+  const AabbTree whole(input);
+  const std::vector<SkinSet> skins = skin_sets(attributes);
+  std::vector<char> in_skin(attributes.channels.size(), 0);
+  for (const SkinSet& set : skins) in_skin[set.joints_out] = in_skin[set.weights_out] = 1;
+
+  const size_t corners = output.triangles.size() * 3;
+  out.channels.resize(attributes.channels.size());
+  for (size_t ch = 0; ch < attributes.channels.size(); ++ch) {
+    const AttributeChannel& src = attributes.channels[ch];
+    out.channels[ch] = {src.name, src.components, src.component_type, src.normalized, {}};
+    out.channels[ch].values.assign(corners * static_cast<size_t>(src.components), 0.0);
+  }
+  out.position_of.resize(corners);
+  out.corners.resize(output.triangles.size());
+  for (size_t f = 0; f < output.triangles.size(); ++f) {
+    const Triangle& t = output.triangles[f];
+    const Vec3 centroid =
+        (output.positions[t[0]] + output.positions[t[1]] + output.positions[t[2]]) / 3.0;
+    const Chart& chart = charts[chart_of[whole.closest_point(centroid).triangle]];
+    for (int k = 0; k < 3; ++k) {
+      const size_t corner = 3 * f + k;
+      const Sample s = sample_chart(input, chart, output.positions[t[k]], centroid);
+      evaluate(attributes, skins, in_skin, s, out.channels, corner);
+      out.position_of[corner] = t[k];
+      out.corners[f][k] = static_cast<uint32_t>(corner);
+    }
+  }
+  // The same point sampled through two triangles of one chart (an input edge or vertex) differs
+  // by rounding only; float32 storage could not tell those values apart anyway.
+  merge_equal_attribute_vertices(out, output.positions.size(), 1e-6);
+  if (report) {
+    report->input_charts = chart_count;
+    report->output_vertices = out.size();
+    report->ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  }
+  return out;
+}
+
+}  // namespace nonobtuse
