@@ -21,13 +21,35 @@ uint32_t find_root(std::vector<uint32_t>& parent, uint32_t x) {
 struct Chart {
   AabbTree tree;
   std::vector<uint32_t> triangles;
+  // Whether the chart touches itself along a seam (two of its attribute vertices share a
+  // position, like a UV chart wrapped round a cylinder): only then can one output vertex need
+  // two values from one chart.
+  bool touches_itself = false;
 };
+
+// Marks the charts that touch themselves (see Chart).
+void find_self_seams(const VertexAttributes& attributes, const std::vector<uint32_t>& chart_of,
+                     std::vector<Chart>& charts) {
+  std::unordered_map<uint64_t, uint32_t> seen;  // (position, chart) -> attribute vertex
+  for (size_t t = 0; t < attributes.corners.size(); ++t) {
+    for (uint32_t a : attributes.corners[t]) {
+      const uint64_t key = uint64_t{attributes.position_of[a]} << 32 | chart_of[t];
+      auto [it, inserted] = seen.try_emplace(key, a);
+      if (!inserted && it->second != a) charts[chart_of[t]].touches_itself = true;
+    }
+  }
+}
 
 std::vector<Chart> build_charts(const TriangleMesh& input, const std::vector<uint32_t>& chart_of,
                                 size_t chart_count) {
   std::vector<std::vector<uint32_t>> members(chart_count);
   for (uint32_t t = 0; t < chart_of.size(); ++t) members[chart_of[t]].push_back(t);
   std::vector<Chart> charts(chart_count);
+  if (chart_count == 1) {  // the whole input: no copy to make
+    charts[0].tree = AabbTree(input);
+    charts[0].triangles = std::move(members[0]);
+    return charts;
+  }
   std::unordered_map<uint32_t, uint32_t> local;
   for (size_t c = 0; c < chart_count; ++c) {
     TriangleMesh part;
@@ -60,6 +82,10 @@ struct Sample {
 // triangle is truly closer to `p` itself.
 Sample sample_chart(const TriangleMesh& input, const Chart& chart, const Vec3& p,
                     const Vec3& centroid) {
+  if (!chart.touches_itself) {
+    const ClosestPoint cp = chart.tree.closest_point(p);
+    return {chart.triangles[cp.triangle], cp.barycentric};
+  }
   const Vec3 towards = p + 1e-3 * (centroid - p);
   const ClosestPoint side = chart.tree.closest_point(towards);
   Sample s;
@@ -208,8 +234,12 @@ VertexAttributes transfer_attributes(const TriangleMesh& input, const VertexAttr
   if (attributes.empty() || output.triangles.empty() || input.triangles.empty()) return out;
   size_t chart_count = 0;
   const std::vector<uint32_t> chart_of = attribute_charts(attributes, &chart_count);
-  const std::vector<Chart> charts = build_charts(input, chart_of, chart_count);
-  const AabbTree whole(input);
+  std::vector<Chart> charts = build_charts(input, chart_of, chart_count);
+  find_self_seams(attributes, chart_of, charts);
+  const AabbTree whole_copy = chart_count == 1 ? AabbTree() : AabbTree(input);
+  const AabbTree& whole = chart_count == 1 ? charts[0].tree : whole_copy;
+  // Most output vertices meet faces of one chart only: their sample is taken once.
+  std::unordered_map<uint64_t, Sample> samples;
   const std::vector<SkinSet> skins = skin_sets(attributes);
   std::vector<char> in_skin(attributes.channels.size(), 0);
   for (const SkinSet& set : skins) in_skin[set.joints_out] = in_skin[set.weights_out] = 1;
@@ -227,10 +257,18 @@ VertexAttributes transfer_attributes(const TriangleMesh& input, const VertexAttr
     const Triangle& t = output.triangles[f];
     const Vec3 centroid =
         (output.positions[t[0]] + output.positions[t[1]] + output.positions[t[2]]) / 3.0;
-    const Chart& chart = charts[chart_of[whole.closest_point(centroid).triangle]];
+    const uint32_t c = chart_of[whole.closest_point(centroid).triangle];
+    const Chart& chart = charts[c];
     for (int k = 0; k < 3; ++k) {
       const size_t corner = 3 * f + k;
-      const Sample s = sample_chart(input, chart, output.positions[t[k]], centroid);
+      Sample s;
+      if (chart.touches_itself) {
+        s = sample_chart(input, chart, output.positions[t[k]], centroid);
+      } else {
+        auto [it, inserted] = samples.try_emplace(uint64_t{t[k]} << 32 | c);
+        if (inserted) it->second = sample_chart(input, chart, output.positions[t[k]], centroid);
+        s = it->second;
+      }
       evaluate(attributes, skins, in_skin, s, out.channels, corner);
       out.position_of[corner] = t[k];
       out.corners[f][k] = static_cast<uint32_t>(corner);
