@@ -14,7 +14,8 @@ AttributeRule rule_of(const AttributeChannel& channel) {
   if (n.starts_with("WEIGHTS_")) return AttributeRule::kWeights;
   // Feature ids and other integer application data name things: a mix of two ids is a third,
   // unrelated one.
-  if (n.starts_with("_") && channel.component_type != 5126 && !channel.normalized) {
+  if (n.starts_with("_FEATURE_ID_") ||
+      (n.starts_with("_") && channel.component_type != 5126 && !channel.normalized)) {
     return AttributeRule::kNearest;
   }
   return AttributeRule::kInterpolate;

@@ -18,7 +18,7 @@ enum class AttributeRule {
   kNormal,       // barycentric, then renormalised
   kJoints,       // JOINTS_n: merged with WEIGHTS_n of the same set, never interpolated
   kWeights,      // WEIGHTS_n: see kJoints
-  kNearest,      // integer ids (non-normalised integer `_` attributes): the nearest corner's
+  kNearest,      // ids (_FEATURE_ID_n, non-normalised integer `_` attributes): the nearest corner's
 };
 
 struct AttributeChannel {

@@ -15,6 +15,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <map>
 #include <set>
 
@@ -241,6 +242,113 @@ TEST(AttributeTransfer, SkinnedCharacterKeepsJointsAndWeights) {
       ASSERT_NEAR(sum, 1.0, 1e-5) << "vertex " << v;
     }
   }
+}
+
+// --- EXT_mesh_features / EXT_structural_metadata
+
+// An icosphere whose upper half is feature 1 and lower half feature 0 (float _FEATURE_ID_0 at
+// `feature_attribute`), with a property table of one float per feature.
+std::string featured_sphere(int feature_attribute) {
+  const TriangleMesh m = test::icosphere(2);
+  std::string bin;
+  Vec3 lo = m.positions[0], hi = m.positions[0];
+  for (const Vec3& p : m.positions) {
+    for (int k = 0; k < 3; ++k) {
+      test::append_values<float>(bin, {static_cast<float>(p[k])});
+      lo[k] = std::min(lo[k], double(static_cast<float>(p[k])));
+      hi[k] = std::max(hi[k], double(static_cast<float>(p[k])));
+    }
+  }
+  const size_t ids_at = bin.size();
+  for (const Vec3& p : m.positions) test::append_values<float>(bin, {p[2] > 0 ? 1.0f : 0.0f});
+  const size_t indices_at = bin.size();
+  for (const Triangle& t : m.triangles) test::append_values<uint32_t>(bin, {t[0], t[1], t[2]});
+  const size_t table_at = bin.size();
+  test::append_values<float>(bin, {10.0f, 20.0f});
+  const size_t vertices = m.positions.size();
+  const json doc = {
+      {"asset", {{"version", "2.0"}}},
+      {"extensionsUsed", {"EXT_mesh_features", "EXT_structural_metadata"}},
+      {"extensions",
+       {{"EXT_structural_metadata",
+         {{"schema",
+           {{"id", "s"},
+            {"classes",
+             {{"c",
+               {{"properties", {{"v", {{"type", "SCALAR"}, {"componentType", "FLOAT32"}}}}}}}}}}},
+          {"propertyTables",
+           {{{"class", "c"}, {"count", 2}, {"properties", {{"v", {{"values", 3}}}}}}}}}}}},
+      {"scene", 0},
+      {"scenes", {{{"nodes", {0}}}}},
+      {"nodes", {{{"mesh", 0}}}},
+      {"meshes",
+       {{{"primitives",
+          {{{"attributes", {{"POSITION", 0}, {"_FEATURE_ID_0", 1}}},
+            {"indices", 2},
+            {"extensions",
+             {{"EXT_mesh_features",
+               {{"featureIds",
+                 {{{"featureCount", 2},
+                   {"attribute", feature_attribute},
+                   {"propertyTable", 0}}}}}}}}}}}}}},
+      {"accessors",
+       {{{"bufferView", 0},
+         {"componentType", 5126},
+         {"count", vertices},
+         {"type", "VEC3"},
+         {"min", {lo[0], lo[1], lo[2]}},
+         {"max", {hi[0], hi[1], hi[2]}}},
+        {{"bufferView", 1}, {"componentType", 5126}, {"count", vertices}, {"type", "SCALAR"}},
+        {{"bufferView", 2},
+         {"componentType", 5125},
+         {"count", 3 * m.triangles.size()},
+         {"type", "SCALAR"}}}},
+      {"bufferViews",
+       {{{"buffer", 0}, {"byteOffset", 0}, {"byteLength", ids_at}},
+        {{"buffer", 0}, {"byteOffset", ids_at}, {"byteLength", indices_at - ids_at}},
+        {{"buffer", 0}, {"byteOffset", indices_at}, {"byteLength", table_at - indices_at}},
+        {{"buffer", 0}, {"byteOffset", table_at}, {"byteLength", 8}}}},
+      {"buffers", {{{"byteLength", bin.size()}}}}};
+  return test::make_glb(doc, bin);
+}
+
+TEST(AttributeTransfer, FeatureIdsStayIdsAndTheirTablesResolve) {
+  const std::string glb = featured_sphere(0);
+  JobOptions options;
+  options.measure_distance = false;
+  const JobResult r = run_remesh_job(
+      [&] { return read_mesh_bytes(glb, "features.glb", MeshFormat::kGlb); }, options);
+  const test::GlbParts out = test::split_glb(r.bytes);
+  const json& prim = out.doc["meshes"][0]["primitives"][0];
+  ASSERT_TRUE(prim["attributes"].contains("_FEATURE_ID_0"));
+  EXPECT_TRUE(prim.contains("extensions") && prim["extensions"].contains("EXT_mesh_features"));
+  const json& table = out.doc["extensions"]["EXT_structural_metadata"]["propertyTables"][0];
+  const size_t view = table["properties"]["v"]["values"].get<size_t>();
+  ASSERT_LT(view, out.doc["bufferViews"].size());
+  const json& v = out.doc["bufferViews"][view];
+  ASSERT_EQ(v["byteLength"], 8);
+  float values[2];
+  std::memcpy(values, out.bin.data() + v.value("byteOffset", size_t(0)), 8);
+  EXPECT_EQ(values[0], 10.0f);
+  EXPECT_EQ(values[1], 20.0f);
+  const MeshDocument back = read_mesh_bytes(r.bytes, "out.glb", MeshFormat::kGlb);
+  const AttributeChannel* ids = back.units[0].vertex_attributes.find("_FEATURE_ID_0");
+  ASSERT_TRUE(ids);
+  for (double id : ids->values) EXPECT_TRUE(id == 0.0 || id == 1.0) << id;
+}
+
+TEST(AttributeTransfer, ExtensionsNamingMissingAttributesAreDroppedWithAWarning) {
+  const std::string glb = featured_sphere(1);  // _FEATURE_ID_1 does not exist
+  JobOptions options;
+  options.measure_distance = false;
+  const JobResult r = run_remesh_job(
+      [&] { return read_mesh_bytes(glb, "features.glb", MeshFormat::kGlb); }, options);
+  const json& prim = test::split_glb(r.bytes).doc["meshes"][0]["primitives"][0];
+  EXPECT_FALSE(prim.contains("extensions") && prim["extensions"].contains("EXT_mesh_features"));
+  const std::vector<std::string>& w = r.report.warnings;
+  EXPECT_TRUE(std::any_of(w.begin(), w.end(), [](const std::string& s) {
+    return s.find("EXT_mesh_features") != std::string::npos;
+  }));
 }
 
 // --- no index of a written file dangles
