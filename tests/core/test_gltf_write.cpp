@@ -376,10 +376,9 @@ TEST(GltfDocument, StripAndFanBecomeTrianglesWithTheirWinding) {
   EXPECT_EQ(canonical_sorted(fan.triangles), canonical_sorted({{3, 0, 1}, {0, 4, 1}, {4, 2, 1}}));
   expect_faces_up(fan);
 
-  bool texcoord_named = false;
-  for (const std::string& w : doc.warnings)
-    texcoord_named |= w.find("TEXCOORD_0") != std::string::npos;
-  EXPECT_TRUE(texcoord_named) << "no warning names the dropped TEXCOORD_0";
+  // The strip's TEXCOORD_0 is kept per vertex for the attribute transfer, so nothing is dropped.
+  EXPECT_NE(doc.units[0].vertex_attributes.find("TEXCOORD_0"), nullptr);
+  for (const std::string& w : doc.warnings) EXPECT_EQ(w.find("TEXCOORD_0"), std::string::npos) << w;
 }
 
 TEST(GltfDocument, WritingKeepsNodesMaterialsExtrasAndPointsAndValidates) {
