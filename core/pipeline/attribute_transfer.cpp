@@ -7,6 +7,7 @@
 #include <cmath>
 #include <numeric>
 #include <unordered_map>
+#include <unordered_set>
 
 namespace nonobtuse {
 
@@ -27,17 +28,28 @@ struct Chart {
   bool touches_itself = false;
 };
 
-// Marks the charts that touch themselves (see Chart).
-void find_self_seams(const VertexAttributes& attributes, const std::vector<uint32_t>& chart_of,
-                     std::vector<Chart>& charts) {
+uint64_t position_in_chart(uint32_t position, uint32_t chart) {
+  return uint64_t{position} << 32 | chart;
+}
+
+// Marks the charts that touch themselves (see Chart); returns the (position, chart) pairs where
+// they do (position_in_chart).
+std::unordered_set<uint64_t> find_self_seams(const VertexAttributes& attributes,
+                                             const std::vector<uint32_t>& chart_of,
+                                             std::vector<Chart>& charts) {
   std::unordered_map<uint64_t, uint32_t> seen;  // (position, chart) -> attribute vertex
+  std::unordered_set<uint64_t> seams;
   for (size_t t = 0; t < attributes.corners.size(); ++t) {
     for (uint32_t a : attributes.corners[t]) {
-      const uint64_t key = uint64_t{attributes.position_of[a]} << 32 | chart_of[t];
+      const uint64_t key = position_in_chart(attributes.position_of[a], chart_of[t]);
       auto [it, inserted] = seen.try_emplace(key, a);
-      if (!inserted && it->second != a) charts[chart_of[t]].touches_itself = true;
+      if (!inserted && it->second != a) {
+        charts[chart_of[t]].touches_itself = true;
+        seams.insert(key);
+      }
     }
   }
+  return seams;
 }
 
 std::vector<Chart> build_charts(const TriangleMesh& input, const std::vector<uint32_t>& chart_of,
@@ -235,7 +247,7 @@ VertexAttributes transfer_attributes(const TriangleMesh& input, const VertexAttr
   size_t chart_count = 0;
   const std::vector<uint32_t> chart_of = attribute_charts(attributes, &chart_count);
   std::vector<Chart> charts = build_charts(input, chart_of, chart_count);
-  find_self_seams(attributes, chart_of, charts);
+  const std::unordered_set<uint64_t> self_seams = find_self_seams(attributes, chart_of, charts);
   const AabbTree whole_copy = chart_count == 1 ? AabbTree() : AabbTree(input);
   const AabbTree& whole = chart_count == 1 ? charts[0].tree : whole_copy;
   // Most output vertices meet faces of one chart only: their sample is taken once.
@@ -261,13 +273,18 @@ VertexAttributes transfer_attributes(const TriangleMesh& input, const VertexAttr
     const Chart& chart = charts[c];
     for (int k = 0; k < 3; ++k) {
       const size_t corner = 3 * f + k;
-      Sample s;
-      if (chart.touches_itself) {
+      auto [it, inserted] = samples.try_emplace(uint64_t{t[k]} << 32 | c);
+      if (inserted) {
+        const ClosestPoint cp = chart.tree.closest_point(output.positions[t[k]]);
+        it->second = {chart.triangles[cp.triangle], cp.barycentric};
+      }
+      Sample s = it->second;
+      // Only next to where a chart touches itself can the side of the face matter.
+      const Triangle& near = input.triangles[s.triangle];
+      if (chart.touches_itself && std::any_of(near.begin(), near.end(), [&](uint32_t v) {
+            return self_seams.count(position_in_chart(v, c)) > 0;
+          })) {
         s = sample_chart(input, chart, output.positions[t[k]], centroid);
-      } else {
-        auto [it, inserted] = samples.try_emplace(uint64_t{t[k]} << 32 | c);
-        if (inserted) it->second = sample_chart(input, chart, output.positions[t[k]], centroid);
-        s = it->second;
       }
       evaluate(attributes, skins, in_skin, s, out.channels, corner);
       out.position_of[corner] = t[k];
