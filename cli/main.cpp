@@ -28,6 +28,16 @@ struct UsageError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// The flag of an option as core and the API name it (OptionError::field).
+std::string flag_of(const std::string& field) {
+  static const std::map<std::string, std::string> flags = {
+      {"target_edge_length", "--target-edge"},  {"target_faces", "--target-faces"},
+      {"min_angle_deg", "--min-angle"},         {"max_angle_deg", "--max-angle"},
+      {"feature_angle_deg", "--feature-angle"}, {"time_budget_s", "--time-budget"}};
+  const auto it = flags.find(field);
+  return it != flags.end() ? it->second : field;
+}
+
 const char* kMainHelp = R"(nonobtuse - remeshing with bounded triangle angles (default [30°, 90°])
 
 usage: nonobtuse <command> [options]
@@ -239,8 +249,8 @@ int run_remesh(Args& args) {
   }
   try {
     validate(job.remesh);
-  } catch (const std::invalid_argument& e) {
-    throw UsageError(e.what());
+  } catch (const OptionError& e) {
+    throw UsageError(flag_of(e.field()) + ": " + e.reason());
   }
 
   ProgressBar bar(!quiet);

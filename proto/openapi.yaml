@@ -352,10 +352,14 @@ components:
     MinAngle:
       name: min_angle_deg
       in: query
+      description: >-
+        θmin. Each method has its own range, checked before the job is queued (400
+        invalid_options naming the field): guaranteed at most 35, local below max_angle_deg.
       schema: {type: number, minimum: 0, maximum: 60, default: 30}
     MaxAngle:
       name: max_angle_deg
       in: query
+      description: θmax; guaranteed at least 90 (its output stays at or below 90 whatever this allows).
       schema: {type: number, minimum: 60, maximum: 180, default: 90}
     FeatureAngle:
       name: feature_angle_deg

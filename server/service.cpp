@@ -392,11 +392,20 @@ int Service::retry_after_s() const {
 }
 
 json Service::health(bool ready) const {
+  json bounds = json::object();
+  for (const std::string& name : method_names()) {
+    const SupportedBounds b = supported_bounds(*parse_method(name));
+    bounds[name] = {{"min_angle_deg", {b.min_lo, b.min_hi}},
+                    {"max_angle_deg", {b.max_lo, b.max_hi}},
+                    {"min_below_max", b.ordered},
+                    {"why", b.why}};
+  }
   return {
       {"status", ready ? "ready" : "ok"},
       {"version", NONOBTUSE_VERSION},
       {"uptime_s", seconds_since(started_)},
       {"methods", method_names()},
+      {"angle_bounds", bounds},
       {"workers", config_.workers},
       {"queue",
        {{"depth", queue_->depth()},

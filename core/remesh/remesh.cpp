@@ -3,6 +3,8 @@
 #include "mesh/input_error.h"
 
 #include <cmath>
+#include <sstream>
+#include <utility>
 
 namespace nonobtuse {
 
@@ -32,19 +34,59 @@ std::vector<std::string> method_names() {
   return {"none", "isotropic", "local", "guaranteed"};
 }
 
+OptionError::OptionError(std::string field, std::string reason)
+    : std::invalid_argument(field + ": " + reason),
+      field_(std::move(field)),
+      reason_(std::move(reason)) {}
+
+SupportedBounds supported_bounds(RemeshMethod method) {
+  switch (method) {
+    case RemeshMethod::kNone:
+    case RemeshMethod::kIsotropic:
+      return {.why = "the method does not bound angles; the report measures against them"};
+    case RemeshMethod::kLocal:
+      return {.ordered = true, .why = "its repairs aim inside (θmin, θmax)"};
+    case RemeshMethod::kGuaranteed:
+      return {.min_hi = 35,
+              .max_lo = 90,
+              .why =
+                  "its cube table gives angles in [35.26°, 90°] and every later step keeps "
+                  "them inside"};
+  }
+  return {};
+}
+
+namespace {
+
+std::string degrees(double lo, double hi) {
+  std::ostringstream s;
+  s << "[" << lo << ", " << hi << "] degrees";
+  return s.str();
+}
+
+}  // namespace
+
 void validate(const RemeshOptions& o) {
-  auto require = [](bool ok, const char* what) {
-    if (!ok) throw std::invalid_argument(what);
+  auto require = [](bool ok, const char* field, const std::string& reason) {
+    if (!ok) throw OptionError(field, reason);
   };
-  require(o.target_edge_length >= 0 && std::isfinite(o.target_edge_length),
-          "target edge length must be a finite number >= 0");
-  require(o.target_edge_length == 0 || o.target_faces == 0,
+  require(o.target_edge_length >= 0 && std::isfinite(o.target_edge_length), "target_edge_length",
+          "must be a finite number >= 0");
+  require(o.target_edge_length == 0 || o.target_faces == 0, "target_faces",
           "give either a target edge length or a target face count, not both");
-  validate(o.angles);
-  require(o.feature_angle_deg >= 0 && o.feature_angle_deg <= 180,
-          "feature angle must be in [0, 180] degrees");
-  require(o.time_budget_s >= 0 && std::isfinite(o.time_budget_s),
-          "time budget must be >= 0 seconds");
+  // Negated comparisons so that NaN fails them too.
+  const SupportedBounds b = supported_bounds(o.method);
+  const std::string method = std::string(" for method ") + to_string(o.method) + " (" + b.why + ")";
+  const double lo = o.angles.min_angle_deg, hi = o.angles.max_angle_deg;
+  require(lo >= b.min_lo && lo <= b.min_hi, "min_angle_deg",
+          "must be in " + degrees(b.min_lo, b.min_hi) + method);
+  require(hi >= b.max_lo && hi <= b.max_hi, "max_angle_deg",
+          "must be in " + degrees(b.max_lo, b.max_hi) + method);
+  require(!b.ordered || lo < hi, "min_angle_deg", "must be below max_angle_deg" + method);
+  require(o.feature_angle_deg >= 0 && o.feature_angle_deg <= 180, "feature_angle_deg",
+          "must be in [0, 180] degrees");
+  require(o.time_budget_s >= 0 && std::isfinite(o.time_budget_s), "time_budget_s",
+          "must be >= 0 seconds");
 }
 
 namespace {
@@ -105,15 +147,6 @@ TriangleMesh run_local(const TriangleMesh& input, const RemeshOptions& options,
 TriangleMesh run_guaranteed(const TriangleMesh& input, const RemeshOptions& options,
                             const StopToken& stop, MethodReport& report) {
   if (input.empty()) return {};
-  if (options.angles.max_angle_deg < 90) {
-    throw std::invalid_argument(
-        "method guaranteed bounds angles by 90 degrees: max angle must be >= 90");
-  }
-  if (options.angles.min_angle_deg > 35) {
-    throw std::invalid_argument(
-        "method guaranteed bounds angles from below by at most 35 degrees: min angle must be <= "
-        "35");
-  }
   GuaranteedOptions g{.target_edge_length = options.target_edge_length,
                       .min_angle_deg = options.angles.min_angle_deg,
                       .feature_angle_deg = options.feature_angle_deg};

@@ -39,7 +39,36 @@ struct RemeshOptions {
   double time_budget_s = 0;       // wall-clock budget for the method, seconds; 0 = none
 };
 
-// Throws std::invalid_argument naming the first option out of range.
+// An option out of range, before any work: field() names it as the API does
+// ("min_angle_deg"), reason() says what is allowed, so the CLI can name its
+// flag and the server its field. what() is "field: reason".
+class OptionError : public std::invalid_argument {
+ public:
+  OptionError(std::string field, std::string reason);
+  const std::string& field() const { return field_; }
+  const std::string& reason() const { return reason_; }
+
+ private:
+  std::string field_, reason_;
+};
+
+// The angle bounds a method can promise, degrees, inclusive: θmin in
+// [min_lo, min_hi], θmax in [max_lo, max_hi], and θmin < θmax where
+// `ordered`. `why` says where the limits come from, in one sentence.
+struct SupportedBounds {
+  double min_lo = 0, min_hi = 60;
+  double max_lo = 60, max_hi = 180;
+  bool ordered = false;
+  const char* why = "";
+};
+
+// none and isotropic: the bound is only measured, anything valid for the
+// report; local: θmin < θmax; guaranteed: θmin <= 35°, θmax >= 90° (its
+// output stays at or below 90° whatever θmax allows).
+SupportedBounds supported_bounds(RemeshMethod method);
+
+// Throws OptionError naming the first option out of range, the angle bounds
+// checked against the method's supported_bounds.
 void validate(const RemeshOptions& options);
 
 // The method's own report for one unit, typed: nothing is merged across units

@@ -18,7 +18,14 @@ test('usage errors exit 2 with a message', (t) => {
     [['remesh', mesh('spot.obj'), '-o', path.join(dir, 'o.xyz')], /output format/],
     [['remesh', mesh('spot.obj'), '-o', out, '--target-faces', '100', '--target-edge', '0.1'], /not both/],
     [['remesh', mesh('spot.obj'), '-o', out, '--target-edge', 'abc'], /not a number/],
-    [['remesh', mesh('spot.obj'), '-o', out, '--min-angle', '70'], /min angle/],
+    [['remesh', mesh('spot.obj'), '-o', out, '--min-angle', '70'], /--min-angle: must be in \[0, 60\] degrees/],
+    // Each method's own bounds, refused before any work (the file is never read).
+    [['remesh', 'no-such-file.obj', '-o', out, '--method', 'guaranteed', '--max-angle', '85'],
+      /--max-angle: must be in \[90, 180\] degrees for method guaranteed/],
+    [['remesh', 'no-such-file.obj', '-o', out, '--method', 'guaranteed', '--min-angle', '40'],
+      /--min-angle: must be in \[0, 35\] degrees for method guaranteed/],
+    [['remesh', 'no-such-file.obj', '-o', out, '--min-angle', '60', '--max-angle', '60'],
+      /--min-angle: must be below max_angle_deg for method local/],
     [['remesh', mesh('spot.obj'), '-o', out, '--draco-bits', '40'], /draco-bits/],
     [['report'], /needs a MESH/],
   ];

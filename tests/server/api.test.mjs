@@ -259,7 +259,10 @@ describe('jobs', () => {
   test('bad options are 400 invalid_options naming the option', async () => {
     const cases = [
       ['colour=red', /colour/],
-      ['min_angle_deg=70', /min angle/],
+      ['min_angle_deg=70', /min_angle_deg: must be in \[0, 60\] degrees/],
+      ['method=guaranteed&max_angle_deg=85', /max_angle_deg: must be in \[90, 180\] degrees for method guaranteed/],
+      ['method=guaranteed&min_angle_deg=40', /min_angle_deg: must be in \[0, 35\] degrees for method guaranteed/],
+      ['min_angle_deg=60&max_angle_deg=60', /min_angle_deg: must be below max_angle_deg/],
       ['min_angle_deg=abc', /min_angle_deg/],
       ['max_angle_deg=NaN', /max_angle_deg/],
       ['method=magic', /unknown method 'magic' \(known: none/],

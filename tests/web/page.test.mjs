@@ -136,6 +136,30 @@ test('upload spot, remesh, 0 obtuse in the report and in the output view; the ca
   await page.close();
 });
 
+test("the θ fields take the method's range, and a value out of it shows the API's message", async () => {
+  const { page, problems } = await openPage();
+  await page.waitForFunction(() => document.getElementById('method').options.length > 1, null, { timeout: 30_000 });
+  await page.selectOption('#method', 'guaranteed');
+  assert.match(await page.locator('#angle-range').textContent(), /guaranteed: θmin 0–35°, θmax 90–180°/);
+  assert.equal(await page.locator('#min-angle').getAttribute('max'), '35');
+  await page.selectOption('#method', 'local');
+  assert.equal(await page.locator('#min-angle').getAttribute('max'), '60');
+  assert.match(await page.locator('#angle-range').textContent(), /θmin below θmax/);
+
+  await page.selectOption('#method', 'guaranteed');
+  await page.fill('#min-angle', '40');
+  assert.equal(await page.locator('#min-angle').evaluate((e) => e.validity.valid), false);
+  await page.setInputFiles('#file', path.join(meshes, 'spot.draco.glb'));
+  await page.click('#start');
+  await page.locator('#error').waitFor({ state: 'visible', timeout: 30_000 });
+  const shown = await page.locator('#error').textContent();
+  assert.match(shown, /min_angle_deg: must be in \[0, 35\] degrees for method guaranteed/);
+  assert.match(shown, /invalid_options/);
+  assert.equal(await page.evaluate(() => document.body.dataset.job), 'failed');
+  assert.deepEqual(problems.filter((p) => p.startsWith('page error')), []);
+  await page.close();
+});
+
 test('a garbage upload shows the API error message on the page', async () => {
   const { page, problems } = await openPage();
   const garbage = Buffer.from('glTF this is not a mesh, just some bytes that start like one'.repeat(4));

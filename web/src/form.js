@@ -22,11 +22,27 @@ export function jobOptions() {
   return options;
 }
 
-export function setMethods(methods) {
+// The server's methods, and per method the angle bounds it supports (GET /readyz):
+// the θ fields take the chosen method's range, so the browser flags a value outside it
+// before anything is sent, and the range is spelled out beside them.
+export function setMethods(methods, angleBounds) {
   const select = $('method');
   if (!methods?.length) return;
   const current = select.value;
   select.replaceChildren(...methods.map((m) => new Option(m, m, false, m === current)));
+  const show = () => {
+    const b = angleBounds?.[select.value];
+    if (!b) return;
+    const [minLo, minHi] = b.min_angle_deg;
+    const [maxLo, maxHi] = b.max_angle_deg;
+    Object.assign($('min-angle'), { min: minLo, max: minHi });
+    Object.assign($('max-angle'), { min: maxLo, max: maxHi });
+    $('angle-range').textContent =
+      `${select.value}: θmin ${minLo}–${minHi}°, θmax ${maxLo}–${maxHi}°` +
+      `${b.min_below_max ? ', θmin below θmax' : ''} (${b.why})`;
+  };
+  select.addEventListener('change', show);
+  show();
 }
 
 export function wireSizeField() {

@@ -194,4 +194,4 @@ function wire() {
 }
 
 wire();
-serverInfo().then((info) => setMethods(info?.methods));
+serverInfo().then((info) => setMethods(info?.methods, info?.angle_bounds));
