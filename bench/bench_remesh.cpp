@@ -15,6 +15,7 @@
 // by this program alone.
 #include "geometry/aabb_tree.h"
 #include "io/mesh_document.h"
+#include "mesh/repair.h"
 #include "quality/mesh_quality.h"
 #include "quality/surface_distance.h"
 #include "remesh/remesh.h"
@@ -59,6 +60,10 @@ using nonobtuse::SurfaceDistance;
 using nonobtuse::TriangleMesh;
 
 constexpr const char* kCgal = "CGAL";
+// Not a remesher: the pipeline's repair stage alone (mesh/repair.h), timed
+// on the input, so that its cost reads beside the methods' (issue 15: at most
+// 10 % of local's time).
+constexpr const char* kRepair = "repair";
 constexpr int kCgalIterations = 5;
 
 // --- small helpers
@@ -273,6 +278,19 @@ struct Run {
 
 Run run_once(const std::string& method, const TriangleMesh& input, double L) {
   Run run;
+  if (method == kRepair) {
+    const Stopwatch watch;
+    nonobtuse::RepairReport report;
+    run.output = nonobtuse::repair_mesh(input, &report);
+    run.seconds = watch.wall();
+    run.cpu_seconds = watch.cpu();
+    if (report.changed()) {
+      std::ostringstream what;
+      what << report;
+      run.warnings.push_back(what.str());
+    }
+    return run;
+  }
   if (method == kCgal) {
     size_t refused = 0;
     SurfaceMesh sm = to_surface_mesh(input, &refused);
@@ -357,6 +375,7 @@ std::vector<std::string> methods_to_run(const Options& o) {
     if (name != "none") all.push_back(name);
   }
   if (o.methods.empty()) return all;
+  all.push_back(kRepair);  // only when asked for
   std::vector<std::string> out;
   for (const auto& m : o.methods) {
     if (std::find(all.begin(), all.end(), m) != all.end()) {
@@ -529,6 +548,21 @@ void print_summary(const std::vector<MeshResult>& results, const std::vector<std
   if (with_cgal && scale == 1 && !peers.empty()) {
     std::cout << "\nIn parentheses: PEERS.md's CGAL 5.5 (5 it.) figures at the same L.\n";
   }
+  // The repair stage against the method it comes before, where both ran.
+  std::string repair_line;
+  for (const MeshResult& mr : results) {
+    const Row *repair = nullptr, *local = nullptr;
+    for (const Row& r : mr.rows) {
+      if (r.ok && r.name == kRepair) repair = &r;
+      if (r.ok && r.name == "local") local = &r;
+    }
+    if (repair && local && local->seconds > 0) {
+      repair_line += (repair_line.empty() ? "" : ", ") + mr.mesh + " " +
+                     fmt(100 * repair->seconds / local->seconds, 1) + " %";
+    }
+  }
+  if (!repair_line.empty())
+    std::cout << "\nrepair as % of local's time (issue 15 target: ≤ 10 %): " << repair_line << "\n";
   std::cout << "Issue 3 targets: `local` ≤ 1.0× and `isotropic` ≤ 0.7× CGAL's time on every mesh; "
                "Hausdorff ≤ 1.25× CGAL's per mesh and ≤ 1.0× over the median; 0 obtuse.\n";
 }

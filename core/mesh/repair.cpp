@@ -82,7 +82,29 @@ bool by_edge(const Side& a, const Side& b) {
   return a.face < b.face || (a.face == b.face && a.corner < b.corner);
 }
 
-std::vector<Side> sides_of(const std::vector<Triangle>& faces, const std::vector<uint8_t>& live) {
+// Sorted by_edge in linear time: counted out by the smaller vertex, then
+// each vertex's few sides (half its valence on average) by insertion. A
+// comparison sort of every side was most of the time on a clean mesh.
+void sort_sides(std::vector<Side>& sides, size_t vertices) {
+  std::vector<uint32_t> first(vertices + 1, 0);
+  for (const Side& s : sides) ++first[s.lo + 1];
+  for (size_t v = 0; v < vertices; ++v) first[v + 1] += first[v];
+  std::vector<Side> out(sides.size());
+  std::vector<uint32_t> fill(first.begin(), first.end() - 1);
+  for (const Side& s : sides) out[fill[s.lo]++] = s;  // stable: keeps face order
+  for (size_t v = 0; v < vertices; ++v) {
+    for (uint32_t k = first[v] + 1; k < first[v + 1]; ++k) {
+      const Side x = out[k];
+      uint32_t j = k;
+      for (; j > first[v] && by_edge(x, out[j - 1]); --j) out[j] = out[j - 1];
+      out[j] = x;
+    }
+  }
+  sides = std::move(out);
+}
+
+std::vector<Side> sides_of(const std::vector<Triangle>& faces, const std::vector<uint8_t>& live,
+                           size_t vertices) {
   std::vector<Side> sides;
   sides.reserve(3 * faces.size());
   for (uint32_t f = 0; f < faces.size(); ++f) {
@@ -92,7 +114,7 @@ std::vector<Side> sides_of(const std::vector<Triangle>& faces, const std::vector
       sides.push_back({std::min(a, b), std::max(a, b), f, i, a < b});
     }
   }
-  std::sort(sides.begin(), sides.end(), by_edge);
+  sort_sides(sides, vertices);
   return sides;
 }
 
@@ -106,44 +128,57 @@ double area2(const TriangleMesh& m, const Triangle& t) {
   return ((m.positions[t[1]] - m.positions[t[0]]) % (m.positions[t[2]] - m.positions[t[0]])).norm();
 }
 
-// Repeated indices and duplicates, in face order (the first of equal faces stays).
-void drop_degenerate_and_duplicates(const std::vector<Triangle>& faces, std::vector<uint8_t>& live,
-                                    RepairReport& r) {
-  std::vector<std::pair<Triangle, uint32_t>> sorted;
-  sorted.reserve(faces.size());
+// Faces repeating an index have no valid edges: dropped before the sides
+// are listed.
+void drop_repeated_indices(const std::vector<Triangle>& faces, std::vector<uint8_t>& live,
+                           RepairReport& r) {
   for (uint32_t f = 0; f < faces.size(); ++f) {
     const Triangle& t = faces[f];
     if (t[0] == t[1] || t[1] == t[2] || t[2] == t[0]) {
       live[f] = 0;
       ++r.degenerate_faces;
-      continue;
-    }
-    Triangle key = t;
-    std::sort(key.begin(), key.end());
-    sorted.emplace_back(key, f);
-  }
-  std::sort(sorted.begin(), sorted.end());
-  for (size_t i = 1; i < sorted.size(); ++i) {
-    if (sorted[i].first == sorted[i - 1].first) {
-      live[sorted[i].second] = 0;
-      ++r.duplicate_faces;
     }
   }
 }
 
+// Faces with the same three vertices share every edge, with the same
+// vertex opposite it: found among the sides of one edge (a handful), the
+// first face by index stays. Their sides leave `sides`, which stays sorted.
+void drop_duplicates(const std::vector<Triangle>& faces, std::vector<Side>& sides,
+                     std::vector<uint8_t>& live, RepairReport& r) {
+  auto opposite = [&](const Side& s) { return faces[s.face][(s.corner + 2) % 3]; };
+  for (size_t i = 0; i < sides.size();) {
+    size_t j = i;
+    while (j < sides.size() && sides[j].lo == sides[i].lo && sides[j].hi == sides[i].hi) ++j;
+    for (size_t a = i; a + 1 < j; ++a) {
+      for (size_t b = a + 1; b < j; ++b) {  // by face index within an edge: a's face is earlier
+        if (!live[sides[b].face] || opposite(sides[a]) != opposite(sides[b])) continue;
+        if (!live[sides[a].face]) continue;
+        live[sides[b].face] = 0;
+        ++r.duplicate_faces;
+      }
+    }
+    i = j;
+  }
+  if (r.duplicate_faces == 0) return;
+  std::erase_if(sides, [&](const Side& s) { return !live[s.face]; });
+}
+
 // Zero-area faces spliced into the face across their longest edge (see the
 // top of the file), or dropped where that is not one well-shaped face.
-void splice_zero_area_faces(const TriangleMesh& m, std::vector<Triangle>& faces,
-                            std::vector<uint8_t>& live, RepairReport& r) {
+// Returns whether it changed any face (the sides are then out of date).
+bool splice_zero_area_faces(const TriangleMesh& m, std::vector<Triangle>& faces,
+                            std::vector<uint8_t>& live, const std::vector<Side>& sides,
+                            RepairReport& r) {
   std::vector<uint32_t> zero;
   for (uint32_t f = 0; f < faces.size(); ++f) {
     const Triangle& t = faces[f];
     if (live[f] && is_degenerate(m.positions[t[0]], m.positions[t[1]], m.positions[t[2]]))
       zero.push_back(f);
   }
-  if (zero.empty()) return;
-  // Faces per undirected edge, kept up to date through the splices.
-  std::vector<Side> sides = sides_of(faces, live);
+  if (zero.empty()) return false;
+  // The faces on an edge, as `sides` lists them: a face spliced since is
+  // no longer what its sides say, and is left alone (see `spliced`).
   auto faces_on = [&](uint32_t a, uint32_t b) {
     const Side key{std::min(a, b), std::max(a, b), 0, 0, false};
     auto it = std::lower_bound(sides.begin(), sides.end(), key, by_edge);
@@ -191,6 +226,7 @@ void splice_zero_area_faces(const TriangleMesh& m, std::vector<Triangle>& faces,
     faces.push_back(t);
     live.push_back(1);
   }
+  return true;
 }
 
 struct Glue {
@@ -351,12 +387,18 @@ UnionFind join_corners(const std::vector<Triangle>& faces, const std::vector<uin
     }
     return false;
   };
+  // With every edge at most two faces and nothing cut, the glues alone
+  // decide: each two-face edge is glued and oriented alike, so no edge can
+  // end up with a third face or a wrong-way pair, and the check is skipped
+  // (it is a second sort of every side, on clean meshes the whole cost).
+  const bool may_go_wrong = r.non_manifold_edges > 0 || r.cut_edges > 0;
   for (;;) {
     UnionFind corners(3 * faces.size());
     for (const Glue& g : glues) {
       if (g.cut) continue;
       for (uint32_t v : {g.lo, g.hi}) corners.join(corner_at(g.f1, v), corner_at(g.f2, v));
     }
+    if (!may_go_wrong) return corners;
     std::vector<Side> sides;  // on the new vertices (root corners), as oriented
     for (uint32_t f = 0; f < faces.size(); ++f) {
       if (!live[f]) continue;
@@ -365,7 +407,7 @@ UnionFind join_corners(const std::vector<Triangle>& faces, const std::vector<uin
         sides.push_back({std::min(a, b), std::max(a, b), f, i, (a < b) != bool(flip[f])});
       }
     }
-    std::sort(sides.begin(), sides.end(), by_edge);
+    sort_sides(sides, 3 * faces.size());
     bool any = false;
     for (size_t i = 0; i < sides.size();) {
       size_t j = i;
@@ -446,12 +488,12 @@ TriangleMesh repair_mesh(const TriangleMesh& input, RepairReport* report) {
   const TriangleMesh& mesh = *source;
   std::vector<Triangle> faces = mesh.triangles;
   std::vector<uint8_t> live(faces.size(), 1);
-  drop_degenerate_and_duplicates(faces, live, r);
-  splice_zero_area_faces(mesh, faces, live, r);
-
-  const std::vector<Side> sides = sides_of(faces, live);
+  drop_repeated_indices(faces, live, r);
+  std::vector<Side> sides = sides_of(faces, live, mesh.positions.size());
+  drop_duplicates(faces, sides, live, r);
+  if (splice_zero_area_faces(mesh, faces, live, sides, r))
+    sides = sides_of(faces, live, mesh.positions.size());
   std::vector<Glue> glues = choose_glues(mesh, faces, sides, r);
-  r.non_manifold_vertices = count_bow_ties(faces, sides, mesh.positions.size());
   const std::vector<uint8_t> flip = orient(mesh, faces, live, glues, r);
 
   UnionFind corners = join_corners(faces, live, flip, glues, r);
@@ -468,6 +510,17 @@ TriangleMesh repair_mesh(const TriangleMesh& input, RepairReport* report) {
     }
   }
   const size_t referenced = size_t(std::count(used.begin(), used.end(), 1));
+  if (r.non_manifold_edges == 0 && r.cut_edges == 0) {
+    // Every shared edge is glued: the fans through all of them are the
+    // corner classes: a vertex with a second class is a bow-tie.
+    std::vector<uint8_t> seen(mesh.positions.size(), 0), split(mesh.positions.size(), 0);
+    for (const auto& [v, root] : roots) {
+      if (seen[v] && !split[v]) ++r.non_manifold_vertices, split[v] = 1;
+      seen[v] = 1;
+    }
+  } else {
+    r.non_manifold_vertices = count_bow_ties(faces, sides, mesh.positions.size());
+  }
   r.unreferenced_vertices = mesh.positions.size() - referenced;
   r.vertices_added = roots.size() - referenced;
   r.flipped_faces = size_t(std::count(flip.begin(), flip.end(), 1));
