@@ -8,6 +8,7 @@
 #include "io/gltf_read.h"
 
 #include "io/draco_codec.h"
+#include "io/gltf_scene.h"
 #include "io/gltf_source.h"
 #include "mesh/input_error.h"
 #include "mesh/weld.h"
@@ -723,6 +724,10 @@ MeshDocument parse_document(std::shared_ptr<GltfSource> source, std::string_view
   parser.load_buffers(bin_chunk, has_bin, dir);
   parser.check_views_and_accessors();
   parser.read_meshes(doc);
+  MeshInstances instances = read_mesh_instances(source->json, name);
+  for (MeshUnit& unit : doc.units)
+    unit.instances = instances.by_mesh[static_cast<size_t>(unit.gltf_mesh)];  // per primitive
+  for (std::string& w : instances.warnings) doc.warnings.push_back(std::move(w));
   doc.gltf = std::move(source);
   return doc;
 }

@@ -22,6 +22,9 @@
 //   KHR_draco_mesh_compression, KHR_mesh_quantization, KHR_materials_unlit and
 //   KHR_texture_transform, data URIs without base64, external files where they are not allowed
 //   or outside the file's directory;
+// - kMalformed also: a node tree that is no forest (a node with two parents or that is its own
+//   ancestor), node matrices or TRS fields of the wrong size (gltf_scene.h, which gives each
+//   unit the world matrices of the nodes that draw it);
 // - kOutOfRange: a reference to an object that does not exist, a view outside its buffer, an
 //   accessor outside its view, an index at or beyond the vertex count;
 // - kNonFinite: a NaN or Inf position;

@@ -530,6 +530,7 @@ void encode_gltf(const MeshDocument& source, const std::vector<TriangleMesh>& ou
           encode_plain_primitive(mesh, normals, decoded, out.max_position_shift));
     }
     // A reader welds equal positions (float32 rounding or quantisation can merge vertices).
+    out.unit_first_vertex.push_back(out.decoded.positions.size());
     append(out.decoded, weld_by_position(decoded));
   }
   if (source.gltf) {

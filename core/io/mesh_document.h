@@ -6,8 +6,11 @@
 
 #include "mesh/triangle_mesh.h"
 
+#include <Eigen/Geometry>
+
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -27,6 +30,12 @@ struct MeshUnit {
   int gltf_primitive = -1;
   TriangleMesh mesh;          // welded by position, in the primitive's local space
   size_t input_vertices = 0;  // vertex count before welding
+  // World matrices of the scene nodes that draw this unit's glTF mesh (skinned nodes left out);
+  // empty for the other formats and for a mesh no scene draws.
+  std::vector<Eigen::Affine3d> instances;
+  // Set when `mesh` was moved out of the primitive's own space (pipeline/view_space.h): the
+  // writers store positions through its inverse, so the file keeps its node tree unchanged.
+  std::optional<Eigen::Affine3d> to_world;
 };
 
 class GltfSource;  // the parsed glTF document and its buffers (opaque)

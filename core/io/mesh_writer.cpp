@@ -5,6 +5,9 @@
 #include "io/off_format.h"
 #include "io/ply_format.h"
 #include "io/stl_format.h"
+#include "mesh/affine_transform.h"
+
+#include <algorithm>
 
 #include <stdexcept>
 
@@ -25,7 +28,10 @@ bool is_gltf(MeshFormat format) {
 // The simple formats write the combined mesh as it is, so encoding them is writing them.
 void encode_simple(const MeshDocument& source, const std::vector<TriangleMesh>& outputs,
                    const WriteOptions& options, std::string& file, EncodedOutput& out) {
-  for (const TriangleMesh& mesh : outputs) append(out.decoded, mesh);
+  for (const TriangleMesh& mesh : outputs) {
+    out.unit_first_vertex.push_back(out.decoded.positions.size());
+    append(out.decoded, mesh);
+  }
   if (source.gltf) {
     out.warnings.push_back(std::string("the ") + to_string(options.format) +
                            " output keeps only the geometry: scenes, nodes, materials and extras "
@@ -58,6 +64,30 @@ void encode_simple(const MeshDocument& source, const std::vector<TriangleMesh>& 
   }
 }
 
+// The outputs in their units' own spaces, or null when every unit is in its own space already.
+std::unique_ptr<std::vector<TriangleMesh>> in_own_spaces(const MeshDocument& source,
+                                                         const std::vector<TriangleMesh>& outputs) {
+  const auto moved = [](const MeshUnit& u) { return u.to_world.has_value(); };
+  if (std::none_of(source.units.begin(), source.units.end(), moved)) return nullptr;
+  auto own = std::make_unique<std::vector<TriangleMesh>>(outputs);
+  for (size_t i = 0; i < outputs.size(); ++i) {
+    const MeshUnit& unit = source.units[i];
+    if (unit.to_world) (*own)[i] = transformed(outputs[i], unit.to_world->inverse());
+  }
+  return own;
+}
+
+// What a reader of the file sees, in the spaces the outputs were given in.
+void decoded_to_world(const MeshDocument& source, EncodedOutput& out) {
+  for (size_t i = 0; i < source.units.size(); ++i) {
+    if (!source.units[i].to_world) continue;
+    const size_t end = i + 1 < out.unit_first_vertex.size() ? out.unit_first_vertex[i + 1]
+                                                            : out.decoded.positions.size();
+    transform_positions(out.decoded.positions, out.unit_first_vertex[i], end,
+                        *source.units[i].to_world);
+  }
+}
+
 // encode_output into a geometry the caller owns (write_mesh moves the simple formats' file out).
 EncodedOutput encode(const MeshDocument& source, const std::vector<TriangleMesh>& outputs,
                      const WriteOptions& options, EncodedGeometry& geometry) {
@@ -70,11 +100,14 @@ EncodedOutput encode(const MeshDocument& source, const std::vector<TriangleMesh>
   EncodedOutput out;
   out.options = options;
   out.options.report_json.clear();
+  const auto own = in_own_spaces(source, outputs);
+  const std::vector<TriangleMesh>& stored = own ? *own : outputs;
   if (is_gltf(options.format)) {
-    encode_gltf(source, outputs, options, geometry.gltf, out);
+    encode_gltf(source, stored, options, geometry.gltf, out);
   } else {
-    encode_simple(source, outputs, options, geometry.file, out);
+    encode_simple(source, stored, options, geometry.file, out);
   }
+  if (own) decoded_to_world(source, out);
   return out;
 }
 

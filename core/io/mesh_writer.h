@@ -39,6 +39,7 @@ struct EncodedOutput {
   // The geometry a reader of the file gets back, all units combined: differs from the outputs
   // only where Draco quantised positions (or float32 rounded them: glTF, STL).
   TriangleMesh decoded;
+  std::vector<size_t> unit_first_vertex;  // where each unit's vertices start in `decoded`
   // Largest vertex move from float32 storage; -1 with Draco, which reorders
   // and merges vertices (measure the surface distance instead).
   double max_position_shift = 0;
@@ -52,7 +53,8 @@ struct WriteResult {
   double max_position_shift = 0;      // EncodedOutput's
 };
 
-// Encodes `outputs[i]` in place of `source.units[i]`: vertex normals are
+// Encodes `outputs[i]` in place of `source.units[i]`, through the inverse of the unit's
+// `to_world` where it has one (`decoded` then comes back in that space too): vertex normals are
 // recomputed, attributes that remeshing cannot carry over are dropped (named
 // in the warnings, as are skins whose joints go). Throws std::invalid_argument
 // when outputs.size() != source.units.size(), for Draco bits outside 1..30 or

@@ -1,5 +1,6 @@
 #include "pipeline/remesh_job.h"
 
+#include "mesh/affine_transform.h"
 #include "mesh/input_error.h"
 
 #include <algorithm>
@@ -79,12 +80,30 @@ WriteResult write_mesh_keeping_bound(const MeshDocument& doc,
 
 namespace {
 
+// Every unit into the space its viewers see it in (view_space.h), before anything measures it.
+void place_in_view_space(MeshDocument& doc, RunReport& report) {
+  report.units.resize(doc.units.size());
+  for (size_t i = 0; i < doc.units.size(); ++i) {
+    MeshUnit& unit = doc.units[i];
+    UnitRun& run = report.units[i];
+    const ViewSpace view = choose_view_space(unit.instances);
+    run.space = view.space;
+    run.instances = view.instances;
+    if (!view.warning.empty()) report.warnings.push_back(unit.name + ": " + view.warning);
+    if (view.space == UnitSpace::kOwn) continue;
+    unit.mesh = transformed(unit.mesh, view.to_world);
+    unit.to_world = view.to_world;
+    report.warnings.push_back(unit.name +
+                              ": drawn under a non-uniform scale or shear, remeshed in world "
+                              "space (the bound holds as viewers see it)");
+  }
+}
+
 // Repair first, for every unit: only what is left decides whether there is
 // anything to remesh. Returns the repaired units (none without repair).
 std::vector<TriangleMesh> repair_units(const MeshDocument& doc, const JobOptions& options,
                                        RunReport& report) {
   report.repair = options.repair;
-  report.units.resize(doc.units.size());
   std::vector<TriangleMesh> repaired(options.repair ? doc.units.size() : 0);
   size_t faces_left = 0;
   for (size_t i = 0; i < doc.units.size(); ++i) {
@@ -191,9 +210,10 @@ JobResult run_remesh_job(const std::function<MeshDocument()>& read, const JobOpt
   report.options = options.remesh;
   Stopwatch total, clock;
 
-  const MeshDocument doc = read();
+  MeshDocument doc = read();
   report.timings_ms.emplace_back("read", clock.lap_ms());
   report.warnings = doc.warnings;
+  place_in_view_space(doc, report);
 
   const std::vector<TriangleMesh> repaired = repair_units(doc, options, report);
   report.timings_ms.emplace_back("repair", clock.lap_ms());

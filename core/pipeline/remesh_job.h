@@ -5,6 +5,7 @@
 #include "io/mesh_document.h"
 #include "io/mesh_writer.h"
 #include "mesh/repair.h"
+#include "pipeline/view_space.h"
 #include "quality/mesh_quality.h"
 #include "quality/surface_distance.h"
 #include "remesh/remesh.h"
@@ -29,6 +30,8 @@ struct EncodingEffect {
 struct UnitRun {
   std::string name;
   size_t input_faces = 0, output_faces = 0;  // output as remeshed, before storage
+  UnitSpace space = UnitSpace::kOwn;         // where it was remeshed (pipeline/view_space.h)
+  size_t instances = 0;                      // scene nodes that draw it (glTF)
   RepairReport repairs;                      // what repair changed before remeshing
   MethodReport method;                       // the method's own report for this unit
 };

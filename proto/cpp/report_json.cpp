@@ -198,6 +198,8 @@ json to_json(const UnitRun& u) {
       {"name", u.name},
       {"input_faces", u.input_faces},
       {"output_faces", u.output_faces},
+      {"space", to_string(u.space)},
+      {"instances", u.instances},
       {"repairs", to_json(u.repairs)},
       {"target_edge_length", finite(u.method.target_edge_length)},
       {"method_stats", to_json(u.method)},
