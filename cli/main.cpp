@@ -69,6 +69,8 @@ options:
   --draco-bits N           Draco position quantisation bits, 1..30 (default: 16)
   --report FILE            write the JSON report to FILE ("-" for stdout)
   --no-distance            skip the Hausdorff/RMS measurement in the report
+  --threads N              threads for the data-parallel stages; 0 = one per core (default: 0);
+                           the output and the report's numbers are the same for any N
   --no-repair              refuse input that is not an oriented 2-manifold instead of repairing
                            it (duplicate/degenerate faces, bow-ties, fins, flipped faces)
   --strict                 exit with code 4 if any output angle is outside [θmin, θmax]
@@ -176,6 +178,7 @@ class ProgressBar {
 int run_remesh(Args& args) {
   std::string input, output, report_path;
   JobOptions job;
+  job.parallelism.threads = 0;  // a command-line job has the machine to itself
   bool strict = false, quiet = false;
   std::optional<double> target_edge;
   std::optional<uint64_t> target_faces;
@@ -213,6 +216,10 @@ int run_remesh(Args& args) {
       report_path = args.value(a);
     } else if (a == "--no-distance") {
       job.measure_distance = false;
+    } else if (a == "--threads") {
+      const uint64_t n = parse_count(a, args.value(a));
+      if (n > 1024) throw UsageError("--threads must be in 0..1024");
+      job.parallelism.threads = static_cast<unsigned>(n);
     } else if (a == "--no-repair") {
       job.repair = false;
     } else if (a == "--strict") {
@@ -313,7 +320,9 @@ int run_report(Args& args) {
       mesh_report_json(mesh, measure_quality(combined, bounds), nullptr, doc.warnings);
   if (!ref.empty()) {
     const TriangleMesh reference = read_mesh_file(ref).combined();
-    const SurfaceDistance d = surface_distance(combined, reference);
+    DistanceOptions options;
+    options.parallelism.threads = 0;
+    const SurfaceDistance d = surface_distance(combined, reference, options);
     j["reference"] = ref;
     const nlohmann::ordered_json distance = to_json(d);  // named: items() would outlive a temporary
     for (auto& [k, v] : distance.items()) j[k] = v;

@@ -80,6 +80,12 @@ WriteResult write_mesh_keeping_bound(const MeshDocument& doc,
 
 namespace {
 
+DistanceOptions distance_options(const JobOptions& options) {
+  DistanceOptions d;
+  d.parallelism = options.parallelism;
+  return d;
+}
+
 // Every unit into the space its viewers see it in (view_space.h), before anything measures it.
 void place_in_view_space(MeshDocument& doc, RunReport& report) {
   report.units.resize(doc.units.size());
@@ -189,8 +195,9 @@ void measure_storage(const MeshDocument& doc, const std::vector<TriangleMesh>& o
   report.encoding.below_min_before = before.triangles_below_min_angle;
   // Draco reorders and merges vertices: its shift is the surface distance it causes.
   report.encoding.max_position_shift =
-      report.encoding.draco ? surface_distance(encoded.decoded, before_encoding).hausdorff
-                            : encoded.max_position_shift;
+      report.encoding.draco
+          ? surface_distance(encoded.decoded, before_encoding, distance_options(options)).hausdorff
+          : encoded.max_position_shift;
   if (before.bound_met() && !report.bound_met) {
     report.warnings.push_back(
         "storing positions (" +
@@ -231,7 +238,7 @@ JobResult run_remesh_job(const std::function<MeshDocument()>& read, const JobOpt
 
   measure_storage(doc, outputs, options, encoded, report);
   if (options.measure_distance) {
-    report.error = surface_distance(encoded.decoded, input);
+    report.error = surface_distance(encoded.decoded, input, distance_options(options));
   }
   for (const std::string& w : encoded.warnings) report.warnings.push_back(w);
   report_ms += clock.lap_ms();

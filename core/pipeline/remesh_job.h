@@ -84,6 +84,9 @@ struct JobOptions {
   RemeshOptions remesh;
   WriteOptions write;
   bool measure_distance = true;
+  // Threads for the job's data-parallel stages (the report's distance); the output and the
+  // report's numbers are the same for any count.
+  Parallelism parallelism = {};
   // Make each unit an oriented 2-manifold before remeshing (repair_mesh):
   // default on. Off, input the methods cannot take is refused (InputError).
   bool repair = true;

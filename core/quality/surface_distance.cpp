@@ -7,6 +7,7 @@
 
 #include "mesh/morton.h"
 #include "mesh/vertex_faces.h"
+#include "parallel/parallel_for.h"
 
 #include <algorithm>
 #include <cassert>
@@ -29,6 +30,10 @@ namespace {
 constexpr size_t kSamplesPerFace = 6;
 constexpr size_t kMinSamples = 100000;
 constexpr size_t kMaxSamplesPerFaceOfSmallMeshes = 1000;
+
+// Faces per chunk of the parallel loops: enough work (~25k samples) to outweigh handing a chunk
+// out, few enough chunks' warm starts (one cold query each) to cost nothing.
+constexpr size_t kFacesPerChunk = 4096;
 
 // The bound handed to a query is the distance to the previous answer's
 // triangle, widened so that rounding cannot push that triangle itself out...
@@ -54,6 +59,14 @@ struct SideStats {
   double sum_d = 0, sum_d2 = 0;               // unweighted, for a side of zero area
   size_t samples = 0;
   double bbox_diagonal = 0;  // of the sampled side
+
+  // Adds a later chunk's samples (chunks combine in curve order, whatever thread measured them).
+  void merge(const SideStats& o) {
+    max = std::max(max, o.max);
+    sum_w += o.sum_w, sum_wd += o.sum_wd, sum_wd2 += o.sum_wd2;
+    sum_d += o.sum_d, sum_d2 += o.sum_d2;
+    samples += o.samples;
+  }
 
   // Clamped to the maximum: the sums can round a constant distance to one ulp
   // above it, and a report whose RMS exceeds its Hausdorff distance reads as a bug.
@@ -111,7 +124,7 @@ class SampleMeasurer {
 
 // Samples `from` and measures every sample against `to` (a tree of the other surface).
 SideStats measure_side(const TriangleMesh& from, const TriangleMesh& to, const AabbTree& to_tree,
-                       size_t samples_per_side, uint64_t seed) {
+                       size_t samples_per_side, uint64_t seed, Parallelism parallelism) {
   const auto& pos = from.positions;
   const auto& tris = from.triangles;
   const size_t nf = tris.size();
@@ -172,27 +185,36 @@ SideStats measure_side(const TriangleMesh& from, const TriangleMesh& to, const A
   };
   // An edge's midpoint is taken once, by the first face along the curve that has it.
   std::vector<uint8_t> owned_edges(nf, 0);
-  size_t edge_count = 0;
-  for (size_t f = 0; f < nf; ++f) {
-    for (int j = 0; j < 3; ++j) {
-      uint32_t u = tris[f][j], v = tris[f][(j + 1) % 3];
-      if (u == v) continue;  // a repeated index is a zero-length edge, not an edge
-      fewer_faces(u, v);
-      bool is_owner = true;
-      for (uint32_t i = first[u]; i < first[u + 1] && is_owner; ++i) {
-        const uint32_t g = incident[i];
-        if (g != f && rank[g] < rank[f] && contains(g, v)) is_owner = false;
-      }
-      // A face with a repeated index (u v u) lists one edge twice; take it once.
-      for (int i = 0; i < j && is_owner; ++i) {
-        const uint32_t x = tris[f][i], y = tris[f][(i + 1) % 3];
-        if ((x == u && y == v) || (x == v && y == u)) is_owner = false;
-      }
-      if (is_owner) {
-        owned_edges[f] |= static_cast<uint8_t>(1u << j);
-        ++edge_count;
+  std::vector<size_t> chunk_edges(chunk_count(nf, kFacesPerChunk), 0);
+  parallel_chunks(nf, kFacesPerChunk, parallelism, [&](size_t chunk, size_t begin, size_t end) {
+    for (size_t f = begin; f < end; ++f) {
+      for (int j = 0; j < 3; ++j) {
+        uint32_t u = tris[f][j], v = tris[f][(j + 1) % 3];
+        if (u == v) continue;  // a repeated index is a zero-length edge, not an edge
+        fewer_faces(u, v);
+        bool is_owner = true;
+        for (uint32_t i = first[u]; i < first[u + 1] && is_owner; ++i) {
+          const uint32_t g = incident[i];
+          if (g != f && rank[g] < rank[f] && contains(g, v)) is_owner = false;
+        }
+        // A face with a repeated index (u v u) lists one edge twice; take it once.
+        for (int i = 0; i < j && is_owner; ++i) {
+          const uint32_t x = tris[f][i], y = tris[f][(i + 1) % 3];
+          if ((x == u && y == v) || (x == v && y == u)) is_owner = false;
+        }
+        if (is_owner) {
+          owned_edges[f] |= static_cast<uint8_t>(1u << j);
+          ++chunk_edges[chunk];
+        }
       }
     }
+  });
+  size_t edge_count = 0;
+  for (size_t c : chunk_edges) edge_count += c;
+  // A vertex is measured once, by the first face along the curve that has it.
+  std::vector<uint32_t> vertex_owner(nv, UINT32_MAX);
+  for (size_t i = nf; i-- > 0;) {
+    for (uint32_t v : tris[keyed[i].second]) vertex_owner[v] = static_cast<uint32_t>(i);
   }
 
   const size_t target = samples_per_side
@@ -228,49 +250,55 @@ SideStats measure_side(const TriangleMesh& from, const TriangleMesh& to, const A
 
   const double coordinate_scale = std::max({lo.max_abs(), hi.max_abs(), max_extent});
   const double sqr_slack = std::pow(kBoundAbsoluteSlack * coordinate_scale, 2);
-  SampleMeasurer measurer(to, to_tree, sqr_slack);
-  std::vector<uint8_t> vertex_done(nv, 0);
-  uint64_t rng = seed;
-  for (size_t i = 0; i < nf; ++i) {
-    const uint32_t f = keyed[i].second;
-    const Triangle& t = tris[f];
-    // Vertices feed the maxima only: the edge and face samples already carry the area.
-    for (uint32_t v : t) {
-      if (vertex_done[v]) continue;
-      vertex_done[v] = 1;
-      measurer.add(pos[v], 0.0);
-    }
-    for (int j = 0; j < 3; ++j) {
-      if (!(owned_edges[f] & (1u << j))) continue;
-      uint32_t u = t[j], v = t[(j + 1) % 3];
-      const Vec3 midpoint = 0.5 * (pos[u] + pos[v]);
-      fewer_faces(u, v);
-      double weight = 0;
-      for (uint32_t k = first[u]; k < first[u + 1]; ++k) {
-        const uint32_t g = incident[k];
-        // A face with a repeated index is listed twice under it; count it once.
-        if (k > first[u] && incident[k - 1] == g) continue;
-        if (contains(g, v)) weight += share(g);
+  // Curve chunks measured on their own (own warm start, own random stream) and combined in
+  // curve order: the same numbers for any thread count.
+  std::vector<SideStats> chunk_stats(chunk_count(nf, kFacesPerChunk));
+  parallel_chunks(nf, kFacesPerChunk, parallelism, [&](size_t chunk, size_t begin, size_t end) {
+    SampleMeasurer measurer(to, to_tree, sqr_slack);
+    uint64_t rng = seed + chunk * 0x9e3779b97f4a7c15ull;
+    for (size_t i = begin; i < end; ++i) {
+      const uint32_t f = keyed[i].second;
+      const Triangle& t = tris[f];
+      // Vertices feed the maxima only: the edge and face samples already carry the area.
+      for (int j = 0; j < 3; ++j) {
+        const uint32_t v = t[j];
+        const bool repeated = (j > 0 && t[0] == v) || (j > 1 && t[1] == v);
+        if (vertex_owner[v] == i && !repeated) measurer.add(pos[v], 0.0);
       }
-      measurer.add(midpoint, weight);
+      for (int j = 0; j < 3; ++j) {
+        if (!(owned_edges[f] & (1u << j))) continue;
+        uint32_t u = t[j], v = t[(j + 1) % 3];
+        const Vec3 midpoint = 0.5 * (pos[u] + pos[v]);
+        fewer_faces(u, v);
+        double weight = 0;
+        for (uint32_t k = first[u]; k < first[u + 1]; ++k) {
+          const uint32_t g = incident[k];
+          // A face with a repeated index is listed twice under it; count it once.
+          if (k > first[u] && incident[k - 1] == g) continue;
+          if (contains(g, v)) weight += share(g);
+        }
+        measurer.add(midpoint, weight);
+      }
+      const uint32_t k = face_samples[f];
+      if (k == 0) continue;
+      const Vec3& a = pos[t[0]];
+      const Vec3 ab = pos[t[1]] - a, ac = pos[t[2]] - a;
+      const double weight = share(f);
+      // Stratified in the distance from corner a, uniform along it: with the
+      // sqrt warp below each stratum holds the same area.
+      const double offset = uniform01(rng);
+      for (uint32_t s = 0; s < k; ++s) {
+        const double r1 = (s + uniform01(rng)) / k;
+        double r2 = offset + 0.6180339887498949 * s;
+        r2 -= std::floor(r2);
+        const double sr1 = std::sqrt(r1);
+        measurer.add(a + sr1 * ((1 - r2) * ab + r2 * ac), weight);
+      }
     }
-    const uint32_t k = face_samples[f];
-    if (k == 0) continue;
-    const Vec3& a = pos[t[0]];
-    const Vec3 ab = pos[t[1]] - a, ac = pos[t[2]] - a;
-    const double weight = share(f);
-    // Stratified in the distance from corner a, uniform along it: with the
-    // sqrt warp below each stratum holds the same area.
-    const double offset = uniform01(rng);
-    for (uint32_t s = 0; s < k; ++s) {
-      const double r1 = (s + uniform01(rng)) / k;
-      double r2 = offset + 0.6180339887498949 * s;
-      r2 -= std::floor(r2);
-      const double sr1 = std::sqrt(r1);
-      measurer.add(a + sr1 * ((1 - r2) * ab + r2 * ac), weight);
-    }
-  }
-  SideStats stats = measurer.stats();
+    chunk_stats[chunk] = measurer.stats();
+  });
+  SideStats stats;
+  for (const SideStats& c : chunk_stats) stats.merge(c);
   stats.bbox_diagonal = referenced_count ? (hi - lo).norm() : 0.0;
   return stats;
 }
@@ -297,8 +325,10 @@ SurfaceDistance surface_distance(const TriangleMesh& a, const TriangleMesh& b,
   uint64_t seed_a = options.seed, seed_b = options.seed ^ 0x5851f42d4c957f2dull;
   seed_a = splitmix64(seed_a);
   seed_b = splitmix64(seed_b);
-  const SideStats ab = measure_side(a, b, tree_b, options.samples_per_side, seed_a);
-  const SideStats ba = measure_side(b, a, tree_a, options.samples_per_side, seed_b);
+  const SideStats ab =
+      measure_side(a, b, tree_b, options.samples_per_side, seed_a, options.parallelism);
+  const SideStats ba =
+      measure_side(b, a, tree_a, options.samples_per_side, seed_b, options.parallelism);
 
   SurfaceDistance d;
   d.hausdorff_a_to_b = ab.max;

@@ -6,6 +6,7 @@
 
 #include "geometry/aabb_tree.h"
 #include "mesh/triangle_mesh.h"
+#include "parallel/parallel_for.h"
 
 #include <cstddef>
 #include <cstdint>
@@ -19,6 +20,8 @@ struct DistanceOptions {
   // more than this); the remainder is spread over the faces in proportion to area.
   size_t samples_per_side = 0;
   uint64_t seed = 1;  // seed of the in-face sample positions; same seed, same result
+  // Threads for the sampling; the result is the same for any count (parallel/parallel_for.h).
+  Parallelism parallelism = {};
 };
 
 struct SurfaceDistance {
@@ -40,8 +43,8 @@ struct SurfaceDistance {
 // equally over its in-face samples and its three edge midpoints (exact for a
 // distance that is linear over a face, e.g. between parallel planes); vertices
 // count for the maxima only. Unreferenced vertices are ignored.
-// Cost: O((F_a + F_b) log F) time, O(F + V) memory, single-threaded; about 0.75 s
-// for two meshes of ~100k faces (bench/bench_surface_distance, Release), most of
+// Cost: O((F_a + F_b) log F) time, O(F + V) memory, spread over options.parallelism; about 0.75 s
+// on one thread for two meshes of ~100k faces (bench/bench_surface_distance, Release), most of
 // it in the ~6 exact queries per face.
 // Empty meshes: all zeros if both are empty; throws std::invalid_argument if
 // exactly one is. \pre every triangle index < positions.size() (asserted).
