@@ -41,6 +41,7 @@ add_custom_command(
   VERBATIM)
 
 add_library(nonobtuse_server_lib STATIC
+  api_keys.cpp
   config.cpp
   log.cpp
   metrics.cpp

@@ -145,9 +145,13 @@ const std::vector<Setting>& settings() {
        [](C& c, const S& v) {
          c.read_timeout_s = parse_number<double>("read-timeout-s", v, 0.01, 3600);
        }},
-      {"api-key-file", "file of API keys, one per line; then /v1 needs Authorization: Bearer",
-       false, [](const C& c) { return c.api_key_file; },
-       [](C& c, const S& v) { c.api_key_file = v; }},
+      {"api-key-file", "file of API keys (below); then /v1 needs Authorization: Bearer KEY", false,
+       [](const C& c) { return c.api_key_file; }, [](C& c, const S& v) { c.api_key_file = v; }},
+      {"api-key-poll-s", "seconds between checks of the key file for changes; 0 = SIGHUP only",
+       false, [](const C& c) { return show_double(c.api_key_poll_s); },
+       [](C& c, const S& v) {
+         c.api_key_poll_s = parse_number<double>("api-key-poll-s", v, 0, 3600);
+       }},
       {"cors-origins", "comma-separated Origins allowed by CORS, or *; empty = no CORS", false,
        [](const C& c) { return join(c.cors_origins); },
        [](C& c, const S& v) { c.cors_origins = parse_list(v); }},
@@ -172,21 +176,6 @@ const std::vector<Setting>& settings() {
        [](C& c, const S& v) { c.enable_test_hooks = parse_bool("enable-test-hooks", v); }},
   };
   return table;
-}
-
-std::vector<std::string> read_api_keys(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw ConfigError("api-key-file: cannot read '" + path + "'");
-  std::vector<std::string> keys;
-  std::string line;
-  while (std::getline(in, line)) {
-    const auto b = line.find_first_not_of(" \t\r");
-    if (b == std::string::npos || line[b] == '#') continue;
-    const auto e = line.find_last_not_of(" \t\r");
-    keys.push_back(line.substr(b, e - b + 1));
-  }
-  if (keys.empty()) throw ConfigError("api-key-file: '" + path + "' holds no key");
-  return keys;
 }
 
 }  // namespace
@@ -238,7 +227,13 @@ ParsedConfig load_config(int argc, const char* const* argv,
   }
   if (c.workers == 0)
     c.workers = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  if (!c.api_key_file.empty()) c.api_keys = read_api_keys(c.api_key_file);
+  if (!c.api_key_file.empty()) {
+    try {
+      c.api_keys = read_api_keys(c.api_key_file);
+    } catch (const KeyFileError& e) {
+      throw ConfigError(std::string("api-key-file: ") + e.what());
+    }
+  }
   return parsed;
 }
 
@@ -270,7 +265,17 @@ std::string help_text() {
   out << "  --healthcheck                 probe GET /healthz of the server these options "
          "describe;\n"
          "                                exit 0 when it answers 200 (the Docker HEALTHCHECK)\n"
-         "  -h, --help                    show this help\n";
+         "  -h, --help                    show this help\n"
+         "\n"
+         "API key file (--api-key-file): one key per line; blank lines and lines starting\n"
+         "with # are skipped. A line is KEY [id=NAME] [role=client|operator|metrics]:\n"
+         "  id     names the key in logs, metrics and job ownership (default key- and 12 hex\n"
+         "         digits of its SHA-256); keys that share an id share its jobs and quota\n"
+         "  role   client (default): its own jobs only; operator: every job;\n"
+         "         metrics: none of /v1 (for a scraper)\n"
+         "A job belongs to the key id that created it; another id gets 404 as for an\n"
+         "unknown job. The file is re-read on SIGHUP and when it changes; a removed key\n"
+         "is refused from the next request on, and its jobs run on, visible to operators.\n";
   return out.str();
 }
 

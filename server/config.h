@@ -3,6 +3,8 @@
 // a flag wins over the environment, which wins over the default.
 #pragma once
 
+#include "api_keys.h"
+
 #include <cstdint>
 #include <map>
 #include <stdexcept>
@@ -23,10 +25,11 @@ struct Config {
   double job_time_limit_s = 600;           // wall clock per job, from start -> time_limit_exceeded
   double result_ttl_s = 3600;              // finished jobs are forgotten after this
   uint64_t max_stored_bytes = 2ull << 30;  // inputs waiting + results kept; oldest results go first
-  int max_jobs_per_client = 0;  // queued+running jobs per API key (or address); 0 = no quota
+  int max_jobs_per_client = 0;  // queued+running jobs per API key id (or address); 0 = no quota
   double drain_grace_s = 60;    // on SIGTERM: time to finish queued and running jobs
   double read_timeout_s = 30;   // a client sending nothing this long is dropped
   std::string api_key_file;     // one key per line; set = every /v1 route needs a Bearer key
+  double api_key_poll_s = 1;    // how often the key file is checked for changes; 0 = SIGHUP only
   std::vector<std::string> cors_origins;         // allowed Origins ("*" = any); empty = no CORS
   std::vector<std::string> webhook_allow_hosts;  // host or host:port that callback URLs may name
   double webhook_timeout_s = 5;                  // per delivery attempt
@@ -34,7 +37,7 @@ struct Config {
   bool log_requests = true;                      // one JSON line per request on stdout
   bool enable_test_hooks = false;  // tests only: honour X-Nonobtuse-Test-* request headers
 
-  std::vector<std::string> api_keys;  // read from api_key_file by load_config
+  std::vector<ApiKey> api_keys;  // read from api_key_file by load_config
 };
 
 struct ConfigError : std::runtime_error {

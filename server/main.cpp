@@ -2,7 +2,8 @@
 //
 // Shutdown: the first SIGTERM (or SIGINT) stops taking jobs and lets queued
 // and running ones finish within --drain-grace-s, then exits 0; a second
-// signal cuts the grace short.
+// signal cuts the grace short. With --api-key-file, SIGHUP re-reads the key
+// file (at any time, draining included); without one it keeps its default.
 #include "config.h"
 #include "log.h"
 #include "routes.h"
@@ -29,6 +30,8 @@ int serve(const Config& config) {
   sigemptyset(&signals);
   sigaddset(&signals, SIGTERM);
   sigaddset(&signals, SIGINT);
+  const bool has_keys = !config.api_key_file.empty();
+  if (has_keys) sigaddset(&signals, SIGHUP);
   pthread_sigmask(SIG_BLOCK, &signals, nullptr);
   ::signal(SIGPIPE, SIG_IGN);  // a client hanging up mid-answer is not fatal
 
@@ -58,17 +61,33 @@ int serve(const Config& config) {
   }
   const std::string host =
       config.host.find(':') != std::string::npos ? "[" + config.host + "]" : config.host;
-  log_event("info", "listening",
-            {{"url", "http://" + host + ":" + std::to_string(port)},
-             {"port", port},
-             {"workers", config.workers},
-             {"queue_size", config.queue_size},
-             {"auth", !config.api_keys.empty()},
-             {"version", NONOBTUSE_VERSION}});
+  nlohmann::ordered_json fields = {{"url", "http://" + host + ":" + std::to_string(port)},
+                                   {"port", port},
+                                   {"workers", config.workers},
+                                   {"queue_size", config.queue_size},
+                                   {"auth", has_keys},
+                                   {"version", NONOBTUSE_VERSION}};
+  if (has_keys) fields["api_keys"] = config.api_keys.size();
+  log_event("info", "listening", std::move(fields));
   std::thread listener([&] { http.listen_after_bind(); });
 
-  int sig = 0;
-  sigwait(&signals, &sig);
+  // SIGHUP re-reads the keys and goes on waiting; anything else ends the wait.
+  // `poll`: return at once (-1) when no signal is pending.
+  auto next_signal = [&](bool poll) {
+    for (;;) {
+      int got = -1;
+      if (poll) {
+        const timespec zero{0, 0};
+        got = sigtimedwait(&signals, nullptr, &zero);
+      } else if (sigwait(&signals, &got) != 0) {
+        got = -1;
+      }
+      if (got != SIGHUP) return got;
+      log_event("info", "signal", {{"signal", "SIGHUP"}});
+      service.reload_keys(true);
+    }
+  };
+  const int sig = next_signal(false);
   service.begin_drain();
   log_event("info", "signal", {{"signal", sig == SIGTERM ? "SIGTERM" : "SIGINT"}});
   const auto deadline =
@@ -79,8 +98,7 @@ int serve(const Config& config) {
     const auto slice = std::min(deadline, SteadyClock::now() + std::chrono::milliseconds(100));
     drained = service.wait_drained(slice);
     if (drained || SteadyClock::now() >= deadline) break;
-    const timespec zero{0, 0};
-    if (sigtimedwait(&signals, nullptr, &zero) > 0) {
+    if (next_signal(true) > 0) {
       log_event("warn", "signal", {{"note", "second signal: cutting the drain short"}});
       break;
     }

@@ -28,6 +28,7 @@ struct RequestContext {
   SteadyClock::time_point started{};
   std::string request_id;
   std::string job_id;
+  Requester who;  // the request's API key (empty id without keys)
 };
 thread_local RequestContext t_request;
 
@@ -155,24 +156,17 @@ Upload read_upload(const Request& req, const Service& service) {
   return up;
 }
 
-std::string client_of(const Request& req, const Config& config) {
-  if (!config.api_keys.empty()) {
-    // Authenticated requests are scoped by key (a digest, so logs never hold it).
-    Sha256 d;
-    d.update(req.get_header_value("Authorization"));
-    return "key:" + d.hex_digest().substr(0, 16);
-  }
+// The quota and idempotency scope: the key id with API keys, else the address.
+std::string client_of(const Request& req, const Service& service) {
+  if (service.keys().enabled()) return "key:" + t_request.who.key_id;
   return "addr:" + req.remote_addr;
 }
 
-bool authorized(const Request& req, const Config& config) {
-  const std::string header = req.get_header_value("Authorization");
-  const std::string prefix = "Bearer ";
-  if (header.size() <= prefix.size() || header.compare(0, prefix.size(), prefix) != 0) return false;
-  const std::string_view key = std::string_view(header).substr(prefix.size());
-  bool ok = false;
-  for (const std::string& k : config.api_keys) ok |= constant_time_equal(k, key);
-  return ok;
+// A job of this request's key (or any, for an operator key), else 404 job_not_found.
+std::shared_ptr<Job> find_job(Service& service, const std::string& id) {
+  auto job = service.find(id, t_request.who);
+  t_request.job_id = job->id;
+  return job;
 }
 
 std::string allowed_origin(const Request& req, const Config& config) {
@@ -259,7 +253,7 @@ void submit_handler(Service& service, const Request& req, Response& res) {
   if (key.size() > 255)
     throw ApiError(400, "bad_request", "Idempotency-Key is longer than 255 characters");
   auto submitted = service.submit(std::move(doc), up.bytes.size(), std::move(up.spec),
-                                  client_of(req, config), key, up.digest, false);
+                                  t_request.who, client_of(req, service), key, up.digest, false);
   t_request.job_id = submitted.job->id;
   res.set_header("Location", "/v1/jobs/" + submitted.job->id);
   if (submitted.replayed) res.set_header("Idempotent-Replayed", "true");
@@ -287,8 +281,8 @@ void sync_handler(Service& service, const Request& req, Response& res) {
   }
   const WriteOptions write = up.spec.options.write;
   auto job = service
-                 .submit(std::move(doc), up.bytes.size(), std::move(up.spec),
-                         client_of(req, config), "", up.digest, true)
+                 .submit(std::move(doc), up.bytes.size(), std::move(up.spec), t_request.who,
+                         client_of(req, service), "", up.digest, true)
                  .job;
   t_request.job_id = job->id;
   struct Forget {  // a sync job is never listed: drop it however this handler ends
@@ -334,8 +328,8 @@ void sync_handler(Service& service, const Request& req, Response& res) {
 void install_routes(httplib::Server& http, Service& service) {
   const Config& config = service.config();
 
-  http.set_pre_routing_handler([&config](const Request& req, Response& res) {
-    t_request = RequestContext{SteadyClock::now(), {}, {}};
+  http.set_pre_routing_handler([&service, &config](const Request& req, Response& res) {
+    t_request = RequestContext{SteadyClock::now(), {}, {}, {}};
     const std::string given = req.get_header_value("X-Request-Id");
     t_request.request_id = valid_request_id(given) ? given : random_request_id();
     res.set_header("X-Request-Id", t_request.request_id);
@@ -348,11 +342,17 @@ void install_routes(httplib::Server& http, Service& service) {
     }
     if (req.method == "OPTIONS") return httplib::Server::HandlerResponse::Unhandled;
     const bool is_api = req.path == "/v1" || req.path.rfind("/v1/", 0) == 0;
-    if (is_api && !config.api_keys.empty() && !authorized(req, config)) {
+    if (is_api && service.keys().enabled()) {
+      const auto who = service.keys().authenticate(req.get_header_value("Authorization"));
+      if (who && who->role != KeyRole::kMetrics) {
+        t_request.who = *who;
+        return httplib::Server::HandlerResponse::Unhandled;
+      }
       // Answered before the body is read, so an unauthenticated upload costs nothing.
       res.set_header("Connection", "close");
       send_error(res, ApiError(401, "unauthorized",
-                               req.has_header("Authorization")
+                               who ? "this API key is for /metrics only"
+                               : req.has_header("Authorization")
                                    ? "the API key is not valid"
                                    : "this server needs an API key: Authorization: Bearer KEY"));
       return httplib::Server::HandlerResponse::Handled;
@@ -397,6 +397,7 @@ void install_routes(httplib::Server& http, Service& service) {
       const std::string rid = res.get_header_value("X-Request-Id");
       if (!rid.empty()) fields["request_id"] = rid;
       if (!t_request.job_id.empty()) fields["job_id"] = t_request.job_id;
+      if (!t_request.who.key_id.empty()) fields["key_id"] = t_request.who.key_id;
       log_event("info", "request", std::move(fields));
     }
     t_request = RequestContext{};
@@ -421,13 +422,11 @@ void install_routes(httplib::Server& http, Service& service) {
             }));
 
   http.Get(kJobPath, guarded([&service](const Request& req, Response& res) {
-             const auto job = service.find(req.matches[1]);
-             t_request.job_id = job->id;
+             const auto job = find_job(service, req.matches[1]);
              send_json(res, 200, to_json(*job));
            }));
   http.Delete(kJobPath, guarded([&service](const Request& req, Response& res) {
-                const auto job = service.find(req.matches[1]);
-                t_request.job_id = job->id;
+                const auto job = find_job(service, req.matches[1]);
                 switch (service.cancel(job, std::chrono::seconds(5))) {
                   case Service::Cancel::kDeleted:
                     res.status = 204;
@@ -440,9 +439,10 @@ void install_routes(httplib::Server& http, Service& service) {
                     return;
                 }
               }));
+  // The job is looked up before the query is read: another key's job is a 404
+  // whatever the query says, like an unknown one.
   http.Get(R"(/v1/jobs/([^/]+)/result)", guarded([&service](const Request& req, Response& res) {
-             const auto job = service.find(req.matches[1]);
-             t_request.job_id = job->id;
+             const auto job = find_job(service, req.matches[1]);
              const WriteOptions wanted = parse_result_options(query(req), job->spec.options.write);
              const auto r = service.result(job, wanted);
              res.status = 200;
@@ -453,8 +453,7 @@ void install_routes(httplib::Server& http, Service& service) {
              res.set_content(*r.bytes, media_type(r.format));
            }));
   http.Get(R"(/v1/jobs/([^/]+)/report)", guarded([&service](const Request& req, Response& res) {
-             const auto job = service.find(req.matches[1]);
-             t_request.job_id = job->id;
+             const auto job = find_job(service, req.matches[1]);
              res.status = 200;
              res.set_content(*service.report_text(job), kJson);
            }));

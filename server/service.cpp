@@ -28,6 +28,7 @@ uint64_t input_cost(uint64_t upload_bytes, const MeshDocument& doc) {
 
 Service::Service(Config config)
     : config_(std::move(config)),
+      keys_(config_.api_key_file, config_.api_keys),
       store_(config_.result_ttl_s, config_.max_stored_bytes),
       started_(SteadyClock::now()) {
   register_metrics();
@@ -99,9 +100,32 @@ void Service::register_metrics() {
                               "Time from request routing to the handler's return", seconds);
 }
 
+void Service::reload_keys(bool force) {
+  const auto r = keys_.reload(force);
+  if (!r) return;
+  const char* trigger = force ? "SIGHUP" : "file_changed";
+  if (!r->ok) {
+    log_event("error", "api_keys_reload_failed",
+              {{"trigger", trigger}, {"error", r->error}, {"keys_in_use", r->keys}});
+    return;
+  }
+  // Ids only (never keys), and a bounded number of them.
+  auto some = [](const std::vector<std::string>& ids) {
+    return std::vector<std::string>(
+        ids.begin(), ids.begin() + static_cast<long>(std::min<size_t>(20, ids.size())));
+  };
+  log_event("info", "api_keys_reloaded",
+            {{"trigger", trigger},
+             {"keys", r->keys},
+             {"added_ids", some(r->added_ids)},
+             {"removed_ids", some(r->removed_ids)}});
+}
+
 Service::Submitted Service::submit(MeshDocument input, uint64_t input_bytes, JobSpec spec,
-                                   const std::string& client, const std::string& idempotency_key,
-                                   const std::string& digest, bool sync) {
+                                   const Requester& who, const std::string& client,
+                                   const std::string& idempotency_key, const std::string& digest,
+                                   bool sync) {
+  const bool keyed = keys_.enabled();
   auto reject = [&](int status, const std::string& code, const std::string& message,
                     int retry_after = 0) {
     metrics_.add("nonobtuse_rejects_total", {{"reason", code}});
@@ -126,9 +150,10 @@ Service::Submitted Service::submit(MeshDocument input, uint64_t input_bytes, Job
   }
   if (config_.max_jobs_per_client > 0 &&
       store_.active_jobs(client) >= config_.max_jobs_per_client) {
+    const std::string whose = keyed ? "API key '" + who.key_id + "'" : std::string("this client");
     reject(429, "quota_exceeded",
-           "this client already has " + std::to_string(config_.max_jobs_per_client) +
-               " queued or running jobs (the per-client quota)",
+           whose + " already has " + std::to_string(config_.max_jobs_per_client) +
+               " queued or running jobs (the per-" + (keyed ? "key" : "client") + " quota)",
            retry_after_s());
   }
 
@@ -146,8 +171,8 @@ Service::Submitted Service::submit(MeshDocument input, uint64_t input_bytes, Job
                " bytes needed)",
            retry_after_s());
   }
-  auto job = std::make_shared<Job>(random_id(), client, std::move(spec), std::move(input),
-                                   input_bytes, cost, sync);
+  auto job = std::make_shared<Job>(random_id(), client, who.key_id, std::move(spec),
+                                   std::move(input), input_bytes, cost, sync);
   store_.insert(job);
   switch (queue_->push(job)) {
     case WorkQueue<Job>::Push::kAccepted:
@@ -167,17 +192,24 @@ Service::Submitted Service::submit(MeshDocument input, uint64_t input_bytes, Job
   if (!idempotency_key.empty())
     store_.remember_idempotent(client, idempotency_key, digest, job->id);
   metrics_.add("nonobtuse_jobs_submitted_total");
-  log_event("info", "job_queued",
-            {{"job_id", job->id},
-             {"faces", job->input_faces},
-             {"bytes", job->input_bytes},
-             {"method", to_string(job->spec.options.remesh.method)},
-             {"sync", sync}});
+  json fields = {{"job_id", job->id},
+                 {"faces", job->input_faces},
+                 {"bytes", job->input_bytes},
+                 {"method", to_string(job->spec.options.remesh.method)},
+                 {"sync", sync}};
+  if (keyed) fields["key_id"] = who.key_id;
+  log_event("info", "job_queued", std::move(fields));
   return {job, false};
 }
 
-std::shared_ptr<Job> Service::find(const std::string& id) const {
+std::shared_ptr<Job> Service::find(const std::string& id, const Requester& who) {
   auto job = store_.find(id);
+  if (job && !may_access(*job, who)) {
+    log_event("warn", "job_access_denied",
+              {{"job_id", job->id}, {"key_id", who.key_id}, {"owner", job->owner}});
+    job.reset();
+  }
+  // One message for both cases: the answer must not tell an unknown id from another key's job.
   if (!job)
     throw ApiError(404, "job_not_found", "no job '" + id + "' (unknown, deleted or expired)");
   return job;
@@ -293,6 +325,7 @@ void Service::finish(const std::shared_ptr<Job>& job, JobStatus status,
   if (status == JobStatus::kSucceeded)
     metrics_.add("nonobtuse_faces_processed_total", {}, static_cast<double>(job->input_faces));
   json fields = {{"job_id", job->id}, {"status", to_string(status)}, {"sync", job->sync}};
+  if (!job->owner.empty()) fields["key_id"] = job->owner;
   {
     std::lock_guard lock(job->mutex);
     if (job->error) fields["error"] = job->error->code;
@@ -435,12 +468,22 @@ bool Service::wait_drained(SteadyClock::time_point deadline) {
 }
 
 void Service::housekeeping() {
+  double period_s = std::clamp(config_.result_ttl_s / 4, 0.05, 1.0);
+  const bool poll_keys = keys_.enabled() && config_.api_key_poll_s > 0;
+  if (poll_keys) period_s = std::min(period_s, std::max(config_.api_key_poll_s, 0.05));
   const auto period = std::chrono::duration_cast<std::chrono::milliseconds>(
-      std::chrono::duration<double>(std::clamp(config_.result_ttl_s / 4, 0.05, 1.0)));
+      std::chrono::duration<double>(period_s));
+  const auto key_period = std::chrono::duration_cast<SteadyClock::duration>(
+      std::chrono::duration<double>(config_.api_key_poll_s));
+  auto keys_checked = SteadyClock::now();
   std::unique_lock lock(housekeeping_mutex_);
   while (!housekeeping_wake_.wait_for(lock, period, [&] { return stopping_; })) {
     lock.unlock();
     if (const size_t n = store_.sweep()) log_event("info", "jobs_expired", {{"count", n}});
+    if (poll_keys && SteadyClock::now() - keys_checked >= key_period) {
+      keys_checked = SteadyClock::now();
+      reload_keys(false);
+    }
     lock.lock();
   }
 }

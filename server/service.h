@@ -3,6 +3,7 @@
 // Routes translate HTTP to these calls; nothing here knows about sockets.
 #pragma once
 
+#include "api_keys.h"
 #include "config.h"
 #include "jobs/job.h"
 #include "jobs/job_queue.h"
@@ -24,20 +25,29 @@ class Service {
 
   const Config& config() const { return config_; }
   Metrics& metrics() { return metrics_; }
+  // The API keys in use (disabled without --api-key-file).
+  const KeyRing& keys() const { return keys_; }
+  // Re-reads the key file: `force` on SIGHUP, otherwise only if it changed (the
+  // housekeeper polls every --api-key-poll-s). Logs the outcome; a bad
+  // file leaves the keys in use.
+  void reload_keys(bool force);
 
   struct Submitted {
     std::shared_ptr<Job> job;
     bool replayed = false;  // the job of an earlier request with the same Idempotency-Key
   };
-  // Queues a decoded upload. `digest` identifies the request body for
-  // `idempotency_key` (empty: none). Throws ApiError: 409 idempotency_conflict,
-  // 429 quota_exceeded, 503 queue_full / storage_full / shutting_down.
-  Submitted submit(MeshDocument input, uint64_t input_bytes, JobSpec spec,
+  // Queues a decoded upload for `who` (the job's owner). `client` scopes the quota
+  // and `idempotency_key` (empty: none); `digest` identifies the request body for
+  // the latter. Throws ApiError: 409 idempotency_conflict, 429 quota_exceeded,
+  // 503 queue_full / storage_full / shutting_down.
+  Submitted submit(MeshDocument input, uint64_t input_bytes, JobSpec spec, const Requester& who,
                    const std::string& client, const std::string& idempotency_key,
                    const std::string& digest, bool sync);
 
-  // The job, or ApiError 404 job_not_found.
-  std::shared_ptr<Job> find(const std::string& id) const;
+  // The job if `who` may see it (may_access). Throws ApiError 404 job_not_found
+  // with the same message for an unknown id and for another key's job, so that
+  // answers tell nothing about which ids exist; the latter is logged.
+  std::shared_ptr<Job> find(const std::string& id, const Requester& who);
 
   enum class Cancel { kCancelled, kStopping, kDeleted };
   // DELETE semantics: cancels a queued job, asks a running one to stop (waiting
@@ -82,6 +92,7 @@ class Service {
 
   const Config config_;
   Metrics metrics_;
+  KeyRing keys_;
   JobStore store_;
   std::mutex admission_mutex_;  // makes idempotency lookup + insert atomic
   std::atomic<bool> draining_{false};

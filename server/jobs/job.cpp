@@ -40,10 +40,11 @@ nlohmann::ordered_json time_or_null(const std::optional<WallClock::time_point>& 
 
 }  // namespace
 
-Job::Job(std::string id_, std::string client_, JobSpec spec_, MeshDocument input_,
-         uint64_t input_bytes_, uint64_t input_cost_, bool sync_)
+Job::Job(std::string id_, std::string client_, std::string owner_, JobSpec spec_,
+         MeshDocument input_, uint64_t input_bytes_, uint64_t input_cost_, bool sync_)
     : id(std::move(id_)),
       client(std::move(client_)),
+      owner(std::move(owner_)),
       spec(std::move(spec_)),
       created_at(WallClock::now()),
       created_steady(SteadyClock::now()),

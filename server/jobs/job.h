@@ -2,6 +2,7 @@
 // submission), where it is (guarded by `mutex`), and what it produced.
 #pragma once
 
+#include "api_keys.h"
 #include "io/mesh_document.h"
 #include "pipeline/remesh_job.h"
 #include "util.h"
@@ -44,12 +45,15 @@ struct JobSpec {
 };
 
 struct Job {
-  Job(std::string id, std::string client, JobSpec spec, MeshDocument input, uint64_t input_bytes,
-      uint64_t input_cost, bool sync);
+  Job(std::string id, std::string client, std::string owner, JobSpec spec, MeshDocument input,
+      uint64_t input_bytes, uint64_t input_cost, bool sync);
 
   // Fixed at submission.
   const std::string id;
-  const std::string client;  // quota and idempotency scope: API key digest or remote address
+  const std::string client;  // quota and idempotency scope: "key:" + owner, or "addr:" + address
+  // Id of the API key that created the job (api_keys.h); empty when the server has
+  // no keys. A plain string, so any job store can keep it with the job.
+  const std::string owner;
   const JobSpec spec;
   const WallClock::time_point created_at;
   const SteadyClock::time_point created_steady;
@@ -80,6 +84,12 @@ struct Job {
   CallbackState callback_state = CallbackState::kPending;
   int callback_attempts = 0;
 };
+
+// Whether `who` may see the job (GET, DELETE, result, report): the key id that
+// created it, or an operator key. Without API keys both ids are empty: anyone.
+inline bool may_access(const Job& job, const Requester& who) {
+  return who.role == KeyRole::kOperator || job.owner == who.key_id;
+}
 
 // The Job document of proto/schemas/job.schema.json (takes the job's lock).
 nlohmann::ordered_json to_json(const Job& job);

@@ -171,6 +171,18 @@ int JobStore::active_jobs(const std::string& client) const {
   return n;
 }
 
+std::map<std::string, int> JobStore::active_by_owner() const {
+  std::lock_guard lock(mutex_);
+  std::map<std::string, int> n;
+  auto count = [&](const std::shared_ptr<Job>& job) {
+    std::lock_guard job_lock(job->mutex);
+    if (!is_finished(job->status)) ++n[job->owner];
+  };
+  for (const auto& [id, job] : jobs_) count(job);
+  for (const auto& job : sync_jobs_) count(job);
+  return n;
+}
+
 std::map<JobStatus, size_t> JobStore::count_by_status() const {
   std::lock_guard lock(mutex_);
   std::map<JobStatus, size_t> counts;

@@ -51,6 +51,8 @@ class JobStore {
 
   // Active (queued or running) jobs of a client, for the per-client quota.
   int active_jobs(const std::string& client) const;
+  // Active (queued or running) jobs by owner key id, sync ones included.
+  std::map<std::string, int> active_by_owner() const;
   std::map<JobStatus, size_t> count_by_status() const;
   uint64_t charged_bytes() const;
   // Every job held, sync ones included (for shutdown).

@@ -17,7 +17,7 @@ std::shared_ptr<Job> make_job(const std::string& id, uint64_t cost, const std::s
                               bool sync = false) {
   MeshDocument doc;
   doc.format = MeshFormat::kGlb;
-  return std::make_shared<Job>(id, client, JobSpec{}, std::move(doc), cost, cost, sync);
+  return std::make_shared<Job>(id, client, "", JobSpec{}, std::move(doc), cost, cost, sync);
 }
 
 void succeed(JobStore& store, const std::shared_ptr<Job>& job, uint64_t result_bytes) {
