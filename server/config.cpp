@@ -152,6 +152,20 @@ const std::vector<Setting>& settings() {
        [](C& c, const S& v) {
          c.api_key_poll_s = parse_number<double>("api-key-poll-s", v, 0, 3600);
        }},
+      {"metrics-auth", "GET /metrics needs a key with role=metrics or role=operator", true,
+       [](const C& c) { return c.metrics_auth ? S("true") : S("false"); },
+       [](C& c, const S& v) { c.metrics_auth = parse_bool("metrics-auth", v); }},
+      {"metrics-listen", "HOST:PORT serving /metrics (only), instead of the API's address", false,
+       [](const C& c) { return c.metrics_listen; },
+       [](C& c, const S& v) {
+         if (!v.empty()) parse_listen_address(v);
+         c.metrics_listen = v;
+       }},
+      {"metrics-key-ids", "key ids with their own per-key metrics; later ones share key_id=_other",
+       false, [](const C& c) { return std::to_string(c.metrics_key_ids); },
+       [](C& c, const S& v) {
+         c.metrics_key_ids = parse_number<int>("metrics-key-ids", v, 0, 10'000);
+       }},
       {"cors-origins", "comma-separated Origins allowed by CORS, or *; empty = no CORS", false,
        [](const C& c) { return join(c.cors_origins); },
        [](C& c, const S& v) { c.cors_origins = parse_list(v); }},
@@ -234,7 +248,32 @@ ParsedConfig load_config(int argc, const char* const* argv,
       throw ConfigError(std::string("api-key-file: ") + e.what());
     }
   }
+  if (c.metrics_auth) {
+    const bool has_metrics_key = std::any_of(c.api_keys.begin(), c.api_keys.end(), [](auto& k) {
+      return k.role == KeyRole::kMetrics || k.role == KeyRole::kOperator;
+    });
+    if (!has_metrics_key)
+      throw ConfigError(
+          "metrics-auth: needs --api-key-file with a role=metrics or role=operator key");
+  }
   return parsed;
+}
+
+ListenAddress parse_listen_address(const std::string& text) {
+  const auto colon = text.rfind(':');
+  if (colon == std::string::npos || colon == 0)
+    throw ConfigError("metrics-listen: '" + text + "' is not HOST:PORT");
+  ListenAddress a;
+  a.host = text.substr(0, colon);
+  if (a.host.front() == '[') {
+    if (a.host.size() < 3 || a.host.back() != ']')
+      throw ConfigError("metrics-listen: '" + text + "' is not [HOST]:PORT");
+    a.host = a.host.substr(1, a.host.size() - 2);
+  } else if (a.host.find(':') != std::string::npos) {
+    throw ConfigError("metrics-listen: write an IPv6 address as [HOST]:PORT");
+  }
+  a.port = parse_number<int>("metrics-listen port", text.substr(colon + 1), 0, 65535);
+  return a;
 }
 
 std::map<std::string, std::string> nonobtuse_environment() {
@@ -271,8 +310,8 @@ std::string help_text() {
          "with # are skipped. A line is KEY [id=NAME] [role=client|operator|metrics]:\n"
          "  id     names the key in logs, metrics and job ownership (default key- and 12 hex\n"
          "         digits of its SHA-256); keys that share an id share its jobs and quota\n"
-         "  role   client (default): its own jobs only; operator: every job;\n"
-         "         metrics: none of /v1 (for a scraper)\n"
+         "  role   client (default): its own jobs only; operator: every job, and /metrics;\n"
+         "         metrics: GET /metrics only (with --metrics-auth)\n"
          "A job belongs to the key id that created it; another id gets 404 as for an\n"
          "unknown job. The file is re-read on SIGHUP and when it changes; a removed key\n"
          "is refused from the next request on, and its jobs run on, visible to operators.\n";

@@ -30,6 +30,9 @@ struct Config {
   double read_timeout_s = 30;   // a client sending nothing this long is dropped
   std::string api_key_file;     // one key per line; set = every /v1 route needs a Bearer key
   double api_key_poll_s = 1;    // how often the key file is checked for changes; 0 = SIGHUP only
+  bool metrics_auth = false;    // GET /metrics needs a key with role metrics or operator
+  std::string metrics_listen;   // HOST:PORT serving /metrics instead of the API's address
+  int metrics_key_ids = 100;    // key ids with their own per-key series; later ids share one
   std::vector<std::string> cors_origins;         // allowed Origins ("*" = any); empty = no CORS
   std::vector<std::string> webhook_allow_hosts;  // host or host:port that callback URLs may name
   double webhook_timeout_s = 5;                  // per delivery attempt
@@ -38,6 +41,12 @@ struct Config {
   bool enable_test_hooks = false;  // tests only: honour X-Nonobtuse-Test-* request headers
 
   std::vector<ApiKey> api_keys;  // read from api_key_file by load_config
+};
+
+// A listen address HOST:PORT ([HOST]:PORT for IPv6); port 0 = any free port.
+struct ListenAddress {
+  std::string host;
+  int port = 0;
 };
 
 struct ConfigError : std::runtime_error {
@@ -52,6 +61,9 @@ struct ParsedConfig {
 };
 ParsedConfig load_config(int argc, const char* const* argv,
                          const std::map<std::string, std::string>& env);
+
+// Parses --metrics-listen. Throws ConfigError.
+ListenAddress parse_listen_address(const std::string& text);
 
 // The environment of this process, NONOBTUSE_* variables only.
 std::map<std::string, std::string> nonobtuse_environment();

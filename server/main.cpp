@@ -16,12 +16,27 @@
 #include <algorithm>
 #include <cstdio>
 #include <iostream>
+#include <memory>
 #include <string_view>
 #include <thread>
 #include <vector>
 
 namespace nonobtuse::server {
 namespace {
+
+// Binds `http` to host:port (0 = any free port); the port, or -1 (logged).
+int bind_listener(httplib::Server& http, const std::string& host, int port) {
+  const int bound = port == 0                       ? http.bind_to_any_port(host)
+                    : http.bind_to_port(host, port) ? port
+                                                    : -1;
+  if (bound <= 0) log_event("error", "bind_failed", {{"host", host}, {"port", port}});
+  return bound;
+}
+
+std::string url_of(const std::string& host, int port) {
+  return "http://" + (host.find(':') != std::string::npos ? "[" + host + "]" : host) + ":" +
+         std::to_string(port);
+}
 
 int serve(const Config& config) {
   // Signals are taken synchronously by this thread only; every thread started
@@ -49,27 +64,37 @@ int serve(const Config& config) {
   install_routes(http, service);
   install_web_page(http);
 
-  int port = config.port;
-  if (port == 0) {
-    port = http.bind_to_any_port(config.host);
-  } else if (!http.bind_to_port(config.host, port)) {
-    port = -1;
+  // --metrics-listen: /metrics alone on an address of its own (an internal network).
+  std::unique_ptr<httplib::Server> metrics_http;
+  if (!config.metrics_listen.empty()) {
+    metrics_http = std::make_unique<httplib::Server>();
+    metrics_http->new_task_queue = [] { return new httplib::ThreadPool(4); };
+    metrics_http->set_payload_max_length(64 << 10);
+    metrics_http->set_read_timeout(std::chrono::duration_cast<std::chrono::microseconds>(timeout));
+    metrics_http->set_write_timeout(std::chrono::duration_cast<std::chrono::microseconds>(timeout));
+    metrics_http->set_keep_alive_timeout(2);
+    install_metrics_routes(*metrics_http, service);
   }
-  if (port <= 0) {
-    log_event("error", "bind_failed", {{"host", config.host}, {"port", config.port}});
-    return 1;
+
+  const int port = bind_listener(http, config.host, config.port);
+  if (port <= 0) return 1;
+  nlohmann::ordered_json fields = {
+      {"url", url_of(config.host, port)}, {"port", port},     {"workers", config.workers},
+      {"queue_size", config.queue_size},  {"auth", has_keys}, {"version", NONOBTUSE_VERSION}};
+  if (metrics_http) {
+    const ListenAddress a = parse_listen_address(config.metrics_listen);
+    const int metrics_port = bind_listener(*metrics_http, a.host, a.port);
+    if (metrics_port <= 0) return 1;
+    fields["metrics_url"] = url_of(a.host, metrics_port) + "/metrics";
   }
-  const std::string host =
-      config.host.find(':') != std::string::npos ? "[" + config.host + "]" : config.host;
-  nlohmann::ordered_json fields = {{"url", "http://" + host + ":" + std::to_string(port)},
-                                   {"port", port},
-                                   {"workers", config.workers},
-                                   {"queue_size", config.queue_size},
-                                   {"auth", has_keys},
-                                   {"version", NONOBTUSE_VERSION}};
-  if (has_keys) fields["api_keys"] = config.api_keys.size();
+  if (has_keys) {
+    fields["api_keys"] = config.api_keys.size();
+    fields["metrics_auth"] = config.metrics_auth;
+  }
   log_event("info", "listening", std::move(fields));
   std::thread listener([&] { http.listen_after_bind(); });
+  std::thread metrics_listener;
+  if (metrics_http) metrics_listener = std::thread([&] { metrics_http->listen_after_bind(); });
 
   // SIGHUP re-reads the keys and goes on waiting; anything else ends the wait.
   // `poll`: return at once (-1) when no signal is pending.
@@ -107,6 +132,10 @@ int serve(const Config& config) {
   service.shutdown();
   http.stop();
   listener.join();
+  if (metrics_http) {
+    metrics_http->stop();
+    metrics_listener.join();
+  }
   log_event("info", "stopped", {{"drained", drained}});
   return 0;
 }

@@ -121,4 +121,12 @@ std::string Metrics::render() const {
   return out.str();
 }
 
+std::string LabelBudget::admit(const std::string& value) {
+  std::lock_guard lock(mutex_);
+  if (admitted_.count(value)) return value;
+  if (admitted_.size() >= max_) return kOther;
+  admitted_.insert(value);
+  return value;
+}
+
 }  // namespace nonobtuse::server

@@ -2,9 +2,11 @@
 // histograms are updated from any thread; gauges are read at scrape time.
 #pragma once
 
+#include <cstddef>
 #include <functional>
 #include <map>
 #include <mutex>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -42,6 +44,22 @@ class Metrics {
   };
   mutable std::mutex mutex_;
   std::map<std::string, Family> families_;
+};
+
+// Keeps a label's values bounded: the first `max` distinct values keep their
+// own series, later ones share kOther, so that a scrape stays small however
+// many ids pass through (API keys rotated over months).
+class LabelBudget {
+ public:
+  static constexpr const char* kOther = "_other";
+  explicit LabelBudget(size_t max) : max_(max) {}
+  // The label value to use for `value`.
+  std::string admit(const std::string& value);
+
+ private:
+  const size_t max_;
+  std::mutex mutex_;
+  std::set<std::string> admitted_;
 };
 
 }  // namespace nonobtuse::server

@@ -323,16 +323,18 @@ void sync_handler(Service& service, const Request& req, Response& res) {
   throw ApiError(422, code, message, job->id);
 }
 
-}  // namespace
-
-void install_routes(httplib::Server& http, Service& service) {
+// Pre-routing (request id, CORS, API-key check), the error and exception
+// handlers and the request log: the same on the API and the metrics listener.
+void install_common(httplib::Server& http, Service& service, bool is_api_listener) {
   const Config& config = service.config();
 
-  http.set_pre_routing_handler([&service, &config](const Request& req, Response& res) {
+  http.set_pre_routing_handler([&service, &config, is_api_listener](const Request& req,
+                                                                    Response& res) {
     t_request = RequestContext{SteadyClock::now(), {}, {}, {}};
     const std::string given = req.get_header_value("X-Request-Id");
     t_request.request_id = valid_request_id(given) ? given : random_request_id();
     res.set_header("X-Request-Id", t_request.request_id);
+    if (!is_api_listener) return httplib::Server::HandlerResponse::Unhandled;
     if (const std::string origin = allowed_origin(req, config); !origin.empty()) {
       res.set_header("Access-Control-Allow-Origin", origin);
       if (origin != "*") res.set_header("Vary", "Origin");
@@ -402,6 +404,30 @@ void install_routes(httplib::Server& http, Service& service) {
     }
     t_request = RequestContext{};
   });
+}
+
+void add_metrics_route(httplib::Server& http, Service& service) {
+  http.Get("/metrics", guarded([&service](const Request& req, Response& res) {
+             if (service.config().metrics_auth) {
+               const auto who = service.keys().authenticate(req.get_header_value("Authorization"));
+               if (!who || who->role == KeyRole::kClient) {
+                 throw ApiError(401, "unauthorized",
+                                who ? "this API key may not read /metrics"
+                                    : "/metrics needs a key with role=metrics or role=operator");
+               }
+               t_request.who = *who;
+             }
+             res.status = 200;
+             res.set_content(service.metrics().render(),
+                             "text/plain; version=0.0.4; charset=utf-8");
+           }));
+}
+
+}  // namespace
+
+void install_routes(httplib::Server& http, Service& service) {
+  const Config& config = service.config();
+  install_common(http, service, true);
 
   http.Options(R"(/v1/.*)", [&config](const Request& req, Response& res) {
     res.status = 204;
@@ -479,11 +505,12 @@ void install_routes(httplib::Server& http, Service& service) {
                               5);
              send_json(res, 200, service.health(true));
            }));
-  http.Get("/metrics", guarded([&service](const Request&, Response& res) {
-             res.status = 200;
-             res.set_content(service.metrics().render(),
-                             "text/plain; version=0.0.4; charset=utf-8");
-           }));
+  if (config.metrics_listen.empty()) add_metrics_route(http, service);
+}
+
+void install_metrics_routes(httplib::Server& http, Service& service) {
+  install_common(http, service, false);
+  add_metrics_route(http, service);
 }
 
 }  // namespace nonobtuse::server

@@ -9,6 +9,9 @@
 
 namespace nonobtuse::server {
 
+// The API (and /metrics, unless --metrics-listen moves it) on the main listener.
 void install_routes(httplib::Server& http, Service& service);
+// The --metrics-listen listener: GET /metrics only; anything else is a 404.
+void install_metrics_routes(httplib::Server& http, Service& service);
 
 }  // namespace nonobtuse::server

@@ -29,9 +29,11 @@ uint64_t input_cost(uint64_t upload_bytes, const MeshDocument& doc) {
 Service::Service(Config config)
     : config_(std::move(config)),
       keys_(config_.api_key_file, config_.api_keys),
+      key_labels_(static_cast<size_t>(config_.metrics_key_ids)),
       store_(config_.result_ttl_s, config_.max_stored_bytes),
       started_(SteadyClock::now()) {
   register_metrics();
+  if (keys_.enabled()) register_key_metrics();
   webhooks_ = std::make_unique<WebhookSender>(
       config_.webhook_timeout_s, config_.webhook_attempts,
       [this](const std::string& id, bool ok, int attempts) {
@@ -100,9 +102,47 @@ void Service::register_metrics() {
                               "Time from request routing to the handler's return", seconds);
 }
 
+void Service::register_key_metrics() {
+  metrics_.describe_counter("nonobtuse_key_jobs_submitted_total", "Jobs accepted, by API key id");
+  metrics_.describe_counter("nonobtuse_key_jobs_finished_total",
+                            "Jobs finished, by API key id and status");
+  metrics_.describe_counter("nonobtuse_key_rejects_total",
+                            "Jobs refused at admission (quota, queue, storage), by API key id and "
+                            "reason");
+  metrics_.describe_counter("nonobtuse_key_job_access_denied_total",
+                            "Requests for another key's job (answered 404), by requesting key id");
+  metrics_.gauge("nonobtuse_key_jobs_active",
+                 "Queued and running jobs, by API key id (what --max-jobs-per-client counts)",
+                 [this] {
+                   std::map<std::string, double> by_label;
+                   for (const auto& [owner, n] : store_.active_by_owner())
+                     by_label[key_label(owner)] += n;
+                   std::vector<std::pair<Metrics::Labels, double>> out;
+                   for (const auto& [label, n] : by_label) out.push_back({{{"key_id", label}}, n});
+                   return out;
+                 });
+  metrics_.gauge("nonobtuse_api_keys", "API keys in use, by role", [this] {
+    std::vector<std::pair<Metrics::Labels, double>> out;
+    const auto counts = keys_.count_by_role();
+    for (KeyRole role : {KeyRole::kClient, KeyRole::kOperator, KeyRole::kMetrics}) {
+      const auto it = counts.find(role);
+      out.push_back({{{"role", to_string(role)}},
+                     it == counts.end() ? 0.0 : static_cast<double>(it->second)});
+    }
+    return out;
+  });
+  metrics_.describe_counter("nonobtuse_api_key_reloads_total",
+                            "Re-reads of the API key file, by outcome (reloaded, failed)");
+}
+
+std::string Service::key_label(const std::string& owner) const {
+  return key_labels_.admit(owner);
+}
+
 void Service::reload_keys(bool force) {
   const auto r = keys_.reload(force);
   if (!r) return;
+  metrics_.add("nonobtuse_api_key_reloads_total", {{"outcome", r->ok ? "reloaded" : "failed"}});
   const char* trigger = force ? "SIGHUP" : "file_changed";
   if (!r->ok) {
     log_event("error", "api_keys_reload_failed",
@@ -126,9 +166,15 @@ Service::Submitted Service::submit(MeshDocument input, uint64_t input_bytes, Job
                                    const std::string& idempotency_key, const std::string& digest,
                                    bool sync) {
   const bool keyed = keys_.enabled();
+  auto count_reject = [&](const std::string& code) {
+    metrics_.add("nonobtuse_rejects_total", {{"reason", code}});
+    if (keyed)
+      metrics_.add("nonobtuse_key_rejects_total",
+                   {{"key_id", key_label(who.key_id)}, {"reason", code}});
+  };
   auto reject = [&](int status, const std::string& code, const std::string& message,
                     int retry_after = 0) {
-    metrics_.add("nonobtuse_rejects_total", {{"reason", code}});
+    count_reject(code);
     throw ApiError(status, code, message, {}, retry_after);
   };
   if (draining_)
@@ -139,7 +185,7 @@ Service::Submitted Service::submit(MeshDocument input, uint64_t input_bytes, Job
     bool conflict = false;
     if (auto earlier = store_.find_idempotent(client, idempotency_key, digest, conflict)) {
       if (conflict) {
-        metrics_.add("nonobtuse_rejects_total", {{"reason", "idempotency_conflict"}});
+        count_reject("idempotency_conflict");
         throw ApiError(409, "idempotency_conflict",
                        "Idempotency-Key '" + idempotency_key +
                            "' was used with another body (mesh or options)",
@@ -192,6 +238,8 @@ Service::Submitted Service::submit(MeshDocument input, uint64_t input_bytes, Job
   if (!idempotency_key.empty())
     store_.remember_idempotent(client, idempotency_key, digest, job->id);
   metrics_.add("nonobtuse_jobs_submitted_total");
+  if (keyed)
+    metrics_.add("nonobtuse_key_jobs_submitted_total", {{"key_id", key_label(who.key_id)}});
   json fields = {{"job_id", job->id},
                  {"faces", job->input_faces},
                  {"bytes", job->input_bytes},
@@ -207,6 +255,7 @@ std::shared_ptr<Job> Service::find(const std::string& id, const Requester& who) 
   if (job && !may_access(*job, who)) {
     log_event("warn", "job_access_denied",
               {{"job_id", job->id}, {"key_id", who.key_id}, {"owner", job->owner}});
+    metrics_.add("nonobtuse_key_job_access_denied_total", {{"key_id", key_label(who.key_id)}});
     job.reset();
   }
   // One message for both cases: the answer must not tell an unknown id from another key's job.
@@ -322,6 +371,9 @@ void Service::finish(const std::shared_ptr<Job>& job, JobStatus status,
   store_.finished(job, cost);
   job->changed.notify_all();
   metrics_.add("nonobtuse_jobs_finished_total", {{"status", to_string(status)}});
+  if (keys_.enabled())
+    metrics_.add("nonobtuse_key_jobs_finished_total",
+                 {{"key_id", key_label(job->owner)}, {"status", to_string(status)}});
   if (status == JobStatus::kSucceeded)
     metrics_.add("nonobtuse_faces_processed_total", {}, static_cast<double>(job->input_faces));
   json fields = {{"job_id", job->id}, {"status", to_string(status)}, {"sync", job->sync}};

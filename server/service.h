@@ -28,7 +28,7 @@ class Service {
   // The API keys in use (disabled without --api-key-file).
   const KeyRing& keys() const { return keys_; }
   // Re-reads the key file: `force` on SIGHUP, otherwise only if it changed (the
-  // housekeeper polls every --api-key-poll-s). Logs the outcome; a bad
+  // housekeeper polls every --api-key-poll-s). Logs and counts the outcome; a bad
   // file leaves the keys in use.
   void reload_keys(bool force);
 
@@ -89,10 +89,14 @@ class Service {
               std::shared_ptr<const std::string> report_text);
   void housekeeping();
   void register_metrics();
+  void register_key_metrics();
+  // The key_id label of per-key series for `owner` (bounded by --metrics-key-ids).
+  std::string key_label(const std::string& owner) const;
 
   const Config config_;
   Metrics metrics_;
   KeyRing keys_;
+  mutable LabelBudget key_labels_;
   JobStore store_;
   std::mutex admission_mutex_;  // makes idempotency lookup + insert atomic
   std::atomic<bool> draining_{false};

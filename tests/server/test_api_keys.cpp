@@ -1,8 +1,9 @@
 // The key file format (ids, roles, the errors it names), the key ring's
-// authentication and reloads, and who may see a job.
+// authentication and reloads, who may see a job, and the per-key label budget.
 #include "api_keys.h"
 #include "jobs/job.h"
 #include "jobs/job_store.h"
+#include "metrics.h"
 #include "util.h"
 
 #include <gtest/gtest.h>
@@ -172,6 +173,15 @@ TEST(Ownership, TheStoreCountsActiveJobsByOwner) {
   EXPECT_EQ(active.at("a"), 1);
   EXPECT_EQ(active.at("b"), 1);
   EXPECT_EQ(store.active_jobs("key:a"), 1);
+}
+
+TEST(LabelBudget, TheFirstValuesKeepTheirLabelLaterOnesShareOne) {
+  LabelBudget budget(2);
+  EXPECT_EQ(budget.admit("a"), "a");
+  EXPECT_EQ(budget.admit("b"), "b");
+  EXPECT_EQ(budget.admit("c"), LabelBudget::kOther);
+  EXPECT_EQ(budget.admit("a"), "a");
+  EXPECT_EQ(LabelBudget(0).admit("a"), LabelBudget::kOther);
 }
 
 }  // namespace
