@@ -4,6 +4,12 @@
 #
 #   docker compose -f docker/docker-compose.yml up --build
 #   curl http://127.0.0.1:8080/readyz
+#
+# API keys (README, "API keys"): mount a key file read-only (a secret) and set
+# NONOBTUSE_API_KEY_FILE to its path; `docker compose kill -s SIGHUP nonobtuse`
+# re-reads it without a restart (it is also re-read when it changes). Set
+# NONOBTUSE_METRICS_AUTH=true, or NONOBTUSE_METRICS_LISTEN to an internal
+# address, to keep /metrics from the API's clients.
 name: nonobtuse
 services:
   nonobtuse:

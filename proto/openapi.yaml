@@ -23,7 +23,17 @@ info:
     per-client quota of active jobs was reached.
 
     When the server runs with `--api-key-file`, every `/v1` route needs
-    `Authorization: Bearer KEY` (401 otherwise); `/healthz`, `/readyz` and `/metrics` never do.
+    `Authorization: Bearer KEY` (401 `unauthorized` otherwise, with `WWW-Authenticate`);
+    `/healthz` and `/readyz` never do, and `/metrics` only when the server runs with
+    `--metrics-auth`. Then a job belongs to the API key that created it, by the key's id
+    (keys that share an id in the key file share their jobs): `GET /v1/jobs/{id}`, its
+    `/result` and `/report`, and `DELETE /v1/jobs/{id}` with another key answer 404
+    `job_not_found` with the same body as an unknown id, so that no answer tells which ids
+    exist; the job is untouched. A key with role `operator` sees and deletes every job. The
+    per-client quota (429) and `Idempotency-Key` count per key id. Keys rotate without a
+    restart: a removed key is answered 401 from the next request on, and its jobs run to
+    their end, visible to operator keys alone. Without `--api-key-file` there are no owners
+    and any client that knows a job's id may use it.
 
     The server also serves a browser page at `/` (its files under `/assets/`), which is not
     part of this contract: it is a client of the routes below like any other.
@@ -307,6 +317,10 @@ paths:
       operationId: metrics
       summary: Prometheus metrics (text exposition format 0.0.4)
       description: |
+        Open by default. With `--metrics-auth` it needs a key of role `metrics` or
+        `operator` (401 otherwise); with `--metrics-listen HOST:PORT` it is served on that
+        address alone (and is a 404 here).
+
         nonobtuse_jobs (gauge, by state), nonobtuse_jobs_finished_total (by status),
         nonobtuse_queue_depth, nonobtuse_queue_capacity, nonobtuse_workers,
         nonobtuse_workers_busy, nonobtuse_job_duration_seconds (histogram),
@@ -314,21 +328,33 @@ paths:
         nonobtuse_rejects_total (by reason), nonobtuse_stored_bytes,
         nonobtuse_http_requests_total (by method and status class),
         nonobtuse_http_request_duration_seconds (histogram), nonobtuse_webhooks_total (by outcome),
-        nonobtuse_draining.
-      security: [{}]
+        nonobtuse_draining. With API keys also, labelled by key id (`key_id`; beyond
+        `--metrics-key-ids` distinct ids they share `key_id="_other"`):
+        nonobtuse_key_jobs_submitted_total, nonobtuse_key_jobs_finished_total (and status),
+        nonobtuse_key_rejects_total (and reason), nonobtuse_key_jobs_active,
+        nonobtuse_key_job_access_denied_total; and nonobtuse_api_keys (by role),
+        nonobtuse_api_key_reloads_total (by outcome).
+      security:
+        - {}
+        - bearer: []
       responses:
         '200':
           description: Metrics
           content:
             text/plain:
               schema: {type: string}
+        '401': {$ref: '#/components/responses/Unauthorized'}
 
 components:
   securitySchemes:
     bearer:
       type: http
       scheme: bearer
-      description: one of the keys of the server's --api-key-file (only when it is set)
+      description: |
+        One of the keys of the server's --api-key-file (only when it is set). Each key has an
+        id (logs, metrics and job ownership name keys by it, never in clear) and a role:
+        `client` (its own jobs), `operator` (every job, and /metrics) or `metrics` (only
+        /metrics, with --metrics-auth).
 
   parameters:
     JobId:
@@ -430,7 +456,7 @@ components:
         application/json:
           schema: {$ref: './schemas/error.schema.json'}
     Unauthorized:
-      description: unauthorized (missing or unknown API key); has WWW-Authenticate
+      description: unauthorized (missing or unknown API key, or a key whose role may not use this route, such as a metrics key on /v1); has WWW-Authenticate
       headers:
         WWW-Authenticate:
           schema: {type: string}
@@ -438,7 +464,7 @@ components:
         application/json:
           schema: {$ref: './schemas/error.schema.json'}
     NotFound:
-      description: job_not_found (unknown, deleted or expired job), not_found
+      description: job_not_found (unknown, deleted or expired job, or a job of another API key, which answers the same), not_found
       content:
         application/json:
           schema: {$ref: './schemas/error.schema.json'}
@@ -468,7 +494,7 @@ components:
         application/json:
           schema: {$ref: './schemas/error.schema.json'}
     TooManyRequests:
-      description: quota_exceeded (the client has --max-jobs-per-client active jobs); has Retry-After
+      description: quota_exceeded (the API key, or without keys the client address, has --max-jobs-per-client queued or running jobs); has Retry-After
       headers:
         Retry-After:
           schema: {type: integer}
