@@ -31,8 +31,9 @@ info:
     `job_not_found` with the same body as an unknown id, so that no answer tells which ids
     exist; the job is untouched. A key with role `operator` sees and deletes every job. The
     per-client quota (429) and `Idempotency-Key` count per key id. Keys rotate without a
-    restart: a removed key is answered 401 from the next request on, and its jobs run to
-    their end, visible to operator keys alone. Without `--api-key-file` there are no owners
+    restart: a removed key is answered 401 from the next request on (a `POST /v1/remesh`
+    still waiting for its job too), and its jobs run to their end, visible to operator keys
+    alone. Without `--api-key-file` there are no owners
     and any client that knows a job's id may use it.
 
     The server also serves a browser page at `/` (its files under `/assets/`), which is not

@@ -162,6 +162,15 @@ std::string client_of(const Request& req, const Service& service) {
   return "addr:" + req.remote_addr;
 }
 
+// The key authenticated at routing may have been removed by a reload since: a
+// sync request outlives many, and a removed key loses every answer at once.
+void require_key_still_valid(const Request& req, const Service& service) {
+  if (!service.keys().enabled()) return;
+  const auto now = service.keys().authenticate(req.get_header_value("Authorization"));
+  if (!now || now->key_id != t_request.who.key_id || now->role == KeyRole::kMetrics)
+    throw ApiError(401, "unauthorized", "the API key was removed while the job ran");
+}
+
 // A job of this request's key (or any, for an operator key), else 404 job_not_found.
 std::shared_ptr<Job> find_job(Service& service, const std::string& id) {
   auto job = service.find(id, t_request.who);
@@ -296,6 +305,7 @@ void sync_handler(Service& service, const Request& req, Response& res) {
     service.cancel(job, std::chrono::milliseconds(0));
     throw ApiError(504, "time_limit_exceeded", "the job did not finish in time", job->id);
   }
+  require_key_still_valid(req, service);
   res.set_header("X-Nonobtuse-Job-Id", job->id);
   JobStatus status;
   std::optional<JobError> error;

@@ -267,6 +267,34 @@ test('SIGHUP re-reads the keys: a removed key fails at once, its running job fin
   assertNoKeyInClear(JSON.stringify(server.logs), 'the log');
 });
 
+test('a sync request whose key is removed while its job runs gets 401, not the result', async () => {
+  const file = keyFile('rotate-sync', [`${KEYS.a} id=team-a`, `${KEYS.b} id=team-b`]);
+  const server = await startServer({ args: ['--api-key-file', file, '--api-key-poll-s', '0', '--enable-test-hooks'] });
+  try {
+    const sync = (k) =>
+      request(`${server.url}/v1/remesh`, {
+        method: 'POST',
+        headers: { 'content-type': 'model/gltf-binary', ...bearer(k), ...slow(2000) },
+        body: tetraGlb(),
+      });
+    const a = sync('a');
+    const b = sync('b');
+    await waitEvent(server, 'job_queued', 2);
+    writeKeys(file, [`${KEYS.b} id=team-b`]);
+    server.proc.kill('SIGHUP');
+    await waitEvent(server, 'api_keys_reloaded');
+    const refused = await a;
+    assertError(refused, 401, 'unauthorized');
+    assert.match(refused.json.error.message, /removed while the job ran/);
+    assert.equal(refused.headers.get('x-nonobtuse-job-id'), null, 'not even the job id');
+    const kept = await b;
+    assert.equal(kept.status, 200, kept.text().slice(0, 300));
+    assert.equal(kept.headers.get('content-type'), 'model/gltf-binary');
+  } finally {
+    assert.equal((await server.stop()).code, 0);
+  }
+});
+
 test('the key file is re-read when it changes, without a signal', async () => {
   const file = keyFile('rotate-poll', [`${KEYS.a} id=team-a`, `${KEYS.b} id=team-b`]);
   const server = await startServer({ args: ['--api-key-file', file, '--api-key-poll-s', '0.1'] });
