@@ -137,6 +137,7 @@ std::shared_ptr<const KeyRing::Set> KeyRing::make_set(const std::vector<ApiKey>&
   for (const ApiKey& k : keys) {
     set->by_digest[k.digest] = Requester{k.id, k.role};
     ++set->by_role[k.role];
+    set->ids.insert(k.id);
   }
   return set;
 }
@@ -201,9 +202,7 @@ std::optional<KeyRing::Reload> KeyRing::reload(bool force) {
     return r;
   }
   auto next = make_set(keys);
-  std::set<std::string> old_ids, new_ids;
-  for (const auto& [digest, who] : set_->by_digest) old_ids.insert(who.key_id);
-  for (const auto& [digest, who] : next->by_digest) new_ids.insert(who.key_id);
+  const std::set<std::string>&old_ids = set_->ids, &new_ids = next->ids;
   std::set_difference(new_ids.begin(), new_ids.end(), old_ids.begin(), old_ids.end(),
                       std::back_inserter(r.added_ids));
   std::set_difference(old_ids.begin(), old_ids.end(), new_ids.begin(), new_ids.end(),
@@ -216,6 +215,11 @@ std::optional<KeyRing::Reload> KeyRing::reload(bool force) {
 std::map<KeyRole, size_t> KeyRing::count_by_role() const {
   std::lock_guard lock(mutex_);
   return set_->by_role;
+}
+
+bool KeyRing::has_id(const std::string& id) const {
+  std::lock_guard lock(mutex_);
+  return set_->ids.count(id) > 0;
 }
 
 }  // namespace nonobtuse::server

@@ -14,6 +14,7 @@
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <set>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -85,6 +86,8 @@ class KeyRing {
   std::optional<Reload> reload(bool force);
 
   std::map<KeyRole, size_t> count_by_role() const;
+  // Whether some key in use has this id (a job's owner may have been removed).
+  bool has_id(const std::string& id) const;
 
  private:
   struct Stamp {
@@ -97,6 +100,7 @@ class KeyRing {
   struct Set {
     std::unordered_map<std::string, Requester> by_digest;
     std::map<KeyRole, size_t> by_role;
+    std::set<std::string> ids;
   };
   static std::shared_ptr<const Set> make_set(const std::vector<ApiKey>& keys);
   std::optional<Stamp> stamp() const;

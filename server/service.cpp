@@ -386,8 +386,20 @@ void Service::finish(const std::shared_ptr<Job>& job, JobStatus status,
           std::chrono::duration<double, std::milli>(*job->finished_at - *job->started_at).count();
   }
   log_event(status == JobStatus::kFailed ? "warn" : "info", "job_finished", std::move(fields));
-  if (!job->spec.callback_url.empty())
-    webhooks_->send(job->id, job->spec.callback_url, to_json(*job).dump());
+  if (job->spec.callback_url.empty()) return;
+  // The job document carries the report, which a key removed while its job ran
+  // may no longer read: its own callback URL is no exception.
+  if (keys_.enabled() && !keys_.has_id(job->owner)) {
+    {
+      std::lock_guard lock(job->mutex);
+      job->callback_state = CallbackState::kFailed;
+    }
+    metrics_.add("nonobtuse_webhooks_total", {{"outcome", "skipped"}});
+    log_event("warn", "webhook_skipped",
+              {{"job_id", job->id}, {"key_id", job->owner}, {"reason", "key_removed"}});
+    return;
+  }
+  webhooks_->send(job->id, job->spec.callback_url, to_json(*job).dump());
 }
 
 Service::Cancel Service::cancel(const std::shared_ptr<Job>& job, std::chrono::milliseconds wait) {

@@ -4,6 +4,7 @@
 // SIGHUP and by a changed file, --metrics-listen, and the key file's errors.
 import assert from 'node:assert/strict';
 import { spawnSync } from 'node:child_process';
+import http from 'node:http';
 import { mkdtempSync, renameSync, rmSync, writeFileSync } from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
@@ -292,6 +293,46 @@ test('a sync request whose key is removed while its job runs gets 401, not the r
     assert.equal(kept.headers.get('content-type'), 'model/gltf-binary');
   } finally {
     assert.equal((await server.stop()).code, 0);
+  }
+});
+
+test("a removed key's job sends no webhook; the other key's does", async () => {
+  const received = [];
+  const hook = http.createServer((req, res) => {
+    received.push(req.url);
+    req.resume();
+    req.on('end', () => {
+      res.statusCode = 204;
+      res.end();
+    });
+  });
+  await new Promise((r) => hook.listen(0, '127.0.0.1', r));
+  const file = keyFile('rotate-hook', [`${KEYS.a} id=team-a`, `${KEYS.b} id=team-b`, `${KEYS.ops} id=ops role=operator`]);
+  const server = await startServer({
+    args: ['--api-key-file', file, '--api-key-poll-s', '0', '--enable-test-hooks', '--workers', '2', '--webhook-allow-hosts', '127.0.0.1'],
+  });
+  try {
+    const hookUrl = (k) => `callback_url=${encodeURIComponent(`http://127.0.0.1:${hook.address().port}/${k}`)}`;
+    const jobs = {};
+    for (const k of ['a', 'b']) {
+      jobs[k] = assertJob(await submit(server, tetraGlb(), { query: hookUrl(k), headers: { ...bearer(k), ...slow(1500) } }), 202).id;
+    }
+    writeKeys(file, [`${KEYS.b} id=team-b`, `${KEYS.ops} id=ops role=operator`]);
+    server.proc.kill('SIGHUP');
+    await waitEvent(server, 'api_keys_reloaded');
+    const b = await waitJob(server, jobs.b, { headers: bearer('b'), until: (j) => j.callback.state !== 'pending', timeoutMs: 15_000 });
+    assert.equal(b.callback.state, 'delivered');
+    const a = await waitJob(server, jobs.a, { headers: bearer('ops'), until: (j) => j.callback.state !== 'pending', timeoutMs: 15_000 });
+    assert.equal(a.status, 'succeeded');
+    assert.equal(a.callback.state, 'failed');
+    assert.equal(a.callback.attempts, 0);
+    assert.deepEqual(received, ['/b']);
+    const skipped = await waitEvent(server, 'webhook_skipped');
+    assert.equal(skipped.job_id, jobs.a);
+    assert.equal(skipped.key_id, 'team-a');
+  } finally {
+    assert.equal((await server.stop()).code, 0);
+    hook.close();
   }
 });
 

@@ -113,6 +113,8 @@ TEST(KeyRing, ReloadSwapsTheKeysAndKeepsThemWhenTheFileIsBad) {
   EXPECT_EQ(r->added_ids, std::vector<std::string>{"c"});
   EXPECT_EQ(r->removed_ids, std::vector<std::string>{"a"});
   EXPECT_FALSE(ring.authenticate("Bearer alpha")) << "a removed key fails at once";
+  EXPECT_FALSE(ring.has_id("a"));
+  EXPECT_TRUE(ring.has_id("c"));
   EXPECT_EQ(ring.authenticate("Bearer gamma")->key_id, "c");
 
   file.write("gamma id=c\ngamma id=c\n");
