@@ -425,7 +425,7 @@ components:
       name: callback_url
       in: query
       schema: {type: string}
-      description: completion webhook; its host must be on the server's --webhook-allow-hosts list
+      description: completion webhook; its host must be on the server's --webhook-allow-hosts list. Not sent when the job's API key was removed before the job finished (its callback state is then `failed` with 0 attempts)
 
   requestBodies:
     Mesh:
