@@ -40,10 +40,10 @@ function keyFile(name, lines) {
   return file;
 }
 
-// Polls the server's log for an event, bounded in time.
+// Polls the server's log for an event, bounded in time and in polls.
 async function waitEvent(server, name, count = 1, timeoutMs = 10_000) {
   const end = Date.now() + timeoutMs;
-  while (server.events(name).length < count && Date.now() < end) await sleep(20);
+  for (let i = 0; i < 1_000 && server.events(name).length < count && Date.now() < end; ++i) await sleep(20);
   assert.ok(server.events(name).length >= count, `event ${name} x${count} within ${timeoutMs} ms`);
   return server.events(name).at(count - 1);
 }
