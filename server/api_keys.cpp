@@ -202,7 +202,8 @@ std::optional<KeyRing::Reload> KeyRing::reload(bool force) {
     return r;
   }
   auto next = make_set(keys);
-  const std::set<std::string>&old_ids = set_->ids, &new_ids = next->ids;
+  const std::set<std::string>& old_ids = set_->ids;
+  const std::set<std::string>& new_ids = next->ids;
   std::set_difference(new_ids.begin(), new_ids.end(), old_ids.begin(), old_ids.end(),
                       std::back_inserter(r.added_ids));
   std::set_difference(old_ids.begin(), old_ids.end(), new_ids.begin(), new_ids.end(),
