@@ -28,9 +28,12 @@ uint64_t input_cost(uint64_t upload_bytes, const MeshDocument& doc) {
 
 Service::Service(Config config)
     : config_(std::move(config)),
+      keys_(config_.api_key_file, config_.api_keys),
+      key_labels_(static_cast<size_t>(config_.metrics_key_ids)),
       store_(config_.result_ttl_s, config_.max_stored_bytes),
       started_(SteadyClock::now()) {
   register_metrics();
+  if (keys_.enabled()) register_key_metrics();
   webhooks_ = std::make_unique<WebhookSender>(
       config_.webhook_timeout_s, config_.webhook_attempts,
       [this](const std::string& id, bool ok, int attempts) {
@@ -99,12 +102,79 @@ void Service::register_metrics() {
                               "Time from request routing to the handler's return", seconds);
 }
 
+void Service::register_key_metrics() {
+  metrics_.describe_counter("nonobtuse_key_jobs_submitted_total", "Jobs accepted, by API key id");
+  metrics_.describe_counter("nonobtuse_key_jobs_finished_total",
+                            "Jobs finished, by API key id and status");
+  metrics_.describe_counter("nonobtuse_key_rejects_total",
+                            "Jobs refused at admission (quota, queue, storage), by API key id and "
+                            "reason");
+  metrics_.describe_counter("nonobtuse_key_job_access_denied_total",
+                            "Requests for another key's job (answered 404), by requesting key id");
+  metrics_.gauge("nonobtuse_key_jobs_active",
+                 "Queued and running jobs, by API key id (what --max-jobs-per-client counts)",
+                 [this] {
+                   std::map<std::string, double> by_label;
+                   for (const auto& [owner, n] : store_.active_by_owner())
+                     by_label[key_label(owner)] += n;
+                   std::vector<std::pair<Metrics::Labels, double>> out;
+                   for (const auto& [label, n] : by_label) out.push_back({{{"key_id", label}}, n});
+                   return out;
+                 });
+  metrics_.gauge("nonobtuse_api_keys", "API keys in use, by role", [this] {
+    std::vector<std::pair<Metrics::Labels, double>> out;
+    const auto counts = keys_.count_by_role();
+    for (KeyRole role : {KeyRole::kClient, KeyRole::kOperator, KeyRole::kMetrics}) {
+      const auto it = counts.find(role);
+      out.push_back({{{"role", to_string(role)}},
+                     it == counts.end() ? 0.0 : static_cast<double>(it->second)});
+    }
+    return out;
+  });
+  metrics_.describe_counter("nonobtuse_api_key_reloads_total",
+                            "Re-reads of the API key file, by outcome (reloaded, failed)");
+}
+
+std::string Service::key_label(const std::string& owner) const {
+  return key_labels_.admit(owner);
+}
+
+void Service::reload_keys(bool force) {
+  const auto r = keys_.reload(force);
+  if (!r) return;
+  metrics_.add("nonobtuse_api_key_reloads_total", {{"outcome", r->ok ? "reloaded" : "failed"}});
+  const char* trigger = force ? "SIGHUP" : "file_changed";
+  if (!r->ok) {
+    log_event("error", "api_keys_reload_failed",
+              {{"trigger", trigger}, {"error", r->error}, {"keys_in_use", r->keys}});
+    return;
+  }
+  // Ids only (never keys), and a bounded number of them.
+  auto some = [](const std::vector<std::string>& ids) {
+    return std::vector<std::string>(
+        ids.begin(), ids.begin() + static_cast<long>(std::min<size_t>(20, ids.size())));
+  };
+  log_event("info", "api_keys_reloaded",
+            {{"trigger", trigger},
+             {"keys", r->keys},
+             {"added_ids", some(r->added_ids)},
+             {"removed_ids", some(r->removed_ids)}});
+}
+
 Service::Submitted Service::submit(MeshDocument input, uint64_t input_bytes, JobSpec spec,
-                                   const std::string& client, const std::string& idempotency_key,
-                                   const std::string& digest, bool sync) {
+                                   const Requester& who, const std::string& client,
+                                   const std::string& idempotency_key, const std::string& digest,
+                                   bool sync) {
+  const bool keyed = keys_.enabled();
+  auto count_reject = [&](const std::string& code) {
+    metrics_.add("nonobtuse_rejects_total", {{"reason", code}});
+    if (keyed)
+      metrics_.add("nonobtuse_key_rejects_total",
+                   {{"key_id", key_label(who.key_id)}, {"reason", code}});
+  };
   auto reject = [&](int status, const std::string& code, const std::string& message,
                     int retry_after = 0) {
-    metrics_.add("nonobtuse_rejects_total", {{"reason", code}});
+    count_reject(code);
     throw ApiError(status, code, message, {}, retry_after);
   };
   if (draining_)
@@ -115,7 +185,7 @@ Service::Submitted Service::submit(MeshDocument input, uint64_t input_bytes, Job
     bool conflict = false;
     if (auto earlier = store_.find_idempotent(client, idempotency_key, digest, conflict)) {
       if (conflict) {
-        metrics_.add("nonobtuse_rejects_total", {{"reason", "idempotency_conflict"}});
+        count_reject("idempotency_conflict");
         throw ApiError(409, "idempotency_conflict",
                        "Idempotency-Key '" + idempotency_key +
                            "' was used with another body (mesh or options)",
@@ -126,9 +196,10 @@ Service::Submitted Service::submit(MeshDocument input, uint64_t input_bytes, Job
   }
   if (config_.max_jobs_per_client > 0 &&
       store_.active_jobs(client) >= config_.max_jobs_per_client) {
+    const std::string whose = keyed ? "API key '" + who.key_id + "'" : std::string("this client");
     reject(429, "quota_exceeded",
-           "this client already has " + std::to_string(config_.max_jobs_per_client) +
-               " queued or running jobs (the per-client quota)",
+           whose + " already has " + std::to_string(config_.max_jobs_per_client) +
+               " queued or running jobs (the per-" + (keyed ? "key" : "client") + " quota)",
            retry_after_s());
   }
 
@@ -146,8 +217,8 @@ Service::Submitted Service::submit(MeshDocument input, uint64_t input_bytes, Job
                " bytes needed)",
            retry_after_s());
   }
-  auto job = std::make_shared<Job>(random_id(), client, std::move(spec), std::move(input),
-                                   input_bytes, cost, sync);
+  auto job = std::make_shared<Job>(random_id(), client, who.key_id, std::move(spec),
+                                   std::move(input), input_bytes, cost, sync);
   store_.insert(job);
   switch (queue_->push(job)) {
     case WorkQueue<Job>::Push::kAccepted:
@@ -167,17 +238,27 @@ Service::Submitted Service::submit(MeshDocument input, uint64_t input_bytes, Job
   if (!idempotency_key.empty())
     store_.remember_idempotent(client, idempotency_key, digest, job->id);
   metrics_.add("nonobtuse_jobs_submitted_total");
-  log_event("info", "job_queued",
-            {{"job_id", job->id},
-             {"faces", job->input_faces},
-             {"bytes", job->input_bytes},
-             {"method", to_string(job->spec.options.remesh.method)},
-             {"sync", sync}});
+  if (keyed)
+    metrics_.add("nonobtuse_key_jobs_submitted_total", {{"key_id", key_label(who.key_id)}});
+  json fields = {{"job_id", job->id},
+                 {"faces", job->input_faces},
+                 {"bytes", job->input_bytes},
+                 {"method", to_string(job->spec.options.remesh.method)},
+                 {"sync", sync}};
+  if (keyed) fields["key_id"] = who.key_id;
+  log_event("info", "job_queued", std::move(fields));
   return {job, false};
 }
 
-std::shared_ptr<Job> Service::find(const std::string& id) const {
+std::shared_ptr<Job> Service::find(const std::string& id, const Requester& who) {
   auto job = store_.find(id);
+  if (job && !may_access(*job, who)) {
+    log_event("warn", "job_access_denied",
+              {{"job_id", job->id}, {"key_id", who.key_id}, {"owner", job->owner}});
+    metrics_.add("nonobtuse_key_job_access_denied_total", {{"key_id", key_label(who.key_id)}});
+    job.reset();
+  }
+  // One message for both cases: the answer must not tell an unknown id from another key's job.
   if (!job)
     throw ApiError(404, "job_not_found", "no job '" + id + "' (unknown, deleted or expired)");
   return job;
@@ -290,9 +371,13 @@ void Service::finish(const std::shared_ptr<Job>& job, JobStatus status,
   store_.finished(job, cost);
   job->changed.notify_all();
   metrics_.add("nonobtuse_jobs_finished_total", {{"status", to_string(status)}});
+  if (keys_.enabled())
+    metrics_.add("nonobtuse_key_jobs_finished_total",
+                 {{"key_id", key_label(job->owner)}, {"status", to_string(status)}});
   if (status == JobStatus::kSucceeded)
     metrics_.add("nonobtuse_faces_processed_total", {}, static_cast<double>(job->input_faces));
   json fields = {{"job_id", job->id}, {"status", to_string(status)}, {"sync", job->sync}};
+  if (!job->owner.empty()) fields["key_id"] = job->owner;
   {
     std::lock_guard lock(job->mutex);
     if (job->error) fields["error"] = job->error->code;
@@ -301,8 +386,20 @@ void Service::finish(const std::shared_ptr<Job>& job, JobStatus status,
           std::chrono::duration<double, std::milli>(*job->finished_at - *job->started_at).count();
   }
   log_event(status == JobStatus::kFailed ? "warn" : "info", "job_finished", std::move(fields));
-  if (!job->spec.callback_url.empty())
-    webhooks_->send(job->id, job->spec.callback_url, to_json(*job).dump());
+  if (job->spec.callback_url.empty()) return;
+  // The job document carries the report, which a key removed while its job ran
+  // may no longer read: its own callback URL is no exception.
+  if (keys_.enabled() && !keys_.has_id(job->owner)) {
+    {
+      std::lock_guard lock(job->mutex);
+      job->callback_state = CallbackState::kFailed;
+    }
+    metrics_.add("nonobtuse_webhooks_total", {{"outcome", "skipped"}});
+    log_event("warn", "webhook_skipped",
+              {{"job_id", job->id}, {"key_id", job->owner}, {"reason", "key_removed"}});
+    return;
+  }
+  webhooks_->send(job->id, job->spec.callback_url, to_json(*job).dump());
 }
 
 Service::Cancel Service::cancel(const std::shared_ptr<Job>& job, std::chrono::milliseconds wait) {
@@ -435,12 +532,22 @@ bool Service::wait_drained(SteadyClock::time_point deadline) {
 }
 
 void Service::housekeeping() {
+  double period_s = std::clamp(config_.result_ttl_s / 4, 0.05, 1.0);
+  const bool poll_keys = keys_.enabled() && config_.api_key_poll_s > 0;
+  if (poll_keys) period_s = std::min(period_s, std::max(config_.api_key_poll_s, 0.05));
   const auto period = std::chrono::duration_cast<std::chrono::milliseconds>(
-      std::chrono::duration<double>(std::clamp(config_.result_ttl_s / 4, 0.05, 1.0)));
+      std::chrono::duration<double>(period_s));
+  const auto key_period = std::chrono::duration_cast<SteadyClock::duration>(
+      std::chrono::duration<double>(config_.api_key_poll_s));
+  auto keys_checked = SteadyClock::now();
   std::unique_lock lock(housekeeping_mutex_);
   while (!housekeeping_wake_.wait_for(lock, period, [&] { return stopping_; })) {
     lock.unlock();
     if (const size_t n = store_.sweep()) log_event("info", "jobs_expired", {{"count", n}});
+    if (poll_keys && SteadyClock::now() - keys_checked >= key_period) {
+      keys_checked = SteadyClock::now();
+      reload_keys(false);
+    }
     lock.lock();
   }
 }
