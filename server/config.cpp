@@ -94,6 +94,13 @@ const std::vector<Setting>& settings() {
       {"workers", "remeshing worker threads; 0 = one per core", false,
        [](const C& c) { return std::to_string(c.workers); },
        [](C& c, const S& v) { c.workers = parse_number<int>("workers", v, 0, 1024); }},
+      {"threads-per-job",
+       "threads one job's data-parallel stages use; 0 = cores / workers, so that workers x "
+       "threads stay within the cores (results are the same for any count)",
+       false, [](const C& c) { return std::to_string(c.threads_per_job); },
+       [](C& c, const S& v) {
+         c.threads_per_job = parse_number<int>("threads-per-job", v, 0, 1024);
+       }},
       {"http-threads", "HTTP connections served at once", false,
        [](const C& c) { return std::to_string(c.http_threads); },
        [](C& c, const S& v) { c.http_threads = parse_number<int>("http-threads", v, 2, 4096); }},
@@ -239,8 +246,9 @@ ParsedConfig load_config(int argc, const char* const* argv,
       throw ConfigError(std::string("--") + e.what());
     }
   }
-  if (c.workers == 0)
-    c.workers = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  if (c.workers == 0) c.workers = cores;
+  if (c.threads_per_job == 0) c.threads_per_job = std::max(1, cores / c.workers);
   if (!c.api_key_file.empty()) {
     try {
       c.api_keys = read_api_keys(c.api_key_file);

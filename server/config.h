@@ -17,6 +17,7 @@ struct Config {
   std::string host = "127.0.0.1";  // address to listen on
   int port = 8080;                 // 0 = any free port (printed in the "listening" log line)
   int workers = 0;                 // remeshing threads; 0 = one per core
+  int threads_per_job = 0;         // data-parallel threads of one job; 0 = cores / workers (≥ 1)
   int http_threads = 64;           // connections served at once (sync requests hold one each)
   int queue_size = 64;             // jobs waiting for a worker; full -> 503 queue_full
   uint64_t max_upload_bytes = 256ull << 20;  // request body limit -> 413 payload_too_large

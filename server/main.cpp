@@ -79,8 +79,10 @@ int serve(const Config& config) {
   const int port = bind_listener(http, config.host, config.port);
   if (port <= 0) return 1;
   nlohmann::ordered_json fields = {
-      {"url", url_of(config.host, port)}, {"port", port},     {"workers", config.workers},
-      {"queue_size", config.queue_size},  {"auth", has_keys}, {"version", NONOBTUSE_VERSION}};
+      {"url", url_of(config.host, port)}, {"port", port},
+      {"workers", config.workers},        {"threads_per_job", config.threads_per_job},
+      {"queue_size", config.queue_size},  {"auth", has_keys},
+      {"version", NONOBTUSE_VERSION}};
   if (metrics_http) {
     const ListenAddress a = parse_listen_address(config.metrics_listen);
     const int metrics_port = bind_listener(*metrics_http, a.host, a.port);

@@ -308,7 +308,9 @@ void Service::run(const std::shared_ptr<Job>& job) {
       }
     }
     if (job->spec.test.fail) throw std::runtime_error("injected failure (X-Nonobtuse-Test-Fail)");
-    JobResult out = run_remesh_job([&] { return std::move(*input); }, job->spec.options, progress);
+    JobOptions options = job->spec.options;
+    options.parallelism.threads = static_cast<unsigned>(config_.threads_per_job);
+    JobResult out = run_remesh_job([&] { return std::move(*input); }, options, progress);
     auto r = std::make_shared<json>(nonobtuse::to_json(out.report));
     report_text = std::make_shared<const std::string>(r->dump(2) + "\n");
     report = std::move(r);

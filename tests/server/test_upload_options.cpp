@@ -6,6 +6,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <thread>
+
 namespace nonobtuse::server {
 namespace {
 
@@ -53,8 +56,9 @@ TEST(JobOptions, BadOptionsAre400InvalidOptions) {
       EXPECT_EQ(e.code, "invalid_options");
     }
   }
-  for (const char* j : {"[]", "{", "73380E06503E6EE.E12}", R"({"target_faces": 1e999})",
-                        R"({"draco": "true"})", R"({"target_faces": 1.5})", R"({"target_faces": -1})"}) {
+  for (const char* j :
+       {"[]", "{", "73380E06503E6EE.E12}", R"({"target_faces": 1e999})", R"({"draco": "true"})",
+        R"({"target_faces": 1.5})", R"({"target_faces": -1})"}) {
     EXPECT_THROW(parse_job_options_json(j), ApiError) << j;
   }
 }
@@ -123,6 +127,21 @@ TEST(Config, FlagsWinOverEnvironmentWhichWinsOverDefaults) {
   EXPECT_THROW(load_config(3, unknown, {}), ConfigError);
   EXPECT_THROW(load_config(1, argv, {{"NONOBTUSE_WORKERS", "many"}}), ConfigError);
   EXPECT_NE(help_text().find("NONOBTUSE_MAX_UPLOAD_BYTES"), std::string::npos);
+}
+
+TEST(Config, WorkersTimesThreadsPerJobStayWithinTheCoresByDefault) {
+  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const char* one[] = {"nonobtuse-server", "--workers", "1"};
+  EXPECT_EQ(load_config(3, one, {}).config.threads_per_job, cores);
+  const auto by_default = load_config(1, one, {}).config;
+  EXPECT_EQ(by_default.workers, cores);
+  EXPECT_EQ(by_default.threads_per_job, 1);
+  const char* many[] = {"nonobtuse-server", "--workers", "64"};
+  EXPECT_EQ(load_config(3, many, {}).config.threads_per_job, 1) << "never below one";
+  const auto given = load_config(1, one, {{"NONOBTUSE_THREADS_PER_JOB", "3"}}).config;
+  EXPECT_EQ(given.threads_per_job, 3);
+  const char* bad[] = {"nonobtuse-server", "--threads-per-job", "-1"};
+  EXPECT_THROW(load_config(3, bad, {}), ConfigError);
 }
 
 TEST(Ids, AreRandom128BitHex) {
