@@ -14,6 +14,7 @@ RUN apt-get update \
       pkg-config \
       libopenmesh-dev \
       libdraco-dev \
+      libmeshoptimizer-dev \
       libtinygltf-dev \
       libstb-dev \
       nlohmann-json3-dev \
@@ -35,6 +36,7 @@ RUN apt-get update \
  && DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends \
       libopenmesh1 \
       libdraco7 \
+      libmeshoptimizer2d \
       libcpp-httplib0.11 \
       libssl3 \
       libbrotli1 \
