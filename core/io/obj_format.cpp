@@ -103,6 +103,18 @@ class CornerRefs {
   size_t max_line_ = 0, max_face_ = 0;
 };
 
+// The values of a `vt u [v [w]]` or `vn x y z` line, as written (missing ones stay 0); false
+// unless they are all finite numbers and as many as the statement needs.
+bool parse_corner_value(const std::vector<std::string_view>& tokens, bool is_texcoord,
+                        double (&value)[3]) {
+  const size_t given = std::min<size_t>(tokens.size() - 1, 3);
+  bool ok = is_texcoord ? given >= 1 : given == 3;
+  for (size_t i = 0; ok && i < given; ++i) {
+    ok = parse_double(tokens[i + 1], value[i]) == Number::kOk;
+  }
+  return ok;
+}
+
 // One corner of the face being read.
 struct ObjCorner {
   uint32_t v, t, n;
@@ -175,14 +187,8 @@ TriangleMesh read_obj_impl(std::string_view bytes, const std::string& name,
       ++defined;
       CornerRefs& refs = is_texcoord ? texcoord_refs : normal_refs;
       if (!refs.is_kept()) continue;
-      // `vt u [v [w]]` and `vn x y z`, as written.
       double value[3] = {0, 0, 0};
-      const size_t given = std::min<size_t>(tokens.size() - 1, 3);
-      bool ok = is_texcoord ? given >= 1 : given == 3;
-      for (size_t i = 0; ok && i < given; ++i) {
-        ok = parse_double(tokens[i + 1], value[i]) == Number::kOk;
-      }
-      if (!ok) {
+      if (!parse_corner_value(tokens, is_texcoord, value)) {
         refs.drop(lines.number(), std::string(is_texcoord ? "texcoord " : "normal ") +
                                       std::to_string(defined) + " is no " +
                                       (is_texcoord ? "1 to 3" : "3") + " finite numbers");
