@@ -4,6 +4,7 @@
 // materials, names and extras.
 #pragma once
 
+#include "io/corner_attributes.h"
 #include "mesh/triangle_mesh.h"
 
 #include <Eigen/Geometry>
@@ -36,6 +37,10 @@ struct MeshUnit {
   // Set when `mesh` was moved out of the primitive's own space (pipeline/view_space.h): the
   // writers store positions through its inverse, so the file keeps its node tree unchanged.
   std::optional<Eigen::Affine3d> to_world;
+  // An OBJ's `vt`/`vn` values and the per-corner references of its faces, aligned with
+  // `mesh.triangles` as read (see corner_attributes.h); empty for files without them and for
+  // the other formats. Remeshing and the writers do not use them yet.
+  std::optional<CornerAttributes> attributes;
 };
 
 class GltfSource;  // the parsed glTF document and its buffers (opaque)
