@@ -276,6 +276,25 @@ struct Run {
   std::vector<std::string> warnings;
 };
 
+// One of our methods with its angle bound: "local", "local@40" (θmin 40°) or "local@30-80"
+// (θmin 30°, θmax 80°), the rows of --min-angles.
+struct MethodSpec {
+  std::string method;
+  nonobtuse::AngleBounds angles = {};
+};
+
+MethodSpec parse_spec(const std::string& name) {
+  MethodSpec spec;
+  const size_t at = name.find('@');
+  spec.method = name.substr(0, at);
+  if (at == std::string::npos) return spec;
+  const std::string bound = name.substr(at + 1);
+  const size_t dash = bound.find('-');
+  spec.angles.min_angle_deg = std::stod(bound.substr(0, dash));
+  if (dash != std::string::npos) spec.angles.max_angle_deg = std::stod(bound.substr(dash + 1));
+  return spec;
+}
+
 Run run_once(const std::string& method, const TriangleMesh& input, double L) {
   Run run;
   if (method == kRepair) {
@@ -305,12 +324,16 @@ Run run_once(const std::string& method, const TriangleMesh& input, double L) {
     run.output = from_surface_mesh(sm);
     return run;
   }
-  const auto m = nonobtuse::parse_method(method);
+  const MethodSpec spec = parse_spec(method);
+  const auto m = nonobtuse::parse_method(spec.method);
   if (!m) throw std::invalid_argument("unknown method " + method);
+  nonobtuse::RemeshOptions options;
+  options.method = *m;
+  options.target_edge_length = L;
+  options.angles = spec.angles;
   nonobtuse::MethodReport report;
   const Stopwatch watch;
-  run.output = nonobtuse::remesh(
-      input, nonobtuse::RemeshOptions{.method = *m, .target_edge_length = L}, {}, &report);
+  run.output = nonobtuse::remesh(input, options, {}, &report);
   run.seconds = watch.wall();
   run.cpu_seconds = watch.cpu();
   run.warnings = std::move(report.warnings);
@@ -343,7 +366,7 @@ Row measure(const std::string& method, const TriangleMesh& input,
     for (const auto& w : run.warnings) std::cerr << "  " << method << ": warning: " << w << '\n';
     row.seconds = median(times);
     row.cpu_seconds = median(cpu_times);
-    row.quality = nonobtuse::measure_quality(run.output);
+    row.quality = nonobtuse::measure_quality(run.output, parse_spec(method).angles);
     if (!run.output.empty()) {
       row.distance = nonobtuse::surface_distance(run.output, input, input_tree);
     }
@@ -378,7 +401,7 @@ std::vector<std::string> methods_to_run(const Options& o) {
   all.push_back(kRepair);  // only when asked for
   std::vector<std::string> out;
   for (const auto& m : o.methods) {
-    if (std::find(all.begin(), all.end(), m) != all.end()) {
+    if (std::find(all.begin(), all.end(), parse_spec(m).method) != all.end()) {
       out.push_back(m);
     } else {
       std::cerr << "bench_remesh: no method '" << m << "' (have:";
@@ -403,7 +426,7 @@ struct MeshResult {
 
 void print_mesh_table(const MeshResult& mr, std::ostream& os) {
   const Row* cgal = mr.find(kCgal);
-  Table t({"", "time s", "× CGAL", "faces", "min °", "max °", "obtuse", "% < 30°", "Hausdorff %",
+  Table t({"", "time s", "× CGAL", "faces", "min °", "max °", "obtuse", "% < θmin", "Hausdorff %",
            "RMS %", "cpu s", "cpu × CGAL"},
           "lrrrrrrrrrrr");
   for (const auto& r : mr.rows) {
@@ -457,6 +480,32 @@ MeshResult bench_mesh(const fs::path& path, double scale, const std::vector<std:
   }
   std::cout.flush();
   return mr;
+}
+
+// The --min-angles rows against local at [30°, 90°] and CGAL, with issue 21's targets.
+void print_min_angle_summary(const std::vector<MeshResult>& results) {
+  std::ostringstream out;
+  for (const MeshResult& mr : results) {
+    const Row* base = mr.find("local");
+    const Row* cgal = mr.find(kCgal);
+    for (const Row& r : mr.rows) {
+      if (!r.ok || r.name.rfind("local@", 0) != 0 || !base || base->quality.faces == 0) continue;
+      const auto& q = r.quality;
+      out << "  " << mr.mesh << " " << r.name << ": bound "
+          << (q.obtuse_triangles == 0 && q.triangles_below_min_angle == 0 ? "met" : "MISSED")
+          << " (min " << fmt(q.min_angle_deg, 2) << "°, " << q.obtuse_triangles
+          << " obtuse), faces " << fmt(static_cast<double>(q.faces) / base->quality.faces, 2)
+          << "×, time " << fmt(r.seconds / base->seconds, 2) << "×";
+      if (cgal && cgal->distance && r.distance && cgal->distance->hausdorff > 0)
+        out << ", Hausdorff " << fmt(r.distance->hausdorff / cgal->distance->hausdorff, 2)
+            << "× CGAL";
+      out << "\n";
+    }
+  }
+  if (out.str().empty()) return;
+  std::cout << "\nθmin rows against local at 30° (issue 21 targets: bound met, faces ≤ 1.5×, time "
+               "≤ 2×, Hausdorff ≤ 1.25× CGAL):\n"
+            << out.str();
 }
 
 void print_summary(const std::vector<MeshResult>& results, const std::vector<std::string>& methods,
@@ -563,6 +612,7 @@ void print_summary(const std::vector<MeshResult>& results, const std::vector<std
   }
   if (!repair_line.empty())
     std::cout << "\nrepair as % of local's time (issue 15 target: ≤ 10 %): " << repair_line << "\n";
+  print_min_angle_summary(results);
   std::cout << "Issue 3 targets: `local` ≤ 1.0× and `isotropic` ≤ 0.7× CGAL's time on every mesh; "
                "Hausdorff ≤ 1.25× CGAL's per mesh and ≤ 1.0× over the median; 0 obtuse.\n";
 }
@@ -725,7 +775,9 @@ void usage(std::ostream& os) {
         "  --dir DIR       the shared meshes (default " NONOBTUSE_SHARED_MESHES
         "); every DIR/*.obj is a mesh\n"
         "  --mesh NAME     only this mesh (file stem; repeatable or comma-separated)\n"
-        "  --method NAME   only this method: CGAL or one of ours (repeatable or comma-separated)\n"
+        "  --method NAME   only this method: CGAL or one of ours (repeatable or comma-separated);\n"
+        "                  NAME@MIN or NAME@MIN-MAX sets its angle bound, e.g. local@40\n"
+        "  --min-angles A,B,...  CGAL, local, and local at each θmin (issue 21: 30,35,40,45)\n"
         "  --scale S       target edge length S × the protocol's L (e.g. 0.5 or 2; list allowed)\n"
         "  --repeat N      time the median of N runs (default 1)\n"
         "  --scaling       time per output face from ~10k to ~1M faces, each run in a child\n"
@@ -758,6 +810,10 @@ int main(int argc, char** argv) {
         for (const auto& m : split(value(), ',')) o.meshes.push_back(m);
       } else if (a == "--method") {
         for (const auto& m : split(value(), ',')) o.methods.push_back(m);
+      } else if (a == "--min-angles") {
+        // The θmin column of issue 21: local at each θmin, beside CGAL and local at 30°.
+        if (o.methods.empty()) o.methods = {kCgal, "local"};
+        for (const auto& v : split(value(), ',')) o.methods.push_back("local@" + v);
       } else if (a == "--scale") {
         o.scales.clear();
         for (const auto& s : split(value(), ',')) {
