@@ -129,8 +129,23 @@ json to_json(const LocalReport& r) {
   };
 }
 
-json to_json(const GuaranteedReport& r) {
+json to_json(const OpenSurfaceReport& r) {
   return {
+      {"threshold", finite(r.threshold)},
+      {"threshold_spread", finite(r.threshold_spread)},
+      {"boundary_loops_in", r.input_loops},
+      {"boundary_loops_out", r.output_loops},
+      {"cut_faces", r.removed_faces},
+      {"restored_faces", r.restored_faces},
+      {"boundary_vertices", r.boundary_vertices},
+      {"boundary_moves", r.boundary_moves},
+      {"boundary_max_distance", finite(r.boundary_max_distance)},
+      {"boundary_mean_distance", finite(r.boundary_mean_distance)},
+  };
+}
+
+json to_json(const GuaranteedReport& r) {
+  json j = {
       {"cell_size", finite(r.grid.h)},
       {"grid_samples", r.grid.samples},
       {"inside_samples", r.grid.inside_samples},
@@ -164,6 +179,8 @@ json to_json(const GuaranteedReport& r) {
       {"seconds_fit", finite(r.seconds_fit)},
       {"seconds_decimate", finite(r.seconds_decimate)},
   };
+  if (r.open.open) j["open"] = to_json(r.open);
+  return j;
 }
 
 json to_json(const RepairReport& r) {

@@ -259,17 +259,6 @@ TEST(GuaranteedMethod, FeaturesSurviveDecimation) {
   EXPECT_LT(db.rms, 1.2 * da.rms);
 }
 
-TEST(GuaranteedMethod, RefusesAFlatSheet) {
-  const TriangleMesh sheet = test::grid(8, 1.0);
-  try {
-    remesh_guaranteed(sheet, {.target_edge_length = 0.1});
-    FAIL() << "a single sheet encloses nothing";
-  } catch (const InputError& e) {
-    EXPECT_EQ(e.code(), InputErrorCode::kUnsupported);
-    EXPECT_NE(std::string(e.what()).find("encloses no volume"), std::string::npos) << e.what();
-  }
-}
-
 TEST(GuaranteedMethod, ATargetCoarserThanTheShapeStillMeshesIt) {
   const TriangleMesh tetra{{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}},
                            {{0, 2, 1}, {0, 1, 3}, {0, 3, 2}, {1, 2, 3}}};
@@ -391,7 +380,15 @@ TEST_P(GuaranteedSharedMesh, EveryTriangleInBoundAtTheRequestedSize) {
       d.hausdorff_percent_bbox, s, r.seconds_grid, r.seconds_fit, r.fit.moves, qo.components,
       qo.euler_characteristic, qi.components, qi.euler_characteristic);
   for (const auto& w : r.warnings) std::printf("    warning: %s\n", w.c_str());
-  expect_closed_in_bound(out, 30, c.model);
+  if (qi.boundary_edges == 0) {
+    expect_closed_in_bound(out, 30, c.model);
+  } else {
+    // Open input stays open (test_guaranteed_open.cpp): its holes stay holes.
+    EXPECT_EQ(qo.boundary_loops, qi.boundary_loops) << c.model;
+    EXPECT_EQ(qo.non_manifold_edges + qo.non_manifold_vertices, 0u) << c.model;
+    EXPECT_EQ(qo.triangles_outside_bound, 0u) << c.model << ": " << qo;
+    expect_float_exact(out);
+  }
   EXPECT_NEAR(double(qo.faces), target, 0.1 * target);
   EXPECT_LE(d.hausdorff_percent_bbox, c.max_hausdorff);
   if (qi.boundary_edges == 0 &&

@@ -12,12 +12,14 @@
 #include "mesh/openmesh_convert.h"
 #include "quality/mesh_quality.h"
 #include "remesh/guaranteed/apex_insertion.h"
+#include "remesh/guaranteed/boundary_fit.h"
 #include "remesh/guaranteed/deform_to_fit.h"
 #include "remesh/guaranteed/feature_snapping.h"
 #include "remesh/guaranteed/grid_components.h"
 #include "remesh/guaranteed/inside_outside.h"
 #include "remesh/guaranteed/midpoint_cubes.h"
 #include "remesh/guaranteed/nonobtuse_decimation.h"
+#include "remesh/guaranteed/open_surface.h"
 #include "remesh/guaranteed/surface_fit.h"
 #include "remesh/guaranteed/thin_parts.h"
 #include "remesh/isotropic_remeshing.h"
@@ -25,6 +27,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <sstream>
 
 namespace nonobtuse {
@@ -78,19 +81,42 @@ size_t target_face_count(const GuaranteedOptions& o, const MeshQuality& in_q) {
 
 // --- Stages 1 and 2: the grid and its midpoint surface ----------------------
 
+// What an open input's surface is cut back to (open_surface.h).
+struct OpenInput {
+  const TriangleMesh& input;
+  const AabbTree& tree;
+  BoundaryCurves curves;
+  double threshold = 0.5;
+};
+
 // The grid stage's state: the samples, their midpoint surface, and the
-// options both were made with.
+// options both were made with; for open input, the surface cut back to the
+// input and its face count (what the target is measured against).
 struct Grid {
   InsideOutsideOptions options;
   MidpointCubesOptions cubes;
   VoxelGrid samples;
   TriangleMesh surface;
+  const OpenInput* open = nullptr;
+  TriangleMesh cut;
+  size_t faces = 0;
 };
+
+// The surface the later stages get: closed input's midpoint surface, or an
+// open input's cut back to it.
+void cut_surface(Grid& g, const MidpointCubesReport& cubes, GuaranteedReport& r) {
+  g.faces = cubes.faces;
+  if (!g.open || cubes.truncated) return;
+  g.cut = cut_to_input(g.surface, g.open->tree, g.open->input, g.open->curves, {.h = g.samples.h},
+                       &r.open);
+  g.faces = g.cut.triangles.size();
+}
 
 // Classifies the samples and extracts their surface at the options' cell size.
 void sample(const TriangleMesh& input, Grid& g, GuaranteedReport& r) {
   g.samples = classify_inside_outside(input, g.options, &r.grid);
   g.surface = extract_midpoint_surface(g.samples, g.cubes, &r.cubes);
+  cut_surface(g, r.cubes, r);
 }
 
 bool grid_limited(const InsideOutsideReport& grid) {
@@ -104,14 +130,25 @@ bool grid_limited(const InsideOutsideReport& grid) {
 // classifying); beyond it the cells grow, with a warning. Past the face limit
 // the surface is refused (check_grid): extraction stops there rather than
 // build a mesh of millions of faces first.
+//
+// Open input is thresholded at its winding number's jump centre, with room
+// around it: the closed surface there also spans the input's holes and
+// follows the grid's box, which the cut removes, so its face limit is wider
+// and the box is kept away from a sheet's sides.
 Grid first_grid(const TriangleMesh& input, const GuaranteedOptions& o, double grid_faces,
-                GuaranteedReport& r) {
+                const OpenInput* open, GuaranteedReport& r) {
   Grid g;
   g.options = {.cell_size = o.cell_factor * o.target_edge_length / std::sqrt(o.oversampling),
                .absolute_cell_size = true,
                .float_exact = true,
                .max_samples = 40'000'000};
   g.cubes = {.max_faces = size_t(4 * grid_faces) + 10000};
+  g.open = open;
+  if (open) {
+    g.options.threshold = open->threshold;
+    g.options.padding = 4;
+    g.cubes.max_faces = size_t(16 * grid_faces) + 10000;
+  }
   sample(input, g, r);
   return g;
 }
@@ -142,7 +179,7 @@ void calibrate_cell_size(const TriangleMesh& input, double grid_faces, Grid& g,
   for (int round = 0; round < 4 && r.grid.inside_samples > 0; ++round) {
     // A truncated surface has more faces than the limit: cells at least 4x larger.
     const double excess = r.cubes.truncated ? 4 * double(g.cubes.max_faces) / grid_faces
-                                            : double(r.cubes.faces) / grid_faces;
+                                            : double(g.faces) / grid_faces;
     if (std::abs(excess - 1) <= 0.04) break;
     InsideOutsideOptions next = g.options;
     next.cell_size *= std::sqrt(excess);
@@ -156,6 +193,7 @@ void calibrate_cell_size(const TriangleMesh& input, double grid_faces, Grid& g,
     g.samples = std::move(next_grid);
     r.grid = next_report;
     r.cubes = next_cubes;
+    cut_surface(g, next_cubes, r);
   }
 }
 
@@ -165,6 +203,7 @@ void calibrate_cell_size(const TriangleMesh& input, double grid_faces, Grid& g,
 // multiply the faces: a round that adds more than 10% of the calibrated
 // faces is undone.
 void recover_missed_parts(const TriangleMesh& input, Grid& g, GuaranteedReport& r) {
+  if (g.open) return;  // the growth rule assumes every input point lies on the closed surface
   const size_t calibrated_faces = r.cubes.faces;
   for (int round = 0; round < 3 && !r.cubes.truncated && !g.surface.empty(); ++round) {
     ThinPartReport step;
@@ -196,6 +235,8 @@ void recover_missed_parts(const TriangleMesh& input, Grid& g, GuaranteedReport& 
 // sample: only when the surface shows more components than the input has.
 void join_extra_components(const AabbTree& tree, size_t input_components, Grid& g,
                            GuaranteedReport& r) {
+  // An open input's closed surface spans and boxes it: its pieces say nothing yet.
+  if (g.open) return;
   if (!r.cubes.truncated && !g.surface.empty() && count_components(g.surface) > input_components &&
       repair_grid_components(g.samples, tree, input_components, {}, &r.components) > 0) {
     g.surface = extract_midpoint_surface(g.samples, g.cubes, &r.cubes);
@@ -220,7 +261,7 @@ void check_grid(const Grid& g, size_t target_faces, GuaranteedReport& r) {
            "closed surface";
     throw InputError(InputErrorCode::kUnsupported, msg.str());
   }
-  if (r.grid.open_edges > 0) {
+  if (r.grid.open_edges > 0 && !g.open) {
     r.warnings.push_back("input has " + std::to_string(r.grid.open_edges) +
                          " open edges: holes were closed where the winding number is >= 1/2");
   }
@@ -235,19 +276,26 @@ void check_grid(const Grid& g, size_t target_faces, GuaranteedReport& r) {
 
 // Stages 1 and 2: the input's volume as a closed in-bound midpoint surface of
 // about oversampling x target_faces faces, with the grid's defects repaired.
+// Open input: the part of it that lies on the input (cut_to_input).
 TriangleMesh initial_surface(const TriangleMesh& input, const AabbTree& tree,
                              size_t input_components, const GuaranteedOptions& o,
-                             size_t target_faces, GuaranteedReport& r) {
+                             size_t target_faces, const OpenInput* open, GuaranteedReport& r) {
   const auto start = Clock::now();
   const double grid_faces = double(target_faces) * o.oversampling;
-  Grid g = first_grid(input, o, grid_faces, r);
+  Grid g = first_grid(input, o, grid_faces, open, r);
   refine_until_inside(input, g, r);
   calibrate_cell_size(input, grid_faces, g, r);
   recover_missed_parts(input, g, r);
   join_extra_components(tree, input_components, g, r);
   r.seconds_grid = seconds_since(start);
   check_grid(g, target_faces, r);
-  return std::move(g.surface);
+  if (open && g.cut.empty()) {
+    throw InputError(InputErrorCode::kUnsupported,
+                     "guaranteed: no part of the grid's surface lies on the open input at cell "
+                     "size " +
+                         std::to_string(r.grid.h));
+  }
+  return std::move(open ? g.cut : g.surface);
 }
 
 // --- Stages 3 and 5: fitting helpers -----------------------------------------
@@ -395,6 +443,22 @@ double mean_feature_distance(const TriMesh& mesh, const FeatureSnapping& snappin
   return matched > 0 ? sum / double(matched) : 0;
 }
 
+// The cut leaves an open surface's boundary along midpoint-surface edges
+// inside the input's boundary: its vertices move onto the input's boundary
+// curves and the interior next to them refits, a few rounds while they move.
+void fit_open_boundary(TriMesh& mesh, const OpenInput* open, const SurfaceFit& fit,
+                       const DeformOptions& deform, GuaranteedReport& r) {
+  if (!open) return;
+  std::vector<uint32_t> touched;
+  for (int round = 0; round < 6 && !r.fit.stopped; ++round) {
+    touched.clear();
+    const size_t moves = fit_boundary(mesh, open->curves, deform.bound, &touched);
+    r.open.boundary_moves += moves;
+    if (moves == 0) break;
+    deform_to_fit(mesh, fit, deform, &r.fit, &touched);
+  }
+}
+
 // --- Stage 4: decimation ------------------------------------------------------
 
 // Only a clear excess is worth the collapse queue: at θmin = 30° few
@@ -474,6 +538,17 @@ void insert_apexes_at_misses(TriMesh& mesh, const TriangleMesh& input, const Aab
 void warn_on_topology_change(const MeshQuality& in_q, const TriangleMesh& out,
                              GuaranteedReport& r) {
   const MeshQuality out_q = measure_quality(out);
+  r.open.output_loops = out_q.boundary_loops;
+  if (in_q.boundary_edges > 0 &&
+      (in_q.boundary_loops != out_q.boundary_loops || in_q.components != out_q.components)) {
+    std::ostringstream msg;
+    msg << "open input's topology changed at cell size " << r.grid.h << ": " << in_q.boundary_loops
+        << " boundary loop(s) and " << in_q.components << " component(s) in, "
+        << out_q.boundary_loops << " and " << out_q.components
+        << " out (holes or gaps narrower than about a cell close, strips narrower than one "
+           "open or vanish; a smaller target edge length resolves them)";
+    r.warnings.push_back(msg.str());
+  }
   if (in_q.boundary_edges == 0 && (in_q.components != out_q.components ||
                                    in_q.euler_characteristic != out_q.euler_characteristic)) {
     std::ostringstream msg;
@@ -498,9 +573,19 @@ TriangleMesh remesh_guaranteed(const TriangleMesh& input, const GuaranteedOption
   const MeshQuality in_q = measure_input(input);
   const size_t target_faces = target_face_count(o, in_q);
 
-  // Stages 1-2: grid, midpoint cubes, grid repair.
+  // Stages 1-2: grid, midpoint cubes, grid repair; open input cut back to it.
   const AabbTree tree(input);
-  TriangleMesh initial = initial_surface(input, tree, in_q.components, o, target_faces, r);
+  std::optional<OpenInput> open;
+  if (in_q.boundary_edges > 0) {
+    open.emplace(OpenInput{.input = input, .tree = tree, .curves = BoundaryCurves(input)});
+    open->threshold = winding_jump_centre(input, &r.open.threshold_spread);
+    r.open.open = true;
+    r.open.threshold = open->threshold;
+    r.open.input_loops = in_q.boundary_loops;
+  }
+  const OpenInput* open_input = open ? &*open : nullptr;
+  TriangleMesh initial =
+      initial_surface(input, tree, in_q.components, o, target_faces, open_input, r);
   stop.checkpoint(0.3, "guaranteed: grid and midpoint cubes");
 
   // Stage 3: deform-to-fit, features, flips.
@@ -514,6 +599,7 @@ TriangleMesh remesh_guaranteed(const TriangleMesh& input, const GuaranteedOption
   deform.bound.min_angle_deg = o.min_angle_deg;
   deform.stop = &stop;
   fit_midpoint_surface(mesh, fit, deform, r);
+  fit_open_boundary(mesh, open_input, fit, deform, r);
   stop.checkpoint(0.4, "guaranteed: deform-to-fit");
   FeatureSnapping snapping(input, o.feature_angle_deg);
   snap_to_features(mesh, fit, snapping, deform, r);
@@ -543,7 +629,9 @@ TriangleMesh remesh_guaranteed(const TriangleMesh& input, const GuaranteedOption
   r.seconds_fit += seconds_since(t);
 
   // Stage 6: topology check.
+  if (open) measure_boundary(mesh, open->curves, r.open);
   TriangleMesh out = from_openmesh(mesh);
+  if (open) orient_like_input(out, input, tree);
   warn_on_topology_change(in_q, out, r);
   return out;
 }

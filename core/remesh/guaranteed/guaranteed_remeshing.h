@@ -24,8 +24,14 @@
 //     low-valence cones left off the input, pulls towards input points the
 //     surface still misses, and new apex vertices where the pulls cannot
 //     reach (apex_insertion.h).
-//  6. Topology check against a closed input: a warning where the grid's
+//  6. Topology check against the input: a warning where the grid's
 //     resolution changed it.
+//
+// Open input (open_surface.h, boundary_fit.h): stage 1 thresholds at the
+// winding number's jump centre and cuts the closed surface back to the
+// input; stage 2's grid repairs are skipped (they assume a closed volume);
+// after the first fit, stage 3 moves the boundary onto the input's boundary
+// curves.
 //
 // What each stage did is in GuaranteedReport (stage_reports.h).
 #pragma once
@@ -75,6 +81,7 @@ struct GuaranteedReport {
   size_t valence_flips = 0;          // flips that freed pinned low-valence vertices
   size_t missed_pulls = 0;           // output vertices pulled towards input points left far off
   ApexReport apexes;                 // vertices inserted where the pulls left misses
+  OpenSurfaceReport open;            // open input: threshold, cut and boundary fit
   double seconds_grid = 0;           // stages 1-2
   double seconds_fit = 0;            // stages 3 and 5
   double seconds_decimate = 0;       // stage 4
@@ -82,16 +89,22 @@ struct GuaranteedReport {
 };
 
 // Remeshes `input` (triangles, possibly open, non-manifold or inconsistently
-// oriented: only its winding number matters) into a closed, oriented
-// 2-manifold with every angle in [min_angle_deg, 90°] as stored in float32.
-// Open input is closed where the winding number says so (holes capped).
-// Empty input gives an empty mesh. Parts thinner than about a cell may split
-// or vanish (the report warns when the topology of a closed input changed).
+// oriented: only its winding number matters) into an oriented 2-manifold
+// with every angle in [min_angle_deg, 90°] as stored in float32. Closed input
+// gives a closed mesh. Open input (issue 17) gives an open one: the grid is
+// thresholded at the centre of the winding number's jump across the input
+// (winding_jump_centre), its surface cut back to the part on the input
+// (cut_to_input: caps over holes and the surface spanning beyond the
+// boundary go), and the boundary fitted onto the input's boundary curves
+// (fit_boundary); holes stay holes, sheets stay sheets, and the output faces
+// the input's way. Empty input gives an empty mesh. Parts thinner than about
+// a cell may split or vanish (the report warns when the topology changed:
+// components, boundary loops, or a closed input's Euler characteristic).
 //
 // Throws std::invalid_argument for options out of range or a target above
 // 10M faces; InputError kOutOfRange when the input's extent overflows a
-// double, kUnsupported when the grid finds no inside at all (a single
-// sheet), and kTooLarge when the midpoint surface would need more than about
+// double, kUnsupported when the grid finds no inside at all, or no part of an
+// open input's surface on it, and kTooLarge when the midpoint surface would need more than about
 // 4x the target's faces (a needle or spike far thinner than the rest).
 // Throws Cancelled when `stop` is cancelled (checked between stages); when
 // its time budget is spent, fitting and decimation stop early and the

@@ -630,6 +630,7 @@ void split_block(const Block& b, const std::array<int, 3>& ext, std::vector<Bloc
 void classify_samples(VoxelGrid& grid, const WindingNumber& winding, double threshold,
                       double tolerance, InsideOutsideReport& rep) {
   const double h = grid.h, t = threshold;
+  const float outside_value = winding.open_edges() == 0 ? 0.0f : -1.0f;
   const std::array<int, 3>& dims = grid.dims;
   std::vector<float> w(grid.inside.size(), std::numeric_limits<float>::quiet_NaN());
   // Bound on |w - true w| of each known sample, beyond the far-field error
@@ -707,7 +708,9 @@ void classify_samples(VoxelGrid& grid, const WindingNumber& winding, double thre
               for (int i = b.lo[0]; i <= b.hi[0]; ++i) {
                 grid.inside[grid.index(i, j, k)] = side ? 1 : 0;
                 // Closed input: w is exactly 0 or 1 in a face-free block.
-                w[grid.index(i, j, k)] = side ? 1.0f : 0.0f;
+                // Open input's is not known, only its side: a value on that
+                // side of any threshold in (-1, 1) (0 is not, below 0).
+                w[grid.index(i, j, k)] = side ? 1.0f : outside_value;
                 error[grid.index(i, j, k)] = winding.open_edges() == 0 ? 0 : kUnknownError;
               }
           rep.filled_samples += size_t(ext[0] + 1) * (ext[1] + 1) * (ext[2] + 1);
@@ -747,7 +750,7 @@ void classify_samples(VoxelGrid& grid, const WindingNumber& winding, double thre
 VoxelGrid classify_inside_outside(const TriangleMesh& input, const InsideOutsideOptions& options,
                                   InsideOutsideReport* report) {
   assert(options.cell_size > 0 && options.padding >= 1);
-  assert(options.threshold > 0 && options.threshold < 1);
+  assert(options.threshold > -1 && options.threshold < 1);
   const auto start = std::chrono::steady_clock::now();
   InsideOutsideReport local;
   InsideOutsideReport& rep = report ? *report : local;

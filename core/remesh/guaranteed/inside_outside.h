@@ -17,7 +17,9 @@ struct InsideOutsideOptions {
   double cell_size = 0.01;          // cube edge h: fraction of the bbox diagonal, > 0; default 1%
   bool absolute_cell_size = false;  // true: cell_size is in mesh units
   int padding = 2;                  // outside layers of cells around the bbox, >= 1; default 2
-  double threshold = 0.5;           // winding number >= this is inside, in (0, 1); default 0.5
+  // Winding number >= this is inside, in (-1, 1); default 0.5 (closed parts).
+  // A lone open sheet separates its sides around 0 (winding_jump_centre).
+  double threshold = 0.5;
   // Re-orient faces against the majority of their edge-connected patch
   // (and everything if the whole input is inside out) before measuring; default on.
   bool repair_orientation = true;

@@ -60,6 +60,21 @@ struct GridComponentReport {
   size_t flipped_samples = 0;
 };
 
+// winding_jump_centre, cut_to_input (open_surface.h) and fit_boundary
+// (boundary_fit.h): open input.
+struct OpenSurfaceReport {
+  bool open = false;                         // the input has boundary edges
+  double threshold = 0.5;                    // the grid's winding-number threshold
+  double threshold_spread = 0;               // range of the jump centres it was chosen from
+  size_t input_loops = 0, output_loops = 0;  // boundary loops
+  size_t removed_faces = 0;                  // midpoint-surface faces the cut took off
+  size_t restored_faces = 0;         // given back: dropouts on the input, fans at pinched vertices
+  size_t boundary_vertices = 0;      // of the output
+  size_t boundary_moves = 0;         // boundary vertex moves towards the input's curves
+  double boundary_max_distance = 0;  // output boundary vertex to the curves, mesh units
+  double boundary_mean_distance = 0;
+};
+
 // deform_to_fit, constrained_smoothing (deform_to_fit.h).
 struct DeformReport {
   size_t moves = 0;        // accepted vertex moves

@@ -1,0 +1,29 @@
+// The boundary of an open output (issue 17): cut_to_input (open_surface.h)
+// leaves it along midpoint-surface edges up to about a cell inside the
+// input's boundary; here each boundary vertex moves towards the input's
+// boundary curves inside the feasible region of its open fan, as every
+// other move of the method, so the bound holds after each move.
+#pragma once
+
+#include "mesh/openmesh_convert.h"
+#include "remesh/guaranteed/open_surface.h"
+#include "remesh/guaranteed/ring_check.h"
+
+#include <cstdint>
+#include <vector>
+
+namespace nonobtuse {
+
+// One pass over the boundary vertices: each moves to the point of its
+// feasible region closest to its closest point on `curves` (backing off along
+// the step when the float32 check refuses it). Returns the moves made;
+// `touched` (if given) receives the moved vertices and their neighbours,
+// whose interior fit the move changed.
+size_t fit_boundary(TriMesh& mesh, const BoundaryCurves& curves, const RingCheckOptions& bound,
+                    std::vector<uint32_t>* touched = nullptr);
+
+// Distance of the output's boundary vertices to `curves`, into the report's
+// boundary fields (vertices, max and mean distance).
+void measure_boundary(const TriMesh& mesh, const BoundaryCurves& curves, OpenSurfaceReport& r);
+
+}  // namespace nonobtuse

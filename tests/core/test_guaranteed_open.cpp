@@ -1,0 +1,160 @@
+// The guaranteed method on open input (issue 17): the output keeps the
+// input's boundary loops (holes stay holes, sheets stay sheets), every
+// triangle, boundary ones included, inside [30°, 90°] as stored in float32,
+// and close to the input in both directions.
+#include "remesh/guaranteed/guaranteed_remeshing.h"
+
+#include "fixtures.h"
+#include "quality/mesh_quality.h"
+#include "quality/surface_distance.h"
+#include "remesh/guaranteed/open_surface.h"
+#include "remesh/guaranteed/ring_check.h"
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <functional>
+#include <string>
+
+namespace nonobtuse {
+namespace {
+
+// `in` without the faces whose centroid `drop` selects (vertices kept:
+// unreferenced ones are ignored by every measure).
+TriangleMesh without(const TriangleMesh& in, const std::function<bool(const Vec3&)>& drop) {
+  TriangleMesh out;
+  out.positions = in.positions;
+  for (const Triangle& t : in.triangles) {
+    const Vec3 c = (in.positions[t[0]] + in.positions[t[1]] + in.positions[t[2]]) / 3.0;
+    if (!drop(c)) out.triangles.push_back(t);
+  }
+  return out;
+}
+
+TriangleMesh hemisphere() {
+  return without(test::icosphere(4), [](const Vec3& c) { return c[2] < 0; });
+}
+
+TriangleMesh sphere_with_three_holes() {
+  return without(test::icosphere(4), [](const Vec3& c) {
+    return c[2] > 0.85 || c[0] > 0.85 || (c[1] < -0.8 && c[2] < 0);
+  });
+}
+
+TriangleMesh relief() {
+  return test::grid(
+      40,
+      [](int i, int j) {
+        const double x = i / 40.0, y = j / 40.0;
+        return Vec3(x, y, 0.08 * std::sin(6 * x) * std::cos(5 * y));
+      },
+      [](int i, int j) { return (i + j) % 2 == 0; });
+}
+
+struct Outcome {
+  TriangleMesh out;
+  GuaranteedReport report;
+  MeshQuality in_q, out_q;
+  SurfaceDistance distance;
+  double seconds = 0;
+};
+
+Outcome remesh_open(const TriangleMesh& in, double L, const char* what) {
+  Outcome o;
+  const auto start = std::chrono::steady_clock::now();
+  o.out = remesh_guaranteed(in, {.target_edge_length = L}, {}, &o.report);
+  o.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  o.in_q = measure_quality(in);
+  o.out_q = measure_quality(o.out);
+  o.distance = surface_distance(o.out, in);
+  std::printf(
+      "  %s: %zu faces, loops %zu -> %zu, components %zu -> %zu, angles [%.3f°, %.3f°], "
+      "Hausdorff %.3f%%, threshold %.3f, boundary max %.4f (h %.4f), %.2f s\n",
+      what, o.out_q.faces, o.in_q.boundary_loops, o.out_q.boundary_loops, o.in_q.components,
+      o.out_q.components, o.out_q.min_angle_deg, o.out_q.max_angle_deg,
+      o.distance.hausdorff_percent_bbox, o.report.open.threshold,
+      o.report.open.boundary_max_distance, o.report.grid.h, o.seconds);
+  for (const auto& w : o.report.warnings) std::printf("    warning: %s\n", w.c_str());
+  return o;
+}
+
+void expect_open_in_bound(const Outcome& o, double max_hausdorff_percent, const char* what) {
+  const MeshQuality& q = o.out_q;
+  ASSERT_GT(q.faces, 0u) << what;
+  EXPECT_EQ(q.non_manifold_edges, 0u) << what;
+  EXPECT_EQ(q.non_manifold_vertices, 0u) << what;
+  EXPECT_EQ(q.inconsistently_oriented_edges, 0u) << what;
+  EXPECT_EQ(q.degenerate_faces, 0u) << what;
+  EXPECT_EQ(q.triangles_outside_bound, 0u) << what << ": " << q;
+  EXPECT_LE(q.max_angle_deg, 90 + kAngleToleranceDeg) << what;
+  EXPECT_GE(q.min_angle_deg, 30 - kAngleToleranceDeg) << what;
+  EXPECT_EQ(q.boundary_loops, o.in_q.boundary_loops) << what << ": holes must stay holes";
+  EXPECT_EQ(q.components, o.in_q.components) << what;
+  EXPECT_EQ(o.report.open.output_loops, q.boundary_loops) << what;
+  EXPECT_LE(o.distance.hausdorff_percent_bbox, max_hausdorff_percent) << what;
+  size_t off = 0;
+  for (const Vec3& p : o.out.positions) off += round_to_float(p) != p;
+  EXPECT_EQ(off, 0u) << what << ": positions that are not float32";
+}
+
+TEST(GuaranteedOpen, JumpCentreOfASheetIsZeroAndOfAClosedPartOneHalf) {
+  double spread = 1;
+  EXPECT_NEAR(winding_jump_centre(test::grid(8, 1.0), &spread), 0, 0.02);
+  EXPECT_LT(spread, 0.05);
+  EXPECT_NEAR(winding_jump_centre(test::icosphere(3), &spread), 0.5, 0.02);
+  const double bowl = winding_jump_centre(hemisphere(), &spread);
+  EXPECT_GT(bowl, 0.15);
+  EXPECT_LT(bowl, 0.4);
+}
+
+TEST(GuaranteedOpen, AFlatSheetStaysOneSheetWithOneBoundaryLoop) {
+  const TriangleMesh sheet = test::alternating_grid(20, 1.0);
+  const Outcome o = remesh_open(sheet, 0.05, "flat sheet");
+  expect_open_in_bound(o, 2.0, "flat sheet");
+  EXPECT_TRUE(o.report.open.open);
+  // Its boundary lies on the square's: every output vertex within the square.
+  for (const Vec3& p : o.out.positions) {
+    EXPECT_GE(p[0], -1e-6);
+    EXPECT_LE(p[0], 1 + 1e-6);
+    EXPECT_NEAR(p[2], 0, 1e-6);
+  }
+}
+
+TEST(GuaranteedOpen, AHemisphereStaysABowl) {
+  const Outcome o = remesh_open(hemisphere(), 0.1, "hemisphere");
+  expect_open_in_bound(o, 3.0, "hemisphere");
+}
+
+TEST(GuaranteedOpen, HolesInASphereStayHoles) {
+  const Outcome o = remesh_open(sphere_with_three_holes(), 0.1, "sphere with 3 holes");
+  EXPECT_EQ(o.in_q.boundary_loops, 3u);
+  expect_open_in_bound(o, 3.0, "sphere with 3 holes");
+}
+
+TEST(GuaranteedOpen, AReliefStaysAHeightField) {
+  const Outcome o = remesh_open(relief(), 0.03, "relief");
+  expect_open_in_bound(o, 2.0, "relief");
+}
+
+TEST(GuaranteedOpen, TheOutputFacesTheInputsWay) {
+  TriangleMesh down = test::alternating_grid(10, 1.0);
+  for (Triangle& t : down.triangles) std::swap(t[1], t[2]);
+  for (const TriangleMesh& in : {test::alternating_grid(10, 1.0), down}) {
+    const TriangleMesh out = remesh_guaranteed(in, {.target_edge_length = 0.1});
+    ASSERT_FALSE(out.empty());
+    const Triangle& ti = in.triangles[0];
+    const Vec3 ni =
+        (in.positions[ti[1]] - in.positions[ti[0]]) % (in.positions[ti[2]] - in.positions[ti[0]]);
+    double agree = 0;
+    for (const Triangle& t : out.triangles)
+      agree += ((out.positions[t[1]] - out.positions[t[0]]) %
+                (out.positions[t[2]] - out.positions[t[0]])) |
+               ni;
+    EXPECT_GT(agree, 0);
+  }
+}
+
+}  // namespace
+}  // namespace nonobtuse
