@@ -139,6 +139,7 @@ json to_json(const OpenSurfaceReport& r) {
       {"restored_faces", r.restored_faces},
       {"boundary_vertices", r.boundary_vertices},
       {"boundary_moves", r.boundary_moves},
+      {"trimmed_faces", r.trimmed_faces},
       {"boundary_max_distance", finite(r.boundary_max_distance)},
       {"boundary_mean_distance", finite(r.boundary_mean_distance)},
   };

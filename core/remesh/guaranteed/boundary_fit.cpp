@@ -1,12 +1,19 @@
 #include "remesh/guaranteed/boundary_fit.h"
 
+#include "mesh/vertex_faces.h"
 #include "remesh/guaranteed/eigen_convert.h"
 #include "remesh/guaranteed/feasible_region.h"
 
 #include <cmath>
+#include <unordered_map>
 
 namespace nonobtuse {
 namespace {
+
+uint64_t edge_key(uint32_t a, uint32_t b) {
+  if (a > b) std::swap(a, b);
+  return (uint64_t(a) << 32) | b;
+}
 
 // The neighbours of boundary vertex v from one boundary neighbour to the
 // other, consecutive ones sharing a face: the open fan fan_move_ok checks.
@@ -49,6 +56,52 @@ size_t fit_boundary(TriMesh& mesh, const BoundaryCurves& curves, const RingCheck
     }
   }
   return moves;
+}
+
+size_t trim_protruding(TriangleMesh& mesh, const AabbTree& input_tree, double min_distance) {
+  const VertexFaces vf = vertex_faces(mesh);
+  std::unordered_map<uint64_t, uint32_t> edge_faces;
+  for (const Triangle& t : mesh.triangles)
+    for (int i = 0; i < 3; ++i) ++edge_faces[edge_key(t[i], t[(i + 1) % 3])];
+  std::vector<uint8_t> boundary(mesh.positions.size(), 0), locked(mesh.positions.size(), 0);
+  for (const auto& [key, count] : edge_faces) {
+    if (count == 1) boundary[key >> 32] = boundary[key & 0xffffffffu] = 1;
+  }
+  std::vector<uint8_t> drop(mesh.triangles.size(), 0);
+  size_t dropped = 0;
+  const double min2 = min_distance * min_distance;
+  for (uint32_t v = 0; v < mesh.positions.size(); ++v) {
+    const uint32_t first = vf.first[v], n = vf.first[v + 1] - first;
+    if (!boundary[v] || locked[v] || n == 0 || n > 3) continue;
+    if (input_tree.any_within(mesh.positions[v], min2)) continue;
+    // Interior neighbours must be interior vertices (else they would pinch);
+    // boundary neighbours must keep a face of their own.
+    bool ok = true;
+    for (uint32_t i = 0; i < n && ok; ++i) {
+      for (uint32_t u : mesh.triangles[vf.faces[first + i]]) {
+        if (u == v) continue;
+        ok = ok && !locked[u];
+        if (edge_faces[edge_key(u, v)] == 2) {
+          ok = ok && !boundary[u];
+        } else {
+          ok = ok && vf.first[u + 1] - vf.first[u] > 1;
+        }
+      }
+    }
+    if (!ok) continue;
+    for (uint32_t i = 0; i < n; ++i) {
+      const uint32_t f = vf.faces[first + i];
+      drop[f] = 1;
+      ++dropped;
+      for (uint32_t u : mesh.triangles[f]) locked[u] = 1;
+    }
+  }
+  if (dropped == 0) return 0;
+  size_t kept = 0;
+  for (size_t f = 0; f < mesh.triangles.size(); ++f)
+    if (!drop[f]) mesh.triangles[kept++] = mesh.triangles[f];
+  mesh.triangles.resize(kept);
+  return dropped;
 }
 
 void measure_boundary(const TriMesh& mesh, const BoundaryCurves& curves, OpenSurfaceReport& r) {

@@ -22,6 +22,14 @@ namespace nonobtuse {
 size_t fit_boundary(TriMesh& mesh, const BoundaryCurves& curves, const RingCheckOptions& bound,
                     std::vector<uint32_t>* touched = nullptr);
 
+// Boundary vertices that stick out beyond the input (farther than
+// `min_distance` from its surface: over a hole, past a sheet's edge), where
+// no move within the bound reaches the curve (an ear's apex cannot join its
+// base on it), lose their fan of at most 3 faces when that leaves the mesh
+// a 2-manifold with no vertex lost but theirs: removing faces keeps every
+// angle. Returns the faces removed; unreferenced vertices stay.
+size_t trim_protruding(TriangleMesh& mesh, const AabbTree& input_tree, double min_distance);
+
 // Distance of the output's boundary vertices to `curves`, into the report's
 // boundary fields (vertices, max and mean distance).
 void measure_boundary(const TriMesh& mesh, const BoundaryCurves& curves, OpenSurfaceReport& r);

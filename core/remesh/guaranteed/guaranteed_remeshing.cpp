@@ -314,6 +314,11 @@ void raise_pinned_cones(TriMesh& mesh, const SurfaceFit& fit, const DeformOption
   }
 }
 
+// Open output's boundary vertices farther than this many cells from the
+// input after the boundary fit are trimmed (trim_protruding): a quarter of
+// a cell is about what the fit itself leaves.
+constexpr double kProtrudingDistance = 0.25;
+
 // Low-valence vertices farther than this many cells from the input are
 // collapsed (see collapse_cones).
 constexpr double kConeDistance = 0.05;
@@ -444,18 +449,28 @@ double mean_feature_distance(const TriMesh& mesh, const FeatureSnapping& snappin
 }
 
 // The cut leaves an open surface's boundary along midpoint-surface edges
-// inside the input's boundary: its vertices move onto the input's boundary
+// near the input's boundary: its vertices move onto the input's boundary
 // curves and the interior next to them refits, a few rounds while they move.
+// Vertices the bound leaves sticking out beyond the input lose their fans,
+// and the new boundary is fitted in turn.
 void fit_open_boundary(TriMesh& mesh, const OpenInput* open, const SurfaceFit& fit,
                        const DeformOptions& deform, GuaranteedReport& r) {
   if (!open) return;
   std::vector<uint32_t> touched;
-  for (int round = 0; round < 6 && !r.fit.stopped; ++round) {
-    touched.clear();
-    const size_t moves = fit_boundary(mesh, open->curves, deform.bound, &touched);
-    r.open.boundary_moves += moves;
-    if (moves == 0) break;
-    deform_to_fit(mesh, fit, deform, &r.fit, &touched);
+  for (int trim = 0; trim < 3; ++trim) {
+    for (int round = 0; round < 6 && !r.fit.stopped; ++round) {
+      touched.clear();
+      const size_t moves = fit_boundary(mesh, open->curves, deform.bound, &touched);
+      r.open.boundary_moves += moves;
+      if (moves == 0) break;
+      deform_to_fit(mesh, fit, deform, &r.fit, &touched);
+    }
+    if (trim == 2 || r.fit.stopped) break;
+    TriangleMesh trimmed = from_openmesh(mesh);
+    const size_t removed = trim_protruding(trimmed, open->tree, kProtrudingDistance * r.grid.h);
+    if (removed == 0) break;
+    r.open.trimmed_faces += removed;
+    mesh = to_openmesh(trimmed);
   }
 }
 

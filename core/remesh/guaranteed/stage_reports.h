@@ -71,6 +71,7 @@ struct OpenSurfaceReport {
   size_t restored_faces = 0;         // given back: dropouts on the input, fans at pinched vertices
   size_t boundary_vertices = 0;      // of the output
   size_t boundary_moves = 0;         // boundary vertex moves towards the input's curves
+  size_t trimmed_faces = 0;          // fans of boundary vertices left sticking out, removed
   double boundary_max_distance = 0;  // output boundary vertex to the curves, mesh units
   double boundary_mean_distance = 0;
 };
