@@ -202,21 +202,24 @@ void calibrate_cell_size(const TriangleMesh& input, double grid_faces, Grid& g,
 // tip). A recovered part is at least a cell thick, so hair-like parts would
 // multiply the faces: a round that adds more than 10% of the calibrated
 // faces is undone.
-void recover_missed_parts(const TriangleMesh& input, Grid& g, GuaranteedReport& r) {
-  if (g.open) return;  // the growth rule assumes every input point lies on the closed surface
-  const size_t calibrated_faces = r.cubes.faces;
+// Returns false when a round was undone. `max_faces` (if > 0) replaces the
+// 10% rule: refine_for_shape may spend up to 2x the target on thin parts.
+bool recover_missed_parts(const TriangleMesh& input, Grid& g, GuaranteedReport& r,
+                          double max_faces = 0) {
+  if (g.open) return true;  // the growth rule assumes every input point lies on the closed surface
+  const double face_limit = max_faces > 0 ? max_faces : 1.1 * double(r.cubes.faces);
   for (int round = 0; round < 3 && !r.cubes.truncated && !g.surface.empty(); ++round) {
     ThinPartReport step;
     std::vector<size_t> flipped;
     if (recover_thin_parts(input, g.surface, g.samples, {}, &step, &flipped) == 0) break;
     MidpointCubesReport cubes;
     TriangleMesh recovered = extract_midpoint_surface(g.samples, g.cubes, &cubes);
-    if (cubes.truncated || double(cubes.faces) > 1.1 * double(calibrated_faces)) {
+    if (cubes.truncated || double(cubes.faces) > face_limit) {
       for (size_t s : flipped) g.samples.inside[s] = g.samples.inside[s] ? 0 : 1;
       r.warnings.push_back("thin parts not recovered: " + std::to_string(step.missed_points) +
                            " input points are more than 0.75 cells from the surface, but growing "
                            "them would add more than 10% faces");
-      break;
+      return false;
     }
     if (round == 0) {
       r.thin_parts = step;
@@ -227,6 +230,7 @@ void recover_missed_parts(const TriangleMesh& input, Grid& g, GuaranteedReport& 
     r.cubes = cubes;
     r.grid.inside_samples = g.samples.count_inside();
   }
+  return true;
 }
 
 // Pieces and voids the input does not have (a finger tip sampled apart from
@@ -242,6 +246,80 @@ void join_extra_components(const AabbTree& tree, size_t input_components, Grid& 
     g.surface = extract_midpoint_surface(g.samples, g.cubes, &r.cubes);
     r.grid.inside_samples = g.samples.count_inside();
   }
+}
+
+// Whether the grid's surface holds the input's shape: no thin part left
+// out, as many components, and for open input as many boundary loops.
+bool holds_shape(const Grid& g, bool thin_parts_recovered, const MeshQuality& in_q) {
+  const TriangleMesh& s = g.open ? g.cut : g.surface;
+  if (s.empty() || !thin_parts_recovered) return false;
+  if (!g.open) return count_components(s) == in_q.components;
+  const MeshQuality q = measure_quality(s);
+  return q.components == in_q.components && q.boundary_loops == in_q.boundary_loops;
+}
+
+// Issue 17: when the target's cell is too coarse for the input's thin parts
+// (they vanish, merge, split, or could not be grown back), finer grids are
+// tried and kept while the surface stays within 2x the target's faces
+// (decimation then takes what it can back towards the target); past that,
+// a few more only measure how many faces the shape needs, for the warning.
+void refine_for_shape(const TriangleMesh& input, const AabbTree& tree, const MeshQuality& in_q,
+                      size_t target_faces, bool thin_parts_recovered, Grid& g,
+                      GuaranteedReport& r) {
+  if (r.cubes.truncated || holds_shape(g, thin_parts_recovered, in_q)) return;
+  const double coarse_h = r.grid.h, limit = 2.0 * double(target_faces);
+  // Measuring costs grids of up to 8x the target: bounded for large targets.
+  const double measure_limit = std::max(limit, std::min(8.0 * double(target_faces), 2e5));
+  bool refined = false, holds = false;
+  size_t needed = 0;
+  double needed_h = 0, cell = g.options.cell_size;
+  size_t faces = g.faces;
+  for (int step = 0; step < 6 && !holds; ++step) {
+    // Faces grow as 1 / h^2: halve the cell's area, or land just under the
+    // limit when that would pass it.
+    const double grow = double(faces) * 2 <= limit || double(faces) >= 0.9 * limit
+                            ? 2.0
+                            : 0.97 * limit / double(faces);
+    cell /= std::sqrt(grow);
+    Grid finer;
+    finer.options = g.options;
+    finer.cubes = g.cubes;
+    finer.open = g.open;
+    finer.options.cell_size = cell;
+    finer.cubes.max_faces = std::max(finer.cubes.max_faces, size_t(4 * measure_limit));
+    GuaranteedReport trial = r;
+    // The finer grid's own recovery says again if it still leaves parts out.
+    std::erase_if(trial.warnings,
+                  [](const std::string& w) { return w.rfind("thin parts not recovered", 0) == 0; });
+    sample(input, finer, trial);
+    if (trial.cubes.truncated || double(finer.faces) > measure_limit) break;
+    const bool recovered =
+        recover_missed_parts(input, finer, trial, std::max(limit, 1.1 * double(finer.faces)));
+    join_extra_components(tree, in_q.components, finer, trial);
+    if (trial.cubes.truncated) break;
+    holds = holds_shape(finer, recovered, in_q);
+    if (double(finer.faces) <= limit) {
+      finer.cubes.max_faces = g.cubes.max_faces;
+      g = std::move(finer);
+      r = std::move(trial);
+      refined = true;
+      faces = g.faces;
+    } else if (holds) {
+      needed = finer.faces;
+      needed_h = trial.grid.h;
+    }
+  }
+  std::ostringstream msg;
+  msg << "the target's " << target_faces << " faces cannot hold parts thinner than its cell ("
+      << coarse_h << ")";
+  if (refined) msg << ": the grid used " << g.faces << " faces at cell size " << r.grid.h;
+  if (needed > 0) {
+    msg << "; the shape needs about " << needed << " faces (cell size " << needed_h
+        << "): ask for that many to keep every part";
+  } else if (!holds) {
+    msg << "; even " << size_t(measure_limit) << " faces do not hold every part";
+  }
+  r.warnings.push_back(msg.str());
 }
 
 // Passes the grid's warnings on, and refuses what no later stage can undo: a
@@ -278,15 +356,16 @@ void check_grid(const Grid& g, size_t target_faces, GuaranteedReport& r) {
 // about oversampling x target_faces faces, with the grid's defects repaired.
 // Open input: the part of it that lies on the input (cut_to_input).
 TriangleMesh initial_surface(const TriangleMesh& input, const AabbTree& tree,
-                             size_t input_components, const GuaranteedOptions& o,
+                             const MeshQuality& in_q, const GuaranteedOptions& o,
                              size_t target_faces, const OpenInput* open, GuaranteedReport& r) {
   const auto start = Clock::now();
   const double grid_faces = double(target_faces) * o.oversampling;
   Grid g = first_grid(input, o, grid_faces, open, r);
   refine_until_inside(input, g, r);
   calibrate_cell_size(input, grid_faces, g, r);
-  recover_missed_parts(input, g, r);
-  join_extra_components(tree, input_components, g, r);
+  const bool recovered = recover_missed_parts(input, g, r);
+  join_extra_components(tree, in_q.components, g, r);
+  refine_for_shape(input, tree, in_q, target_faces, recovered, g, r);
   r.seconds_grid = seconds_since(start);
   check_grid(g, target_faces, r);
   if (open && g.cut.empty()) {
@@ -599,8 +678,7 @@ TriangleMesh remesh_guaranteed(const TriangleMesh& input, const GuaranteedOption
     r.open.input_loops = in_q.boundary_loops;
   }
   const OpenInput* open_input = open ? &*open : nullptr;
-  TriangleMesh initial =
-      initial_surface(input, tree, in_q.components, o, target_faces, open_input, r);
+  TriangleMesh initial = initial_surface(input, tree, in_q, o, target_faces, open_input, r);
   stop.checkpoint(0.3, "guaranteed: grid and midpoint cubes");
 
   // Stage 3: deform-to-fit, features, flips.
