@@ -1,6 +1,7 @@
 #include "remesh/guaranteed/apex_insertion.h"
 
 #include "geometry/aabb_tree.h"
+#include "remesh/guaranteed/boundary_fit.h"
 
 #include <algorithm>
 #include <array>
@@ -142,6 +143,7 @@ std::vector<uint32_t> insert_apexes(TriMesh& mesh, const TriangleMesh& input,
     // Nearly all points are near: the bounded test is far cheaper.
     if (!used[i] || tree.any_within(input.positions[i], min2)) continue;
     const ClosestPoint cp = tree.closest_point(input.positions[i]);
+    if (o.skip_boundary_misses && on_mesh_boundary(mesh, out, cp)) continue;
     if (cp.sqr_distance > min2 && cp.sqr_distance > miss[cp.triangle].sqr_distance)
       miss[cp.triangle] = {cp.sqr_distance, input.positions[i]};
   }

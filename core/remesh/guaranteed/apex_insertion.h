@@ -33,6 +33,9 @@ struct ApexOptions {
   // face's size already leans by ~55°, and 75° refused useful ones).
   double max_normal_turn_deg = 89;
   RingCheckOptions bound = {};  // θmin, θmax, margin
+  // Open output: input points whose closest output point is on its boundary
+  // are left to the boundary fit (a cone there cannot reach past the edge).
+  bool skip_boundary_misses = false;
 };
 
 // One round over the misses of `mesh` against `input`, both ways: input

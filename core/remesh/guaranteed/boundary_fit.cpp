@@ -104,6 +104,25 @@ size_t trim_protruding(TriangleMesh& mesh, const AabbTree& input_tree, double mi
   return dropped;
 }
 
+bool on_mesh_boundary(const TriMesh& mesh, const TriangleMesh& out, const ClosestPoint& cp) {
+  const Triangle& t = out.triangles[cp.triangle];
+  constexpr double kZero = 1e-7;
+  int zeros = 0, zero = -1, nonzero = -1;
+  for (int i = 0; i < 3; ++i) {
+    if (cp.barycentric[i] <= kZero) {
+      ++zeros;
+      zero = i;
+    } else {
+      nonzero = i;
+    }
+  }
+  if (zeros == 0 || nonzero < 0) return false;
+  if (zeros == 2) return mesh.is_boundary(TriMesh::VertexHandle(int(t[nonzero])));
+  const auto h = mesh.find_halfedge(TriMesh::VertexHandle(int(t[(zero + 1) % 3])),
+                                    TriMesh::VertexHandle(int(t[(zero + 2) % 3])));
+  return h.is_valid() && mesh.is_boundary(mesh.edge_handle(h));
+}
+
 void measure_boundary(const TriMesh& mesh, const BoundaryCurves& curves, OpenSurfaceReport& r) {
   r.boundary_vertices = 0;
   r.boundary_max_distance = r.boundary_mean_distance = 0;

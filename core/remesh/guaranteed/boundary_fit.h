@@ -30,6 +30,12 @@ size_t fit_boundary(TriMesh& mesh, const BoundaryCurves& curves, const RingCheck
 // angle. Returns the faces removed; unreferenced vertices stay.
 size_t trim_protruding(TriangleMesh& mesh, const AabbTree& input_tree, double min_distance);
 
+// Whether `cp`, a closest point on `out` (from_openmesh_keeping_indices of
+// `mesh`), lies on a boundary edge or vertex of `mesh`: an input point
+// missed there is the boundary fit's to reach, and pulling or raising
+// interior vertices towards it only leaves cones.
+bool on_mesh_boundary(const TriMesh& mesh, const TriangleMesh& out, const ClosestPoint& cp);
+
 // Distance of the output's boundary vertices to `curves`, into the report's
 // boundary fields (vertices, max and mean distance).
 void measure_boundary(const TriMesh& mesh, const BoundaryCurves& curves, OpenSurfaceReport& r);

@@ -459,6 +459,8 @@ size_t pull_towards_missed(TriMesh& mesh, const TriangleMesh& input, const Surfa
     if (!used[i] || tree.any_within(p, min2)) continue;
     const ClosestPoint cp = tree.closest_point(p);
     if (!(cp.sqr_distance > min2)) continue;
+    // Missed past an open output's boundary: fit_open_boundary's to reach.
+    if (on_mesh_boundary(mesh, out, cp)) continue;
     uint32_t best = 0;
     double best2 = std::numeric_limits<double>::infinity();
     for (uint32_t v : out.triangles[cp.triangle]) {
@@ -614,7 +616,9 @@ void insert_apexes_at_misses(TriMesh& mesh, const TriangleMesh& input, const Aab
                              const SurfaceFit& fit, const DeformOptions& deform, HeldVertices& held,
                              GuaranteedReport& r) {
   for (int round = 0; round < kMissedRounds && !r.fit.stopped; ++round) {
-    const ApexOptions apex{.min_distance = kMissedDistance * r.grid.h, .bound = deform.bound};
+    const ApexOptions apex{.min_distance = kMissedDistance * r.grid.h,
+                           .bound = deform.bound,
+                           .skip_boundary_misses = r.open.open};
     ApexReport step;
     std::vector<Vec3> targets;
     const std::vector<uint32_t> added = insert_apexes(mesh, input, tree, apex, &step, &targets);
