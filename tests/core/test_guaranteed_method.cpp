@@ -329,9 +329,8 @@ struct SharedCase {
 
 // Hausdorff, % of the bbox diagonal. Where the method meets issue 4's target
 // (1.25 x CGAL 5.5's isotropic_remeshing, 5 iterations, at the same L;
-// bench_remesh) the bound is that target, on all 15 closed cases. The bunny
-// is open: its capped holes are far from the input by design, and its bound
-// is a regression guard above what the method reaches today.
+// bench_remesh) the bound is that target, on all 15 closed cases and on the
+// open bunny, whose 5 holes stay open (issue 17; 0.340% at L).
 std::vector<SharedCase> shared_cases() {
   return {
       // At L.
@@ -352,8 +351,8 @@ std::vector<SharedCase> shared_cases() {
       {"rocker-arm", 2, 1.25 * 0.841},
       {"cheburashka", 2, 1.25 * 2.962},
       {"spot", 2, 1.25 * 1.972},
-      // Open: a regression guard.
-      {"stanford-bunny", 1, 4.6},
+      // Open: its holes stay holes.
+      {"stanford-bunny", 1, 1.25 * 0.280},
   };
 }
 

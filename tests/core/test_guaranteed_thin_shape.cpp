@@ -9,6 +9,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 #include <string>
 
@@ -45,8 +46,10 @@ bool warned(const GuaranteedReport& r, const std::string& what) {
 TEST(GuaranteedThinShape, UsesUpToTwiceTheFacesToKeepEveryPart) {
   const TriangleMesh in = lantern();
   GuaranteedReport r;
+  // The CLI's length for 2000 faces.
+  const double L = std::sqrt(4 * measure_quality(in).area / (std::sqrt(3.0) * 2000));
   const TriangleMesh out =
-      remesh_guaranteed(in, {.target_edge_length = 0.1, .target_faces = 2000}, {}, &r);
+      remesh_guaranteed(in, {.target_edge_length = L, .target_faces = 2000}, {}, &r);
   const MeshQuality q = measure_quality(out);
   const SurfaceDistance d = surface_distance(out, in);
   std::printf("  lantern at 2000 faces: %zu faces, %zu components, Hausdorff %.3f%%\n", q.faces,

@@ -248,33 +248,42 @@ void join_extra_components(const AabbTree& tree, size_t input_components, Grid& 
   }
 }
 
-// Whether the grid's surface holds the input's shape: no thin part left
-// out, as many components, and for open input as many boundary loops.
-bool holds_shape(const Grid& g, bool thin_parts_recovered, const MeshQuality& in_q) {
+// How far the grid's surface is from holding the input's shape: components
+// (and for open input boundary loops) more or fewer than the input's, plus
+// one for thin parts left out; 0 = it holds.
+size_t shape_mismatch(const Grid& g, bool thin_parts_recovered, const MeshQuality& in_q) {
   const TriangleMesh& s = g.open ? g.cut : g.surface;
-  if (s.empty() || !thin_parts_recovered) return false;
-  if (!g.open) return count_components(s) == in_q.components;
+  if (s.empty()) return SIZE_MAX;
+  auto differ = [](size_t a, size_t b) { return a > b ? a - b : b - a; };
+  size_t mismatch = thin_parts_recovered ? 0 : 1;
+  if (!g.open) return mismatch + differ(count_components(s), in_q.components);
   const MeshQuality q = measure_quality(s);
-  return q.components == in_q.components && q.boundary_loops == in_q.boundary_loops;
+  return mismatch + differ(q.components, in_q.components) +
+         differ(q.boundary_loops, in_q.boundary_loops);
 }
 
 // Issue 17: when the target's cell is too coarse for the input's thin parts
 // (they vanish, merge, split, or could not be grown back), finer grids are
-// tried and kept while the surface stays within 2x the target's faces
-// (decimation then takes what it can back towards the target); past that,
-// a few more only measure how many faces the shape needs, for the warning.
+// tried; the first that holds the whole shape within 2x the target's faces
+// is kept (decimation then takes what it can back towards the target).
+// One that holds only more of it is not: hair far thinner than any such
+// cell would only become tubes a cell thick. Past 2x, a few more grids
+// measure how many faces the shape needs, for the warning. Two finer grids
+// in a row that hold no more of it end the search: parts that touch or
+// intersect stay merged at any cell size.
 void refine_for_shape(const TriangleMesh& input, const AabbTree& tree, const MeshQuality& in_q,
                       size_t target_faces, bool thin_parts_recovered, Grid& g,
                       GuaranteedReport& r) {
-  if (r.cubes.truncated || holds_shape(g, thin_parts_recovered, in_q)) return;
+  if (r.cubes.truncated) return;
+  size_t mismatch = shape_mismatch(g, thin_parts_recovered, in_q);
+  if (mismatch == 0) return;
   const double coarse_h = r.grid.h, limit = 2.0 * double(target_faces);
   // Measuring costs grids of up to 8x the target: bounded for large targets.
   const double measure_limit = std::max(limit, std::min(8.0 * double(target_faces), 2e5));
-  bool refined = false, holds = false;
-  size_t needed = 0;
+  bool refined = false;
+  size_t needed = 0, best = mismatch, faces = g.faces;
   double needed_h = 0, cell = g.options.cell_size;
-  size_t faces = g.faces;
-  for (int step = 0; step < 6 && !holds; ++step) {
+  for (int step = 0, stale = 0; step < 6 && mismatch > 0 && stale < 2; ++step) {
     // Faces grow as 1 / h^2: halve the cell's area, or land just under the
     // limit when that would pass it.
     const double grow = double(faces) * 2 <= limit || double(faces) >= 0.9 * limit
@@ -297,17 +306,19 @@ void refine_for_shape(const TriangleMesh& input, const AabbTree& tree, const Mes
         recover_missed_parts(input, finer, trial, std::max(limit, 1.1 * double(finer.faces)));
     join_extra_components(tree, in_q.components, finer, trial);
     if (trial.cubes.truncated) break;
-    holds = holds_shape(finer, recovered, in_q);
-    if (double(finer.faces) <= limit) {
+    mismatch = shape_mismatch(finer, recovered, in_q);
+    stale = mismatch < best ? 0 : stale + 1;
+    if (mismatch == 0 && double(finer.faces) <= limit) {
       finer.cubes.max_faces = g.cubes.max_faces;
       g = std::move(finer);
       r = std::move(trial);
       refined = true;
       faces = g.faces;
-    } else if (holds) {
+    } else if (mismatch == 0) {
       needed = finer.faces;
       needed_h = trial.grid.h;
     }
+    best = std::min(best, mismatch);
   }
   std::ostringstream msg;
   msg << "the target's " << target_faces << " faces cannot hold parts thinner than its cell ("
@@ -316,8 +327,10 @@ void refine_for_shape(const TriangleMesh& input, const AabbTree& tree, const Mes
   if (needed > 0) {
     msg << "; the shape needs about " << needed << " faces (cell size " << needed_h
         << "): ask for that many to keep every part";
-  } else if (!holds) {
-    msg << "; even " << size_t(measure_limit) << " faces do not hold every part";
+  } else if (mismatch > 0) {
+    msg << "; finer grids (up to " << size_t(measure_limit)
+        << " faces) do not hold every part either: parts that touch, intersect or lie closer "
+           "than a cell merge";
   }
   r.warnings.push_back(msg.str());
 }
@@ -644,7 +657,8 @@ void warn_on_topology_change(const MeshQuality& in_q, const TriangleMesh& out,
         << " boundary loop(s) and " << in_q.components << " component(s) in, "
         << out_q.boundary_loops << " and " << out_q.components
         << " out (holes or gaps narrower than about a cell close, strips narrower than one "
-           "open or vanish; a smaller target edge length resolves them)";
+           "open or vanish, parts that touch or intersect merge; a smaller target edge length "
+           "resolves all but the last)";
     r.warnings.push_back(msg.str());
   }
   if (in_q.boundary_edges == 0 && (in_q.components != out_q.components ||
