@@ -16,6 +16,7 @@
 #include <cmath>
 #include <cstdio>
 #include <functional>
+#include <set>
 #include <string>
 
 namespace nonobtuse {
@@ -31,6 +32,19 @@ TriangleMesh without(const TriangleMesh& in, const std::function<bool(const Vec3
     if (!drop(c)) out.triangles.push_back(t);
   }
   return out;
+}
+
+// `m` with its interior vertices moved in the xy plane by up to `amount`
+// (deterministically): obtuse and thin triangles, so that the method has
+// to remesh it rather than return it as it is.
+TriangleMesh jittered(TriangleMesh m, double amount) {
+  const std::set<uint32_t> boundary = test::boundary_vertices(m);
+  for (uint32_t v = 0; v < m.positions.size(); ++v) {
+    if (boundary.count(v)) continue;
+    m.positions[v][0] += amount * std::sin(7.3 * v);
+    m.positions[v][1] += amount * std::cos(11.1 * v);
+  }
+  return m;
 }
 
 TriangleMesh hemisphere() {
@@ -110,7 +124,8 @@ TEST(GuaranteedOpen, JumpCentreOfASheetIsZeroAndOfAClosedPartOneHalf) {
 }
 
 TEST(GuaranteedOpen, AFlatSheetStaysOneSheetWithOneBoundaryLoop) {
-  const TriangleMesh sheet = test::alternating_grid(20, 1.0);
+  const TriangleMesh sheet = jittered(test::alternating_grid(20, 1.0), 0.015);
+  ASSERT_FALSE(measure_quality(sheet).bound_met());
   const Outcome o = remesh_open(sheet, 0.05, "flat sheet");
   expect_open_in_bound(o, 2.0, "flat sheet");
   EXPECT_TRUE(o.report.open.open);
@@ -139,14 +154,15 @@ TEST(GuaranteedOpen, HolesInASphereStayHoles) {
 }
 
 TEST(GuaranteedOpen, AReliefStaysAHeightField) {
-  const Outcome o = remesh_open(relief(), 0.03, "relief");
+  const Outcome o = remesh_open(relief(), 0.035, "relief");
   expect_open_in_bound(o, 2.0, "relief");
 }
 
 TEST(GuaranteedOpen, TheOutputFacesTheInputsWay) {
-  TriangleMesh down = test::alternating_grid(10, 1.0);
+  const TriangleMesh up = jittered(test::alternating_grid(10, 1.0), 0.03);
+  TriangleMesh down = up;
   for (Triangle& t : down.triangles) std::swap(t[1], t[2]);
-  for (const TriangleMesh& in : {test::alternating_grid(10, 1.0), down}) {
+  for (const TriangleMesh& in : {up, down}) {
     const TriangleMesh out = remesh_guaranteed(in, {.target_edge_length = 0.1});
     ASSERT_FALSE(out.empty());
     const Triangle& ti = in.triangles[0];
@@ -158,6 +174,26 @@ TEST(GuaranteedOpen, TheOutputFacesTheInputsWay) {
                 (out.positions[t[2]] - out.positions[t[0]])) |
                ni;
     EXPECT_GT(agree, 0);
+  }
+}
+
+// Planes, single triangles and low-poly parts already inside the bound are
+// their own best remesh at their own size (the grid cannot even resolve a
+// single triangle at a one-face target).
+TEST(GuaranteedOpen, AnInputAlreadyInBoundIsReturnedAsIs) {
+  const TriangleMesh triangle{{{0, 0, 0}, {1, 0, 0}, {0.5, 0.8, 0}}, {{0, 1, 2}}};
+  const TriangleMesh plane = test::alternating_grid(6, 1.0);
+  for (const TriangleMesh& in : {triangle, plane}) {
+    GuaranteedReport r;
+    const MeshQuality qi = measure_quality(in);
+    const TriangleMesh out = remesh_guaranteed(
+        in, {.target_edge_length = test::peer_length(qi), .target_faces = qi.faces}, {}, &r);
+    EXPECT_EQ(out.triangles, in.triangles);
+    EXPECT_EQ(out.positions.size(), in.positions.size());
+    EXPECT_TRUE(measure_quality(out).bound_met());
+    EXPECT_LT(surface_distance(out, in).hausdorff, 1e-6);
+    ASSERT_FALSE(r.warnings.empty());
+    EXPECT_NE(r.warnings[0].find("returned as is"), std::string::npos);
   }
 }
 

@@ -20,6 +20,7 @@
 #include "remesh/guaranteed/midpoint_cubes.h"
 #include "remesh/guaranteed/nonobtuse_decimation.h"
 #include "remesh/guaranteed/open_surface.h"
+#include "remesh/guaranteed/ring_check.h"
 #include "remesh/guaranteed/surface_fit.h"
 #include "remesh/guaranteed/thin_parts.h"
 #include "remesh/isotropic_remeshing.h"
@@ -77,6 +78,24 @@ size_t target_face_count(const GuaranteedOptions& o, const MeshQuality& in_q) {
     throw std::invalid_argument(m.str());
   }
   return std::max<size_t>(1, size_t(wanted));
+}
+
+// An input already inside the bound as float32, a clean oriented 2-manifold
+// at about the target's size (a single acute triangle, a plane of right
+// isosceles triangles, a low-poly asset made in bound), is its own best
+// remesh: Hausdorff 0, its boundary and parts as they are. The grid could
+// only approximate it, and below a few cells it cannot resolve it at all.
+std::optional<TriangleMesh> in_bound_as_is(const TriangleMesh& input, const MeshQuality& in_q,
+                                           size_t target_faces, double min_angle_deg) {
+  if (in_q.non_manifold_edges > 0 || in_q.non_manifold_vertices > 0 ||
+      in_q.inconsistently_oriented_edges > 0 || in_q.degenerate_faces > 0 ||
+      2 * in_q.faces < target_faces || double(in_q.faces) > 1.1 * double(target_faces))
+    return std::nullopt;
+  TriangleMesh out = input;
+  for (Vec3& p : out.positions) p = round_to_float(p);
+  if (!measure_quality(out, {.min_angle_deg = min_angle_deg, .max_angle_deg = 90}).bound_met())
+    return std::nullopt;
+  return out;
 }
 
 // --- Stages 1 and 2: the grid and its midpoint surface ----------------------
@@ -684,6 +703,12 @@ TriangleMesh remesh_guaranteed(const TriangleMesh& input, const GuaranteedOption
   if (input.empty()) return {};
   const MeshQuality in_q = measure_input(input);
   const size_t target_faces = target_face_count(o, in_q);
+  if (std::optional<TriangleMesh> as_is =
+          in_bound_as_is(input, in_q, target_faces, o.min_angle_deg)) {
+    r.warnings.push_back(
+        "the input is already inside the bound at the target size: returned as is");
+    return std::move(*as_is);
+  }
 
   // Stages 1-2: grid, midpoint cubes, grid repair; open input cut back to it.
   const AabbTree tree(input);

@@ -12,7 +12,9 @@
 //  2. Grid repair (thin_parts.h, grid_components.h). Parts thinner than a cell
 //     that the samples missed are grown back, and pieces or voids the input
 //     does not have are joined or opened, on the grid: no later vertex move
-//     could undo either.
+//     could undo either. When the surface still loses, merges or leaves out
+//     parts, a finer grid that holds them all within 2x target_faces is
+//     used instead, with a warning giving the face count the shape needed.
 //  3. Fit (deform_to_fit.h, feature_snapping.h). Deform-to-fit moves the
 //     vertices onto the input, each inside the feasible region of its ring;
 //     vertices near the input's creases are then pulled onto them, and edges
