@@ -12,12 +12,15 @@
 #include "mesh/openmesh_convert.h"
 #include "quality/mesh_quality.h"
 #include "remesh/guaranteed/apex_insertion.h"
+#include "remesh/guaranteed/boundary_fit.h"
 #include "remesh/guaranteed/deform_to_fit.h"
 #include "remesh/guaranteed/feature_snapping.h"
 #include "remesh/guaranteed/grid_components.h"
 #include "remesh/guaranteed/inside_outside.h"
 #include "remesh/guaranteed/midpoint_cubes.h"
 #include "remesh/guaranteed/nonobtuse_decimation.h"
+#include "remesh/guaranteed/open_surface.h"
+#include "remesh/guaranteed/ring_check.h"
 #include "remesh/guaranteed/surface_fit.h"
 #include "remesh/guaranteed/thin_parts.h"
 #include "remesh/isotropic_remeshing.h"
@@ -25,6 +28,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <sstream>
 
 namespace nonobtuse {
@@ -76,21 +80,62 @@ size_t target_face_count(const GuaranteedOptions& o, const MeshQuality& in_q) {
   return std::max<size_t>(1, size_t(wanted));
 }
 
+// An input already inside the bound as float32, a clean oriented 2-manifold
+// at about the target's size (a single acute triangle, a plane of right
+// isosceles triangles, a low-poly asset made in bound), is its own best
+// remesh: Hausdorff 0, its boundary and parts as they are. The grid could
+// only approximate it, and below a few cells it cannot resolve it at all.
+std::optional<TriangleMesh> in_bound_as_is(const TriangleMesh& input, const MeshQuality& in_q,
+                                           size_t target_faces, double min_angle_deg) {
+  if (in_q.non_manifold_edges > 0 || in_q.non_manifold_vertices > 0 ||
+      in_q.inconsistently_oriented_edges > 0 || in_q.degenerate_faces > 0 ||
+      2 * in_q.faces < target_faces || double(in_q.faces) > 1.1 * double(target_faces))
+    return std::nullopt;
+  TriangleMesh out = input;
+  for (Vec3& p : out.positions) p = round_to_float(p);
+  if (!measure_quality(out, {.min_angle_deg = min_angle_deg, .max_angle_deg = 90}).bound_met())
+    return std::nullopt;
+  return out;
+}
+
 // --- Stages 1 and 2: the grid and its midpoint surface ----------------------
 
+// What an open input's surface is cut back to (open_surface.h).
+struct OpenInput {
+  const TriangleMesh& input;
+  const AabbTree& tree;
+  BoundaryCurves curves;
+  double threshold = 0.5;
+};
+
 // The grid stage's state: the samples, their midpoint surface, and the
-// options both were made with.
+// options both were made with; for open input, the surface cut back to the
+// input and its face count (what the target is measured against).
 struct Grid {
   InsideOutsideOptions options;
   MidpointCubesOptions cubes;
   VoxelGrid samples;
   TriangleMesh surface;
+  const OpenInput* open = nullptr;
+  TriangleMesh cut;
+  size_t faces = 0;
 };
+
+// The surface the later stages get: closed input's midpoint surface, or an
+// open input's cut back to it.
+void cut_surface(Grid& g, const MidpointCubesReport& cubes, GuaranteedReport& r) {
+  g.faces = cubes.faces;
+  if (!g.open || cubes.truncated) return;
+  g.cut = cut_to_input(g.surface, g.open->tree, g.open->input, g.open->curves, {.h = g.samples.h},
+                       &r.open);
+  g.faces = g.cut.triangles.size();
+}
 
 // Classifies the samples and extracts their surface at the options' cell size.
 void sample(const TriangleMesh& input, Grid& g, GuaranteedReport& r) {
   g.samples = classify_inside_outside(input, g.options, &r.grid);
   g.surface = extract_midpoint_surface(g.samples, g.cubes, &r.cubes);
+  cut_surface(g, r.cubes, r);
 }
 
 bool grid_limited(const InsideOutsideReport& grid) {
@@ -104,14 +149,25 @@ bool grid_limited(const InsideOutsideReport& grid) {
 // classifying); beyond it the cells grow, with a warning. Past the face limit
 // the surface is refused (check_grid): extraction stops there rather than
 // build a mesh of millions of faces first.
+//
+// Open input is thresholded at its winding number's jump centre, with room
+// around it: the closed surface there also spans the input's holes and
+// follows the grid's box, which the cut removes, so its face limit is wider
+// and the box is kept away from a sheet's sides.
 Grid first_grid(const TriangleMesh& input, const GuaranteedOptions& o, double grid_faces,
-                GuaranteedReport& r) {
+                const OpenInput* open, GuaranteedReport& r) {
   Grid g;
   g.options = {.cell_size = o.cell_factor * o.target_edge_length / std::sqrt(o.oversampling),
                .absolute_cell_size = true,
                .float_exact = true,
                .max_samples = 40'000'000};
   g.cubes = {.max_faces = size_t(4 * grid_faces) + 10000};
+  g.open = open;
+  if (open) {
+    g.options.threshold = open->threshold;
+    g.options.padding = 4;
+    g.cubes.max_faces = size_t(16 * grid_faces) + 10000;
+  }
   sample(input, g, r);
   return g;
 }
@@ -142,7 +198,7 @@ void calibrate_cell_size(const TriangleMesh& input, double grid_faces, Grid& g,
   for (int round = 0; round < 4 && r.grid.inside_samples > 0; ++round) {
     // A truncated surface has more faces than the limit: cells at least 4x larger.
     const double excess = r.cubes.truncated ? 4 * double(g.cubes.max_faces) / grid_faces
-                                            : double(r.cubes.faces) / grid_faces;
+                                            : double(g.faces) / grid_faces;
     if (std::abs(excess - 1) <= 0.04) break;
     InsideOutsideOptions next = g.options;
     next.cell_size *= std::sqrt(excess);
@@ -156,6 +212,7 @@ void calibrate_cell_size(const TriangleMesh& input, double grid_faces, Grid& g,
     g.samples = std::move(next_grid);
     r.grid = next_report;
     r.cubes = next_cubes;
+    cut_surface(g, next_cubes, r);
   }
 }
 
@@ -164,20 +221,24 @@ void calibrate_cell_size(const TriangleMesh& input, double grid_faces, Grid& g,
 // tip). A recovered part is at least a cell thick, so hair-like parts would
 // multiply the faces: a round that adds more than 10% of the calibrated
 // faces is undone.
-void recover_missed_parts(const TriangleMesh& input, Grid& g, GuaranteedReport& r) {
-  const size_t calibrated_faces = r.cubes.faces;
+// Returns false when a round was undone. `max_faces` (if > 0) replaces the
+// 10% rule: refine_for_shape may spend up to 2x the target on thin parts.
+bool recover_missed_parts(const TriangleMesh& input, Grid& g, GuaranteedReport& r,
+                          double max_faces = 0) {
+  if (g.open) return true;  // the growth rule assumes every input point lies on the closed surface
+  const double face_limit = max_faces > 0 ? max_faces : 1.1 * double(r.cubes.faces);
   for (int round = 0; round < 3 && !r.cubes.truncated && !g.surface.empty(); ++round) {
     ThinPartReport step;
     std::vector<size_t> flipped;
     if (recover_thin_parts(input, g.surface, g.samples, {}, &step, &flipped) == 0) break;
     MidpointCubesReport cubes;
     TriangleMesh recovered = extract_midpoint_surface(g.samples, g.cubes, &cubes);
-    if (cubes.truncated || double(cubes.faces) > 1.1 * double(calibrated_faces)) {
+    if (cubes.truncated || double(cubes.faces) > face_limit) {
       for (size_t s : flipped) g.samples.inside[s] = g.samples.inside[s] ? 0 : 1;
       r.warnings.push_back("thin parts not recovered: " + std::to_string(step.missed_points) +
                            " input points are more than 0.75 cells from the surface, but growing "
                            "them would add more than 10% faces");
-      break;
+      return false;
     }
     if (round == 0) {
       r.thin_parts = step;
@@ -188,6 +249,7 @@ void recover_missed_parts(const TriangleMesh& input, Grid& g, GuaranteedReport& 
     r.cubes = cubes;
     r.grid.inside_samples = g.samples.count_inside();
   }
+  return true;
 }
 
 // Pieces and voids the input does not have (a finger tip sampled apart from
@@ -196,11 +258,100 @@ void recover_missed_parts(const TriangleMesh& input, Grid& g, GuaranteedReport& 
 // sample: only when the surface shows more components than the input has.
 void join_extra_components(const AabbTree& tree, size_t input_components, Grid& g,
                            GuaranteedReport& r) {
+  // An open input's closed surface spans and boxes it: its pieces say nothing yet.
+  if (g.open) return;
   if (!r.cubes.truncated && !g.surface.empty() && count_components(g.surface) > input_components &&
       repair_grid_components(g.samples, tree, input_components, {}, &r.components) > 0) {
     g.surface = extract_midpoint_surface(g.samples, g.cubes, &r.cubes);
     r.grid.inside_samples = g.samples.count_inside();
   }
+}
+
+// How far the grid's surface is from holding the input's shape: components
+// (and for open input boundary loops) more or fewer than the input's, plus
+// one for thin parts left out; 0 = it holds.
+size_t shape_mismatch(const Grid& g, bool thin_parts_recovered, const MeshQuality& in_q) {
+  const TriangleMesh& s = g.open ? g.cut : g.surface;
+  if (s.empty()) return SIZE_MAX;
+  auto differ = [](size_t a, size_t b) { return a > b ? a - b : b - a; };
+  size_t mismatch = thin_parts_recovered ? 0 : 1;
+  if (!g.open) return mismatch + differ(count_components(s), in_q.components);
+  const MeshQuality q = measure_quality(s);
+  return mismatch + differ(q.components, in_q.components) +
+         differ(q.boundary_loops, in_q.boundary_loops);
+}
+
+// Issue 17: when the target's cell is too coarse for the input's thin parts
+// (they vanish, merge, split, or could not be grown back), finer grids are
+// tried; the first that holds the whole shape within 2x the target's faces
+// is kept (decimation then takes what it can back towards the target).
+// One that holds only more of it is not: hair far thinner than any such
+// cell would only become tubes a cell thick. Past 2x, a few more grids
+// measure how many faces the shape needs, for the warning. Two finer grids
+// in a row that hold no more of it end the search: parts that touch or
+// intersect stay merged at any cell size.
+void refine_for_shape(const TriangleMesh& input, const AabbTree& tree, const MeshQuality& in_q,
+                      size_t target_faces, bool thin_parts_recovered, Grid& g,
+                      GuaranteedReport& r) {
+  if (r.cubes.truncated) return;
+  size_t mismatch = shape_mismatch(g, thin_parts_recovered, in_q);
+  if (mismatch == 0) return;
+  const double coarse_h = r.grid.h, limit = 2.0 * double(target_faces);
+  // Measuring costs grids of up to 8x the target: bounded for large targets.
+  const double measure_limit = std::max(limit, std::min(8.0 * double(target_faces), 2e5));
+  bool refined = false;
+  size_t needed = 0, best = mismatch, faces = g.faces;
+  double needed_h = 0, cell = g.options.cell_size;
+  for (int step = 0, stale = 0; step < 6 && mismatch > 0 && stale < 2; ++step) {
+    // Faces grow as 1 / h^2: halve the cell's area, or land just under the
+    // limit when that would pass it.
+    const double grow = double(faces) * 2 <= limit || double(faces) >= 0.9 * limit
+                            ? 2.0
+                            : 0.97 * limit / double(faces);
+    cell /= std::sqrt(grow);
+    Grid finer;
+    finer.options = g.options;
+    finer.cubes = g.cubes;
+    finer.open = g.open;
+    finer.options.cell_size = cell;
+    finer.cubes.max_faces = std::max(finer.cubes.max_faces, size_t(4 * measure_limit));
+    GuaranteedReport trial = r;
+    // The finer grid's own recovery says again if it still leaves parts out.
+    std::erase_if(trial.warnings,
+                  [](const std::string& w) { return w.rfind("thin parts not recovered", 0) == 0; });
+    sample(input, finer, trial);
+    if (trial.cubes.truncated || double(finer.faces) > measure_limit) break;
+    const bool recovered =
+        recover_missed_parts(input, finer, trial, std::max(limit, 1.1 * double(finer.faces)));
+    join_extra_components(tree, in_q.components, finer, trial);
+    if (trial.cubes.truncated) break;
+    mismatch = shape_mismatch(finer, recovered, in_q);
+    stale = mismatch < best ? 0 : stale + 1;
+    if (mismatch == 0 && double(finer.faces) <= limit) {
+      finer.cubes.max_faces = g.cubes.max_faces;
+      g = std::move(finer);
+      r = std::move(trial);
+      refined = true;
+      faces = g.faces;
+    } else if (mismatch == 0) {
+      needed = finer.faces;
+      needed_h = trial.grid.h;
+    }
+    best = std::min(best, mismatch);
+  }
+  std::ostringstream msg;
+  msg << "the target's " << target_faces << " faces cannot hold parts thinner than its cell ("
+      << coarse_h << ")";
+  if (refined) msg << ": the grid used " << g.faces << " faces at cell size " << r.grid.h;
+  if (needed > 0) {
+    msg << "; the shape needs about " << needed << " faces (cell size " << needed_h
+        << "): ask for that many to keep every part";
+  } else if (mismatch > 0) {
+    msg << "; finer grids (up to " << size_t(measure_limit)
+        << " faces) do not hold every part either: parts that touch, intersect or lie closer "
+           "than a cell merge";
+  }
+  r.warnings.push_back(msg.str());
 }
 
 // Passes the grid's warnings on, and refuses what no later stage can undo: a
@@ -220,7 +371,7 @@ void check_grid(const Grid& g, size_t target_faces, GuaranteedReport& r) {
            "closed surface";
     throw InputError(InputErrorCode::kUnsupported, msg.str());
   }
-  if (r.grid.open_edges > 0) {
+  if (r.grid.open_edges > 0 && !g.open) {
     r.warnings.push_back("input has " + std::to_string(r.grid.open_edges) +
                          " open edges: holes were closed where the winding number is >= 1/2");
   }
@@ -235,19 +386,27 @@ void check_grid(const Grid& g, size_t target_faces, GuaranteedReport& r) {
 
 // Stages 1 and 2: the input's volume as a closed in-bound midpoint surface of
 // about oversampling x target_faces faces, with the grid's defects repaired.
+// Open input: the part of it that lies on the input (cut_to_input).
 TriangleMesh initial_surface(const TriangleMesh& input, const AabbTree& tree,
-                             size_t input_components, const GuaranteedOptions& o,
-                             size_t target_faces, GuaranteedReport& r) {
+                             const MeshQuality& in_q, const GuaranteedOptions& o,
+                             size_t target_faces, const OpenInput* open, GuaranteedReport& r) {
   const auto start = Clock::now();
   const double grid_faces = double(target_faces) * o.oversampling;
-  Grid g = first_grid(input, o, grid_faces, r);
+  Grid g = first_grid(input, o, grid_faces, open, r);
   refine_until_inside(input, g, r);
   calibrate_cell_size(input, grid_faces, g, r);
-  recover_missed_parts(input, g, r);
-  join_extra_components(tree, input_components, g, r);
+  const bool recovered = recover_missed_parts(input, g, r);
+  join_extra_components(tree, in_q.components, g, r);
+  refine_for_shape(input, tree, in_q, target_faces, recovered, g, r);
   r.seconds_grid = seconds_since(start);
   check_grid(g, target_faces, r);
-  return std::move(g.surface);
+  if (open && g.cut.empty()) {
+    throw InputError(InputErrorCode::kUnsupported,
+                     "guaranteed: no part of the grid's surface lies on the open input at cell "
+                     "size " +
+                         std::to_string(r.grid.h));
+  }
+  return std::move(open ? g.cut : g.surface);
 }
 
 // --- Stages 3 and 5: fitting helpers -----------------------------------------
@@ -265,6 +424,11 @@ void raise_pinned_cones(TriMesh& mesh, const SurfaceFit& fit, const DeformOption
     deform_to_fit(mesh, fit, deform, &r.fit, &touched);
   }
 }
+
+// Open output's boundary vertices farther than this many cells from the
+// input after the boundary fit are trimmed (trim_protruding): a quarter of
+// a cell is about what the fit itself leaves.
+constexpr double kProtrudingDistance = 0.25;
 
 // Low-valence vertices farther than this many cells from the input are
 // collapsed (see collapse_cones).
@@ -327,6 +491,8 @@ size_t pull_towards_missed(TriMesh& mesh, const TriangleMesh& input, const Surfa
     if (!used[i] || tree.any_within(p, min2)) continue;
     const ClosestPoint cp = tree.closest_point(p);
     if (!(cp.sqr_distance > min2)) continue;
+    // Missed past an open output's boundary: fit_open_boundary's to reach.
+    if (on_mesh_boundary(mesh, out, cp)) continue;
     uint32_t best = 0;
     double best2 = std::numeric_limits<double>::infinity();
     for (uint32_t v : out.triangles[cp.triangle]) {
@@ -395,6 +561,32 @@ double mean_feature_distance(const TriMesh& mesh, const FeatureSnapping& snappin
   return matched > 0 ? sum / double(matched) : 0;
 }
 
+// The cut leaves an open surface's boundary along midpoint-surface edges
+// near the input's boundary: its vertices move onto the input's boundary
+// curves and the interior next to them refits, a few rounds while they move.
+// Vertices the bound leaves sticking out beyond the input lose their fans,
+// and the new boundary is fitted in turn.
+void fit_open_boundary(TriMesh& mesh, const OpenInput* open, const SurfaceFit& fit,
+                       const DeformOptions& deform, GuaranteedReport& r) {
+  if (!open) return;
+  std::vector<uint32_t> touched;
+  for (int trim = 0; trim < 3; ++trim) {
+    for (int round = 0; round < 6 && !r.fit.stopped; ++round) {
+      touched.clear();
+      const size_t moves = fit_boundary(mesh, open->curves, deform.bound, &touched);
+      r.open.boundary_moves += moves;
+      if (moves == 0) break;
+      deform_to_fit(mesh, fit, deform, &r.fit, &touched);
+    }
+    if (trim == 2 || r.fit.stopped) break;
+    TriangleMesh trimmed = from_openmesh(mesh);
+    const size_t removed = trim_protruding(trimmed, open->tree, kProtrudingDistance * r.grid.h);
+    if (removed == 0) break;
+    r.open.trimmed_faces += removed;
+    mesh = to_openmesh(trimmed);
+  }
+}
+
 // --- Stage 4: decimation ------------------------------------------------------
 
 // Only a clear excess is worth the collapse queue: at θmin = 30° few
@@ -456,7 +648,9 @@ void insert_apexes_at_misses(TriMesh& mesh, const TriangleMesh& input, const Aab
                              const SurfaceFit& fit, const DeformOptions& deform, HeldVertices& held,
                              GuaranteedReport& r) {
   for (int round = 0; round < kMissedRounds && !r.fit.stopped; ++round) {
-    const ApexOptions apex{.min_distance = kMissedDistance * r.grid.h, .bound = deform.bound};
+    const ApexOptions apex{.min_distance = kMissedDistance * r.grid.h,
+                           .bound = deform.bound,
+                           .skip_boundary_misses = r.open.open};
     ApexReport step;
     std::vector<Vec3> targets;
     const std::vector<uint32_t> added = insert_apexes(mesh, input, tree, apex, &step, &targets);
@@ -474,6 +668,18 @@ void insert_apexes_at_misses(TriMesh& mesh, const TriangleMesh& input, const Aab
 void warn_on_topology_change(const MeshQuality& in_q, const TriangleMesh& out,
                              GuaranteedReport& r) {
   const MeshQuality out_q = measure_quality(out);
+  r.open.output_loops = out_q.boundary_loops;
+  if (in_q.boundary_edges > 0 &&
+      (in_q.boundary_loops != out_q.boundary_loops || in_q.components != out_q.components)) {
+    std::ostringstream msg;
+    msg << "open input's topology changed at cell size " << r.grid.h << ": " << in_q.boundary_loops
+        << " boundary loop(s) and " << in_q.components << " component(s) in, "
+        << out_q.boundary_loops << " and " << out_q.components
+        << " out (holes or gaps narrower than about a cell close, strips narrower than one "
+           "open or vanish, parts that touch or intersect merge; a smaller target edge length "
+           "resolves all but the last)";
+    r.warnings.push_back(msg.str());
+  }
   if (in_q.boundary_edges == 0 && (in_q.components != out_q.components ||
                                    in_q.euler_characteristic != out_q.euler_characteristic)) {
     std::ostringstream msg;
@@ -497,10 +703,25 @@ TriangleMesh remesh_guaranteed(const TriangleMesh& input, const GuaranteedOption
   if (input.empty()) return {};
   const MeshQuality in_q = measure_input(input);
   const size_t target_faces = target_face_count(o, in_q);
+  if (std::optional<TriangleMesh> as_is =
+          in_bound_as_is(input, in_q, target_faces, o.min_angle_deg)) {
+    r.warnings.push_back(
+        "the input is already inside the bound at the target size: returned as is");
+    return std::move(*as_is);
+  }
 
-  // Stages 1-2: grid, midpoint cubes, grid repair.
+  // Stages 1-2: grid, midpoint cubes, grid repair; open input cut back to it.
   const AabbTree tree(input);
-  TriangleMesh initial = initial_surface(input, tree, in_q.components, o, target_faces, r);
+  std::optional<OpenInput> open;
+  if (in_q.boundary_edges > 0) {
+    open.emplace(OpenInput{.input = input, .tree = tree, .curves = BoundaryCurves(input)});
+    open->threshold = winding_jump_centre(input, &r.open.threshold_spread);
+    r.open.open = true;
+    r.open.threshold = open->threshold;
+    r.open.input_loops = in_q.boundary_loops;
+  }
+  const OpenInput* open_input = open ? &*open : nullptr;
+  TriangleMesh initial = initial_surface(input, tree, in_q, o, target_faces, open_input, r);
   stop.checkpoint(0.3, "guaranteed: grid and midpoint cubes");
 
   // Stage 3: deform-to-fit, features, flips.
@@ -514,6 +735,7 @@ TriangleMesh remesh_guaranteed(const TriangleMesh& input, const GuaranteedOption
   deform.bound.min_angle_deg = o.min_angle_deg;
   deform.stop = &stop;
   fit_midpoint_surface(mesh, fit, deform, r);
+  fit_open_boundary(mesh, open_input, fit, deform, r);
   stop.checkpoint(0.4, "guaranteed: deform-to-fit");
   FeatureSnapping snapping(input, o.feature_angle_deg);
   snap_to_features(mesh, fit, snapping, deform, r);
@@ -543,7 +765,9 @@ TriangleMesh remesh_guaranteed(const TriangleMesh& input, const GuaranteedOption
   r.seconds_fit += seconds_since(t);
 
   // Stage 6: topology check.
+  if (open) measure_boundary(mesh, open->curves, r.open);
   TriangleMesh out = from_openmesh(mesh);
+  if (open) orient_like_input(out, input, tree);
   warn_on_topology_change(in_q, out, r);
   return out;
 }
