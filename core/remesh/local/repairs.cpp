@@ -346,8 +346,8 @@ bool Repairs::flip_if_better(EdgeHandle e) {
   const bool ba = mesh_.is_boundary(a), bb = mesh_.is_boundary(b);
   const bool bc = mesh_.is_boundary(c), bd = mesh_.is_boundary(d);
   // Faces (a, b, c), (b, a, d) become (a, d, c), (d, b, c).
-  after.add(margin(pa, pd, pc, face_lo(ba || bd || bc)));
-  after.add(margin(pd, pb, pc, face_lo(bd || bb || bc)));
+  after.add(margins(pa, pd, pc, face_lo(ba || bd || bc)));
+  after.add(margins(pd, pb, pc, face_lo(bd || bb || bc)));
   if (!better(after, before) || !flip_geometry_ok(e)) return false;
   mesh_.flip(e);
   changed_.push_back(mesh_.face_handle(h));
@@ -571,7 +571,8 @@ bool Repairs::relax_split(const SplitPlan& p, unsigned mask, bool force) {
   is_journaling_ = false;
   region_.push_back(v);
   const Score region_after = score_around(region_);
-  if (force || better(region_after, region_before)) {
+  if ((force && no_further_over_max(region_after, region_before)) ||
+      better(region_after, region_before)) {
     note_changed(v);
     for (VertexHandle r : region_) note_changed(r);
     report_.relocations = saved_relocations;

@@ -37,14 +37,17 @@ class Repairs {
   Repairs(const Repairs&) = delete;
   Repairs& operator=(const Repairs&) = delete;
 
-  // Margin of face f against the current bound: < 0 means outside it.
-  double face_margin(FaceHandle f) const {
+  // Margins of face f against the current bound (each < 0 when broken).
+  Margins face_margins(FaceHandle f) const {
     HalfedgeHandle h = mesh_.halfedge_handle(f);
     const VertexHandle a = mesh_.from_vertex_handle(h), b = mesh_.to_vertex_handle(h);
     const VertexHandle c = mesh_.to_vertex_handle(mesh_.next_halfedge_handle(h));
     const bool boundary = mesh_.is_boundary(a) || mesh_.is_boundary(b) || mesh_.is_boundary(c);
-    return margin(point(a), point(b), point(c), boundary ? lo_boundary_ : lo_);
+    return margins(point(a), point(b), point(c), boundary ? lo_boundary_ : lo_);
   }
+
+  // Margin of face f against the current bound: < 0 means outside it.
+  double face_margin(FaceHandle f) const { return face_margins(f).both(); }
 
   // Whether f has an angle over θmax - m.
   bool is_obtuse_face(FaceHandle f) const;
@@ -72,7 +75,7 @@ class Repairs {
 
   // Gives the vertex at obtuse face f's largest angle, a boundary vertex short
   // of faces, another edge whatever that costs its region (the driver's
-  // force_splits, local_remeshing.cpp):
+  // force_splits, local_remeshing.cpp), but never one further over θmax:
   // splits an interior edge opposite it in one of its other faces, with no
   // flip of an edge at it, so the new vertex joins it. Splitting f's own
   // longest edge (split_obtuse) does that too, unless that edge is on the
@@ -115,8 +118,11 @@ class Repairs {
   void for_outgoing(VertexHandle v, const F& f) const {
     for (HalfedgeHandle h : Outgoing(mesh_, v)) f(h);
   }
+  Margins margins(const Vec3& a, const Vec3& b, const Vec3& c, double lo) const {
+    return local::angle_margins(a, b, c, lo, hi_);
+  }
   double margin(const Vec3& a, const Vec3& b, const Vec3& c, double lo) const {
-    return local::angle_margin(a, b, c, lo, hi_);
+    return margins(a, b, c, lo).both();
   }
   double face_lo(bool boundary) const { return boundary ? lo_boundary_ : lo_; }
   static Vec3 face_normal(const Vec3& a, const Vec3& b, const Vec3& c) { return (b - a) % (c - a); }
@@ -128,7 +134,7 @@ class Repairs {
     const double n = v.norm();
     return n > 0 ? v / n : v;
   }
-  void add_face_score(FaceHandle f, Score& s) const { s.add(face_margin(f)); }
+  void add_face_score(FaceHandle f, Score& s) const { s.add(face_margins(f)); }
 
   // The fan of a repair (star_), and the faces a repair changed.
   Vec3 reference_normal(FaceHandle f);

@@ -65,25 +65,25 @@ inline Vec3 on_site(const Site& site, const Vec3& q, const Vec3& fallback, const
 
 }  // namespace
 
-// Margin of fan face f around p, or NaN if it turns over, folds onto its
-// outer neighbour, or (max_edge2 > 0) has a fan edge longer than allowed.
-inline double Star::fan_margin(const Vec3& p, const StarFace& f, double max_edge2) const {
+// Margins of fan face f around p, or a NaN `lo` if it turns over, folds onto
+// its outer neighbour, or (max_edge2 > 0) has a fan edge longer than allowed.
+inline Margins Star::fan_margins(const Vec3& p, const StarFace& f, double max_edge2) const {
   const Vec3 n = face_normal(p, f.b, f.c);
-  if ((n | f.ref) <= 0 || (f.has_outer && (n | f.outer) <= 0)) return kNaN;
-  if (max_edge2 > 0 && (f.b - p).sqrnorm() > max_edge2) return kNaN;
-  return angle_margin(p, f.b, f.c, f.lo, hi_);
+  if ((n | f.ref) <= 0 || (f.has_outer && (n | f.outer) <= 0)) return {kNaN, kNaN};
+  if (max_edge2 > 0 && (f.b - p).sqrnorm() > max_edge2) return {kNaN, kNaN};
+  return angle_margins(p, f.b, f.c, f.lo, hi_);
 }
 
-// Score of the fan around p; invalid if a face is (see fan_margin).
+// Score of the fan around p; invalid if a face is (see fan_margins).
 Score Star::evaluate(const Vec3& p, double max_edge2) const {
   Score s;
   for (size_t i = 0; i < faces_.size(); ++i) {
-    const double m = fan_margin(p, faces_[i], max_edge2);
-    if (std::isnan(m)) {
+    const Margins m = fan_margins(p, faces_[i], max_edge2);
+    if (std::isnan(m.lo)) {
       s.valid = false;
       return s;
     }
-    if (m < s.worst) s.worst_face = static_cast<int>(i);
+    if (m.both() < s.worst) s.worst_face = static_cast<int>(i);
     s.add(m);
   }
   return s;
@@ -97,22 +97,27 @@ Score Star::evaluate(const Vec3& p, double max_edge2) const {
 // the score is bit for bit evaluate()'s.
 inline Score Star::evaluate_against(const Vec3& p, const Score& rival, double max_edge2) const {
   if (!rival.valid || faces_.empty()) return evaluate(p, max_edge2);
-  // better() refuses a worst margin below this, whatever the deficit.
+  // better() refuses a θmax margin below the rival's worst one, and a worst
+  // margin below the rival's, whatever the rest.
+  const double hi_cutoff = rival.hi_worst - 1e-12;
   const double cutoff = rival.worst - 1e-12;
+  auto refused = [&](const Margins& m) {
+    return std::isnan(m.lo) || m.hi < hi_cutoff || m.both() < cutoff;
+  };
   const size_t first = static_cast<size_t>(rival.worst_face);
-  const double m_first = fan_margin(p, faces_[first], max_edge2);
+  const Margins m_first = fan_margins(p, faces_[first], max_edge2);
   Score s;
-  if (std::isnan(m_first) || m_first < cutoff) {
+  if (refused(m_first)) {
     s.valid = false;
     return s;
   }
   for (size_t i = 0; i < faces_.size(); ++i) {
-    const double m = i == first ? m_first : fan_margin(p, faces_[i], max_edge2);
-    if (std::isnan(m) || m < cutoff) {
+    const Margins m = i == first ? m_first : fan_margins(p, faces_[i], max_edge2);
+    if (refused(m)) {
       s.valid = false;
       return s;
     }
-    if (m < s.worst) s.worst_face = static_cast<int>(i);
+    if (m.both() < s.worst) s.worst_face = static_cast<int>(i);
     s.add(m);
   }
   return s;

@@ -23,39 +23,73 @@ namespace nonobtuse::local {
 // at least this (radians, ~6e-4°): finite progress per accepted repair.
 inline constexpr double kProgress = 1e-5;
 
-// Margin of triangle (a, b, c) against [lo, hi] (radians): the smaller of
-// (smallest angle - lo) and (hi - largest angle); < 0 means outside.
-inline double angle_margin(const Vec3& a, const Vec3& b, const Vec3& c, double lo, double hi) {
+// Margins of triangle (a, b, c) against [lo, hi] (radians), each < 0 when
+// that side of the bound is broken: `lo` = smallest angle - lo, `hi` = hi -
+// largest angle. Kept apart because θmax comes first (see better()).
+struct Margins {
+  double lo, hi;
+  double both() const { return std::min(lo, hi); }
+};
+
+inline Margins angle_margins(const Vec3& a, const Vec3& b, const Vec3& c, double lo, double hi) {
   const Vec3 ab = b - a, ac = c - a, bc = c - b;
   const double cross = (ab % ac).norm();  // the same at every corner: 2 * area
   const double A = std::atan2(cross, ab | ac);
   const double B = std::atan2(cross, -(ab | bc));
   const double C = std::numbers::pi - A - B;
-  return std::min(std::min({A, B, C}) - lo, hi - std::max({A, B, C}));
+  return {std::min({A, B, C}) - lo, hi - std::max({A, B, C})};
 }
 
-// Worst margin of a patch, and the sum of its faces' negative margins: the
-// second orders patches with the same worst face (e.g. the worst is stuck at
-// a boundary corner, and a repair fixes another face).
+// The smaller of the two margins; < 0 means outside [lo, hi].
+inline double angle_margin(const Vec3& a, const Vec3& b, const Vec3& c, double lo, double hi) {
+  return angle_margins(a, b, c, lo, hi).both();
+}
+
+// A patch's score: its worst margin and the sum of its faces' negative
+// margins (which orders patches with the same worst face, e.g. the worst is
+// stuck at a boundary corner and a repair fixes another face), and the same
+// two over the θmax side alone: how far and how much its faces are over θmax.
 struct Score {
   double worst = std::numeric_limits<double>::infinity();
-  double deficit = 0;  // <= 0
+  double deficit = 0;     // <= 0
+  double hi_worst = 0;    // <= 0: the most negative θmax margin, 0 if none is over
+  double hi_deficit = 0;  // <= 0: the sum of the negative θmax margins
   bool valid = true;
   int worst_face = 0;  // index in the fan, where Star::evaluate finds it
 
-  void add(double margin) {
-    worst = std::min(worst, margin);
-    if (margin < 0) deficit += margin;
+  void add(const Margins& m) {
+    const double w = m.both();
+    worst = std::min(worst, w);
+    if (w < 0) deficit += w;
+    if (m.hi < 0) {
+      hi_worst = std::min(hi_worst, m.hi);
+      hi_deficit += m.hi;
+    }
   }
 };
 
-// Whether a is better than b by a finite step, and not worse in its worst face.
+// Whether a is better than b by a finite step. θmax first (issue 21): a patch
+// whose faces are further, or more, over θmax is never better, whatever it
+// does for θmin; otherwise the worst margin decides, then how much less over
+// θmax, then the deficit. So no accepted repair raises an angle above θmax -
+// m, nor trades θmin for θmax: where θmin is out of reach, the driver lowers
+// the θmin it asks of the repairs, step by step, until no face is left over
+// θmax (local_remeshing.cpp), which keeps the smallest angle as high as the
+// step that needed it.
 inline bool better(const Score& a, const Score& b) {
   if (!a.valid) return false;
   if (!b.valid) return true;
+  if (a.hi_worst < b.hi_worst - 1e-12 || a.hi_deficit < b.hi_deficit - 1e-12) return false;
   if (a.worst > b.worst + kProgress) return true;
   if (a.worst < b.worst - 1e-12) return false;
+  if (a.hi_deficit > b.hi_deficit + kProgress) return true;
   return a.deficit > b.deficit + kProgress;
+}
+
+// Whether a is no further and no more over θmax than b: what even a repair
+// made whatever it costs (a forced split) must keep.
+inline bool no_further_over_max(const Score& a, const Score& b) {
+  return a.valid && a.hi_worst >= b.hi_worst - 1e-12 && a.hi_deficit >= b.hi_deficit - 1e-12;
 }
 
 // A face of the fan a repair would build around one vertex p: (p, b, c).
@@ -117,7 +151,7 @@ class Star {
 
  private:
   // Inline, defined in star_placement.cpp (the pattern search's hot loop).
-  inline double fan_margin(const Vec3& p, const StarFace& f, double max_edge2) const;
+  inline Margins fan_margins(const Vec3& p, const StarFace& f, double max_edge2) const;
   inline Score evaluate_against(const Vec3& p, const Score& rival, double max_edge2) const;
 
   const TriMesh& mesh_;
