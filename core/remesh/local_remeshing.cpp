@@ -33,11 +33,13 @@
 #include "remesh/constrained_mesh.h"
 #include "remesh/feature_detection.h"
 #include "remesh/local/input_orientation.h"
+#include "remesh/local/refinement.h"
 #include "remesh/local/repairs.h"
 #include "remesh/local/star_placement.h"
 
 #include <algorithm>
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -115,6 +117,7 @@ class Rounds {
     }
     if (!has_boundary) repairs_.relax_boundary_bound();
     int quiet_rounds = 0;
+    size_t best_obtuse = std::numeric_limits<size_t>::max();
     size_t best_count = std::numeric_limits<size_t>::max();
     double best_deficit = -kInf;
     for (int round = 0; round < max_rounds; ++round) {
@@ -126,7 +129,9 @@ class Rounds {
       // less deficit in total. Single repairs always improve their patch, but
       // by so little, near a face nothing can fix, that the rounds would
       // otherwise run to the budget.
-      if (bad_.size() < best_count || deficit_ > best_deficit + kRoundProgress) {
+      if (obtuse_ < best_obtuse || bad_.size() < best_count ||
+          deficit_ > best_deficit + kRoundProgress) {
+        best_obtuse = std::min(best_obtuse, obtuse_);
         best_count = std::min(best_count, bad_.size());
         best_deficit = std::max(best_deficit, deficit_);
         quiet_rounds = 0;
@@ -170,7 +175,7 @@ class Rounds {
         report_.out_of_budget = true;
         return;
       }
-      report_.rounds = round + 1;
+      ++report_.rounds;
       changed().clear();
       const bool deep = quiet_rounds > 0;
       for (FaceHandle f : bad_) {
@@ -301,6 +306,7 @@ class Rounds {
         snapshot_report_ = report_;
         snapshot_bad_ = bad_;
         snapshot_deficit_ = deficit_;
+        snapshot_obtuse_ = obtuse_;
         has_snapshot_ = true;
       }
       if (repairs_.split_opposite(f)) ++n;
@@ -310,12 +316,15 @@ class Rounds {
     return n;
   }
 
-  // After force_splits: the mesh before it, unless the rounds since did better.
+  // After force_splits: the mesh before it, unless the rounds since did
+  // better: fewer faces over θmax first (the splits may have made some), then
+  // fewer bad faces, then less deficit.
   void keep_better_of_snapshot() {
     if (!has_snapshot_) return;
     has_snapshot_ = false;
-    if (bad_.size() < snapshot_bad_.size() ||
-        (bad_.size() == snapshot_bad_.size() && deficit_ > snapshot_deficit_ + kRoundProgress)) {
+    if (obtuse_ != snapshot_obtuse_           ? obtuse_ < snapshot_obtuse_
+        : bad_.size() != snapshot_bad_.size() ? bad_.size() < snapshot_bad_.size()
+                                              : deficit_ > snapshot_deficit_ + kRoundProgress) {
       snapshot_ = TriMesh();
       return;
     }
@@ -328,6 +337,7 @@ class Rounds {
     report_.rounds = rounds;
     bad_ = snapshot_bad_;
     deficit_ = snapshot_deficit_;
+    obtuse_ = snapshot_obtuse_;
   }
 
   void collect_bad() {
@@ -335,12 +345,14 @@ class Rounds {
     candidates_.erase(std::unique(candidates_.begin(), candidates_.end()), candidates_.end());
     bad_.clear();
     deficit_ = 0;
+    obtuse_ = 0;
     for (FaceHandle f : candidates_) {
       if (mesh_.status(f).deleted()) continue;
-      const double m = repairs_.face_margin(f);
-      if (m < 0) {
+      const local::Margins m = repairs_.face_margins(f);
+      if (m.both() < 0) {
         bad_.push_back(f);
-        deficit_ += m;
+        deficit_ += m.both();
+        obtuse_ += m.hi < 0;
       }
     }
   }
@@ -356,7 +368,9 @@ class Rounds {
   LocalReport snapshot_report_;
   std::vector<FaceHandle> snapshot_bad_;
   double snapshot_deficit_ = 0;
+  size_t snapshot_obtuse_ = 0;
   double deficit_ = 0;  // sum of the bad faces' margins, from collect_bad
+  size_t obtuse_ = 0;   // bad faces over θmax - m, from collect_bad
 };
 
 void validate(const LocalOptions& o) {
@@ -394,36 +408,207 @@ double angle_deg(const Vec3& p, const Vec3& q, const Vec3& r) {
   return std::atan2((a % b).norm(), a | b) / kDegToRad;
 }
 
-// Final counts against the working bound, per face.
-void count_left(const TriMesh& mesh, const LocalOptions& o, LocalReport& r) {
+// A boundary vertex's own angle (degrees): the sum of its faces' corners.
+double boundary_angle(const TriMesh& mesh, VertexHandle v) {
+  double sum = 0;
+  for (HalfedgeHandle g : Outgoing(mesh, v)) {
+    if (mesh.is_boundary(g)) continue;
+    const Vec3& p = mesh.point(v);
+    sum += angle_deg(p, mesh.point(mesh.to_vertex_handle(g)),
+                     mesh.point(mesh.to_vertex_handle(mesh.next_halfedge_handle(g))));
+  }
+  return sum;
+}
+
+// How one face stands against the working bound [θmin + m, θmax - m] of o.
+// It is forced below θmin + m when each of its corners below that is at a
+// boundary vertex whose own angle is below it: whatever fills that corner
+// has a smaller angle. It is unmet when it is below θmin + m, not forced,
+// and not allowed there by the boundary's own bound.
+struct FaceState {
+  double min_deg, max_deg;
+  bool over, below, boundary, below_boundary_min, forced, unmet;
+};
+
+FaceState face_state(const TriMesh& mesh, FaceHandle f, const LocalOptions& o) {
   const double lo = o.angles.min_angle_deg + o.angle_margin_deg;
   const double hi = o.angles.max_angle_deg - o.angle_margin_deg;
   const double lo_b =
       std::min(o.boundary_min_angle_deg, o.angles.min_angle_deg) + o.angle_margin_deg;
+  const auto h = mesh.halfedge_handle(f);
+  const std::array<VertexHandle, 3> v = {mesh.from_vertex_handle(h), mesh.to_vertex_handle(h),
+                                         mesh.to_vertex_handle(mesh.next_halfedge_handle(h))};
+  const Vec3 &pa = mesh.point(v[0]), &pb = mesh.point(v[1]), &pc = mesh.point(v[2]);
+  const std::array<double, 3> angle = {angle_deg(pa, pb, pc), angle_deg(pb, pc, pa),
+                                       angle_deg(pc, pa, pb)};
+  FaceState s{};
+  s.min_deg = std::min({angle[0], angle[1], angle[2]});
+  s.max_deg = std::max({angle[0], angle[1], angle[2]});
+  s.over = s.max_deg > hi;
+  s.below = s.min_deg < lo;
+  if (!s.below) return s;
+  s.forced = true;
+  for (int i = 0; i < 3 && s.forced; ++i) {
+    s.forced = !(angle[i] < lo) || (mesh.is_boundary(v[i]) && boundary_angle(mesh, v[i]) < lo);
+  }
+  s.boundary = mesh.is_boundary(v[0]) || mesh.is_boundary(v[1]) || mesh.is_boundary(v[2]);
+  s.below_boundary_min = s.boundary && s.min_deg < lo_b;
+  s.unmet = !s.forced && (!s.boundary || s.below_boundary_min);
+  return s;
+}
+
+// Final counts against the working bound, per face; returns how many faces
+// are unmet (see FaceState).
+size_t count_left(const TriMesh& mesh, const LocalOptions& o, LocalReport& r) {
   r.obtuse_left = r.below_min_left = r.boundary_below_min = r.below_boundary_min = 0;
+  r.forced_below_min = 0;
   r.min_angle_deg = 180;
   r.max_angle_deg = 0;
+  size_t unmet = 0;
   for (auto f : mesh.faces()) {
-    const auto h = mesh.halfedge_handle(f);
-    const auto a = mesh.from_vertex_handle(h), b = mesh.to_vertex_handle(h);
-    const auto c = mesh.to_vertex_handle(mesh.next_halfedge_handle(h));
-    const Vec3 &pa = mesh.point(a), &pb = mesh.point(b), &pc = mesh.point(c);
-    const double A = angle_deg(pa, pb, pc), B = angle_deg(pb, pc, pa), C = angle_deg(pc, pa, pb);
-    const double mn = std::min({A, B, C}), mx = std::max({A, B, C});
-    r.min_angle_deg = std::min(r.min_angle_deg, mn);
-    r.max_angle_deg = std::max(r.max_angle_deg, mx);
-    if (mx > hi) ++r.obtuse_left;
-    if (mn < lo) {
-      ++r.below_min_left;
-      if (mesh.is_boundary(a) || mesh.is_boundary(b) || mesh.is_boundary(c)) {
-        ++r.boundary_below_min;
-        if (mn < lo_b) ++r.below_boundary_min;
-      }
-    }
+    const FaceState s = face_state(mesh, f, o);
+    r.min_angle_deg = std::min(r.min_angle_deg, s.min_deg);
+    r.max_angle_deg = std::max(r.max_angle_deg, s.max_deg);
+    r.obtuse_left += s.over;
+    r.below_min_left += s.below;
+    r.forced_below_min += s.forced;
+    r.boundary_below_min += s.below && s.boundary;
+    r.below_boundary_min += s.below_boundary_min;
+    unmet += s.unmet;
   }
   if (mesh.n_faces() == 0) r.min_angle_deg = r.max_angle_deg = 0;
-  r.bound_met =
-      r.obtuse_left == 0 && r.below_min_left == r.boundary_below_min && r.below_boundary_min == 0;
+  r.bound_met = r.obtuse_left == 0 && unmet == 0;
+  r.min_angle_out_of_reach = unmet > 0;
+  return unmet;
+}
+
+// One pass of repair rounds, with a budget of its own on the repairs it
+// evaluates. Bound to the mesh and what it is measured against.
+struct PassContext {
+  TriMesh& mesh;
+  OpenMesh::EPropHandleT<int32_t> curve;
+  const AabbTree& surface;
+  InputOrientation& orientation;
+  const CurveProjector& curves;
+  double length, attempt_budget;
+  const StopToken& stop;
+};
+
+// A pass stops when the time budget is spent; the first pass's (`first`)
+// bad faces are the report's bad_initial; stalled and out_of_budget are the
+// last pass's.
+void run_pass(const PassContext& c, const LocalOptions& o, LocalReport& r, bool first) {
+  const size_t bad_initial = r.bad_initial;
+  r.stalled = r.out_of_budget = false;
+  Rounds rounds(c.mesh, c.curve, c.surface, c.orientation, c.curves, o, c.length, r);
+  const size_t attempts = r.attempts;
+  rounds.run(o.max_rounds, [&](int round, size_t) {
+    // Bad faces fall roughly geometrically; report rounds on a saturating scale.
+    c.stop.checkpoint(0.5 + 0.5 * (1.0 - 1.0 / (1.0 + 0.1 * round)), "local");
+    if (static_cast<double>(r.attempts - attempts) > c.attempt_budget) return false;
+    return !c.stop.expired();
+  });
+  if (!first) r.bad_initial = bad_initial;
+}
+
+// The faces over θmax - m (`over`), or else the unmet ones (FaceState).
+std::vector<FaceHandle> faces_to_refine(const TriMesh& mesh, const LocalOptions& o, bool over) {
+  std::vector<FaceHandle> faces;
+  for (auto f : mesh.faces()) {
+    const FaceState s = face_state(mesh, f, o);
+    if (over ? s.over : s.unmet) faces.push_back(f);
+  }
+  return faces;
+}
+
+// What the fallback minimises, θmax first: faces over θmax, then unmet.
+using Left = std::pair<size_t, size_t>;
+
+Left left(const TriMesh& mesh, const LocalOptions& o) {
+  LocalReport r;
+  const size_t unmet = count_left(mesh, o, r);
+  return {r.obtuse_left, unmet};
+}
+
+// Refines the faces over θmax (or, with none, the unmet ones): bisection,
+// or with `region` the 1-to-4 of the region around them; then runs a pass.
+// Keeps the result only if it leaves less than `before`, and says whether.
+bool refine_pass(const PassContext& c, const LocalOptions& o, LocalReport& r, Left before,
+                 bool region) {
+  const std::vector<FaceHandle> faces = faces_to_refine(c.mesh, o, before.first > 0);
+  TriMesh kept = c.mesh;
+  const LocalReport kept_report = r;
+  const size_t edges = region ? local::refine_around(c.mesh, c.curve, c.curves, faces)
+                              : local::bisect_longest(c.mesh, c.curve, c.curves, faces);
+  ++r.fallback_passes;
+  run_pass(c, o, r, false);
+  if (left(c.mesh, o) < before) {
+    r.refined_edges += edges;
+    return true;
+  }
+  c.mesh = std::move(kept);
+  const size_t attempts = r.attempts;
+  const int rounds = r.rounds, passes = r.fallback_passes;
+  r = kept_report;
+  r.attempts = attempts;
+  r.rounds = rounds;
+  r.fallback_passes = passes;
+  return false;
+}
+
+// Steps of the fallback's θmin (degrees), below θmin itself.
+constexpr std::array<double, 4> kFallbackMinSteps = {30, 20, 10, 0};
+// Refinements at one θmin step.
+constexpr int kRefineLevels = 3;
+
+// Whether `unmet` faces are few enough for θmin to be within reach, so that
+// refining them is worth it: else θmin is what is out of reach, and only
+// lowering it helps (or nothing, at θmin itself with no face over θmax).
+bool few(size_t unmet, size_t faces) {
+  return unmet <= std::max<size_t>(16, faces / 1000);
+}
+
+// The fallback, once the first pass left faces over θmax, or a few below
+// θmin (issue 15: no budget that gives up with the bound broken; issue 21:
+// θmax first). At each θmin step, from θmin itself down to 0 (where no face
+// can be below θmin and only θmax is asked), while faces are over θmax: if
+// θmin is within reach at this step (few unmet faces), refine the region
+// around them (more vertices where the rounds had none to move) and run a
+// pass; otherwise, or when refining stops helping, the next, lower, step
+// gives the repairs room. At θmin itself, with none over θmax, a few unmet
+// faces are refined the same way. Each refinement's pass is kept only if it
+// leaves less (Left). The time budget stops it, as it stops the rounds.
+void run_fallback(const PassContext& c, const LocalOptions& options, LocalReport& r) {
+  const size_t unmet = count_left(c.mesh, options, r);
+  r.fallback_min_angle_deg = options.angles.min_angle_deg;
+  if (r.obtuse_left == 0 && (unmet == 0 || !few(unmet, c.mesh.n_faces()))) return;
+  const auto start = std::chrono::steady_clock::now();
+  std::vector<double> steps = {options.angles.min_angle_deg};
+  for (double s : kFallbackMinSteps) {
+    if (s < steps.back()) steps.push_back(s);
+  }
+  for (size_t k = 0; k < steps.size() && !c.stop.expired(); ++k) {
+    LocalOptions o = options;
+    o.angles.min_angle_deg = steps[k];
+    o.boundary_min_angle_deg = std::min(o.boundary_min_angle_deg, steps[k]);
+    if (k > 0) {
+      if (r.obtuse_left == 0) break;
+      r.fallback_min_angle_deg = steps[k];
+      ++r.fallback_passes;
+      run_pass(c, o, r, false);
+    }
+    for (int level = 0; level < kRefineLevels && !c.stop.expired(); ++level) {
+      const Left now = left(c.mesh, o);
+      if (now.first == 0 && (k > 0 || now.second == 0)) break;
+      if (!few(now.second, c.mesh.n_faces())) break;
+      // Bisection first (it cuts the bad angles themselves), else the
+      // region's 1-to-4 (more room around them, e.g. a cube's square face).
+      if (!refine_pass(c, o, r, now, false) && !refine_pass(c, o, r, now, true)) break;
+    }
+    count_left(c.mesh, options, r);
+  }
+  r.fallback_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
 }
 
 }  // namespace
@@ -482,14 +667,9 @@ TriangleMesh remesh_local(const TriangleMesh& input, const LocalOptions& options
   const double attempt_budget =
       std::max(50000.0, options.max_attempts_per_face * static_cast<double>(mesh.n_faces()));
   InputOrientation orientation(input, surface, kOrientationRadius * length);
-  Rounds rounds(mesh, curve, surface, orientation, curves, options, length, r);
-  rounds.run(options.max_rounds, [&](int round, size_t bad) {
-    // Bad faces fall roughly geometrically; report rounds on a saturating scale.
-    stop.checkpoint(0.5 + 0.5 * (1.0 - 1.0 / (1.0 + 0.1 * round)), "local");
-    (void)bad;
-    if (r.attempts > attempt_budget) return false;
-    return !stop.expired();
-  });
+  const PassContext pass{mesh, curve, surface, orientation, curves, length, attempt_budget, stop};
+  run_pass(pass, options, r, true);
+  run_fallback(pass, options, r);
   count_left(mesh, options, r);
   if (!r.bound_met) {
     std::ostringstream w;
@@ -501,11 +681,29 @@ TriangleMesh remesh_local(const TriangleMesh& input, const LocalOptions& options
       << (r.out_of_budget ? " (budget ran out)"
           : r.stalled     ? " (stalled)"
                           : "");
+    if (r.obtuse_left == 0 && r.min_angle_out_of_reach) {
+      w << ": θmin " << options.angles.min_angle_deg << "° was out of reach within θmax "
+        << options.angles.max_angle_deg << "° (smallest angle reached " << r.min_angle_deg
+        << "°; none over θmax)";
+    }
     r.warnings.push_back(w.str());
-  } else if (r.boundary_below_min > 0) {
+  } else if (r.boundary_below_min > r.forced_below_min) {
     std::ostringstream w;
     w << r.boundary_below_min << " faces touching the boundary have an angle below "
       << options.angles.min_angle_deg << "° (all >= " << options.boundary_min_angle_deg << "°)";
+    r.warnings.push_back(w.str());
+  }
+  if (r.forced_below_min > 0) {
+    std::ostringstream w;
+    w << r.forced_below_min << " faces are below " << options.angles.min_angle_deg
+      << "° at boundary corners of the input sharper than that (forced)";
+    r.warnings.push_back(w.str());
+  }
+  if (r.fallback_passes > 0) {
+    std::ostringstream w;
+    w << "fallback: " << r.fallback_passes << " passes after the rounds left faces over θmax ("
+      << r.refined_edges << " edges refined, θmin lowered to " << r.fallback_min_angle_deg << "°), "
+      << r.fallback_ms << " ms";
     r.warnings.push_back(w.str());
   }
   return from_openmesh(mesh);
@@ -517,9 +715,9 @@ std::ostream& operator<<(std::ostream& os, const LocalReport& r) {
      << r.smoothing_moves << " smoothing moves, " << r.splits << " splits, " << r.collapses
      << " collapses (" << r.attempts << " evaluated); left: " << r.obtuse_left << " obtuse, "
      << r.below_min_left << " below min (" << r.boundary_below_min << " at the boundary, "
-     << r.below_boundary_min << " below the boundary bound); angles [" << r.min_angle_deg << "°, "
-     << r.max_angle_deg << "°]" << (r.stalled ? ", stalled" : "")
-     << (r.out_of_budget ? ", out of budget" : "");
+     << r.below_boundary_min << " below the boundary bound, " << r.forced_below_min
+     << " forced); angles [" << r.min_angle_deg << "°, " << r.max_angle_deg << "°]"
+     << (r.stalled ? ", stalled" : "") << (r.out_of_budget ? ", out of budget" : "");
   for (const std::string& w : r.warnings) os << "; " << w;
   return os;
 }

@@ -56,11 +56,25 @@ struct LocalReport {
   size_t below_min_left = 0;      // faces with an angle below θmin + m
   size_t boundary_below_min = 0;  // ... of which touch the boundary (accepted down to 20°)
   size_t below_boundary_min = 0;  // boundary faces below boundary_min_angle_deg + m
+  // ... of which have their angles below θmin + m only at boundary corners
+  // sharper than θmin: the input forces them (the corner stays).
+  size_t forced_below_min = 0;
   double min_angle_deg = 0, max_angle_deg = 0;  // over the output, double precision
-  bool bound_met = false;      // no face over θmax - m, none below θmin + m off the boundary,
-                               // none below boundary_min_angle_deg + m on it
-  bool stalled = false;        // the last round changed nothing and faces were left
-  bool out_of_budget = false;  // rounds or time ran out first
+  bool bound_met = false;  // no face over θmax - m; below θmin + m only where forced, or on the
+                           // boundary down to boundary_min_angle_deg + m
+  // Faces are left below θmin that the input does not force: θmin was out of
+  // reach within θmax (which always comes first); min_angle_deg is the
+  // smallest angle reached.
+  bool min_angle_out_of_reach = false;
+  // The fallback, when the rounds left faces over θmax: passes of rounds
+  // run after the first, with θmin lowered step by step (to
+  // fallback_min_angle_deg at the lowest) and the stuck regions refined.
+  int fallback_passes = 0;
+  size_t refined_edges = 0;           // edges split by the fallback's refinements
+  double fallback_min_angle_deg = 0;  // the lowest θmin the fallback asked for (θmin if none)
+  double fallback_ms = 0;             // time the fallback took
+  bool stalled = false;               // the last round changed nothing and faces were left
+  bool out_of_budget = false;         // rounds or time ran out first
   std::vector<std::string> warnings;
 };
 
