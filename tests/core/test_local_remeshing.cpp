@@ -254,6 +254,30 @@ TEST(LocalRemeshing, CubeOfTwelveFacesMeetsTheBoundFarBelowItsSize) {
   }
 }
 
+// The MultiUVTest cube (issue 15): twelve exact right isosceles triangles
+// (in float32 four measure 90.00001°) at the length the CLI picks to keep
+// their number. No repair helps (every edge is a feature or a 90° diagonal
+// between fixed corners), so the rounds stall and the fallback must refine
+// the square faces; its time is in the report.
+TEST(LocalRemeshing, CubeOfTwelveRightTrianglesAtItsOwnSizeMeetsTheBound) {
+  const std::string path = test::shared_mesh("../assets/MultiUVTest/MultiUVTest.gltf");
+  if (!std::filesystem::exists(path)) GTEST_SKIP() << "no shared assets";
+  const TriangleMesh in = read_mesh_file(path).combined();
+  ASSERT_EQ(in.triangles.size(), 12u);
+  LocalReport r;
+  const TriangleMesh out = remesh_local(in, {.target_edge_length = 2.2846}, {}, &r);
+  const MeshQuality q = measure_quality(rounded_to_float(out));
+  EXPECT_EQ(count_outside(rounded_to_float(out)), 0u) << r;
+  EXPECT_EQ(q.obtuse_triangles, 0u) << r;
+  EXPECT_EQ(q.triangles_below_min_angle, 0u) << r;
+  EXPECT_TRUE(r.bound_met) << r;
+  EXPECT_GT(r.fallback_passes, 0) << r;
+  EXPECT_GT(r.refined_edges, 0u) << r;
+  EXPECT_GT(r.fallback_ms, 0.0) << r;
+  EXPECT_EQ(r.fallback_min_angle_deg, 30.0) << r;  // θmin itself: no need to lower it
+  expect_valid_topology(measure_quality(in), q);
+}
+
 TEST(LocalRemeshing, ProgressIsReportedAndCanCancel) {
   const TriangleMesh in = icosphere(3);
   std::vector<std::string> stages;
@@ -375,6 +399,60 @@ INSTANTIATE_TEST_SUITE_P(LocalPeers, LocalSharedMesh, ::testing::ValuesIn(shared
                          [](const ::testing::TestParamInfo<SharedCase>& info) {
                            return test::peer_case_name(info.param.model, info.param.scale);
                          });
+
+// θmax first (issue 21): at a θmin the shared meshes cannot all reach, the
+// output still has no angle over θmax, and the report says θmin was out of
+// reach wherever faces are left below it. One repair evaluated per face per
+// pass (instead of 20) keeps each case to seconds: the fallback must get
+// there with that too.
+struct OutOfReachCase {
+  const char* model;
+  double min_angle_deg;
+};
+
+class LocalOutOfReach : public ::testing::TestWithParam<OutOfReachCase> {};
+
+TEST_P(LocalOutOfReach, NoAngleOverThetaMax) {
+  const OutOfReachCase c = GetParam();
+  const std::string path = test::shared_mesh(std::string(c.model) + ".obj");
+  if (!std::filesystem::exists(path)) GTEST_SKIP() << "no shared meshes";
+  const TriangleMesh in = read_mesh_file(path).combined();
+  const double L = test::peer_length(measure_quality(in), 1);
+  LocalReport r;
+  const TriangleMesh raw = remesh_local(
+      in, {.target_edge_length = L, .angles = {c.min_angle_deg, 90}, .max_attempts_per_face = 1},
+      {}, &r);
+  const TriangleMesh out = rounded_to_float(raw);
+  const MeshQuality q = measure_quality(out, {.min_angle_deg = c.min_angle_deg});
+  std::printf(
+      "  %s at θmin %g: %zu faces, angles [%.3f°, %.3f°], %zu obtuse, %zu below θmin, "
+      "%d fallback passes (θmin down to %g°, %.0f ms)\n",
+      c.model, c.min_angle_deg, q.faces, q.min_angle_deg, q.max_angle_deg, q.obtuse_triangles,
+      q.triangles_below_min_angle, r.fallback_passes, r.fallback_min_angle_deg, r.fallback_ms);
+  EXPECT_EQ(q.obtuse_triangles, 0u) << r;
+  EXPECT_EQ(r.obtuse_left, 0u) << r;
+  EXPECT_EQ(q.degenerate_faces, 0u);
+  if (r.below_min_left > r.boundary_below_min) {
+    EXPECT_TRUE(r.min_angle_out_of_reach) << r;
+    EXPECT_FALSE(r.bound_met) << r;
+  }
+  EXPECT_NEAR(r.min_angle_deg, q.min_angle_deg, 1e-3);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    LocalThetaMaxFirst, LocalOutOfReach,
+    ::testing::Values(OutOfReachCase{"fandisk", 45}, OutOfReachCase{"spot", 45},
+                      OutOfReachCase{"rocker-arm", 45}, OutOfReachCase{"homer", 45},
+                      OutOfReachCase{"cheburashka", 45}, OutOfReachCase{"stanford-bunny", 45},
+                      OutOfReachCase{"fandisk", 50}, OutOfReachCase{"spot", 50},
+                      OutOfReachCase{"rocker-arm", 50}, OutOfReachCase{"homer", 50},
+                      OutOfReachCase{"cheburashka", 50}, OutOfReachCase{"stanford-bunny", 50}),
+    [](const ::testing::TestParamInfo<OutOfReachCase>& info) {
+      std::string name = std::string(info.param.model) + "_at_" +
+                         std::to_string(static_cast<int>(info.param.min_angle_deg));
+      std::replace(name.begin(), name.end(), '-', '_');
+      return name;
+    });
 
 TEST(LocalSharedMeshes, SameInputSameOutputBitForBit) {
   const std::string path = test::shared_mesh("spot.obj");
