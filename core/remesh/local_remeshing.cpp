@@ -568,6 +568,20 @@ bool few(size_t unmet, size_t faces) {
   return unmet <= std::max<size_t>(16, faces / 1000);
 }
 
+// Refinements at step o (θmin as the fallback asks it): while faces are
+// over θmax, or with `at_min` (o's θmin is the user's) a few unmet, and
+// θmin is within reach at o (few unmet faces), refine and run a pass.
+void refine_levels(const PassContext& c, const LocalOptions& o, LocalReport& r, bool at_min) {
+  for (int level = 0; level < kRefineLevels && !c.stop.expired(); ++level) {
+    const Left now = left(c.mesh, o);
+    if (now.first == 0 && (!at_min || now.second == 0)) return;
+    if (!few(now.second, c.mesh.n_faces())) return;
+    // Bisection first (it cuts the bad angles themselves), else the
+    // region's 1-to-4 (more room around them, e.g. a cube's square face).
+    if (!refine_pass(c, o, r, now, false) && !refine_pass(c, o, r, now, true)) return;
+  }
+}
+
 // The fallback, once the first pass left faces over θmax, or a few below
 // θmin (issue 15: no budget that gives up with the bound broken; issue 21:
 // θmax first). At each θmin step, from θmin itself down to 0 (where no face
@@ -575,9 +589,11 @@ bool few(size_t unmet, size_t faces) {
 // θmin is within reach at this step (few unmet faces), refine the region
 // around them (more vertices where the rounds had none to move) and run a
 // pass; otherwise, or when refining stops helping, the next, lower, step
-// gives the repairs room. At θmin itself, with none over θmax, a few unmet
-// faces are refined the same way. Each refinement's pass is kept only if it
-// leaves less (Left). The time budget stops it, as it stops the rounds.
+// gives the repairs room. Once none is over θmax, a last pass asks θmin
+// itself again (the repairs may lift the angles the lower steps let fall,
+// never above θmax), and a few unmet faces left are refined the same way.
+// Each refinement's pass is kept only if it leaves less (Left). The time
+// budget stops it, as it stops the rounds.
 void run_fallback(const PassContext& c, const LocalOptions& options, LocalReport& r) {
   const size_t unmet = count_left(c.mesh, options, r);
   r.fallback_min_angle_deg = options.angles.min_angle_deg;
@@ -597,14 +613,13 @@ void run_fallback(const PassContext& c, const LocalOptions& options, LocalReport
       ++r.fallback_passes;
       run_pass(c, o, r, false);
     }
-    for (int level = 0; level < kRefineLevels && !c.stop.expired(); ++level) {
-      const Left now = left(c.mesh, o);
-      if (now.first == 0 && (k > 0 || now.second == 0)) break;
-      if (!few(now.second, c.mesh.n_faces())) break;
-      // Bisection first (it cuts the bad angles themselves), else the
-      // region's 1-to-4 (more room around them, e.g. a cube's square face).
-      if (!refine_pass(c, o, r, now, false) && !refine_pass(c, o, r, now, true)) break;
-    }
+    refine_levels(c, o, r, k == 0);
+    count_left(c.mesh, options, r);
+  }
+  if (r.fallback_min_angle_deg < options.angles.min_angle_deg && !c.stop.expired()) {
+    ++r.fallback_passes;
+    run_pass(c, options, r, false);
+    refine_levels(c, options, r, true);
     count_left(c.mesh, options, r);
   }
   r.fallback_ms =
