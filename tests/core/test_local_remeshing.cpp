@@ -404,7 +404,8 @@ INSTANTIATE_TEST_SUITE_P(LocalPeers, LocalSharedMesh, ::testing::ValuesIn(shared
 // output still has no angle over θmax, and the report says θmin was out of
 // reach wherever faces are left below it. One repair evaluated per face per
 // pass (instead of 20) keeps each case to seconds: the fallback must get
-// there with that too.
+// there with that too. The bunny (70k faces, 20-50 s on a loaded machine)
+// is left to the CLI measurements.
 struct OutOfReachCase {
   const char* model;
   double min_angle_deg;
@@ -443,10 +444,9 @@ INSTANTIATE_TEST_SUITE_P(
     LocalThetaMaxFirst, LocalOutOfReach,
     ::testing::Values(OutOfReachCase{"fandisk", 45}, OutOfReachCase{"spot", 45},
                       OutOfReachCase{"rocker-arm", 45}, OutOfReachCase{"homer", 45},
-                      OutOfReachCase{"cheburashka", 45}, OutOfReachCase{"stanford-bunny", 45},
-                      OutOfReachCase{"fandisk", 50}, OutOfReachCase{"spot", 50},
-                      OutOfReachCase{"rocker-arm", 50}, OutOfReachCase{"homer", 50},
-                      OutOfReachCase{"cheburashka", 50}, OutOfReachCase{"stanford-bunny", 50}),
+                      OutOfReachCase{"cheburashka", 45}, OutOfReachCase{"fandisk", 50},
+                      OutOfReachCase{"spot", 50}, OutOfReachCase{"rocker-arm", 50},
+                      OutOfReachCase{"homer", 50}, OutOfReachCase{"cheburashka", 50}),
     [](const ::testing::TestParamInfo<OutOfReachCase>& info) {
       std::string name = std::string(info.param.model) + "_at_" +
                          std::to_string(static_cast<int>(info.param.min_angle_deg));
