@@ -42,10 +42,12 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <numbers>
 #include <ostream>
 #include <sstream>
 #include <stdexcept>
+#include <utility>
 
 namespace nonobtuse {
 namespace {
@@ -626,6 +628,149 @@ void run_fallback(const PassContext& c, const LocalOptions& options, LocalReport
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
 }
 
+// --- parts thinner than the target edge ------------------------------------
+
+// The faces of each connected component of m (faces joined through shared
+// vertices), in order of their first face.
+std::vector<std::vector<uint32_t>> component_faces(const TriangleMesh& m) {
+  std::vector<uint32_t> parent(m.positions.size());
+  for (size_t i = 0; i < parent.size(); ++i) parent[i] = static_cast<uint32_t>(i);
+  auto find = [&](uint32_t x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  };
+  for (const Triangle& t : m.triangles) {
+    for (int k = 1; k < 3; ++k) {
+      const uint32_t a = find(t[0]), b = find(t[k]);
+      if (a != b) parent[std::max(a, b)] = std::min(a, b);
+    }
+  }
+  std::vector<int> index(m.positions.size(), -1);
+  std::vector<std::vector<uint32_t>> parts;
+  for (size_t f = 0; f < m.triangles.size(); ++f) {
+    const uint32_t root = find(m.triangles[f][0]);
+    if (index[root] < 0) {
+      index[root] = static_cast<int>(parts.size());
+      parts.emplace_back();
+    }
+    parts[static_cast<size_t>(index[root])].push_back(static_cast<uint32_t>(f));
+  }
+  return parts;
+}
+
+TriangleMesh sub_mesh(const TriangleMesh& m, const std::vector<uint32_t>& faces) {
+  TriangleMesh out;
+  std::vector<uint32_t> map(m.positions.size(), UINT32_MAX);
+  for (uint32_t f : faces) {
+    Triangle t = m.triangles[f];
+    for (uint32_t& v : t) {
+      if (map[v] == UINT32_MAX) {
+        map[v] = static_cast<uint32_t>(out.positions.size());
+        out.positions.push_back(m.positions[v]);
+      }
+      v = map[v];
+    }
+    out.triangles.push_back(t);
+  }
+  return out;
+}
+
+// The target length a part gets from its own dimensions: a quarter of the
+// square root of its area (a sheet a few L across, e.g. a fin a repair cut
+// off, gets vertices inside, without which its faces cannot move), and if
+// it is closed its thickness 3V/A (r for a ball, 1.5 r for a tube: a chain
+// link, a handle), when these are shorter than L.
+double own_length(const TriangleMesh& part, double length) {
+  double area = 0, volume = 0;
+  std::map<std::pair<uint32_t, uint32_t>, int> edges;
+  for (const Triangle& t : part.triangles) {
+    const Vec3 &a = part.positions[t[0]], &b = part.positions[t[1]], &c = part.positions[t[2]];
+    area += 0.5 * ((b - a) % (c - a)).norm();
+    volume += (a | (b % c)) / 6.0;
+    for (int i = 0; i < 3; ++i) ++edges[std::minmax(t[i], t[(i + 1) % 3])];
+  }
+  if (!(area > 0)) return length;
+  double own = std::sqrt(area) / 4;
+  const bool closed =
+      std::all_of(edges.begin(), edges.end(), [](const auto& e) { return e.second == 2; });
+  if (closed && std::abs(volume) > 0) own = std::min(own, 3 * std::abs(volume) / area);
+  return std::min(length, own);
+}
+
+// The report's warnings on what the counts say (count_left).
+void add_warnings(const LocalOptions& options, LocalReport& r) {
+  if (!r.bound_met) {
+    std::ostringstream w;
+    w << "angle bound not met: " << r.obtuse_left << " faces over "
+      << options.angles.max_angle_deg - options.angle_margin_deg << "°, " << r.below_min_left
+      << " below " << options.angles.min_angle_deg + options.angle_margin_deg << "° ("
+      << r.boundary_below_min << " touching the boundary, " << r.below_boundary_min
+      << " of them below " << options.boundary_min_angle_deg << "°) after " << r.rounds << " rounds"
+      << (r.out_of_budget ? " (budget ran out)"
+          : r.stalled     ? " (stalled)"
+                          : "");
+    if (r.obtuse_left == 0 && r.min_angle_out_of_reach) {
+      w << ": θmin " << options.angles.min_angle_deg << "° was out of reach within θmax "
+        << options.angles.max_angle_deg << "° (smallest angle reached " << r.min_angle_deg
+        << "°; none over θmax)";
+    }
+    r.warnings.push_back(w.str());
+  } else if (r.boundary_below_min > r.forced_below_min) {
+    std::ostringstream w;
+    w << r.boundary_below_min << " faces touching the boundary have an angle below "
+      << options.angles.min_angle_deg << "° (all >= " << options.boundary_min_angle_deg << "°)";
+    r.warnings.push_back(w.str());
+  }
+  if (r.forced_below_min > 0) {
+    std::ostringstream w;
+    w << r.forced_below_min << " faces are below " << options.angles.min_angle_deg
+      << "° at boundary corners of the input sharper than that (forced)";
+    r.warnings.push_back(w.str());
+  }
+  if (r.fallback_passes > 0) {
+    std::ostringstream w;
+    w << "fallback: " << r.fallback_passes
+      << " passes after the rounds left faces over θmax or below θmin (" << r.refined_edges
+      << " edges refined, θmin lowered to " << r.fallback_min_angle_deg << "°), " << r.fallback_ms
+      << " ms";
+    r.warnings.push_back(w.str());
+  }
+}
+
+// Adds the report of one part to the whole's (but its warnings: the
+// whole's are made from the whole's counts).
+void add_part(LocalReport& r, const LocalReport& p) {
+  IsotropicReport& i = r.isotropic;
+  i.iterations = std::max(i.iterations, p.isotropic.iterations);
+  i.splits += p.isotropic.splits;
+  i.collapses += p.isotropic.collapses;
+  i.flips += p.isotropic.flips;
+  i.feature_edges += p.isotropic.feature_edges;
+  i.pruned_feature_edges += p.isotropic.pruned_feature_edges;
+  i.boundary_edges += p.isotropic.boundary_edges;
+  i.corners += p.isotropic.corners;
+  i.rejected_moves += p.isotropic.rejected_moves;
+  i.warnings.insert(i.warnings.end(), p.isotropic.warnings.begin(), p.isotropic.warnings.end());
+  r.rounds = std::max(r.rounds, p.rounds);
+  r.bad_initial += p.bad_initial;
+  r.flips += p.flips;
+  r.relocations += p.relocations;
+  r.splits += p.splits;
+  r.collapses += p.collapses;
+  r.split_relaxations += p.split_relaxations;
+  r.smoothing_moves += p.smoothing_moves;
+  r.attempts += p.attempts;
+  r.released_feature_edges += p.released_feature_edges;
+  r.stalled = r.stalled || p.stalled;
+  r.out_of_budget = r.out_of_budget || p.out_of_budget;
+  r.fallback_passes += p.fallback_passes;
+  r.refined_edges += p.refined_edges;
+  if (p.fallback_passes > 0) {
+    r.fallback_min_angle_deg = std::min(r.fallback_min_angle_deg, p.fallback_min_angle_deg);
+  }
+  r.fallback_ms += p.fallback_ms;
+}
+
 }  // namespace
 
 TriangleMesh remesh_local(const TriangleMesh& input, const LocalOptions& options,
@@ -635,6 +780,46 @@ TriangleMesh remesh_local(const TriangleMesh& input, const LocalOptions& options
   LocalReport& r = report ? *report : local;
   r = {};
   if (input.triangles.empty()) return {};
+  // Parts thinner than the target edge (issue 15) are remeshed apart, each
+  // at the length of its own dimensions; the rest together, as before.
+  if (!options.keep_size) {
+    const std::vector<std::vector<uint32_t>> parts = component_faces(input);
+    std::vector<uint32_t> rest;
+    std::vector<std::pair<TriangleMesh, double>> thin;
+    for (const std::vector<uint32_t>& faces : parts) {
+      if (parts.size() == 1) break;
+      TriangleMesh part = sub_mesh(input, faces);
+      const double own = own_length(part, options.target_edge_length);
+      if (own < options.target_edge_length) {
+        thin.emplace_back(std::move(part), own);
+      } else {
+        rest.insert(rest.end(), faces.begin(), faces.end());
+      }
+    }
+    if (!thin.empty()) {
+      if (!rest.empty()) thin.emplace_back(sub_mesh(input, rest), options.target_edge_length);
+      TriangleMesh out;
+      r.fallback_min_angle_deg = options.angles.min_angle_deg;
+      for (size_t i = 0; i < thin.size(); ++i) {
+        LocalOptions o = options;
+        o.target_edge_length = thin[i].second;
+        LocalReport p;
+        append(out, remesh_local(thin[i].first, o, stop, &p));
+        add_part(r, p);
+      }
+      count_left(to_openmesh(out), options, r);
+      add_warnings(options, r);
+      std::ostringstream w;
+      w << thin.size() - (rest.empty() ? 0 : 1)
+        << " parts thinner than the target edge remeshed at their own length (down to "
+        << std::min_element(thin.begin(), thin.end(),
+                            [](const auto& x, const auto& y) { return x.second < y.second; })
+               ->second
+        << ")";
+      r.warnings.push_back(w.str());
+      return out;
+    }
+  }
 
   ConversionReport conversion;
   TriMesh mesh = to_openmesh(input, &conversion);
@@ -686,41 +871,7 @@ TriangleMesh remesh_local(const TriangleMesh& input, const LocalOptions& options
   run_pass(pass, options, r, true);
   run_fallback(pass, options, r);
   count_left(mesh, options, r);
-  if (!r.bound_met) {
-    std::ostringstream w;
-    w << "angle bound not met: " << r.obtuse_left << " faces over "
-      << options.angles.max_angle_deg - options.angle_margin_deg << "°, " << r.below_min_left
-      << " below " << options.angles.min_angle_deg + options.angle_margin_deg << "° ("
-      << r.boundary_below_min << " touching the boundary, " << r.below_boundary_min
-      << " of them below " << options.boundary_min_angle_deg << "°) after " << r.rounds << " rounds"
-      << (r.out_of_budget ? " (budget ran out)"
-          : r.stalled     ? " (stalled)"
-                          : "");
-    if (r.obtuse_left == 0 && r.min_angle_out_of_reach) {
-      w << ": θmin " << options.angles.min_angle_deg << "° was out of reach within θmax "
-        << options.angles.max_angle_deg << "° (smallest angle reached " << r.min_angle_deg
-        << "°; none over θmax)";
-    }
-    r.warnings.push_back(w.str());
-  } else if (r.boundary_below_min > r.forced_below_min) {
-    std::ostringstream w;
-    w << r.boundary_below_min << " faces touching the boundary have an angle below "
-      << options.angles.min_angle_deg << "° (all >= " << options.boundary_min_angle_deg << "°)";
-    r.warnings.push_back(w.str());
-  }
-  if (r.forced_below_min > 0) {
-    std::ostringstream w;
-    w << r.forced_below_min << " faces are below " << options.angles.min_angle_deg
-      << "° at boundary corners of the input sharper than that (forced)";
-    r.warnings.push_back(w.str());
-  }
-  if (r.fallback_passes > 0) {
-    std::ostringstream w;
-    w << "fallback: " << r.fallback_passes << " passes after the rounds left faces over θmax ("
-      << r.refined_edges << " edges refined, θmin lowered to " << r.fallback_min_angle_deg << "°), "
-      << r.fallback_ms << " ms";
-    r.warnings.push_back(w.str());
-  }
+  add_warnings(options, r);
   return from_openmesh(mesh);
 }
 

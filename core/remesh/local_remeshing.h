@@ -102,6 +102,14 @@ struct LocalReport {
 // 0.1 L off the input (unless it was already). So faces that are inside the
 // bound stay inside it, and the repairs converge.
 //
+// θmax comes first: no repair is accepted that takes a face further or more
+// over θmax - m. Where the rounds leave faces over θmax (or a few below
+// θmin), a fallback refines the region around them and runs more rounds,
+// lowering the θmin it asks step by step while faces are over θmax, then asks
+// θmin again (report: fallback_*). A connected part thinner than the target
+// edge (a quarter of the square root of its area, or its thickness 3V/A if
+// closed) is remeshed apart at that length.
+//
 // Features and boundaries are kept exactly as remesh_isotropic keeps them.
 // Where the repairs stall (a feature corner sharper than θmin, a boundary
 // that turns too sharply), faces outside the bound are left and listed in the

@@ -278,6 +278,28 @@ TEST(LocalRemeshing, CubeOfTwelveRightTrianglesAtItsOwnSizeMeetsTheBound) {
   expect_valid_topology(measure_quality(in), q);
 }
 
+// A part thinner than the target edge (issue 15: a chain link, a bead) is
+// remeshed at the length of its own dimensions, not lost in the big part's
+// edges nor left with faces the repairs cannot move.
+TEST(LocalRemeshing, ThinPartIsSizedByItsOwnDimensions) {
+  TriangleMesh in = icosphere(3);
+  TriangleMesh bead = icosphere(2);
+  for (Vec3& p : bead.positions) p = 0.05 * p + Vec3(3, 0, 0);
+  append(in, bead);
+  LocalReport r;
+  const TriangleMesh out = remesh_local(in, {.target_edge_length = 0.3}, {}, &r);
+  const MeshQuality q = measure_quality(rounded_to_float(out));
+  EXPECT_EQ(count_outside(rounded_to_float(out)), 0u) << r;
+  EXPECT_TRUE(r.bound_met) << r;
+  expect_valid_topology(measure_quality(in), q);
+  size_t bead_faces = 0;
+  for (const Triangle& t : out.triangles) bead_faces += out.positions[t[0]][0] > 2;
+  EXPECT_GE(bead_faces, 20u);
+  EXPECT_TRUE(std::any_of(r.warnings.begin(), r.warnings.end(), [](const std::string& w) {
+    return w.find("thinner than the target edge") != std::string::npos;
+  })) << r;
+}
+
 TEST(LocalRemeshing, ProgressIsReportedAndCanCancel) {
   const TriangleMesh in = icosphere(3);
   std::vector<std::string> stages;
