@@ -484,6 +484,9 @@ size_t count_left(const TriMesh& mesh, const LocalOptions& o, LocalReport& r) {
   return unmet;
 }
 
+// The least a fallback pass may evaluate (the first pass's is 50,000).
+constexpr double kFallbackMinAttempts = 5000;
+
 // One pass of repair rounds, with a budget of its own on the repairs it
 // evaluates. Bound to the mesh and what it is measured against.
 struct PassContext {
@@ -507,7 +510,13 @@ void run_pass(const PassContext& c, const LocalOptions& o, LocalReport& r, bool 
   rounds.run(o.max_rounds, [&](int round, size_t) {
     // Bad faces fall roughly geometrically; report rounds on a saturating scale.
     c.stop.checkpoint(0.5 + 0.5 * (1.0 - 1.0 / (1.0 + 0.1 * round)), "local");
-    if (static_cast<double>(r.attempts - attempts) > c.attempt_budget) return false;
+    // The fallback's passes work on what the first left: a floor made for a
+    // whole mesh would let each spin for seconds on a part of a few faces.
+    const double budget =
+        first ? c.attempt_budget
+              : std::max(kFallbackMinAttempts,
+                         o.max_attempts_per_face * static_cast<double>(c.mesh.n_faces()));
+    if (static_cast<double>(r.attempts - attempts) > budget) return false;
     return !c.stop.expired();
   });
   if (!first) r.bad_initial = bad_initial;
@@ -597,7 +606,13 @@ void refine_levels(const PassContext& c, const LocalOptions& o, LocalReport& r, 
 // Each refinement's pass is kept only if it leaves less (Left). The time
 // budget stops it, as it stops the rounds.
 void run_fallback(const PassContext& c, const LocalOptions& options, LocalReport& r) {
-  const size_t unmet = count_left(c.mesh, options, r);
+  // At θmin itself the fallback asks it of the faces at the boundary too
+  // (issue 15: only input-forced faces may stay below θmin); the rounds
+  // accept boundary_min_angle_deg there, and so does the report.
+  LocalOptions strict = options;
+  strict.boundary_min_angle_deg = options.angles.min_angle_deg;
+  count_left(c.mesh, options, r);
+  const size_t unmet = left(c.mesh, strict).second;
   r.fallback_min_angle_deg = options.angles.min_angle_deg;
   if (r.obtuse_left == 0 && (unmet == 0 || !few(unmet, c.mesh.n_faces()))) return;
   const auto start = std::chrono::steady_clock::now();
@@ -615,13 +630,13 @@ void run_fallback(const PassContext& c, const LocalOptions& options, LocalReport
       ++r.fallback_passes;
       run_pass(c, o, r, false);
     }
-    refine_levels(c, o, r, k == 0);
+    refine_levels(c, k == 0 ? strict : o, r, k == 0);
     count_left(c.mesh, options, r);
   }
   if (r.fallback_min_angle_deg < options.angles.min_angle_deg && !c.stop.expired()) {
     ++r.fallback_passes;
     run_pass(c, options, r, false);
-    refine_levels(c, options, r, true);
+    refine_levels(c, strict, r, true);
     count_left(c.mesh, options, r);
   }
   r.fallback_ms =
