@@ -102,10 +102,11 @@ class Rounds {
         repairs_(mesh, curve, surface, orientation, curves, options, length, report),
         report_(report) {}
 
-  // Runs rounds until no face is bad, they stall, max_rounds pass or
-  // keep_going(round, bad faces) is false.
-  template <class KeepGoing>
-  void run(int max_rounds, const KeepGoing& keep_going) {
+  // Runs rounds until no face is bad, they stall, max_rounds pass,
+  // keep_going(round, bad faces) is false between rounds, or over_budget()
+  // is true between the repairs of a round.
+  template <class KeepGoing, class OverBudget>
+  void run(int max_rounds, const KeepGoing& keep_going, const OverBudget& over_budget) {
     candidates_.clear();
     for (auto f : mesh_.faces()) candidates_.push_back(f);
     // Without a boundary the boundary bound is never looked at: relaxing it
@@ -181,6 +182,9 @@ class Rounds {
       changed().clear();
       const bool deep = quiet_rounds > 0;
       for (FaceHandle f : bad_) {
+        // A deep round over thousands of bad faces (θmin far out of reach)
+        // can take minutes: the budget is kept within the round too.
+        if (over_budget()) break;
         if (mesh_.status(f).deleted() || repairs_.face_margin(f) >= 0) continue;
         repairs_.repair(f, deep, is_stuck(f));
       }
@@ -507,18 +511,23 @@ void run_pass(const PassContext& c, const LocalOptions& o, LocalReport& r, bool 
   r.stalled = r.out_of_budget = false;
   Rounds rounds(c.mesh, c.curve, c.surface, c.orientation, c.curves, o, c.length, r);
   const size_t attempts = r.attempts;
-  rounds.run(o.max_rounds, [&](int round, size_t) {
-    // Bad faces fall roughly geometrically; report rounds on a saturating scale.
-    c.stop.checkpoint(0.5 + 0.5 * (1.0 - 1.0 / (1.0 + 0.1 * round)), "local");
-    // The fallback's passes work on what the first left: a floor made for a
-    // whole mesh would let each spin for seconds on a part of a few faces.
-    const double budget =
-        first ? c.attempt_budget
-              : std::max(kFallbackMinAttempts,
-                         o.max_attempts_per_face * static_cast<double>(c.mesh.n_faces()));
-    if (static_cast<double>(r.attempts - attempts) > budget) return false;
-    return !c.stop.expired();
-  });
+  // The fallback's passes work on what the first left: a floor made for a
+  // whole mesh would let each spin for seconds on a part of a few faces.
+  const double budget =
+      first ? c.attempt_budget
+            : std::max(kFallbackMinAttempts,
+                       o.max_attempts_per_face * static_cast<double>(c.mesh.n_faces()));
+  auto over_budget = [&] {
+    return static_cast<double>(r.attempts - attempts) > budget || c.stop.expired();
+  };
+  rounds.run(
+      o.max_rounds,
+      [&](int round, size_t) {
+        // Bad faces fall roughly geometrically; report rounds on a saturating scale.
+        c.stop.checkpoint(0.5 + 0.5 * (1.0 - 1.0 / (1.0 + 0.1 * round)), "local");
+        return !over_budget();
+      },
+      over_budget);
   if (!first) r.bad_initial = bad_initial;
 }
 
