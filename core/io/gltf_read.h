@@ -42,6 +42,9 @@
 //   above (the message names it), a meshopt bitstream version or filter (COLOR) that
 //   meshoptimizer 0.18 does not decode, data URIs without base64, external files where they are
 //   not allowed or outside the file's directory;
+// - kMalformed also: a node tree that is no forest (a node with two parents or that is its own
+//   ancestor), node matrices or TRS fields of the wrong size (gltf_scene.h, which gives each
+//   unit the world matrices of the nodes that draw it);
 // - kOutOfRange: a reference to an object that does not exist, a view outside its buffer, an
 //   accessor or its sparse substitutions outside their views, an index at or beyond the vertex
 //   count;

@@ -640,6 +640,7 @@ void encode_gltf(const MeshDocument& source, const std::vector<TriangleMesh>& ou
       encoding.primitives.back().channels = channels;
     }
     // A reader welds equal positions (float32 rounding or quantisation can merge vertices).
+    out.unit_first_vertex.push_back(out.decoded.positions.size());
     append(out.decoded, weld_by_position(decoded));
   }
   if (source.gltf) {

@@ -8,6 +8,8 @@
 #include "mesh/triangle_mesh.h"
 #include "mesh/vertex_attributes.h"
 
+#include <Eigen/Geometry>
+
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -30,6 +32,12 @@ struct MeshUnit {
   int gltf_primitive = -1;
   TriangleMesh mesh;          // welded by position, in the primitive's local space
   size_t input_vertices = 0;  // vertex count before welding
+  // World matrices of the scene nodes that draw this unit's glTF mesh (skinned nodes left out);
+  // empty for the other formats and for a mesh no scene draws.
+  std::vector<Eigen::Affine3d> instances;
+  // Set when `mesh` was moved out of the primitive's own space (pipeline/view_space.h): the
+  // writers store positions through its inverse, so the file keeps its node tree unchanged.
+  std::optional<Eigen::Affine3d> to_world;
   // An OBJ's `vt`/`vn` values and the per-corner references of its faces, aligned with
   // `mesh.triangles` as read (see corner_attributes.h); empty for files without them and for
   // the other formats. Remeshing and the writers do not use them yet.

@@ -1,5 +1,6 @@
 #include "pipeline/remesh_job.h"
 
+#include "mesh/affine_transform.h"
 #include "mesh/input_error.h"
 #include "pipeline/attribute_transfer.h"
 
@@ -83,12 +84,36 @@ WriteResult write_mesh_keeping_bound(const MeshDocument& doc,
 
 namespace {
 
+DistanceOptions distance_options(const JobOptions& options) {
+  DistanceOptions d;
+  d.parallelism = options.parallelism;
+  return d;
+}
+
+// Every unit into the space its viewers see it in (view_space.h), before anything measures it.
+void place_in_view_space(MeshDocument& doc, RunReport& report) {
+  report.units.resize(doc.units.size());
+  for (size_t i = 0; i < doc.units.size(); ++i) {
+    MeshUnit& unit = doc.units[i];
+    UnitRun& run = report.units[i];
+    const ViewSpace view = choose_view_space(unit.instances);
+    run.space = view.space;
+    run.instances = view.instances;
+    if (!view.warning.empty()) report.warnings.push_back(unit.name + ": " + view.warning);
+    if (view.space == UnitSpace::kOwn) continue;
+    unit.mesh = transformed(unit.mesh, view.to_world);
+    unit.to_world = view.to_world;
+    report.warnings.push_back(unit.name +
+                              ": drawn under a non-uniform scale or shear, remeshed in world "
+                              "space (the bound holds as viewers see it)");
+  }
+}
+
 // Repair first, for every unit: only what is left decides whether there is
 // anything to remesh. Returns the repaired units (none without repair).
 std::vector<TriangleMesh> repair_units(const MeshDocument& doc, const JobOptions& options,
                                        RunReport& report) {
   report.repair = options.repair;
-  report.units.resize(doc.units.size());
   std::vector<TriangleMesh> repaired(options.repair ? doc.units.size() : 0);
   size_t faces_left = 0;
   for (size_t i = 0; i < doc.units.size(); ++i) {
@@ -194,8 +219,9 @@ void measure_storage(const MeshDocument& doc, const std::vector<TriangleMesh>& o
   report.encoding.below_min_before = before.triangles_below_min_angle;
   // Draco reorders and merges vertices: its shift is the surface distance it causes.
   report.encoding.max_position_shift =
-      report.encoding.draco ? surface_distance(encoded.decoded, before_encoding).hausdorff
-                            : encoded.max_position_shift;
+      report.encoding.draco
+          ? surface_distance(encoded.decoded, before_encoding, distance_options(options)).hausdorff
+          : encoded.max_position_shift;
   if (before.bound_met() && !report.bound_met) {
     report.warnings.push_back(
         "storing positions (" +
@@ -215,9 +241,10 @@ JobResult run_remesh_job(const std::function<MeshDocument()>& read, const JobOpt
   report.options = options.remesh;
   Stopwatch total, clock;
 
-  const MeshDocument doc = read();
+  MeshDocument doc = read();
   report.timings_ms.emplace_back("read", clock.lap_ms());
   report.warnings = doc.warnings;
+  place_in_view_space(doc, report);
 
   const std::vector<TriangleMesh> repaired = repair_units(doc, options, report);
   report.timings_ms.emplace_back("repair", clock.lap_ms());
@@ -237,7 +264,7 @@ JobResult run_remesh_job(const std::function<MeshDocument()>& read, const JobOpt
 
   measure_storage(doc, outputs, attributes, options, encoded, report);
   if (options.measure_distance) {
-    report.error = surface_distance(encoded.decoded, input);
+    report.error = surface_distance(encoded.decoded, input, distance_options(options));
   }
   for (const std::string& w : encoded.warnings) report.warnings.push_back(w);
   report_ms += clock.lap_ms();

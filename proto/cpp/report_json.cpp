@@ -121,16 +121,38 @@ json to_json(const LocalReport& r) {
       {"below_min_left", r.below_min_left},
       {"boundary_below_min", r.boundary_below_min},
       {"below_boundary_min", r.below_boundary_min},
+      {"forced_below_min", r.forced_below_min},
       {"min_angle_deg", finite(r.min_angle_deg)},
       {"max_angle_deg", finite(r.max_angle_deg)},
       {"bound_met", r.bound_met},
+      {"min_angle_out_of_reach", r.min_angle_out_of_reach},
+      {"fallback_passes", r.fallback_passes},
+      {"refined_edges", r.refined_edges},
+      {"fallback_min_angle_deg", finite(r.fallback_min_angle_deg)},
+      {"fallback_ms", finite(r.fallback_ms)},
       {"stalled", r.stalled},
       {"out_of_budget", r.out_of_budget},
   };
 }
 
-json to_json(const GuaranteedReport& r) {
+json to_json(const OpenSurfaceReport& r) {
   return {
+      {"threshold", finite(r.threshold)},
+      {"threshold_spread", finite(r.threshold_spread)},
+      {"boundary_loops_in", r.input_loops},
+      {"boundary_loops_out", r.output_loops},
+      {"cut_faces", r.removed_faces},
+      {"restored_faces", r.restored_faces},
+      {"boundary_vertices", r.boundary_vertices},
+      {"boundary_moves", r.boundary_moves},
+      {"trimmed_faces", r.trimmed_faces},
+      {"boundary_max_distance", finite(r.boundary_max_distance)},
+      {"boundary_mean_distance", finite(r.boundary_mean_distance)},
+  };
+}
+
+json to_json(const GuaranteedReport& r) {
+  json j = {
       {"cell_size", finite(r.grid.h)},
       {"grid_samples", r.grid.samples},
       {"inside_samples", r.grid.inside_samples},
@@ -164,6 +186,8 @@ json to_json(const GuaranteedReport& r) {
       {"seconds_fit", finite(r.seconds_fit)},
       {"seconds_decimate", finite(r.seconds_decimate)},
   };
+  if (r.open.open) j["open"] = to_json(r.open);
+  return j;
 }
 
 json to_json(const RepairReport& r) {
@@ -198,6 +222,8 @@ json to_json(const UnitRun& u) {
       {"name", u.name},
       {"input_faces", u.input_faces},
       {"output_faces", u.output_faces},
+      {"space", to_string(u.space)},
+      {"instances", u.instances},
       {"repairs", to_json(u.repairs)},
       {"target_edge_length", finite(u.method.target_edge_length)},
       {"method_stats", to_json(u.method)},
