@@ -1,5 +1,7 @@
 #include "io/gltf_attributes.h"
 
+#include "io/gltf_source.h"
+
 #include <algorithm>
 #include <cctype>
 #include <cstring>
@@ -73,20 +75,6 @@ uint32_t stored_type(const AttributeChannel& c) {
     return c.component_type;
   }
   return kFloat;
-}
-
-std::string percent_decoded(const std::string& s) {
-  std::string out;
-  for (size_t i = 0; i < s.size(); ++i) {
-    if (s[i] == '%' && i + 2 < s.size() && std::isxdigit(static_cast<unsigned char>(s[i + 1])) &&
-        std::isxdigit(static_cast<unsigned char>(s[i + 2]))) {
-      out.push_back(static_cast<char>(std::stoi(s.substr(i + 1, 2), nullptr, 16)));
-      i += 2;
-    } else {
-      out.push_back(s[i]);
-    }
-  }
-  return out;
 }
 
 // From the bytes' magic number first (a file's name may lie), else its extension.

@@ -819,7 +819,7 @@ class GltfParser {
                  "embed the buffer (GLB or data URI)");
       }
       const std::filesystem::path rel =
-          std::filesystem::path(percent_decode(uri)).lexically_normal();
+          std::filesystem::path(percent_decoded(uri)).lexically_normal();
       if (rel.is_absolute() || rel.empty() || *rel.begin() == "..") {
         fail(InputErrorCode::kUnsupported, f_.name() + ": " + where + ".uri '" + uri +
                                                "' points outside the glTF file's directory");
@@ -877,20 +877,6 @@ class GltfParser {
       if (bits >= 8) {
         bits -= 8;
         out.push_back(static_cast<char>((acc >> bits) & 0xFF));
-      }
-    }
-    return out;
-  }
-
-  static std::string percent_decode(const std::string& s) {
-    std::string out;
-    for (size_t i = 0; i < s.size(); ++i) {
-      if (s[i] == '%' && i + 2 < s.size() && std::isxdigit(static_cast<unsigned char>(s[i + 1])) &&
-          std::isxdigit(static_cast<unsigned char>(s[i + 2]))) {
-        out.push_back(static_cast<char>(std::stoi(s.substr(i + 1, 2), nullptr, 16)));
-        i += 2;
-      } else {
-        out.push_back(s[i]);
       }
     }
     return out;
