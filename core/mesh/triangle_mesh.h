@@ -12,6 +12,9 @@ namespace nonobtuse {
 
 using Vec3 = OpenMesh::Vec3d;
 using Triangle = std::array<uint32_t, 3>;
+// An edge named by its two end positions, not by vertex indices, so that a stage that renumbers
+// vertices (repair, conversion to a halfedge mesh) cannot misplace it.
+using Segment = std::array<Vec3, 2>;
 
 struct TriangleMesh {
   std::vector<Vec3> positions;

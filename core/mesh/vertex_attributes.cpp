@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <unordered_map>
 
 namespace nonobtuse {
 
@@ -99,6 +100,62 @@ VertexAttributes make_vertex_attributes(const TriangleMesh& raw, const TriangleM
   }
   merge_equal_attribute_vertices(out, welded.positions.size());
   return out;
+}
+
+namespace {
+
+// Whether two attribute vertices of one position would show a visible jump.
+bool values_jump(const std::vector<AttributeChannel>& channels, uint32_t a, uint32_t b) {
+  if (a == b) return false;
+  const double cos_1deg = std::cos(M_PI / 180);
+  for (const AttributeChannel& c : channels) {
+    const size_t n = static_cast<size_t>(c.components);
+    const double* x = &c.values[a * n];
+    const double* y = &c.values[b * n];
+    if (rule_of(c) == AttributeRule::kNormal && n == 3) {
+      const double dot = x[0] * y[0] + x[1] * y[1] + x[2] * y[2];
+      const double len = std::sqrt((x[0] * x[0] + x[1] * x[1] + x[2] * x[2]) *
+                                   (y[0] * y[0] + y[1] * y[1] + y[2] * y[2]));
+      if (!(dot >= cos_1deg * len)) return true;
+      continue;
+    }
+    for (size_t i = 0; i < n; ++i)
+      if (!(std::abs(x[i] - y[i]) <= 1e-6)) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+std::vector<Segment> seam_segments(const VertexAttributes& attributes, const TriangleMesh& welded) {
+  std::vector<Segment> seams;
+  if (attributes.empty()) return seams;
+  // Per undirected welded edge: the attribute vertices of its first face at its lower and higher
+  // end, and whether it is already known to be a seam.
+  struct Seen {
+    uint32_t low = 0, high = 0;
+    bool seam = false;
+  };
+  std::unordered_map<uint64_t, Seen> edges;
+  edges.reserve(welded.triangles.size() * 2);
+  for (size_t t = 0; t < welded.triangles.size(); ++t) {
+    const Triangle& w = welded.triangles[t];
+    const Triangle& c = attributes.corners[t];
+    for (int k = 0; k < 3; ++k) {
+      const int l = (k + 1) % 3;
+      const bool flip = w[l] < w[k];
+      const uint32_t lo = flip ? w[l] : w[k], hi = flip ? w[k] : w[l];
+      const Seen here{flip ? c[l] : c[k], flip ? c[k] : c[l]};
+      auto [it, inserted] = edges.try_emplace(uint64_t{lo} << 32 | hi, here);
+      if (inserted || it->second.seam) continue;
+      if (values_jump(attributes.channels, it->second.low, here.low) ||
+          values_jump(attributes.channels, it->second.high, here.high)) {
+        it->second.seam = true;
+        seams.push_back({welded.positions[lo], welded.positions[hi]});
+      }
+    }
+  }
+  return seams;
 }
 
 }  // namespace nonobtuse

@@ -54,4 +54,10 @@ VertexAttributes make_vertex_attributes(const TriangleMesh& raw, const TriangleM
 void merge_equal_attribute_vertices(VertexAttributes& attributes, size_t welded_vertices,
                                     double tolerance = 0);
 
+// The edges of `welded` along which the attributes jump (UV seams, hard normal edges, colour
+// discontinuities): two faces on the edge carry values at one of its ends that differ by more than
+// rounding (normals by more than 1°, any other component by more than 1e-6). Each edge once, in
+// the order of the triangles. \pre `attributes` belongs to `welded`.
+std::vector<Segment> seam_segments(const VertexAttributes& attributes, const TriangleMesh& welded);
+
 }  // namespace nonobtuse

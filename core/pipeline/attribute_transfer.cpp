@@ -1,6 +1,7 @@
 #include "pipeline/attribute_transfer.h"
 
 #include "geometry/aabb_tree.h"
+#include "parallel/parallel_for.h"
 
 #include <algorithm>
 #include <chrono>
@@ -86,6 +87,13 @@ std::vector<Chart> build_charts(const TriangleMesh& input, const std::vector<uin
 struct Sample {
   uint32_t triangle = 0;
   Vec3 barycentric{1, 0, 0};
+  double distance = 0;  // from the sampled point; not kept up by sample_chart
+};
+
+// The chart an output vertex is closest to, over the whole input, and how far.
+struct Nearest {
+  uint32_t chart = 0;
+  double distance = 0;
 };
 
 // The closest point to `p` on `chart`, taken on the side of the output face: a chart can touch
@@ -112,6 +120,11 @@ Sample sample_chart(const TriangleMesh& input, const Chart& chart, const Vec3& p
     s.barycentric = closer.barycentric;
   }
   return s;
+}
+
+double longest_edge(const TriangleMesh& mesh, const Triangle& t) {
+  const Vec3 &a = mesh.positions[t[0]], &b = mesh.positions[t[1]], &c = mesh.positions[t[2]];
+  return std::sqrt(std::max({(b - a).sqrnorm(), (c - b).sqrnorm(), (a - c).sqrnorm()}));
 }
 
 struct SkinSet {
@@ -240,7 +253,8 @@ std::vector<uint32_t> attribute_charts(const VertexAttributes& attributes, size_
 }
 
 VertexAttributes transfer_attributes(const TriangleMesh& input, const VertexAttributes& attributes,
-                                     const TriangleMesh& output, AttributeTransferReport* report) {
+                                     const TriangleMesh& output, AttributeTransferReport* report,
+                                     Parallelism parallelism) {
   const auto start = std::chrono::steady_clock::now();
   VertexAttributes out;
   if (attributes.empty() || output.triangles.empty() || input.triangles.empty()) return out;
@@ -250,8 +264,6 @@ VertexAttributes transfer_attributes(const TriangleMesh& input, const VertexAttr
   const std::unordered_set<uint64_t> self_seams = find_self_seams(attributes, chart_of, charts);
   const AabbTree whole_copy = chart_count == 1 ? AabbTree() : AabbTree(input);
   const AabbTree& whole = chart_count == 1 ? charts[0].tree : whole_copy;
-  // Most output vertices meet faces of one chart only: their sample is taken once.
-  std::unordered_map<uint64_t, Sample> samples;
   const std::vector<SkinSet> skins = skin_sets(attributes);
   std::vector<char> in_skin(attributes.channels.size(), 0);
   for (const SkinSet& set : skins) in_skin[set.joints_out] = in_skin[set.weights_out] = 1;
@@ -265,38 +277,82 @@ VertexAttributes transfer_attributes(const TriangleMesh& input, const VertexAttr
   }
   out.position_of.resize(corners);
   out.corners.resize(output.triangles.size());
-  for (size_t f = 0; f < output.triangles.size(); ++f) {
-    const Triangle& t = output.triangles[f];
-    const Vec3 centroid =
-        (output.positions[t[0]] + output.positions[t[1]] + output.positions[t[2]]) / 3.0;
-    const uint32_t c = chart_of[whole.closest_point(centroid).triangle];
-    const Chart& chart = charts[c];
-    for (int k = 0; k < 3; ++k) {
-      const size_t corner = 3 * f + k;
-      auto [it, inserted] = samples.try_emplace(uint64_t{t[k]} << 32 | c);
-      if (inserted) {
-        const ClosestPoint cp = chart.tree.closest_point(output.positions[t[k]]);
-        it->second = {chart.triangles[cp.triangle], cp.barycentric};
-      }
-      Sample s = it->second;
-      // Only next to where a chart touches itself can the side of the face matter.
-      const Triangle& near = input.triangles[s.triangle];
-      if (chart.touches_itself && std::any_of(near.begin(), near.end(), [&](uint32_t v) {
-            return self_seams.count(position_in_chart(v, c)) > 0;
-          })) {
-        s = sample_chart(input, chart, output.positions[t[k]], centroid);
-      }
-      evaluate(attributes, skins, in_skin, s, out.channels, corner);
-      out.position_of[corner] = t[k];
-      out.corners[f][k] = static_cast<uint32_t>(corner);
-    }
-  }
+  // Faces in fixed chunks, each with its own caches: a sample depends only on the vertex and the
+  // chart, so the values are the same for any thread count.
+  constexpr size_t kGrain = 4096;
+  std::vector<size_t> straddling(chunk_count(output.triangles.size(), kGrain), 0);
+  parallel_chunks(
+      output.triangles.size(), kGrain, parallelism, [&](size_t chunk, size_t begin, size_t end) {
+        // Most output vertices meet faces of one chart only: their sample is taken once.
+        std::unordered_map<uint64_t, Sample> samples;
+        std::unordered_map<uint32_t, Nearest> nearest;  // per output vertex, over all charts
+        auto sample_of = [&](uint32_t v, uint32_t c) -> const Sample& {
+          auto [it, inserted] = samples.try_emplace(uint64_t{v} << 32 | c);
+          if (inserted) {
+            const ClosestPoint cp = charts[c].tree.closest_point(output.positions[v]);
+            it->second = {charts[c].triangles[cp.triangle], cp.barycentric,
+                          std::sqrt(cp.sqr_distance)};
+          }
+          return it->second;
+        };
+        auto nearest_of = [&](uint32_t v) -> const Nearest& {
+          auto [it, inserted] = nearest.try_emplace(v);
+          if (inserted) {
+            const ClosestPoint cp = whole.closest_point(output.positions[v]);
+            it->second = {chart_of[cp.triangle], std::sqrt(cp.sqr_distance)};
+          }
+          return it->second;
+        };
+        // How far the face's worst corner lies off chart c, beyond its distance to the input.
+        auto off_chart = [&](const Triangle& t, uint32_t c) {
+          double worst = 0;
+          for (uint32_t v : t)
+            worst = std::max(worst, sample_of(v, c).distance - nearest_of(v).distance);
+          return worst;
+        };
+        for (size_t f = begin; f < end; ++f) {
+          const Triangle& t = output.triangles[f];
+          const Vec3 centroid =
+              (output.positions[t[0]] + output.positions[t[1]] + output.positions[t[2]]) / 3.0;
+          uint32_t c = chart_of[whole.closest_point(centroid).triangle];
+          if (chart_count > 1) {
+            // The chart the whole face lies on: the centroid's, unless a corner's own chart holds
+            // all three corners closer (a face next to a seam, or on a part that another part
+            // overlaps, whose centroid is nearer the other side).
+            double worst = off_chart(t, c);
+            for (int k = 0; k < 3 && worst > 0; ++k) {
+              const uint32_t other = nearest_of(t[k]).chart;
+              if (other == c) continue;
+              const double w = off_chart(t, other);
+              if (w < worst) worst = w, c = other;
+            }
+            straddling[chunk] += worst > 1e-3 * longest_edge(output, t);
+          }
+          const Chart& chart = charts[c];
+          for (int k = 0; k < 3; ++k) {
+            const size_t corner = 3 * f + k;
+            Sample s = sample_of(t[k], c);
+            // Only next to where a chart touches itself can the side of the face matter.
+            const Triangle& near = input.triangles[s.triangle];
+            if (chart.touches_itself && std::any_of(near.begin(), near.end(), [&](uint32_t v) {
+                  return self_seams.count(position_in_chart(v, c)) > 0;
+                })) {
+              s = sample_chart(input, chart, output.positions[t[k]], centroid);
+            }
+            evaluate(attributes, skins, in_skin, s, out.channels, corner);
+            out.position_of[corner] = t[k];
+            out.corners[f][k] = static_cast<uint32_t>(corner);
+          }
+        }
+      });
   // The same point sampled through two triangles of one chart (an input edge or vertex) differs
   // by rounding only; float32 storage could not tell those values apart anyway.
   merge_equal_attribute_vertices(out, output.positions.size(), 1e-6);
   if (report) {
     report->input_charts = chart_count;
     report->output_vertices = out.size();
+    report->seam_straddling_faces =
+        std::accumulate(straddling.begin(), straddling.end(), size_t{0});
     report->ms =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   }

@@ -164,7 +164,11 @@ std::vector<TriangleMesh> remesh_units(const MeshDocument& doc,
         return progress(0.05 + 0.8 * (faces_done / faces_total + f * share), stage);
       };
     }
+    // By position, so repair's renumbering does not matter (a seam end it split is lost).
+    const std::vector<Segment> seams = seam_segments(unit.vertex_attributes, unit.mesh);
+    unit_options.seams = seams;
     UnitRun& run = report.units[i];
+    run.seam_segments = seams.size();
     outputs.push_back(remesh(mesh, unit_options, unit_progress, &run.method));
     run.output_faces = outputs.back().triangles.size();
     for (const std::string& w : run.method.warnings)
@@ -178,7 +182,7 @@ std::vector<TriangleMesh> remesh_units(const MeshDocument& doc,
 // any, so that such documents encode exactly as before.
 std::vector<VertexAttributes> transfer_units(const MeshDocument& doc,
                                              const std::vector<TriangleMesh>& outputs,
-                                             RunReport& report) {
+                                             Parallelism parallelism, RunReport& report) {
   const bool any = std::any_of(doc.units.begin(), doc.units.end(),
                                [](const MeshUnit& u) { return !u.vertex_attributes.empty(); });
   std::vector<VertexAttributes> carried;
@@ -186,9 +190,11 @@ std::vector<VertexAttributes> transfer_units(const MeshDocument& doc,
   carried.resize(doc.units.size());
   for (size_t i = 0; i < doc.units.size(); ++i) {
     AttributeTransferReport r;
-    carried[i] =
-        transfer_attributes(doc.units[i].mesh, doc.units[i].vertex_attributes, outputs[i], &r);
+    carried[i] = transfer_attributes(doc.units[i].mesh, doc.units[i].vertex_attributes, outputs[i],
+                                     &r, parallelism);
     report.units[i].attribute_charts = r.input_charts;
+    report.units[i].seam_straddling_faces = r.seam_straddling_faces;
+    report.units[i].attribute_vertices = r.output_vertices;
   }
   return carried;
 }
@@ -251,7 +257,8 @@ JobResult run_remesh_job(const std::function<MeshDocument()>& read, const JobOpt
 
   const std::vector<TriangleMesh> outputs = remesh_units(doc, repaired, options, progress, report);
   report.timings_ms.emplace_back("remesh", clock.lap_ms());
-  const std::vector<VertexAttributes> attributes = transfer_units(doc, outputs, report);
+  const std::vector<VertexAttributes> attributes =
+      transfer_units(doc, outputs, options.parallelism, report);
   if (!attributes.empty()) report.timings_ms.emplace_back("attributes", clock.lap_ms());
   if (progress && !progress(0.85, "report")) throw Cancelled();
 

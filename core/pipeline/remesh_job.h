@@ -35,6 +35,9 @@ struct UnitRun {
   RepairReport repairs;                      // what repair changed before remeshing
   MethodReport method;                       // the method's own report for this unit
   size_t attribute_charts = 0;               // input charts of the carried attributes (0: none)
+  size_t seam_segments = 0;                  // input edges where the attributes jump
+  size_t seam_straddling_faces = 0;          // output faces across a seam: one chart's values
+  size_t attribute_vertices = 0;             // output vertices, split along the seams
 };
 
 struct RunReport {

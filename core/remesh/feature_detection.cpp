@@ -6,9 +6,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <numbers>
 #include <ostream>
 #include <stdexcept>
+#include <unordered_map>
 
 namespace nonobtuse {
 namespace {
@@ -26,6 +28,36 @@ bool face_normal(const TriMesh& mesh, OpenMesh::FaceHandle f, Vec3& n) {
   n = (b - a) % (c - a);
   const double longest = std::max({(b - a).sqrnorm(), (c - b).sqrnorm(), (a - c).sqrnorm()});
   return n.norm() > kNormalRel * longest;
+}
+
+struct PointHash {
+  size_t operator()(const Vec3& p) const {
+    uint64_t h = 0;
+    for (int i = 0; i < 3; ++i) {
+      uint64_t bits;
+      std::memcpy(&bits, &p[i], sizeof bits);
+      h = (h ^ bits) * 0x100000001b3ull;
+    }
+    return static_cast<size_t>(h ^ (h >> 29));
+  }
+};
+
+// Constrains the interior edges named by `seams` that the angle test left free.
+void mark_seams(const TriMesh& mesh, std::span<const Segment> seams,
+                std::vector<uint8_t>& constrained, std::vector<uint8_t>& kept, size_t& marked) {
+  if (seams.empty()) return;
+  std::unordered_map<Vec3, OpenMesh::VertexHandle, PointHash> at;
+  at.reserve(mesh.n_vertices());
+  for (auto v : mesh.vertices()) at.emplace(mesh.point(v), v);
+  for (const Segment& s : seams) {
+    const auto a = at.find(s[0]), b = at.find(s[1]);
+    if (a == at.end() || b == at.end()) continue;
+    const auto h = mesh.find_halfedge(a->second, b->second);
+    if (!h.is_valid()) continue;
+    const int e = mesh.edge_handle(h).idx();
+    if (!kept[e]) marked += !constrained[e];
+    constrained[e] = kept[e] = 1;
+  }
 }
 
 }  // namespace
@@ -46,10 +78,12 @@ FeatureSet detect_features(const TriMesh& mesh, const FeatureOptions& options) {
   std::vector<uint8_t> has_normal(mesh.n_faces(), 0);
   for (auto f : mesh.faces()) has_normal[f.idx()] = face_normal(mesh, f, normal[f.idx()]);
 
+  // Boundary and seam edges are never pruned.
+  std::vector<uint8_t> kept(mesh.n_edges(), 0);
   size_t over_angle = 0;
   for (auto e : mesh.edges()) {
     if (mesh.is_boundary(e)) {
-      constrained[e.idx()] = 1;
+      constrained[e.idx()] = kept[e.idx()] = 1;
       ++out.boundary_edges;
       continue;
     }
@@ -64,6 +98,8 @@ FeatureSet detect_features(const TriMesh& mesh, const FeatureOptions& options) {
       ++over_angle;
     }
   }
+
+  mark_seams(mesh, options.seams, constrained, kept, out.seam_edges);
 
   std::vector<uint32_t> count(mesh.n_vertices(), 0);
   for (auto e : mesh.edges()) {
@@ -100,7 +136,7 @@ FeatureSet detect_features(const TriMesh& mesh, const FeatureOptions& options) {
   };
   struct Curve {
     double length = 0;
-    bool is_boundary = false, has_free_end = false;
+    bool kept = false, has_free_end = false;
   };
   std::vector<Curve> curves;
   // Walks from halfedge h through vertices with two constrained edges until a
@@ -108,10 +144,10 @@ FeatureSet detect_features(const TriMesh& mesh, const FeatureOptions& options) {
   auto trace = [&](OpenMesh::HalfedgeHandle h) {
     const auto id = static_cast<int32_t>(curves.size());
     Curve& c = curves.emplace_back();
-    c.is_boundary = mesh.is_boundary(mesh.edge_handle(h));
     c.has_free_end = count[mesh.from_vertex_handle(h).idx()] == 1;
     while (true) {
       out.edge_curve[mesh.edge_handle(h).idx()] = id;
+      c.kept = c.kept || kept[mesh.edge_handle(h).idx()];
       c.length += mesh.calc_edge_length(h);
       const auto w = mesh.to_vertex_handle(h);
       if (is_corner[w.idx()]) {
@@ -133,7 +169,8 @@ FeatureSet detect_features(const TriMesh& mesh, const FeatureOptions& options) {
     }
   };
   // A boundary curve and a feature curve meet at a corner (three constrained
-  // edges), so every curve is all boundary or all feature.
+  // edges); a seam may run into a feature curve, and a curve with any kept
+  // edge is kept whole.
   while (true) {
     out.edge_curve.assign(mesh.n_edges(), kNoCurve);
     curves.clear();
@@ -154,7 +191,7 @@ FeatureSet detect_features(const TriMesh& mesh, const FeatureOptions& options) {
       const int32_t id = out.edge_curve[e.idx()];
       if (id == kNoCurve) continue;
       const Curve& c = curves[id];
-      if (c.is_boundary || !c.has_free_end || !(c.length < options.min_curve_length)) continue;
+      if (c.kept || !c.has_free_end || !(c.length < options.min_curve_length)) continue;
       constrained[e.idx()] = 0;
       --count[e.v0().idx()];
       --count[e.v1().idx()];

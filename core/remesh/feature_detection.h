@@ -11,6 +11,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <iosfwd>
+#include <span>
 #include <vector>
 
 namespace nonobtuse {
@@ -30,6 +31,11 @@ struct FeatureOptions {
   // a vertex, the vertex is a corner (its two edges start two curves), so a
   // remesher keeps the bend instead of sliding the vertex off it.
   double corner_angle_deg = 60;
+  // Edges to keep as curves whatever their dihedral angle, never pruned: where
+  // the input's attributes jump (UV seams, hard normal edges), so that output
+  // edges follow them and every output face lies in one chart. An edge is found
+  // by its two end positions, exactly; segments that match no edge are ignored.
+  std::span<const Segment> seams = {};
 };
 
 // The constrained edges of one mesh, chained into curves. A curve is a maximal
@@ -42,6 +48,7 @@ struct FeatureSet {
   size_t feature_edges = 0;         // interior edges over the feature angle, kept
   size_t pruned_edges = 0;          // over the angle but on a curve dropped as too short
   size_t boundary_edges = 0;        // every boundary edge is constrained
+  size_t seam_edges = 0;            // interior, under the angle, kept as FeatureOptions::seams
   size_t corners = 0;  // vertices with 1 or >= 3 constrained edges, or where a curve bends
   std::vector<uint8_t> vertex_is_corner;  // per vertex index: 1 for those corners
 };

@@ -633,12 +633,13 @@ TriangleMesh remesh_isotropic(const TriangleMesh& input, const IsotropicOptions&
   append_warnings(conversion, r.warnings);
   if (mesh.n_faces() == 0) return {};
 
-  const FeatureSet features =
-      detect_features(mesh, {.feature_angle_deg = options.feature_angle_deg,
-                             .min_curve_length = options.target_edge_length});
+  const FeatureSet features = detect_features(mesh, {.feature_angle_deg = options.feature_angle_deg,
+                                                     .min_curve_length = options.target_edge_length,
+                                                     .seams = options.seams});
   r.feature_edges = features.feature_edges;
   r.pruned_feature_edges = features.pruned_edges;
   r.boundary_edges = features.boundary_edges;
+  r.seam_edges = features.seam_edges;
   r.corners = features.corners;
   const CurveProjector curves(mesh, features);
   const AabbTree surface(input);
@@ -732,7 +733,8 @@ std::ostream& operator<<(std::ostream& os, const IsotropicReport& r) {
   os << "isotropic: " << r.iterations << " passes, " << r.splits << " splits, " << r.collapses
      << " collapses, " << r.flips << " flips, " << r.feature_edges << " feature edges ("
      << r.pruned_feature_edges << " pruned), " << r.boundary_edges << " boundary edges, "
-     << r.corners << " corners, " << r.rejected_moves << " rejected moves";
+     << r.seam_edges << " seam edges, " << r.corners << " corners, " << r.rejected_moves
+     << " rejected moves";
   for (const std::string& w : r.warnings) os << "; " << w;
   return os;
 }

@@ -11,6 +11,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <iosfwd>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -24,6 +25,7 @@ struct IsotropicOptions {
   // Off, they only move in their tangent plane. Vertices on feature and
   // boundary curves stay on the input's curves either way.
   bool project = true;
+  std::span<const Segment> seams = {};  // kept as curves, see FeatureOptions::seams
 };
 
 struct IsotropicReport {
@@ -32,8 +34,9 @@ struct IsotropicReport {
   size_t feature_edges = 0;         // input edges over the feature angle, kept as curves
   size_t pruned_feature_edges = 0;  // over the angle, but on a curve too short to keep
   size_t boundary_edges = 0;        // input boundary edges (always kept as curves)
-  size_t corners = 0;               // input vertices fixed as feature/boundary corners
-  size_t rejected_moves = 0;        // relaxation moves refused: they would fold a face or cut a tip
+  size_t seam_edges = 0;  // input edges under the angle kept as curves: its attributes jump there
+  size_t corners = 0;     // input vertices fixed as feature/boundary corners
+  size_t rejected_moves = 0;  // relaxation moves refused: they would fold a face or cut a tip
   std::vector<std::string> warnings;
 };
 

@@ -772,6 +772,7 @@ void add_part(LocalReport& r, const LocalReport& p) {
   i.feature_edges += p.isotropic.feature_edges;
   i.pruned_feature_edges += p.isotropic.pruned_feature_edges;
   i.boundary_edges += p.isotropic.boundary_edges;
+  i.seam_edges += p.isotropic.seam_edges;
   i.corners += p.isotropic.corners;
   i.rejected_moves += p.isotropic.rejected_moves;
   i.warnings.insert(i.warnings.end(), p.isotropic.warnings.begin(), p.isotropic.warnings.end());
@@ -869,8 +870,9 @@ TriangleMesh remesh_local(const TriangleMesh& input, const LocalOptions& options
     throw std::invalid_argument(m.str());
   }
 
-  const FeatureSet features = detect_features(
-      mesh, {.feature_angle_deg = options.feature_angle_deg, .min_curve_length = length});
+  const FeatureSet features = detect_features(mesh, {.feature_angle_deg = options.feature_angle_deg,
+                                                     .min_curve_length = length,
+                                                     .seams = options.seams});
   const CurveProjector curves(mesh, features);
   const AabbTree surface(input);
   const auto curve = start_remeshing(mesh, features, length,
@@ -883,6 +885,7 @@ TriangleMesh remesh_local(const TriangleMesh& input, const LocalOptions& options
     r.isotropic.feature_edges = features.feature_edges;
     r.isotropic.pruned_feature_edges = features.pruned_edges;
     r.isotropic.boundary_edges = features.boundary_edges;
+    r.isotropic.seam_edges = features.seam_edges;
     r.isotropic.corners = features.corners;
     remesh_isotropic_in_place(mesh, curve, surface, curves, iso, stop.part(0, 0.5), r.isotropic);
   }

@@ -9,6 +9,7 @@
 
 #include <cstddef>
 #include <iosfwd>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -38,6 +39,7 @@ struct LocalOptions {
   // repairs stall, in a face with a vertex on the boundary (a boundary that
   // turns sharply cannot always be met at θmin without leaving it).
   double boundary_min_angle_deg = 20;
+  std::span<const Segment> seams = {};  // kept as curves, see FeatureOptions::seams
 };
 
 struct LocalReport {

@@ -110,7 +110,8 @@ TriangleMesh run_isotropic(const TriangleMesh& input, const RemeshOptions& optio
                            const StopToken& stop, MethodReport& report) {
   if (input.empty()) return {};
   IsotropicOptions iso{.target_edge_length = options.target_edge_length,
-                       .feature_angle_deg = options.feature_angle_deg};
+                       .feature_angle_deg = options.feature_angle_deg,
+                       .seams = options.seams};
   if (iso.target_edge_length == 0) {
     const uint64_t faces = options.target_faces > 0 ? options.target_faces : input.triangles.size();
     iso.target_edge_length = edge_length_for_faces(area_of(input), faces);
@@ -129,7 +130,8 @@ TriangleMesh run_local(const TriangleMesh& input, const RemeshOptions& options,
   LocalOptions local{.target_edge_length = options.target_edge_length,
                      .angles = options.angles,
                      .feature_angle_deg = options.feature_angle_deg,
-                     .keep_size = options.keep_size};
+                     .keep_size = options.keep_size,
+                     .seams = options.seams};
   if (local.target_edge_length == 0 && !(options.keep_size && options.target_faces == 0)) {
     const uint64_t faces = options.target_faces > 0 ? options.target_faces : input.triangles.size();
     local.target_edge_length =
@@ -149,7 +151,8 @@ TriangleMesh run_guaranteed(const TriangleMesh& input, const RemeshOptions& opti
   if (input.empty()) return {};
   GuaranteedOptions g{.target_edge_length = options.target_edge_length,
                       .min_angle_deg = options.angles.min_angle_deg,
-                      .feature_angle_deg = options.feature_angle_deg};
+                      .feature_angle_deg = options.feature_angle_deg,
+                      .seams = options.seams};
   if (g.target_edge_length == 0) {
     g.target_faces = options.target_faces > 0 ? options.target_faces : input.triangles.size();
     g.target_edge_length = edge_length_for_faces(area_of(input), g.target_faces);

@@ -10,6 +10,7 @@
 
 #include <cstdint>
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 #include <variant>
@@ -37,6 +38,10 @@ struct RemeshOptions {
   double feature_angle_deg = 60;  // dihedral angle that makes an edge a feature line; 180 = none
   bool keep_size = false;         // post-process: change the input as little as needed
   double time_budget_s = 0;       // wall-clock budget for the method, seconds; 0 = none
+  // Input edges where its attributes jump (mesh/vertex_attributes.h's seam_segments), kept as
+  // feature curves by isotropic and local so that no output face straddles a seam. Not an API
+  // option: the job fills it per unit; the caller keeps the segments alive during remesh().
+  std::span<const Segment> seams = {};
 };
 
 // An option out of range, before any work: field() names it as the API does

@@ -96,10 +96,15 @@ json to_json(const RemeshOptions& o) {
 
 json to_json(const IsotropicReport& r) {
   return {
-      {"iterations", r.iterations},         {"splits", r.splits},
-      {"collapses", r.collapses},           {"flips", r.flips},
-      {"feature_edges", r.feature_edges},   {"pruned_feature_edges", r.pruned_feature_edges},
-      {"boundary_edges", r.boundary_edges}, {"corners", r.corners},
+      {"iterations", r.iterations},
+      {"splits", r.splits},
+      {"collapses", r.collapses},
+      {"flips", r.flips},
+      {"feature_edges", r.feature_edges},
+      {"pruned_feature_edges", r.pruned_feature_edges},
+      {"boundary_edges", r.boundary_edges},
+      {"seam_edges", r.seam_edges},
+      {"corners", r.corners},
       {"rejected_moves", r.rejected_moves},
   };
 }
@@ -227,6 +232,12 @@ json to_json(const UnitRun& u) {
       {"repairs", to_json(u.repairs)},
       {"target_edge_length", finite(u.method.target_edge_length)},
       {"method_stats", to_json(u.method)},
+      {"attributes", u.attribute_charts == 0
+                         ? json(nullptr)
+                         : json{{"charts", u.attribute_charts},
+                                {"seam_edges", u.seam_segments},
+                                {"seam_straddling_faces", u.seam_straddling_faces},
+                                {"output_vertices", u.attribute_vertices}}},
   };
 }
 

@@ -120,6 +120,45 @@ TEST(AttributeRead, DuckKeepsItsAttributesWithSeams) {
   for (const std::string& w : doc.warnings) EXPECT_EQ(w.find("TEXCOORD"), std::string::npos) << w;
 }
 
+// A unit square of two triangles sharing the diagonal (0, 2), with one attribute vertex per corner
+// (six), NORMAL and TEXCOORD_0 given per corner by `normal` and `uv`.
+VertexAttributes two_triangle_attributes(const std::vector<Vec3>& normal,
+                                         const std::vector<std::array<double, 2>>& uv) {
+  VertexAttributes a;
+  a.channels.push_back({"NORMAL", 3, 5126, false, {}});
+  a.channels.push_back({"TEXCOORD_0", 2, 5126, false, {}});
+  for (size_t i = 0; i < 6; ++i) {
+    for (int k = 0; k < 3; ++k) a.channels[0].values.push_back(normal[i][k]);
+    for (int k = 0; k < 2; ++k) a.channels[1].values.push_back(uv[i][k]);
+  }
+  a.position_of = {0, 1, 2, 0, 2, 3};
+  a.corners = {Triangle{0, 1, 2}, Triangle{3, 4, 5}};
+  return a;
+}
+
+TEST(AttributeSeams, OnlyVisibleJumpsAreSeams) {
+  const TriangleMesh square{{{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}}, {{0, 1, 2}, {0, 2, 3}}};
+  const Vec3 up(0, 0, 1);
+  const Vec3 half_degree = Vec3(std::sin(0.5 * M_PI / 180), 0, std::cos(0.5 * M_PI / 180));
+  const Vec3 five_degrees = Vec3(std::sin(5 * M_PI / 180), 0, std::cos(5 * M_PI / 180));
+  const std::vector<std::array<double, 2>> uv = {{0, 0}, {1, 0}, {1, 1}, {0, 0}, {1, 1}, {0, 1}};
+  // One value per position: no seam, only the diagonal can ever be one (the rest is boundary).
+  EXPECT_TRUE(seam_segments(two_triangle_attributes({up, up, up, up, up, up}, uv), square).empty());
+  // Normals half a degree apart at one end of the diagonal: rounding, not a hard edge.
+  EXPECT_TRUE(seam_segments(two_triangle_attributes({up, up, up, half_degree, up, up}, uv), square)
+                  .empty());
+  const std::vector<Segment> hard =
+      seam_segments(two_triangle_attributes({up, up, up, five_degrees, up, up}, uv), square);
+  ASSERT_EQ(hard.size(), 1u);
+  EXPECT_EQ(hard[0][0], square.positions[0]);
+  EXPECT_EQ(hard[0][1], square.positions[2]);
+  // A UV jump at the other end of the diagonal.
+  std::vector<std::array<double, 2>> cut = uv;
+  cut[4] = {0.5, 1};
+  EXPECT_EQ(seam_segments(two_triangle_attributes({up, up, up, up, up, up}, cut), square).size(),
+            1u);
+}
+
 bool is_skin(const std::string& name) {
   return name.starts_with("JOINTS_") || name.starts_with("WEIGHTS_");
 }
@@ -188,13 +227,44 @@ TEST(AttributeTransfer, DefaultMethodKeepsTheDucksTexture) {
       std::count_if(uv.begin(), uv.end(), [&](double e) { return e * texels > 2; });
   std::printf("Duck (%.0f texels): UV p95 %.3f texel, %.2f%% over 2 texels; NORMAL p95 %.2f deg\n",
               texels, p95(uv) * texels, 100.0 * over_2 / uv.size(), p95(normal));
-  // Measured 1.30 texel and 3.4 % over 2 texels (median 0.05, max 6.9: no face takes the values of
-  // a wrong chart). The 0.5 texel and 1 % are not met yet: the remeshers place vertices
-  // without regard to the UV map, so at the input's resolution the piecewise-linear UVs cannot be
-  // re-represented; with seams as feature curves in the remeshers (the next step) they could.
-  EXPECT_LE(p95(uv) * texels, 1.5);
-  EXPECT_LE(over_2, uv.size() * 5 / 100);
-  EXPECT_LE(p95(normal), 10.0);  // measured 7.5°
+  // Measured 0.67 texel and 0.9 % over 2 texels with the seams kept as curves (1.30 texel and 3.4 %
+  // before). The 1 % over 2 texels holds; its 0.5 texel p95 does not yet: the remaining
+  // error is the piecewise-linear UV map re-sampled at the input's own resolution (at four times
+  // the faces it is 0.21, FinerOutputMeetsTheTexelBound).
+  EXPECT_LE(p95(uv) * texels, 0.8);
+  EXPECT_LE(over_2, uv.size() / 100);
+  // Every seam was found and handed to the remesher.
+  EXPECT_EQ(r.report.units[0].seam_segments, 288u);
+  EXPECT_LE(p95(normal), 10.0);  // measured 6.95°
+}
+
+// Isotropic remeshing never releases a curve: with the Duck's seams kept as curves no output face
+// straddles one, and without them hundreds do (the transfer's count is what the report says).
+TEST(AttributeTransfer, SeamsKeptAsCurvesLeaveNoFaceAcrossASeam) {
+  const MeshDocument in = read_mesh_file(asset("Duck.glb"));
+  const MeshUnit& unit = in.units[0];
+  const std::vector<Segment> seams = seam_segments(unit.vertex_attributes, unit.mesh);
+  ASSERT_FALSE(seams.empty());
+  RemeshOptions options;
+  options.method = RemeshMethod::kIsotropic;
+  AttributeTransferReport blind, kept;
+  transfer_attributes(unit.mesh, unit.vertex_attributes, remesh(unit.mesh, options), &blind);
+  options.seams = seams;
+  MethodReport method;
+  const TriangleMesh out = remesh(unit.mesh, options, {}, &method);
+  const VertexAttributes carried =
+      transfer_attributes(unit.mesh, unit.vertex_attributes, out, &kept, Parallelism{2});
+  std::printf("Duck, isotropic: %zu faces across a seam without the seams, %zu with them\n",
+              blind.seam_straddling_faces, kept.seam_straddling_faces);
+  EXPECT_GT(blind.seam_straddling_faces, 100u);
+  EXPECT_EQ(kept.seam_straddling_faces, 0u);
+  EXPECT_GT(std::get<IsotropicReport>(method.details).seam_edges, 0u);
+  // The same values for one thread and for two.
+  const VertexAttributes one = transfer_attributes(unit.mesh, unit.vertex_attributes, out);
+  ASSERT_EQ(one.channels.size(), carried.channels.size());
+  for (size_t c = 0; c < one.channels.size(); ++c)
+    EXPECT_EQ(one.channels[c].values, carried.channels[c].values) << one.channels[c].name;
+  EXPECT_EQ(one.corners, carried.corners);
 }
 
 // The transfer itself is accurate: at four times the Duck's faces its UVs meet the bound.
@@ -206,7 +276,7 @@ TEST(AttributeTransfer, FinerOutputMeetsTheTexelBound) {
   const std::vector<double> uv =
       centroid_errors(in.units[0], out.units[0], "TEXCOORD_0", euclidean);
   std::printf("Duck x4 faces: UV p95 %.3f texel\n", p95(uv) * duck_texels());
-  EXPECT_LE(p95(uv) * duck_texels(), 0.5);  // measured 0.30
+  EXPECT_LE(p95(uv) * duck_texels(), 0.5);  // measured 0.21
 }
 
 TEST(AttributeTransfer, DefaultMethodKeepsVertexColours) {

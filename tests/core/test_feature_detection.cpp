@@ -1,6 +1,7 @@
 // Feature detection (feature_detection.h) on hand-built surfaces with known
 // answers: a cube's creases and corners, a square's boundary bending at its
-// corners, and a crease that fades out inside a sheet, pruned when short.
+// corners, a crease that fades out inside a sheet, pruned when short, and an
+// attribute seam across a flat sheet, kept whatever its angle or length.
 #include "remesh/feature_detection.h"
 
 #include "fixtures.h"
@@ -8,6 +9,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <set>
@@ -72,6 +74,43 @@ TEST(FeatureDetection, ShortCurvesWithAFreeEndArePruned) {
   EXPECT_EQ(pruned.pruned_edges, all.feature_edges);
   EXPECT_EQ(pruned.boundary_edges, all.boundary_edges);  // boundaries are never pruned
   EXPECT_EQ(pruned.corners, 5u);  // the free end is gone; the boundary still bends at (1, 0)
+}
+
+TEST(FeatureDetection, SeamsAreKeptAsCurvesOnAFlatSheet) {
+  const TriangleMesh m = alternating_grid(6, 1.0);
+  // The grid's column x = 0.5, bottom to top, as a UV seam would name it.
+  std::vector<Vec3> column;
+  for (const Vec3& p : m.positions)
+    if (p[0] == m.positions[3][0]) column.push_back(p);
+  ASSERT_EQ(m.positions[3][0], 0.5);
+  std::sort(column.begin(), column.end(), [](const Vec3& a, const Vec3& b) { return a[1] < b[1]; });
+  ASSERT_EQ(column.size(), 7u);
+  std::vector<Segment> seams;
+  for (size_t i = 0; i + 1 < column.size(); ++i) seams.push_back({column[i], column[i + 1]});
+  // Two segments that are no edge of the mesh: ignored.
+  seams.push_back({column[0], column[2]});
+  seams.push_back({Vec3(0.25, 0.25, 0), Vec3(0.3, 0.3, 0)});
+
+  const TriMesh om = to_openmesh(m);
+  const FeatureSet none = detect_features(om, {.feature_angle_deg = 30});
+  ASSERT_EQ(none.feature_edges, 0u);
+  const FeatureSet f =
+      detect_features(om, {.feature_angle_deg = 30, .min_curve_length = 10.0, .seams = seams});
+  EXPECT_EQ(f.seam_edges, 6u);
+  EXPECT_EQ(f.feature_edges, 0u);
+  EXPECT_EQ(f.pruned_edges, 0u);  // far shorter than min_curve_length, and still kept
+  EXPECT_EQ(f.boundary_edges, none.boundary_edges);
+  EXPECT_EQ(f.corners, 6u);  // the square's four and the seam's two ends on the boundary
+  EXPECT_EQ(f.curves,
+            4u + 2u + 1u);  // each side of the square is cut in two where the seam meets it
+  size_t on_seam = 0;
+  for (auto e : om.edges()) {
+    const Vec3 a = om.point(e.v0()), b = om.point(e.v1());
+    const bool seam_edge = a[0] == 0.5 && b[0] == 0.5;
+    EXPECT_EQ(seam_edge, f.edge_curve[e.idx()] != kNoCurve && !om.is_boundary(e)) << a << " " << b;
+    on_seam += seam_edge;
+  }
+  EXPECT_EQ(on_seam, 6u);
 }
 
 }  // namespace

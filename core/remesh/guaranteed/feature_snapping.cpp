@@ -6,15 +6,17 @@
 
 namespace nonobtuse {
 
-FeatureSnapping::FeatureSnapping(const TriangleMesh& input, double feature_angle_deg) {
-  if (feature_angle_deg >= 180) return;
+FeatureSnapping::FeatureSnapping(const TriangleMesh& input, double feature_angle_deg,
+                                 std::span<const Segment> seams) {
+  if (feature_angle_deg >= 180 && seams.empty()) return;
   TriMesh mesh;
   try {
     mesh = to_openmesh(input);
   } catch (const InputError&) {
     return;  // non-manifold input: no halfedge structure to find creases on
   }
-  const FeatureSet features = detect_features(mesh, {.feature_angle_deg = feature_angle_deg});
+  const FeatureSet features =
+      detect_features(mesh, {.feature_angle_deg = feature_angle_deg, .seams = seams});
   curves_ = std::make_unique<CurveProjector>(mesh, features);
   // Corners as detect_features found them (ends, junctions, sharp bends),
   // where at least one crease (not just the boundary) meets.
@@ -64,7 +66,7 @@ size_t FeatureSnapping::match(const TriMesh& mesh, double spacing, double radius
       ++matched;
     }
   }
-  for (const Segment& s : segments_) {
+  for (const CurveSegment& s : segments_) {
     const double len = (s.b - s.a).norm();
     const int steps = std::max(1, int(std::ceil(len / spacing)));
     for (int k = 0; k <= steps; ++k) {

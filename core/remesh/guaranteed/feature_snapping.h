@@ -13,6 +13,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <memory>
+#include <span>
 #include <vector>
 
 namespace nonobtuse {
@@ -20,9 +21,11 @@ namespace nonobtuse {
 class FeatureSnapping {
  public:
   // Detects the feature curves of `input` (dihedral angle over
-  // feature_angle_deg; boundaries do not count: the method closes them).
-  // Input OpenMesh cannot represent (non-manifold) gets no features.
-  FeatureSnapping(const TriangleMesh& input, double feature_angle_deg);
+  // feature_angle_deg, and the attribute seams; boundaries do not count: they
+  // are fitted on their own). Input OpenMesh cannot represent (non-manifold)
+  // gets no features.
+  FeatureSnapping(const TriangleMesh& input, double feature_angle_deg,
+                  std::span<const Segment> seams = {});
   ~FeatureSnapping();
 
   size_t feature_edges() const { return feature_edges_; }
@@ -41,12 +44,12 @@ class FeatureSnapping {
   bool target(int vertex, const Vec3& x, Vec3* point) const;
 
  private:
-  struct Segment {
+  struct CurveSegment {
     Vec3 a, b;
     int32_t curve;
   };
   size_t feature_edges_ = 0;
-  std::vector<Segment> segments_;
+  std::vector<CurveSegment> segments_;
   std::vector<Vec3> corner_points_;
   std::unique_ptr<CurveProjector> curves_;
   std::vector<int32_t> match_;  // per vertex: curve id, -2 - corner index, or kNoCurve

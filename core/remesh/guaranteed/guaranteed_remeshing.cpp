@@ -737,7 +737,7 @@ TriangleMesh remesh_guaranteed(const TriangleMesh& input, const GuaranteedOption
   fit_midpoint_surface(mesh, fit, deform, r);
   fit_open_boundary(mesh, open_input, fit, deform, r);
   stop.checkpoint(0.4, "guaranteed: deform-to-fit");
-  FeatureSnapping snapping(input, o.feature_angle_deg);
+  FeatureSnapping snapping(input, o.feature_angle_deg, o.seams);
   snap_to_features(mesh, fit, snapping, deform, r);
   flip_towards_input(mesh, fit, deform, r);
   r.feature_mean_distance = mean_feature_distance(mesh, snapping);

@@ -44,6 +44,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -66,6 +67,8 @@ struct GuaranteedOptions {
   uint64_t target_faces = 0;
   int fit_passes = 3;  // greedy passes of each deform-to-fit call, >= 1; default 3
   int fit_rounds = 1;  // fit rounds after decimation, each after a smoothing pass; default 1
+  // Input edges where its attributes jump, snapped to like creases (FeatureOptions::seams).
+  std::span<const Segment> seams = {};
 };
 
 struct GuaranteedReport {
