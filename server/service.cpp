@@ -464,12 +464,20 @@ Service::Result Service::result(const std::shared_ptr<Job>& job, const WriteOpti
   // Re-encode what was stored: the remesher's double-precision output is gone by now.
   MeshDocument doc = read_mesh_bytes(*bytes, "result " + job->id, stored.format);
   std::vector<TriangleMesh> outputs;
-  for (const MeshUnit& unit : doc.units) outputs.push_back(unit.mesh);
+  // The stored file's UVs, normals, colours and skins are written again as they were read.
+  std::vector<VertexAttributes> attributes;
+  const bool any = std::any_of(doc.units.begin(), doc.units.end(),
+                               [](const MeshUnit& u) { return !u.vertex_attributes.empty(); });
+  for (const MeshUnit& unit : doc.units) {
+    outputs.push_back(unit.mesh);
+    if (any) attributes.push_back(unit.vertex_attributes);
+  }
   WriteOptions w = wanted;
   if (report) w.report_json = json::parse(*report).dump();
   // A stored result that met the bound keeps it in the new encoding too.
   const RemeshOptions& asked = job->spec.options.remesh;
-  WriteResult written = write_mesh_keeping_bound(doc, outputs, asked.angles, w);
+  WriteResult written =
+      write_mesh_keeping_bound(doc, outputs, asked.angles, w, nullptr, attributes);
   return {std::make_shared<const std::string>(std::move(written.bytes)), w.format, true};
 }
 

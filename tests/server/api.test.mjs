@@ -155,6 +155,24 @@ describe('jobs', () => {
     for (const v of validateGltf([res.buf, gltf.buf, draco.buf])) assert.equal(v.errors, 0, v.messages.join('; '));
   });
 
+  test('a transcoded result keeps the textured asset\'s UVs and normals', async () => {
+    const duck = mesh('../assets/Duck.glb');
+    const done = await waitJob(server, assertJob(await submit(server, duck, { query: 'measure_distance=false' }), 202).id);
+    assert.equal(done.status, 'succeeded');
+    const attributesOf = (buf) => glbChunks(buf).json.meshes[0].primitives[0].attributes;
+    const stored = await request(`${server.url}${done.links.result}`);
+    assert.ok('TEXCOORD_0' in attributesOf(stored.buf) && 'NORMAL' in attributesOf(stored.buf));
+    for (const query of ['draco=true&draco_bits=14', 'draco=false&format=glb&draco_bits=12']) {
+      const other = await request(`${server.url}${done.links.result}?${query}`);
+      assert.equal(other.status, 200, query);
+      const attributes = attributesOf(other.buf);
+      assert.ok('TEXCOORD_0' in attributes && 'NORMAL' in attributes, `${query}: ${Object.keys(attributes)}`);
+    }
+    const gltf = await request(`${server.url}${done.links.result}?format=gltf`);
+    assert.equal(gltf.headers.get('x-nonobtuse-transcoded'), 'true');
+    assert.ok('TEXCOORD_0' in JSON.parse(gltf.buf.toString('utf8')).meshes[0].primitives[0].attributes);
+  });
+
   test('the server report equals the CLI report of the same input, timings aside', async () => {
     const job = assertJob(await submit(server, spotDraco), 202);
     const done = await waitJob(server, job.id);
