@@ -19,6 +19,7 @@ RUN apt-get update \
       libstb-dev \
       nlohmann-json3-dev \
       libcpp-httplib-dev \
+      libhiredis-dev \
       libeigen3-dev \
       nodejs \
       npm \
@@ -42,6 +43,7 @@ RUN apt-get update \
       libbrotli1 \
       zlib1g \
       libstdc++6 \
+      libhiredis0.14 \
       ca-certificates \
  && rm -rf /var/lib/apt/lists/* \
  && useradd --system --uid 10001 --no-create-home --shell /usr/sbin/nologin nonobtuse

@@ -21,7 +21,9 @@ const runtimeList = packages.filter(([, tag]) => tag === 'runtime').map(([p]) =>
 // (a new packages.txt line must be added here or to the Dockerfile: this test says which).
 // nodejs and npm are not: the build bundles the web page with them.
 const devOnly = new Set(['clang-format', 'clang', 'libclang-rt-14-dev', 'libgtest-dev', 'libgmock-dev',
-  'libbenchmark-dev', 'libcgal-dev', 'chromium', 'chromium-driver']);
+  'libbenchmark-dev', 'libcgal-dev', 'chromium', 'chromium-driver',
+  // The Redis tests start their own redis-server; the image only needs the client library.
+  'redis-server']);
 const buildList = packages.filter(([p, tag]) => tag !== 'runtime' && !devOnly.has(p)).map(([p]) => p);
 
 // The Dockerfile's stages, each with its base image and apt-get install packages.
