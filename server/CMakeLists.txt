@@ -4,6 +4,8 @@ find_package(PkgConfig REQUIRED)
 # Debian's cpp-httplib is a compiled library; its .pc carries the feature
 # defines (OpenSSL, zlib, brotli) that the header must see to match the .so.
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+# The Redis queue backend (--queue redis://).
+pkg_check_modules(HIREDIS REQUIRED IMPORTED_TARGET hiredis)
 find_package(OpenSSL REQUIRED)
 find_package(Threads REQUIRED)
 
@@ -50,6 +52,9 @@ add_library(nonobtuse_server_lib STATIC
   upload.cpp
   util.cpp
   web_page.cpp
+  redis_client.cpp
+  redis_queue.cpp
+  jobs/blob_store.cpp
   jobs/job.cpp
   jobs/job_store.cpp
   jobs/webhook.cpp
@@ -58,7 +63,7 @@ add_library(nonobtuse_server_lib STATIC
 target_include_directories(nonobtuse_server_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(nonobtuse_server_lib
   PUBLIC remesh_core nonobtuse_proto nlohmann_json::nlohmann_json PkgConfig::HTTPLIB
-         OpenSSL::Crypto Threads::Threads)
+         OpenSSL::Crypto PkgConfig::HIREDIS Threads::Threads)
 target_compile_definitions(nonobtuse_server_lib PUBLIC
   NONOBTUSE_VERSION="${PROJECT_VERSION}")
 

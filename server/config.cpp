@@ -1,5 +1,7 @@
 #include "config.h"
 
+#include "redis_client.h"
+
 #include <unistd.h>
 
 #include <algorithm>
@@ -192,6 +194,38 @@ const std::vector<Setting>& settings() {
       {"log-requests", "one JSON log line per request (true/false)", false,
        [](const C& c) { return c.log_requests ? S("true") : S("false"); },
        [](C& c, const S& v) { c.log_requests = parse_bool("log-requests", v); }},
+      {"queue",
+       "where jobs, status and results live: 'embedded' (this process) or redis://HOST:PORT[/DB], "
+       "shared by every replica",
+       false, [](const C& c) { return c.queue; },
+       [](C& c, const S& v) {
+         if (v != "embedded") {
+           try {
+             parse_redis_url(v);
+           } catch (const std::invalid_argument& e) {
+             throw ConfigError(std::string("queue: ") + e.what() + " (or 'embedded')");
+           }
+         }
+         c.queue = v;
+       }},
+      {"lease-s",
+       "redis queue: a running job's lease; renewed every lease/3, after it lapses another replica "
+       "takes the job over",
+       false, [](const C& c) { return show_double(c.lease_s); },
+       [](C& c, const S& v) { c.lease_s = parse_number<double>("lease-s", v, 0.3, 3600); }},
+      {"max-attempts", "redis queue: starts of one job (lost workers included) before it fails",
+       false, [](const C& c) { return std::to_string(c.max_attempts); },
+       [](C& c, const S& v) { c.max_attempts = parse_number<int>("max-attempts", v, 1, 100); }},
+      {"blob-dir",
+       "redis queue: a directory every replica mounts, for uploads and results above "
+       "--max-blob-bytes; unset = all in Redis",
+       false, [](const C& c) { return c.blob_dir; }, [](C& c, const S& v) { c.blob_dir = v; }},
+      {"max-blob-bytes",
+       "redis queue: largest upload or result kept in Redis itself (with --blob-dir)", false,
+       [](const C& c) { return std::to_string(c.max_blob_bytes); },
+       [](C& c, const S& v) {
+         c.max_blob_bytes = parse_number<uint64_t>("max-blob-bytes", v, 1, kU64);
+       }},
       {"enable-test-hooks", "tests only: honour X-Nonobtuse-Test-Delay-Ms / -Fail headers", true,
        [](const C& c) { return c.enable_test_hooks ? S("true") : S("false"); },
        [](C& c, const S& v) { c.enable_test_hooks = parse_bool("enable-test-hooks", v); }},

@@ -39,6 +39,12 @@ struct Config {
   double webhook_timeout_s = 5;                  // per delivery attempt
   int webhook_attempts = 3;                      // delivery attempts (1 s, 2 s backoff)
   bool log_requests = true;                      // one JSON line per request on stdout
+  // "embedded" (in-process) or redis://HOST:PORT[/DB]: replicas sharing one Redis.
+  std::string queue = "embedded";
+  double lease_s = 30;   // redis: a worker's hold on a job, renewed every lease/3
+  int max_attempts = 3;  // redis: starts of one job before it fails (attempts_exhausted)
+  std::string blob_dir;  // redis: shared directory for blobs above max_blob_bytes
+  uint64_t max_blob_bytes = 64ull << 20;
   bool enable_test_hooks = false;  // tests only: honour X-Nonobtuse-Test-* request headers
 
   std::vector<ApiKey> api_keys;  // read from api_key_file by load_config

@@ -54,7 +54,25 @@ Job::Job(std::string id_, std::string client_, std::string owner_, JobSpec spec_
       input_units(input_.units.size()),
       input_cost(input_cost_),
       sync(sync_),
+      shared(false),
       input(std::move(input_)) {}
+
+Job::Job(std::string id_, std::string client_, std::string owner_, JobSpec spec_,
+         const Stored& stored)
+    : id(std::move(id_)),
+      client(std::move(client_)),
+      owner(std::move(owner_)),
+      spec(std::move(spec_)),
+      created_at(stored.created_at),
+      created_steady(SteadyClock::now() - std::chrono::duration_cast<SteadyClock::duration>(
+                                              WallClock::now() - stored.created_at)),
+      input_format(stored.input_format),
+      input_bytes(stored.input_bytes),
+      input_faces(stored.input_faces),
+      input_units(stored.input_units),
+      input_cost(0),
+      sync(false),
+      shared(true) {}
 
 nlohmann::ordered_json to_json(const Job& job) {
   using json = nlohmann::ordered_json;
@@ -81,8 +99,11 @@ nlohmann::ordered_json to_json(const Job& job) {
        {{"format", to_string(w.format)},
         {"draco", w.draco},
         {"draco_bits", w.draco_position_bits},
-        {"bytes", job.result ? json(job.result->size()) : json(nullptr)}}},
+        {"bytes", job.result        ? json(job.result->size())
+                  : job.result_size ? json(*job.result_size)
+                                    : json(nullptr)}}},
   };
+  if (job.shared) j["attempts"] = job.attempts;
   j["error"] =
       job.error
           ? json{{"code", job.error->code}, {"message", job.error->message}, {"job_id", job.id}}

@@ -47,6 +47,16 @@ struct JobSpec {
 struct Job {
   Job(std::string id, std::string client, std::string owner, JobSpec spec, MeshDocument input,
       uint64_t input_bytes, uint64_t input_cost, bool sync);
+  // What a shared store (--queue redis://) keeps of a job's submission, so that any
+  // replica can rebuild the job from it.
+  struct Stored {
+    WallClock::time_point created_at;
+    MeshFormat input_format = MeshFormat::kGlb;
+    uint64_t input_bytes = 0, input_faces = 0;
+    size_t input_units = 0;
+  };
+  // A job read back from a shared store: a snapshot, not the live object of a worker.
+  Job(std::string id, std::string client, std::string owner, JobSpec spec, const Stored& stored);
 
   // Fixed at submission.
   const std::string id;
@@ -63,6 +73,7 @@ struct Job {
   const size_t input_units;
   const uint64_t input_cost;  // bytes charged to the store while the input is held
   const bool sync;            // POST /v1/remesh: never listed, dropped after the answer
+  const bool shared;          // lives in a shared store; this object is a copy of it
 
   std::atomic<bool> cancel_requested{false};
 
@@ -83,6 +94,11 @@ struct Job {
   bool result_evicted = false;
   CallbackState callback_state = CallbackState::kPending;
   int callback_attempts = 0;
+  // Shared jobs only: where the stored result is (fetched when asked for, not
+  // with every status poll), its size, and how many times a worker started it.
+  std::string result_ref;
+  std::optional<uint64_t> result_size;
+  int attempts = 0;
 };
 
 // Whether `who` may see the job (GET, DELETE, result, report): the key id that
