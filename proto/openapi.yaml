@@ -126,6 +126,7 @@ paths:
               schema: {$ref: './schemas/job.schema.json'}
         '401': {$ref: '#/components/responses/Unauthorized'}
         '404': {$ref: '#/components/responses/NotFound'}
+        '503': {$ref: '#/components/responses/Unavailable'}
     delete:
       tags: [jobs]
       operationId: cancelJob
@@ -152,6 +153,7 @@ paths:
           description: The finished job and its result were deleted
         '401': {$ref: '#/components/responses/Unauthorized'}
         '404': {$ref: '#/components/responses/NotFound'}
+        '503': {$ref: '#/components/responses/Unavailable'}
 
   /v1/jobs/{id}/result:
     parameters:
@@ -181,6 +183,7 @@ paths:
         '400': {$ref: '#/components/responses/BadRequest'}
         '401': {$ref: '#/components/responses/Unauthorized'}
         '404': {$ref: '#/components/responses/NotFound'}
+        '503': {$ref: '#/components/responses/Unavailable'}
         '409': {$ref: '#/components/responses/Conflict'}
         '410': {$ref: '#/components/responses/Gone'}
 
@@ -199,6 +202,7 @@ paths:
               schema: {$ref: './schemas/run_report.schema.json'}
         '401': {$ref: '#/components/responses/Unauthorized'}
         '404': {$ref: '#/components/responses/NotFound'}
+        '503': {$ref: '#/components/responses/Unavailable'}
         '409': {$ref: '#/components/responses/Conflict'}
         '410': {$ref: '#/components/responses/Gone'}
 
@@ -302,7 +306,7 @@ paths:
     get:
       tags: [operations]
       operationId: ready
-      summary: Readiness; 503 not_ready while draining after SIGTERM
+      summary: Readiness; 503 not_ready while draining after SIGTERM, or while the shared queue's Redis is unreachable
       security: [{}]
       responses:
         '200':
@@ -508,7 +512,7 @@ components:
         application/json:
           schema: {$ref: './schemas/error.schema.json'}
     Unavailable:
-      description: queue_full, storage_full, shutting_down, not_ready; has Retry-After
+      description: queue_full, storage_full, shutting_down, not_ready, queue_unavailable (Redis unreachable with --queue redis://); has Retry-After
       headers:
         Retry-After:
           schema: {type: integer}

@@ -261,8 +261,9 @@ void submit_handler(Service& service, const Request& req, Response& res) {
   const std::string key = req.get_header_value("Idempotency-Key");
   if (key.size() > 255)
     throw ApiError(400, "bad_request", "Idempotency-Key is longer than 255 characters");
-  auto submitted = service.submit(std::move(doc), up.bytes.size(), std::move(up.spec),
-                                  t_request.who, client_of(req, service), key, up.digest, false);
+  auto submitted =
+      service.submit(std::move(doc), up.bytes.size(), std::move(up.spec), t_request.who,
+                     client_of(req, service), key, up.digest, false, up.bytes);
   t_request.job_id = submitted.job->id;
   res.set_header("Location", "/v1/jobs/" + submitted.job->id);
   if (submitted.replayed) res.set_header("Idempotent-Replayed", "true");
@@ -510,9 +511,8 @@ void install_routes(httplib::Server& http, Service& service) {
              send_json(res, 200, service.health(false));
            }));
   http.Get("/readyz", guarded([&service](const Request&, Response& res) {
-             if (service.draining())
-               throw ApiError(503, "not_ready", "the server is draining and takes no new jobs", {},
-                              5);
+             if (const auto why = service.not_ready())
+               throw ApiError(503, "not_ready", *why, {}, 5);
              send_json(res, 200, service.health(true));
            }));
   if (config.metrics_listen.empty()) add_metrics_route(http, service);

@@ -4,9 +4,12 @@
 #include "log.h"
 #include "mesh/input_error.h"
 #include "report_json.h"
+#include "upload.h"
 
 #include <algorithm>
 #include <cmath>
+
+#include <unistd.h>
 
 namespace nonobtuse::server {
 
@@ -22,6 +25,14 @@ double seconds_since(SteadyClock::time_point t) {
 // (positions in double, indices, the per-face data core keeps) as an estimate.
 uint64_t input_cost(uint64_t upload_bytes, const MeshDocument& doc) {
   return upload_bytes + 64ull * doc.triangle_count();
+}
+
+// Unique per process, readable in XINFO CONSUMERS and in logs.
+std::string replica_name() {
+  char host[256] = {};
+  if (gethostname(host, sizeof host - 1) != 0) host[0] = 0;
+  return std::string(host[0] ? host : "replica") + "-" + std::to_string(::getpid()) + "-" +
+         random_request_id().substr(0, 6);
 }
 
 }  // namespace
@@ -42,11 +53,47 @@ Service::Service(Config config)
           std::lock_guard lock(job->mutex);
           job->callback_state = ok ? CallbackState::kDelivered : CallbackState::kFailed;
           job->callback_attempts = attempts;
+        } else if (shared_) {
+          try {
+            shared_->set_callback(*http_conn_, id, ok, attempts);
+          } catch (const RedisError& e) {
+            log_event("warn", "redis_error", {{"job_id", id}, {"what", e.what()}});
+          }
         }
       });
   queue_ =
       std::make_unique<WorkQueue<Job>>(config_.workers, static_cast<size_t>(config_.queue_size),
                                        [this](const std::shared_ptr<Job>& job) { run(job); });
+  if (config_.queue != "embedded") {
+    RedisJobs::Options o;
+    o.url = parse_redis_url(config_.queue);
+    consumer_ = o.consumer = replica_name();
+    o.lease_s = config_.lease_s;
+    o.max_attempts = config_.max_attempts;
+    o.ttl_s = config_.result_ttl_s;
+    o.capacity = config_.queue_size;
+    o.blob_dir = config_.blob_dir;
+    o.max_blob_bytes = config_.max_blob_bytes;
+    shared_ = std::make_unique<RedisJobs>(std::move(o));
+    http_conn_ = shared_->connect();
+    metrics_.gauge("nonobtuse_redis_up", "1 while the shared queue's Redis answers", [this] {
+      return std::vector<std::pair<Metrics::Labels, double>>{{{}, http_conn_->ping() ? 1.0 : 0.0}};
+    });
+    metrics_.describe_counter(
+        "nonobtuse_shared_jobs_total",
+        "Shared-queue events on this replica: reclaimed (lease lapsed elsewhere), lease_lost, "
+        "stale_result (rejected by the fence), redelivered_finished, handed_back, "
+        "attempts_exhausted");
+    for (int i = 0; i < config_.workers; ++i)
+      shared_workers_.emplace_back([this] { shared_worker(); });
+    lease_keeper_ = std::thread([this] { keep_leases(); });
+    log_event("info", "shared_queue",
+              {{"url", config_.queue},
+               {"consumer", consumer_},
+               {"lease_s", config_.lease_s},
+               {"max_attempts", config_.max_attempts},
+               {"blob_dir", config_.blob_dir}});
+  }
   housekeeper_ = std::thread([this] { housekeeping(); });
 }
 
@@ -61,10 +108,17 @@ void Service::register_metrics() {
       out.push_back({{{"state", to_string(status)}}, static_cast<double>(n)});
     return out;
   });
-  metrics_.gauge("nonobtuse_queue_depth", "Jobs waiting for a worker", [this] {
-    return std::vector<std::pair<Metrics::Labels, double>>{
-        {{}, static_cast<double>(queue_ ? queue_->depth() : 0)}};
-  });
+  metrics_.gauge("nonobtuse_queue_depth", "Jobs waiting for a worker (in Redis: on every replica)",
+                 [this] {
+                   double depth = queue_ ? static_cast<double>(queue_->depth()) : 0;
+                   if (shared_) {
+                     try {
+                       depth += static_cast<double>(shared_->depth(*http_conn_));
+                     } catch (const RedisError&) {
+                     }
+                   }
+                   return std::vector<std::pair<Metrics::Labels, double>>{{{}, depth}};
+                 });
   metrics_.gauge("nonobtuse_queue_capacity", "Jobs that may wait before 503 queue_full", [this] {
     return std::vector<std::pair<Metrics::Labels, double>>{
         {{}, static_cast<double>(config_.queue_size)}};
@@ -74,8 +128,12 @@ void Service::register_metrics() {
         {{}, static_cast<double>(config_.workers)}};
   });
   metrics_.gauge("nonobtuse_workers_busy", "Workers running a job", [this] {
-    return std::vector<std::pair<Metrics::Labels, double>>{
-        {{}, static_cast<double>(queue_ ? queue_->running() : 0)}};
+    double busy = queue_ ? static_cast<double>(queue_->running()) : 0;
+    {
+      std::lock_guard lock(held_mutex_);
+      busy += static_cast<double>(held_.size());
+    }
+    return std::vector<std::pair<Metrics::Labels, double>>{{{}, busy}};
   });
   metrics_.gauge("nonobtuse_stored_bytes", "Bytes charged: queued inputs and stored results",
                  [this] {
@@ -164,7 +222,7 @@ void Service::reload_keys(bool force) {
 Service::Submitted Service::submit(MeshDocument input, uint64_t input_bytes, JobSpec spec,
                                    const Requester& who, const std::string& client,
                                    const std::string& idempotency_key, const std::string& digest,
-                                   bool sync) {
+                                   bool sync, std::string_view upload) {
   const bool keyed = keys_.enabled();
   auto count_reject = [&](const std::string& code) {
     metrics_.add("nonobtuse_rejects_total", {{"reason", code}});
@@ -180,7 +238,83 @@ Service::Submitted Service::submit(MeshDocument input, uint64_t input_bytes, Job
   if (draining_)
     reject(503, "shutting_down", "the server is shutting down and takes no new jobs", 5);
 
+  // The pipeline's own budget stops the method gracefully before the hard limit cancels it.
+  RemeshOptions& remesh = spec.options.remesh;
+  const double soft_limit = 0.9 * config_.job_time_limit_s;
+  if (remesh.time_budget_s <= 0 || remesh.time_budget_s > soft_limit)
+    remesh.time_budget_s = soft_limit;
+
   std::lock_guard admission(admission_mutex_);
+  if (shared_ && !sync) {
+    // Idempotency, quota and capacity are checked in Redis, across replicas; the
+    // quota also counts this replica's sync jobs, which never go there.
+    int quota = 0;
+    if (config_.max_jobs_per_client > 0) {
+      quota = config_.max_jobs_per_client - store_.active_jobs(client);
+      if (quota <= 0) quota = -1;
+    }
+    auto job = std::make_shared<Job>(random_id(), client, who.key_id, std::move(spec),
+                                     std::move(input), input_bytes, 0, false);
+    RedisJobs::Admission a;
+    try {
+      a = quota < 0 ? RedisJobs::Admission{RedisJobs::Admit::kQuota, {}}
+                    : shared_->submit(*http_conn_, *job, upload, idempotency_key, digest, quota);
+    } catch (const RedisError& e) {
+      count_reject("queue_unavailable");
+      redis_unavailable(e);
+    }
+    switch (a.outcome) {
+      case RedisJobs::Admit::kAccepted:
+        break;
+      case RedisJobs::Admit::kReplayed:
+      case RedisJobs::Admit::kConflict: {
+        std::shared_ptr<Job> earlier;
+        try {
+          earlier = shared_->load(*http_conn_, a.job_id);
+        } catch (const RedisError& e) {
+          redis_unavailable(e);
+        }
+        if (!earlier) break;  // expired in between: the key is free again, but not here
+        if (a.outcome == RedisJobs::Admit::kReplayed) return {earlier, true};
+        count_reject("idempotency_conflict");
+        throw ApiError(409, "idempotency_conflict",
+                       "Idempotency-Key '" + idempotency_key +
+                           "' was used with another body (mesh or options)",
+                       earlier->id);
+      }
+      case RedisJobs::Admit::kQuota: {
+        const std::string whose =
+            keyed ? "API key '" + who.key_id + "'" : std::string("this client");
+        reject(429, "quota_exceeded",
+               whose + " already has " + std::to_string(config_.max_jobs_per_client) +
+                   " queued or running jobs (the per-" + (keyed ? "key" : "client") + " quota)",
+               retry_after_s());
+        break;
+      }
+      case RedisJobs::Admit::kFull:
+        reject(503, "queue_full",
+               "the job queue is full (" + std::to_string(config_.queue_size) +
+                   " jobs waiting on all replicas); retry later",
+               retry_after_s());
+        break;
+    }
+    metrics_.add("nonobtuse_jobs_submitted_total");
+    if (keyed)
+      metrics_.add("nonobtuse_key_jobs_submitted_total", {{"key_id", key_label(who.key_id)}});
+    json fields = {{"job_id", job->id},
+                   {"faces", job->input_faces},
+                   {"bytes", job->input_bytes},
+                   {"method", to_string(job->spec.options.remesh.method)},
+                   {"sync", false},
+                   {"queue", "redis"}};
+    if (keyed) fields["key_id"] = who.key_id;
+    log_event("info", "job_queued", std::move(fields));
+    try {
+      if (auto stored = shared_->load(*http_conn_, job->id)) return {stored, false};
+    } catch (const RedisError&) {
+    }
+    return {job, false};
+  }
   if (!idempotency_key.empty()) {
     bool conflict = false;
     if (auto earlier = store_.find_idempotent(client, idempotency_key, digest, conflict)) {
@@ -203,11 +337,6 @@ Service::Submitted Service::submit(MeshDocument input, uint64_t input_bytes, Job
            retry_after_s());
   }
 
-  // The pipeline's own budget stops the method gracefully before the hard limit cancels it.
-  RemeshOptions& remesh = spec.options.remesh;
-  const double soft_limit = 0.9 * config_.job_time_limit_s;
-  if (remesh.time_budget_s <= 0 || remesh.time_budget_s > soft_limit)
-    remesh.time_budget_s = soft_limit;
   spec.options.embed_report = [](const RunReport& r) { return nonobtuse::to_json(r).dump(); };
 
   const uint64_t cost = input_cost(input_bytes, input);
@@ -250,8 +379,21 @@ Service::Submitted Service::submit(MeshDocument input, uint64_t input_bytes, Job
   return {job, false};
 }
 
+[[noreturn]] void Service::redis_unavailable(const RedisError& e) const {
+  log_event("warn", "redis_error", {{"what", e.what()}});
+  throw ApiError(503, "queue_unavailable",
+                 "the shared job queue (Redis) is unreachable; retry shortly", {}, 1);
+}
+
 std::shared_ptr<Job> Service::find(const std::string& id, const Requester& who) {
   auto job = store_.find(id);
+  if (!job && shared_) {
+    try {
+      job = shared_->load(*http_conn_, id);
+    } catch (const RedisError& e) {
+      redis_unavailable(e);
+    }
+  }
   if (job && !may_access(*job, who)) {
     log_event("warn", "job_access_denied",
               {{"job_id", job->id}, {"key_id", who.key_id}, {"owner", job->owner}});
@@ -276,6 +418,13 @@ void Service::run(const std::shared_ptr<Job>& job) {
     job->input.reset();
   }
   metrics_.observe("nonobtuse_job_queue_wait_seconds", seconds_since(job->created_steady));
+  Outcome o = execute(job, std::move(input));
+  finish(job, o.status, std::move(o.error), std::move(o.result), std::move(o.report),
+         std::move(o.report_text));
+}
+
+Service::Outcome Service::execute(const std::shared_ptr<Job>& job,
+                                  std::optional<MeshDocument> input) {
   const auto started = SteadyClock::now();
   const auto deadline = started + std::chrono::duration_cast<SteadyClock::duration>(
                                       std::chrono::duration<double>(config_.job_time_limit_s));
@@ -309,6 +458,9 @@ void Service::run(const std::shared_ptr<Job>& job) {
     }
     if (job->spec.test.fail) throw std::runtime_error("injected failure (X-Nonobtuse-Test-Fail)");
     JobOptions options = job->spec.options;
+    // A job read back from Redis has lost its function-valued options.
+    if (!options.embed_report)
+      options.embed_report = [](const RunReport& r) { return nonobtuse::to_json(r).dump(); };
     options.parallelism.threads = static_cast<unsigned>(config_.threads_per_job);
     JobResult out = run_remesh_job([&] { return std::move(*input); }, options, progress);
     auto r = std::make_shared<json>(nonobtuse::to_json(out.report));
@@ -349,8 +501,7 @@ void Service::run(const std::shared_ptr<Job>& job) {
   const double took = seconds_since(started);
   metrics_.observe("nonobtuse_job_duration_seconds", took);
   mean_job_s_ = 0.8 * mean_job_s_.load() + 0.2 * took;
-  finish(job, status, std::move(error), std::move(result), std::move(report),
-         std::move(report_text));
+  return {status, std::move(error), std::move(result), std::move(report), std::move(report_text)};
 }
 
 void Service::finish(const std::shared_ptr<Job>& job, JobStatus status,
@@ -372,22 +523,8 @@ void Service::finish(const std::shared_ptr<Job>& job, JobStatus status,
   }
   store_.finished(job, cost);
   job->changed.notify_all();
-  metrics_.add("nonobtuse_jobs_finished_total", {{"status", to_string(status)}});
-  if (keys_.enabled())
-    metrics_.add("nonobtuse_key_jobs_finished_total",
-                 {{"key_id", key_label(job->owner)}, {"status", to_string(status)}});
-  if (status == JobStatus::kSucceeded)
-    metrics_.add("nonobtuse_faces_processed_total", {}, static_cast<double>(job->input_faces));
-  json fields = {{"job_id", job->id}, {"status", to_string(status)}, {"sync", job->sync}};
-  if (!job->owner.empty()) fields["key_id"] = job->owner;
-  {
-    std::lock_guard lock(job->mutex);
-    if (job->error) fields["error"] = job->error->code;
-    if (job->started_at)
-      fields["run_ms"] =
-          std::chrono::duration<double, std::milli>(*job->finished_at - *job->started_at).count();
-  }
-  log_event(status == JobStatus::kFailed ? "warn" : "info", "job_finished", std::move(fields));
+  count_finished(*job, status);
+  log_finished(*job, status);
   if (job->spec.callback_url.empty()) return;
   // The job document carries the report, which a key removed while its job ran
   // may no longer read: its own callback URL is no exception.
@@ -404,7 +541,31 @@ void Service::finish(const std::shared_ptr<Job>& job, JobStatus status,
   webhooks_->send(job->id, job->spec.callback_url, to_json(*job).dump());
 }
 
+void Service::count_finished(const Job& job, JobStatus status) {
+  metrics_.add("nonobtuse_jobs_finished_total", {{"status", to_string(status)}});
+  if (keys_.enabled())
+    metrics_.add("nonobtuse_key_jobs_finished_total",
+                 {{"key_id", key_label(job.owner)}, {"status", to_string(status)}});
+  if (status == JobStatus::kSucceeded)
+    metrics_.add("nonobtuse_faces_processed_total", {}, static_cast<double>(job.input_faces));
+}
+
+void Service::log_finished(const Job& job, JobStatus status) {
+  json fields = {{"job_id", job.id}, {"status", to_string(status)}, {"sync", job.sync}};
+  if (!job.owner.empty()) fields["key_id"] = job.owner;
+  {
+    std::lock_guard lock(job.mutex);
+    if (job.error) fields["error"] = job.error->code;
+    if (job.started_at && job.finished_at)
+      fields["run_ms"] =
+          std::chrono::duration<double, std::milli>(*job.finished_at - *job.started_at).count();
+    if (job.shared) fields["attempts"] = job.attempts;
+  }
+  log_event(status == JobStatus::kFailed ? "warn" : "info", "job_finished", std::move(fields));
+}
+
 Service::Cancel Service::cancel(const std::shared_ptr<Job>& job, std::chrono::milliseconds wait) {
+  if (job->shared) return cancel_shared(job, wait);
   JobStatus status;
   {
     std::lock_guard lock(job->mutex);
@@ -445,6 +606,14 @@ Service::Result Service::result(const std::shared_ptr<Job>& job, const WriteOpti
     report = job->report_text;
     evicted = job->result_evicted;
   }
+  if (job->shared && status == JobStatus::kSucceeded && !bytes) {
+    try {
+      if (auto stored = shared_->result(*job))
+        bytes = std::make_shared<const std::string>(std::move(*stored));
+    } catch (const RedisError& e) {
+      redis_unavailable(e);
+    }
+  }
   if (status == JobStatus::kQueued || status == JobStatus::kRunning)
     throw ApiError(409, "not_ready", "job " + job->id + " is " + to_string(status), job->id, 1);
   if (status == JobStatus::kFailed)
@@ -453,10 +622,11 @@ Service::Result Service::result(const std::shared_ptr<Job>& job, const WriteOpti
   if (status == JobStatus::kCancelled)
     throw ApiError(409, "job_cancelled", "job " + job->id + " was cancelled", job->id);
   if (evicted || !bytes)
-    throw ApiError(
-        410, "result_gone",
-        "the result of job " + job->id + " was evicted to keep stored bytes under the cap",
-        job->id);
+    throw ApiError(410, "result_gone",
+                   job->shared ? "the stored result of job " + job->id + " expired or was removed"
+                               : "the result of job " + job->id +
+                                     " was evicted to keep stored bytes under the cap",
+                   job->id);
   const WriteOptions& stored = job->spec.options.write;
   const bool same = wanted.format == stored.format && wanted.draco == stored.draco &&
                     (!wanted.draco || wanted.draco_position_bits == stored.draco_position_bits);
@@ -490,7 +660,25 @@ int Service::retry_after_s() const {
   return static_cast<int>(std::clamp(std::ceil(wait), 1.0, 60.0));
 }
 
+std::optional<std::string> Service::not_ready() const {
+  if (draining_) return "the server is draining and takes no new jobs";
+  if (shared_ && !http_conn_->ping())
+    return "the shared job queue (Redis) is unreachable; reconnecting";
+  return std::nullopt;
+}
+
 json Service::health(bool ready) const {
+  size_t depth = queue_->depth(), running = queue_->running();
+  if (shared_) {
+    {
+      std::lock_guard lock(held_mutex_);
+      running += held_.size();
+    }
+    try {
+      depth += static_cast<size_t>(shared_->depth(*http_conn_));
+    } catch (const RedisError&) {
+    }
+  }
   json bounds = json::object();
   for (const std::string& name : method_names()) {
     const SupportedBounds b = supported_bounds(*parse_method(name));
@@ -506,10 +694,7 @@ json Service::health(bool ready) const {
       {"methods", method_names()},
       {"angle_bounds", bounds},
       {"workers", config_.workers},
-      {"queue",
-       {{"depth", queue_->depth()},
-        {"capacity", config_.queue_size},
-        {"running", queue_->running()}}},
+      {"queue", {{"depth", depth}, {"capacity", config_.queue_size}, {"running", running}}},
       {"limits",
        {{"max_upload_bytes", config_.max_upload_bytes},
         {"max_triangles", config_.max_triangles},
@@ -530,7 +715,13 @@ void Service::begin_drain() {
 }
 
 bool Service::wait_drained(SteadyClock::time_point deadline) {
-  return queue_->wait_idle(deadline) && webhooks_->wait_idle(deadline);
+  if (!queue_->wait_idle(deadline)) return false;
+  if (shared_) {
+    std::unique_lock lock(held_mutex_);
+    // Workers take nothing new while draining; what they hold runs to its end.
+    if (!lease_wake_.wait_until(lock, deadline, [&] { return held_.empty(); })) return false;
+  }
+  return webhooks_->wait_idle(deadline);
 }
 
 void Service::housekeeping() {
@@ -542,10 +733,15 @@ void Service::housekeeping() {
   const auto key_period = std::chrono::duration_cast<SteadyClock::duration>(
       std::chrono::duration<double>(config_.api_key_poll_s));
   auto keys_checked = SteadyClock::now();
+  auto blobs_swept = SteadyClock::now();
   std::unique_lock lock(housekeeping_mutex_);
   while (!housekeeping_wake_.wait_for(lock, period, [&] { return stopping_; })) {
     lock.unlock();
     if (const size_t n = store_.sweep()) log_event("info", "jobs_expired", {{"count", n}});
+    if (shared_ && SteadyClock::now() - blobs_swept > std::chrono::seconds(30)) {
+      blobs_swept = SteadyClock::now();
+      shared_->sweep();
+    }
     if (poll_keys && SteadyClock::now() - keys_checked >= key_period) {
       keys_checked = SteadyClock::now();
       reload_keys(false);
@@ -557,6 +753,19 @@ void Service::housekeeping() {
 void Service::shutdown() {
   std::call_once(shutdown_once_, [&] {
     draining_ = true;
+    if (shared_) {
+      // What still runs goes back to the queue for another replica, not to "cancelled".
+      handing_back_ = true;
+      stop_shared_ = true;
+      {
+        std::lock_guard lock(held_mutex_);
+        for (auto& [id, held] : held_) held.job->cancel_requested = true;
+      }
+      for (std::thread& t : shared_workers_)
+        if (t.joinable()) t.join();
+      lease_wake_.notify_all();
+      if (lease_keeper_.joinable()) lease_keeper_.join();
+    }
     for (const auto& job : store_.all()) job->cancel_requested = true;
     for (const auto& job : queue_->stop()) {
       finish(job, JobStatus::kCancelled, JobError{"cancelled", "cancelled: the server shut down"},
@@ -570,6 +779,288 @@ void Service::shutdown() {
     housekeeping_wake_.notify_all();
     if (housekeeper_.joinable()) housekeeper_.join();
   });
+}
+
+// ---- --queue redis://
+
+namespace {
+
+// Sleeps up to `s` seconds in slices, returning early once `stop` is set.
+void nap(double s, const std::atomic<bool>& stop) {
+  const auto until = SteadyClock::now() + std::chrono::duration_cast<SteadyClock::duration>(
+                                              std::chrono::duration<double>(s));
+  while (!stop && SteadyClock::now() < until)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+}
+
+}  // namespace
+
+void Service::shared_worker() {
+  const auto conn = shared_->connect();
+  std::string cursor = "0-0";
+  double backoff_s = 0.05;
+  while (!stop_shared_) {
+    if (draining_) {
+      nap(0.05, stop_shared_);
+      continue;
+    }
+    std::optional<RedisJobs::Delivery> delivery;
+    try {
+      // Short blocks, so that a drain or shutdown is seen within half a second.
+      delivery = shared_->next(*conn, cursor, 0.5);
+      backoff_s = 0.05;
+    } catch (const RedisError& e) {
+      if (!e.unreachable) log_event("error", "redis_error", {{"what", e.what()}});
+      nap(backoff_s, stop_shared_);
+      backoff_s = std::min(backoff_s * 2, 2.0);
+      continue;
+    }
+    if (delivery) run_shared(*conn, *delivery);
+  }
+}
+
+void Service::run_shared(RedisClient& conn, const RedisJobs::Delivery& d) {
+  RedisJobs::Start start;
+  std::shared_ptr<Job> job;
+  try {
+    start = shared_->start(conn, d, consumer_);
+    if (start.kind == RedisJobs::StartKind::kGone) return;
+    if (start.kind == RedisJobs::StartKind::kDone) {
+      // Its result was stored before the entry was acknowledged: nothing to compute again.
+      metrics_.add("nonobtuse_shared_jobs_total", {{"event", "redelivered_finished"}});
+      log_event("info", "job_redelivered_finished", {{"job_id", d.job_id}});
+      return;
+    }
+    job = shared_->load(conn, d.job_id);
+  } catch (const std::exception& e) {
+    // The entry stays pending: once its lease lapses a worker tries it again.
+    log_event("warn", "job_start_failed", {{"job_id", d.job_id}, {"what", e.what()}});
+    return;
+  }
+  if (!job) return;
+  const RedisJobs::Lease& lease = start.lease;
+  if (start.kind == RedisJobs::StartKind::kCancel) {
+    finish_shared(
+        conn, lease, job,
+        {JobStatus::kCancelled, JobError{"cancelled", "cancelled by request"}, {}, {}, {}});
+    return;
+  }
+  if (start.kind == RedisJobs::StartKind::kExhausted) {
+    metrics_.add("nonobtuse_shared_jobs_total", {{"event", "attempts_exhausted"}});
+    finish_shared(conn, lease, job,
+                  {JobStatus::kFailed,
+                   JobError{"attempts_exhausted",
+                            "the job was started " + std::to_string(start.attempts) +
+                                " times (--max-attempts) and each time the replica running it "
+                                "was lost before it finished"},
+                   {},
+                   {},
+                   {}});
+    return;
+  }
+  if (draining_ || stop_shared_) {
+    try {
+      if (shared_->hand_back(conn, lease)) {
+        metrics_.add("nonobtuse_shared_jobs_total", {{"event", "handed_back"}});
+        log_event("info", "job_handed_back", {{"job_id", job->id}, {"started", false}});
+      }
+    } catch (const RedisError&) {
+    }
+    return;
+  }
+  if (d.reclaimed) {
+    metrics_.add("nonobtuse_shared_jobs_total", {{"event", "reclaimed"}});
+    log_event("info", "job_reclaimed", {{"job_id", job->id}, {"attempt", start.attempts}});
+  }
+  {
+    // Held (and so renewed) before the input is fetched: a large one takes a while.
+    std::lock_guard lock(held_mutex_);
+    held_[job->id] = Held{job, lease};
+  }
+  log_event("info", "job_started",
+            {{"job_id", job->id},
+             {"attempt", start.attempts},
+             {"fence", lease.fence},
+             {"consumer", consumer_}});
+  Outcome outcome;
+  bool unreachable = false;
+  try {
+    const auto bytes = shared_->input(conn, job->id);
+    if (!bytes) {
+      outcome = {
+          JobStatus::kFailed,
+          JobError{"input_gone", "the stored upload expired before a worker started the job"},
+          {},
+          {},
+          {}};
+    } else {
+      MeshDocument doc = decode_upload(
+          *bytes, job->input_format,
+          {.max_triangles = config_.max_triangles, .max_buffer_bytes = config_.max_upload_bytes});
+      metrics_.observe("nonobtuse_job_queue_wait_seconds", seconds_since(job->created_steady));
+      outcome = execute(job, std::move(doc));
+    }
+  } catch (const ApiError& e) {
+    outcome = {JobStatus::kFailed, JobError{e.code, e.what()}, {}, {}, {}};
+  } catch (const RedisError& e) {
+    log_event("warn", "redis_error", {{"job_id", job->id}, {"what", e.what()}});
+    unreachable = true;
+  }
+  Held held;
+  {
+    std::lock_guard lock(held_mutex_);
+    held = held_[job->id];
+    held_.erase(job->id);
+  }
+  lease_wake_.notify_all();
+  if (unreachable) return;  // pending still: retried once the lease lapses
+  if (held.lost) {
+    metrics_.add("nonobtuse_shared_jobs_total", {{"event", "lease_lost"}});
+    log_event("warn", "job_abandoned",
+              {{"job_id", job->id}, {"fence", lease.fence}, {"reason", "lease_lost"}});
+    return;
+  }
+  if (handing_back_ && !held.cancelled && outcome.status == JobStatus::kCancelled) {
+    try {
+      if (shared_->hand_back(conn, lease)) {
+        metrics_.add("nonobtuse_shared_jobs_total", {{"event", "handed_back"}});
+        log_event("info", "job_handed_back", {{"job_id", job->id}, {"started", true}});
+      }
+    } catch (const RedisError&) {
+      // Left pending: another replica takes it over when the lease lapses.
+    }
+    return;
+  }
+  finish_shared(conn, lease, job, std::move(outcome));
+}
+
+void Service::finish_shared(RedisClient& conn, const RedisJobs::Lease& lease,
+                            const std::shared_ptr<Job>& job, Outcome o) {
+  const RedisJobs::Finish f{o.status, o.error, o.result, o.report_text};
+  bool stored = false;
+  double backoff_s = 0.1;
+  for (int attempt = 0; attempt < 6 && !stored; ++attempt) {
+    try {
+      if (!shared_->finish(conn, lease, f)) {
+        // Someone started the job again since (our lease lapsed): theirs is the result.
+        metrics_.add("nonobtuse_shared_jobs_total", {{"event", "stale_result"}});
+        log_event("warn", "job_result_rejected",
+                  {{"job_id", job->id}, {"fence", lease.fence}, {"reason", "stale_fence"}});
+        return;
+      }
+      stored = true;
+    } catch (const RedisError& e) {
+      log_event("warn", "redis_error", {{"job_id", job->id}, {"what", e.what()}});
+      std::this_thread::sleep_for(std::chrono::duration<double>(backoff_s));
+      backoff_s *= 2;
+    }
+  }
+  if (!stored) {
+    log_event("error", "job_result_unsaved", {{"job_id", job->id}, {"fence", lease.fence}});
+    return;
+  }
+  {
+    std::lock_guard lock(job->mutex);
+    job->status = o.status;
+    job->finished_at = WallClock::now();
+    job->expires_at = *job->finished_at + std::chrono::duration_cast<WallClock::duration>(
+                                              std::chrono::duration<double>(config_.result_ttl_s));
+    if (o.status == JobStatus::kSucceeded) job->progress = 1;
+    job->stage = o.status == JobStatus::kSucceeded ? "done" : to_string(o.status);
+    job->error = o.error;
+    job->report = o.report;
+    job->report_text = o.report_text;
+    if (o.result) job->result_size = o.result->size();
+  }
+  count_finished(*job, o.status);
+  log_finished(*job, o.status);
+  if (job->spec.callback_url.empty()) return;
+  if (keys_.enabled() && !keys_.has_id(job->owner)) {
+    metrics_.add("nonobtuse_webhooks_total", {{"outcome", "skipped"}});
+    log_event("warn", "webhook_skipped",
+              {{"job_id", job->id}, {"key_id", job->owner}, {"reason", "key_removed"}});
+    return;
+  }
+  webhooks_->send(job->id, job->spec.callback_url, to_json(*job).dump());
+}
+
+void Service::keep_leases() {
+  const auto conn = shared_->connect();
+  // Every lease/3 at least, and often enough that progress looks live.
+  const auto tick = std::chrono::duration_cast<std::chrono::milliseconds>(
+      std::chrono::duration<double>(std::min(config_.lease_s / 3, 0.5)));
+  std::unique_lock lock(held_mutex_);
+  while (!stop_shared_) {
+    lease_wake_.wait_for(lock, tick, [&] { return stop_shared_.load(); });
+    if (stop_shared_) break;
+    const std::vector<std::pair<std::string, Held>> snapshot(held_.begin(), held_.end());
+    lock.unlock();
+    for (const auto& [id, h] : snapshot) {
+      if (h.lost) continue;
+      double progress;
+      std::string stage;
+      {
+        std::lock_guard job_lock(h.job->mutex);
+        progress = h.job->progress;
+        stage = h.job->stage;
+      }
+      RedisJobs::Renew r;
+      try {
+        r = shared_->renew(*conn, h.lease, progress, stage);
+      } catch (const RedisError&) {
+        continue;  // next tick; should the lease lapse meanwhile, the fence protects the result
+      }
+      if (r == RedisJobs::Renew::kHeld) continue;
+      h.job->cancel_requested = true;
+      std::lock_guard held_lock(held_mutex_);
+      const auto it = held_.find(id);
+      if (it == held_.end()) continue;
+      if (r == RedisJobs::Renew::kLost) {
+        it->second.lost = true;
+        log_event("warn", "job_lease_lost", {{"job_id", id}, {"fence", h.lease.fence}});
+      } else {
+        it->second.cancelled = true;
+      }
+    }
+    lock.lock();
+  }
+}
+
+Service::Cancel Service::cancel_shared(const std::shared_ptr<Job>& job,
+                                       std::chrono::milliseconds wait) {
+  RedisJobs::Cancel c = RedisJobs::Cancel::kGone;
+  try {
+    c = shared_->cancel(*http_conn_, job->id);
+    switch (c) {
+      case RedisJobs::Cancel::kGone:
+        break;
+      case RedisJobs::Cancel::kFinished:
+        shared_->erase(*http_conn_, job->id);
+        log_event("info", "job_deleted", {{"job_id", job->id}});
+        return Cancel::kDeleted;
+      case RedisJobs::Cancel::kCancelled:
+        shared_->refresh(*http_conn_, *job);
+        count_finished(*job, JobStatus::kCancelled);
+        log_finished(*job, JobStatus::kCancelled);
+        if (!job->spec.callback_url.empty() && (!keys_.enabled() || keys_.has_id(job->owner)))
+          webhooks_->send(job->id, job->spec.callback_url, to_json(*job).dump());
+        return Cancel::kCancelled;
+      case RedisJobs::Cancel::kStopping: {
+        // The replica running it sees the flag at its next lease renewal.
+        const auto until = SteadyClock::now() + wait;
+        for (int i = 0; i < 10'000 && SteadyClock::now() < until; ++i) {
+          std::this_thread::sleep_for(std::chrono::milliseconds(50));
+          if (!shared_->refresh(*http_conn_, *job)) return Cancel::kCancelled;
+          std::lock_guard lock(job->mutex);
+          if (is_finished(job->status)) return Cancel::kCancelled;
+        }
+        return Cancel::kStopping;
+      }
+    }
+  } catch (const RedisError& e) {
+    redis_unavailable(e);
+  }
+  throw ApiError(404, "job_not_found", "no job '" + job->id + "' (unknown, deleted or expired)");
 }
 
 }  // namespace nonobtuse::server

@@ -10,9 +10,12 @@
 #include "jobs/job_store.h"
 #include "jobs/webhook.h"
 #include "metrics.h"
+#include "redis_queue.h"
 
 #include <atomic>
+#include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <thread>
 
@@ -40,9 +43,11 @@ class Service {
   // and `idempotency_key` (empty: none); `digest` identifies the request body for
   // the latter. Throws ApiError: 409 idempotency_conflict, 429 quota_exceeded,
   // 503 queue_full / storage_full / shutting_down.
+  // `upload` (the request body) is what a shared queue stores for the worker of
+  // any replica to decode again; the embedded queue keeps the decoded `input`.
   Submitted submit(MeshDocument input, uint64_t input_bytes, JobSpec spec, const Requester& who,
                    const std::string& client, const std::string& idempotency_key,
-                   const std::string& digest, bool sync);
+                   const std::string& digest, bool sync, std::string_view upload = {});
 
   // The job if `who` may see it (may_access). Throws ApiError 404 job_not_found
   // with the same message for an unknown id and for another key's job, so that
@@ -73,6 +78,8 @@ class Service {
   int retry_after_s() const;
   nlohmann::ordered_json health(bool ready) const;
   bool draining() const { return draining_; }
+  // Why /readyz answers 503 (draining, Redis unreachable); nullopt when ready.
+  std::optional<std::string> not_ready() const;
 
   // SIGTERM: refuse new jobs, let queued and running ones finish.
   void begin_drain();
@@ -82,7 +89,28 @@ class Service {
   void shutdown();
 
  private:
+  struct Outcome {
+    JobStatus status = JobStatus::kSucceeded;
+    std::optional<JobError> error;
+    std::shared_ptr<const std::string> result;
+    std::shared_ptr<const nlohmann::ordered_json> report;
+    std::shared_ptr<const std::string> report_text;
+  };
   void run(const std::shared_ptr<Job>& job);
+  // The pipeline on one job (already marked running), cancellable through the job.
+  Outcome execute(const std::shared_ptr<Job>& job, std::optional<MeshDocument> input);
+  void count_finished(const Job& job, JobStatus status);
+  void log_finished(const Job& job, JobStatus status);
+
+  // --queue redis://: a shared job's worker thread, its run, and the thread
+  // that renews the leases of the jobs this replica runs.
+  void shared_worker();
+  void run_shared(RedisClient& conn, const RedisJobs::Delivery& delivery);
+  void finish_shared(RedisClient& conn, const RedisJobs::Lease& lease,
+                     const std::shared_ptr<Job>& job, Outcome outcome);
+  void keep_leases();
+  Cancel cancel_shared(const std::shared_ptr<Job>& job, std::chrono::milliseconds wait);
+  [[noreturn]] void redis_unavailable(const RedisError& e) const;
   void finish(const std::shared_ptr<Job>& job, JobStatus status, std::optional<JobError> error,
               std::shared_ptr<const std::string> result,
               std::shared_ptr<const nlohmann::ordered_json> report,
@@ -109,6 +137,24 @@ class Service {
   bool stopping_ = false;
   std::thread housekeeper_;
   std::once_flag shutdown_once_;
+
+  // Set with --queue redis://; null for the embedded queue. Sync jobs stay in
+  // store_ and queue_ either way: their request waits on this replica.
+  std::unique_ptr<RedisJobs> shared_;
+  std::unique_ptr<RedisClient> http_conn_;  // the HTTP threads' connection (serialised)
+  std::string consumer_;                    // this replica in the consumer group
+  struct Held {
+    std::shared_ptr<Job> job;
+    RedisJobs::Lease lease;
+    bool lost = false;       // another worker holds the job now
+    bool cancelled = false;  // DELETE from some replica
+  };
+  mutable std::mutex held_mutex_;
+  std::map<std::string, Held> held_;  // running here, by job id
+  std::atomic<bool> stop_shared_{false}, handing_back_{false};
+  std::vector<std::thread> shared_workers_;
+  std::thread lease_keeper_;
+  std::condition_variable lease_wake_;
 };
 
 }  // namespace nonobtuse::server
