@@ -9,7 +9,7 @@ gtest_discover_tests(server_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 1
 
 set(SERVER_TEST_ENV
   "NONOBTUSE_SERVER_BIN=$<TARGET_FILE:nonobtuse-server>;NONOBTUSE_BIN=$<TARGET_FILE:nonobtuse>;NONOBTUSE_SHARED_MESHES=${NONOBTUSE_SHARED_MESHES}")
-foreach(suite api bad_uploads lifecycle auth tenants page_keys load docker openapi)
+foreach(suite api bad_uploads lifecycle auth tenants page_keys load docker openapi redis)
   add_test(NAME server_${suite}
            COMMAND ${NODE_EXECUTABLE} --test ${CMAKE_CURRENT_SOURCE_DIR}/${suite}.test.mjs)
   set_tests_properties(server_${suite} PROPERTIES TIMEOUT 300 ENVIRONMENT "${SERVER_TEST_ENV}")
