@@ -274,7 +274,10 @@ Service::Submitted Service::submit(MeshDocument input, uint64_t input_bytes, Job
         } catch (const RedisError& e) {
           redis_unavailable(e);
         }
-        if (!earlier) break;  // expired in between: the key is free again, but not here
+        // Expired between the two reads: the key is free again, a retry stores the job.
+        if (!earlier)
+          throw ApiError(503, "queue_unavailable",
+                         "the earlier job of this Idempotency-Key just expired; retry", {}, 1);
         if (a.outcome == RedisJobs::Admit::kReplayed) return {earlier, true};
         count_reject("idempotency_conflict");
         throw ApiError(409, "idempotency_conflict",
