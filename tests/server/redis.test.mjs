@@ -370,3 +370,72 @@ describe('owners across replicas', () => {
     }
   });
 });
+
+describe('soak', () => {
+  test('3 replicas, random kill -9 and restarts for 20 s: every job ends once, with one result', async () => {
+    const args = ['--max-attempts', '10', '--log-requests', 'false'];
+    const all = [];
+    const live = [];
+    async function spawnReplica() {
+      const r = await replica(redis.url, args);
+      all.push(r);
+      live.push(r);
+    }
+    await Promise.all([spawnReplica(), spawnReplica(), spawnReplica()]);
+    const ids = [];
+    let kills = 0;
+    const t0 = Date.now();
+    try {
+      const posting = (async () => {
+        for (let i = 0; i < 200 && Date.now() - t0 < 20_000; ++i) {
+          const target = live[Math.floor(Math.random() * live.length)];
+          try {
+            const r = await submit(target, tetraGlb(), { headers: slow(100 + Math.floor(Math.random() * 500)), timeoutMs: 5000 });
+            if (r.status === 202) ids.push(r.json.id);
+          } catch {
+            // The replica was killed under the request: the client retries elsewhere.
+          }
+          await sleep(50 + Math.random() * 100);
+        }
+      })();
+      const chaos = (async () => {
+        for (let i = 0; i < 10 && Date.now() - t0 < 18_000; ++i) {
+          await sleep(1500 + Math.random() * 1500);
+          if (live.length < 2) continue;
+          const victim = live.splice(Math.floor(Math.random() * live.length), 1)[0];
+          victim.proc.kill('SIGKILL');
+          await victim.exited;
+          kills++;
+          await spawnReplica();
+        }
+      })();
+      await Promise.all([posting, chaos]);
+      assert.ok(ids.length >= 20, `${ids.length} jobs posted`);
+      assert.ok(kills >= 3, `${kills} replicas killed`);
+      const survivor = live[0];
+      const end = Date.now() + 30_000;
+      for (const id of ids) {
+        const job = await waitJob(survivor, id, { timeoutMs: Math.max(1000, end - Date.now()) });
+        assert.equal(job.status, 'succeeded', `${id}: ${JSON.stringify(job.error)}`);
+        const res = await request(`${survivor.url}/v1/jobs/${id}/result`);
+        assert.equal(res.status, 200);
+        assert.equal(res.buf.length, job.output.bytes);
+        // Finished (result stored) exactly once, whoever ran it and however often it was started.
+        const finished = all.flatMap((r) => r.events('job_finished')).filter((e) => e.job_id === id);
+        assert.equal(finished.length, 1, `${id} finished ${finished.length} times`);
+      }
+      // A job whose POST died with its replica (no id came back) still runs to its end.
+      const drained = Date.now() + 10_000;
+      for (let i = 0; i < 500 && Date.now() < drained; ++i) {
+        if (Number(redisCli(redis.port, 'XLEN', 'nonobtuse:queue')) === 0) break;
+        await sleep(20);
+      }
+      assert.equal(Number(redisCli(redis.port, 'XLEN', 'nonobtuse:queue')), 0, 'nothing queued');
+      assert.equal(pendingInGroup(redis.port), 0, 'nothing pending');
+      const restarted = ids.filter((id) => all.some((r) => r.events('job_reclaimed').some((e) => e.job_id === id))).length;
+      console.log(`# soak: ${ids.length} jobs, ${kills} replicas killed, ${restarted} jobs taken over, all succeeded once in ${((Date.now() - t0) / 1000).toFixed(1)} s`);
+    } finally {
+      await Promise.all(live.map((r) => r.stop()));
+    }
+  });
+});
