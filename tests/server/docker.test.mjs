@@ -1,7 +1,8 @@
 // What can be checked of the Docker set-up without a Docker engine: the compose
 // file parses and names the image, ports and known settings; the Dockerfile's
 // package lists match packages.txt; the runtime list covers every shared
-// library the built binary links; the image's health check command works.
+// library the built binary links; the image's health check command works; the
+// scaled profile (Redis, replicas, nginx) is wired together.
 import assert from 'node:assert/strict';
 import { spawnSync } from 'node:child_process';
 import { readFileSync, existsSync } from 'node:fs';
@@ -83,6 +84,38 @@ test('the compose environment is accepted by the server as it is', async () => {
   }
   const down = spawnSync(serverBin, ['--healthcheck', '--port', '1'], { encoding: 'utf8', timeout: 10_000 });
   assert.equal(down.status, 1, 'the probe fails when nothing answers');
+});
+
+test('the scaled profile: Redis with AOF, 3 replicas sharing it, nginx in front of them', async () => {
+  const { redis, lb } = compose.services;
+  const replica = compose.services['nonobtuse-replica'];
+  for (const s of [redis, replica, lb]) assert.deepEqual(s.profiles, ['scaled']);
+  assert.equal(compose.services.nonobtuse.profiles, undefined, 'the single service stays the default');
+  assert.equal(replica.image, compose.services.nonobtuse.image);
+  assert.equal(replica.deploy.replicas, 3);
+  assert.equal(replica.ports, undefined, 'reached through the load balancer only');
+  const env = replica.environment;
+  const known = knownVariables();
+  for (const name of Object.keys(env)) assert.ok(known.has(name), `${name} is a setting of nonobtuse-server`);
+  assert.match(env.NONOBTUSE_QUEUE, /^redis:\/\/redis:6379(\/\d+)?$/);
+  assert.ok(parseInt(replica.stop_grace_period, 10) > Number(env.NONOBTUSE_DRAIN_GRACE_S));
+  assert.ok(redis.command.includes('--appendonly') && redis.command[redis.command.indexOf('--appendonly') + 1] === 'yes');
+  const nginx = readFileSync(path.join(root, 'docker/nginx.conf'), 'utf8');
+  assert.match(nginx, new RegExp(`server nonobtuse-replica:${env.NONOBTUSE_PORT}`));
+  const [published] = lb.ports;
+  assert.match(nginx, new RegExp(`listen ${published.split(':')[1]};`));
+  for (const f of [redis.build.dockerfile, lb.build.dockerfile]) {
+    const text = readFileSync(path.resolve(root, 'docker', redis.build.context, f), 'utf8');
+    assert.match(text, /^FROM debian:bookworm-slim$/m, `${f}: Debian, like every dependency`);
+  }
+  // The replica's settings are accepted as they are; with Redis unreachable it is alive, not ready.
+  const server = await startServer({ env: { ...env, NONOBTUSE_HOST: '127.0.0.1', NONOBTUSE_PORT: '0', NONOBTUSE_QUEUE: 'redis://127.0.0.1:1' } });
+  try {
+    assert.equal((await fetch(`${server.url}/healthz`)).status, 200);
+    assert.equal((await fetch(`${server.url}/readyz`)).status, 503);
+  } finally {
+    assert.equal((await server.stop()).code, 0);
+  }
 });
 
 test('Dockerfile: bookworm builder with packages.txt, slim runtime with its runtime list, non-root, health check', () => {
