@@ -3,10 +3,11 @@
 // restart costs errors for a while, never the process.
 #pragma once
 
+#include "jobs/queue_error.h"
+
 #include <chrono>
 #include <cstdint>
 #include <mutex>
-#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -36,10 +37,8 @@ struct RedisReply {
 
 // Redis could not be reached (connection refused, timed out, dropped), or it
 // answered with an error reply (`unreachable` false then).
-struct RedisError : std::runtime_error {
-  RedisError(const std::string& what, bool unreachable_)
-      : std::runtime_error(what), unreachable(unreachable_) {}
-  bool unreachable;
+struct RedisError : QueueError {
+  using QueueError::QueueError;
 };
 
 class RedisClient {

@@ -232,9 +232,26 @@ class RedisBlobStore : public BlobStore {
   RedisClient& conn_;
 };
 
+struct RedisSession : SharedQueue::Session {
+  explicit RedisSession(const RedisUrl& url) : client(url, 5.0) {}
+  RedisClient client;
+};
+
+RedisClient& client_of(SharedQueue::Session& s) {
+  return static_cast<RedisSession&>(s).client;
+}
+
 }  // namespace
 
-RedisJobs::RedisJobs(Options options) : options_(std::move(options)), blob_conn_(connect()) {
+std::unique_ptr<SharedQueue> make_shared_queue(SharedQueue::Options options) {
+  if (options.url.rfind("redis://", 0) == 0) return std::make_unique<RedisJobs>(std::move(options));
+  throw std::invalid_argument("no shared queue for '" + options.url + "' (redis://HOST:PORT[/DB])");
+}
+
+RedisJobs::RedisJobs(Options options)
+    : options_(std::move(options)),
+      url_(parse_redis_url(options_.url)),
+      blob_conn_(std::make_unique<RedisClient>(url_, 5.0)) {
   redis_blobs_ = std::make_unique<RedisBlobStore>(*blob_conn_);
   if (!options_.blob_dir.empty())
     dir_blobs_ = std::make_unique<DirBlobStore>(options_.blob_dir, options_.ttl_s);
@@ -242,8 +259,12 @@ RedisJobs::RedisJobs(Options options) : options_(std::move(options)), blob_conn_
 
 RedisJobs::~RedisJobs() = default;
 
-std::unique_ptr<RedisClient> RedisJobs::connect() const {
-  return std::make_unique<RedisClient>(options_.url, 5.0);
+std::unique_ptr<SharedQueue::Session> RedisJobs::session() const {
+  return std::make_unique<RedisSession>(url_);
+}
+
+bool RedisJobs::ping(Session& s) {
+  return client_of(s).ping();
 }
 
 void RedisJobs::ensure_group(RedisClient& conn) {
@@ -288,9 +309,10 @@ void RedisJobs::sweep() {
   if (dir_blobs_) dir_blobs_->sweep();
 }
 
-RedisJobs::Admission RedisJobs::submit(RedisClient& conn, const Job& job, std::string_view upload,
+RedisJobs::Admission RedisJobs::submit(Session& s, const Job& job, std::string_view upload,
                                        const std::string& idempotency_key,
                                        const std::string& digest, int quota) {
+  RedisClient& conn = client_of(s);
   const std::string input_ref = put_blob(job.id + ".input", upload);
   const bool idem = !idempotency_key.empty();
   std::vector<std::string> args = {job.id,
@@ -360,7 +382,8 @@ RedisJobs::Admission RedisJobs::submit(RedisClient& conn, const Job& job, std::s
   return a;
 }
 
-std::shared_ptr<Job> RedisJobs::load(RedisClient& conn, const std::string& id) {
+std::shared_ptr<Job> RedisJobs::load(Session& s, const std::string& id) {
+  RedisClient& conn = client_of(s);
   const Fields f = to_fields(conn.command({"HGETALL", job_key(id)}));
   if (f.empty() || str(f, "id") != id) return nullptr;
   JobSpec spec = parse_job_options_json(str(f, "spec"));
@@ -405,8 +428,8 @@ std::shared_ptr<Job> RedisJobs::load(RedisClient& conn, const std::string& id) {
   return job;
 }
 
-bool RedisJobs::refresh(RedisClient& conn, Job& job) {
-  const auto fresh = load(conn, job.id);
+bool RedisJobs::refresh(Session& s, Job& job) {
+  const auto fresh = load(s, job.id);
   if (!fresh) return false;
   std::scoped_lock lock(job.mutex, fresh->mutex);
   job.status = fresh->status;
@@ -436,7 +459,8 @@ std::optional<std::string> RedisJobs::result(const Job& job) {
   return get_blob(ref);
 }
 
-RedisJobs::Cancel RedisJobs::cancel(RedisClient& conn, const std::string& id) {
+RedisJobs::Cancel RedisJobs::cancel(Session& s, const std::string& id) {
+  RedisClient& conn = client_of(s);
   const long long now = now_ms();
   const auto expires = now + static_cast<long long>(options_.ttl_s * 1000);
   const std::string r = conn.command(eval(kCancel, {job_key(id)},
@@ -450,7 +474,8 @@ RedisJobs::Cancel RedisJobs::cancel(RedisClient& conn, const std::string& id) {
   return r == "stopping" ? Cancel::kStopping : r == "finished" ? Cancel::kFinished : Cancel::kGone;
 }
 
-void RedisJobs::erase(RedisClient& conn, const std::string& id) {
+void RedisJobs::erase(Session& s, const std::string& id) {
+  RedisClient& conn = client_of(s);
   const RedisReply r = conn.command({"HMGET", job_key(id), "input_ref", "result_ref", "idem"});
   conn.command({"DEL", job_key(id)});
   if (r.elements.size() == 3) {
@@ -460,8 +485,8 @@ void RedisJobs::erase(RedisClient& conn, const std::string& id) {
   }
 }
 
-void RedisJobs::set_callback(RedisClient& conn, const std::string& id, bool delivered,
-                             int attempts) {
+void RedisJobs::set_callback(Session& s, const std::string& id, bool delivered, int attempts) {
+  RedisClient& conn = client_of(s);
   // Only a job that still exists: HSET alone would bring a deleted one back as a stub.
   const char* const script = R"lua(
 if redis.call('EXISTS', KEYS[1]) == 1 then
@@ -473,7 +498,8 @@ return 1
       eval(script, {job_key(id)}, {delivered ? "delivered" : "failed", std::to_string(attempts)}));
 }
 
-long long RedisJobs::depth(RedisClient& conn) {
+long long RedisJobs::depth(Session& s) {
+  RedisClient& conn = client_of(s);
   return with_group(conn, [&] {
     const long long len = conn.command({"XLEN", kStream}).as_int();
     const RedisReply p = conn.command({"XPENDING", kStream, kGroup});
@@ -482,8 +508,9 @@ long long RedisJobs::depth(RedisClient& conn) {
   });
 }
 
-std::optional<RedisJobs::Delivery> RedisJobs::next(RedisClient& conn, std::string& cursor,
+std::optional<RedisJobs::Delivery> RedisJobs::next(Session& s, std::string& cursor,
                                                    double block_s) {
+  RedisClient& conn = client_of(s);
   auto entry_of = [](const RedisReply& e, bool reclaimed) -> std::optional<Delivery> {
     if (e.type != RedisReply::Type::kArray || e.elements.size() != 2) return std::nullopt;
     const Fields f = to_fields(e.elements[1]);
@@ -511,30 +538,32 @@ std::optional<RedisJobs::Delivery> RedisJobs::next(RedisClient& conn, std::strin
   });
 }
 
-RedisJobs::Start RedisJobs::start(RedisClient& conn, const Delivery& d,
-                                  const std::string& consumer) {
+RedisJobs::Start RedisJobs::start(Session& s, const Delivery& d) {
+  RedisClient& conn = client_of(s);
   const RedisReply r =
       conn.command(eval(kStart, {job_key(d.job_id), kStream},
-                        {kGroup, d.entry_id, consumer, std::to_string(options_.max_attempts),
-                         std::to_string(now_ms())}));
-  Start s;
+                        {kGroup, d.entry_id, options_.consumer,
+                         std::to_string(options_.max_attempts), std::to_string(now_ms())}));
+  Start out;
   const std::string kind = r.elements.at(0).str;
-  s.kind = kind == "run"         ? StartKind::kRun
-           : kind == "done"      ? StartKind::kDone
-           : kind == "cancel"    ? StartKind::kCancel
-           : kind == "exhausted" ? StartKind::kExhausted
-                                 : StartKind::kGone;
-  s.lease = {d.entry_id, d.job_id, r.elements.at(1).as_int()};
-  s.attempts = static_cast<int>(r.elements.at(2).as_int());
-  return s;
+  out.kind = kind == "run"         ? StartKind::kRun
+             : kind == "done"      ? StartKind::kDone
+             : kind == "cancel"    ? StartKind::kCancel
+             : kind == "exhausted" ? StartKind::kExhausted
+                                   : StartKind::kGone;
+  out.lease = {d.entry_id, d.job_id, r.elements.at(1).as_int()};
+  out.attempts = static_cast<int>(r.elements.at(2).as_int());
+  return out;
 }
 
-std::optional<std::string> RedisJobs::input(RedisClient& conn, const std::string& id) {
+std::optional<std::string> RedisJobs::input(Session& s, const std::string& id) {
+  RedisClient& conn = client_of(s);
   return get_blob(conn.command({"HGET", job_key(id), "input_ref"}).str);
 }
 
-RedisJobs::Renew RedisJobs::renew(RedisClient& conn, const Lease& lease, double progress,
+RedisJobs::Renew RedisJobs::renew(Session& s, const Lease& lease, double progress,
                                   const std::string& stage) {
+  RedisClient& conn = client_of(s);
   const std::string r =
       conn.command(eval(kRenew, {job_key(lease.job_id), kStream},
                         {kGroup, options_.consumer, lease.entry_id, std::to_string(lease.fence),
@@ -543,7 +572,8 @@ RedisJobs::Renew RedisJobs::renew(RedisClient& conn, const Lease& lease, double 
   return r == "held" ? Renew::kHeld : r == "cancel" ? Renew::kCancel : Renew::kLost;
 }
 
-bool RedisJobs::finish(RedisClient& conn, const Lease& lease, const Finish& o) {
+bool RedisJobs::finish(Session& s, const Lease& lease, const Finish& o) {
+  RedisClient& conn = client_of(s);
   // Named by the fence: a stale worker's upload never replaces the successor's blob.
   std::string result_ref;
   if (o.result)
@@ -591,7 +621,8 @@ bool RedisJobs::finish(RedisClient& conn, const Lease& lease, const Finish& o) {
   return true;
 }
 
-bool RedisJobs::hand_back(RedisClient& conn, const Lease& lease) {
+bool RedisJobs::hand_back(Session& s, const Lease& lease) {
+  RedisClient& conn = client_of(s);
   return conn.command(eval(kHandBack, {job_key(lease.job_id), kStream},
                            {kGroup, lease.entry_id, std::to_string(lease.fence), lease.job_id}))
              .str == "ok";

@@ -56,7 +56,7 @@ Service::Service(Config config)
         } else if (shared_) {
           try {
             shared_->set_callback(*http_conn_, id, ok, attempts);
-          } catch (const RedisError& e) {
+          } catch (const QueueError& e) {
             log_event("warn", "redis_error", {{"job_id", id}, {"what", e.what()}});
           }
         }
@@ -65,8 +65,8 @@ Service::Service(Config config)
       std::make_unique<WorkQueue<Job>>(config_.workers, static_cast<size_t>(config_.queue_size),
                                        [this](const std::shared_ptr<Job>& job) { run(job); });
   if (config_.queue != "embedded") {
-    RedisJobs::Options o;
-    o.url = parse_redis_url(config_.queue);
+    SharedQueue::Options o;
+    o.url = config_.queue;
     consumer_ = o.consumer = replica_name();
     o.lease_s = config_.lease_s;
     o.max_attempts = config_.max_attempts;
@@ -74,10 +74,11 @@ Service::Service(Config config)
     o.capacity = config_.queue_size;
     o.blob_dir = config_.blob_dir;
     o.max_blob_bytes = config_.max_blob_bytes;
-    shared_ = std::make_unique<RedisJobs>(std::move(o));
-    http_conn_ = shared_->connect();
+    shared_ = make_shared_queue(std::move(o));
+    http_conn_ = shared_->session();
     metrics_.gauge("nonobtuse_redis_up", "1 while the shared queue's Redis answers", [this] {
-      return std::vector<std::pair<Metrics::Labels, double>>{{{}, http_conn_->ping() ? 1.0 : 0.0}};
+      return std::vector<std::pair<Metrics::Labels, double>>{
+          {{}, shared_->ping(*http_conn_) ? 1.0 : 0.0}};
     });
     metrics_.describe_counter(
         "nonobtuse_shared_jobs_total",
@@ -114,7 +115,7 @@ void Service::register_metrics() {
                    if (shared_) {
                      try {
                        depth += static_cast<double>(shared_->depth(*http_conn_));
-                     } catch (const RedisError&) {
+                     } catch (const QueueError&) {
                      }
                    }
                    return std::vector<std::pair<Metrics::Labels, double>>{{{}, depth}};
@@ -255,37 +256,37 @@ Service::Submitted Service::submit(MeshDocument input, uint64_t input_bytes, Job
     }
     auto job = std::make_shared<Job>(random_id(), client, who.key_id, std::move(spec),
                                      std::move(input), input_bytes, 0, false);
-    RedisJobs::Admission a;
+    SharedQueue::Admission a;
     try {
-      a = quota < 0 ? RedisJobs::Admission{RedisJobs::Admit::kQuota, {}}
+      a = quota < 0 ? SharedQueue::Admission{SharedQueue::Admit::kQuota, {}}
                     : shared_->submit(*http_conn_, *job, upload, idempotency_key, digest, quota);
-    } catch (const RedisError& e) {
+    } catch (const QueueError& e) {
       count_reject("queue_unavailable");
-      redis_unavailable(e);
+      queue_unavailable(e);
     }
     switch (a.outcome) {
-      case RedisJobs::Admit::kAccepted:
+      case SharedQueue::Admit::kAccepted:
         break;
-      case RedisJobs::Admit::kReplayed:
-      case RedisJobs::Admit::kConflict: {
+      case SharedQueue::Admit::kReplayed:
+      case SharedQueue::Admit::kConflict: {
         std::shared_ptr<Job> earlier;
         try {
           earlier = shared_->load(*http_conn_, a.job_id);
-        } catch (const RedisError& e) {
-          redis_unavailable(e);
+        } catch (const QueueError& e) {
+          queue_unavailable(e);
         }
         // Expired between the two reads: the key is free again, a retry stores the job.
         if (!earlier)
           throw ApiError(503, "queue_unavailable",
                          "the earlier job of this Idempotency-Key just expired; retry", {}, 1);
-        if (a.outcome == RedisJobs::Admit::kReplayed) return {earlier, true};
+        if (a.outcome == SharedQueue::Admit::kReplayed) return {earlier, true};
         count_reject("idempotency_conflict");
         throw ApiError(409, "idempotency_conflict",
                        "Idempotency-Key '" + idempotency_key +
                            "' was used with another body (mesh or options)",
                        earlier->id);
       }
-      case RedisJobs::Admit::kQuota: {
+      case SharedQueue::Admit::kQuota: {
         const std::string whose =
             keyed ? "API key '" + who.key_id + "'" : std::string("this client");
         reject(429, "quota_exceeded",
@@ -294,7 +295,7 @@ Service::Submitted Service::submit(MeshDocument input, uint64_t input_bytes, Job
                retry_after_s());
         break;
       }
-      case RedisJobs::Admit::kFull:
+      case SharedQueue::Admit::kFull:
         reject(503, "queue_full",
                "the job queue is full (" + std::to_string(config_.queue_size) +
                    " jobs waiting on all replicas); retry later",
@@ -314,7 +315,7 @@ Service::Submitted Service::submit(MeshDocument input, uint64_t input_bytes, Job
     log_event("info", "job_queued", std::move(fields));
     try {
       if (auto stored = shared_->load(*http_conn_, job->id)) return {stored, false};
-    } catch (const RedisError&) {
+    } catch (const QueueError&) {
     }
     return {job, false};
   }
@@ -382,7 +383,7 @@ Service::Submitted Service::submit(MeshDocument input, uint64_t input_bytes, Job
   return {job, false};
 }
 
-[[noreturn]] void Service::redis_unavailable(const RedisError& e) const {
+[[noreturn]] void Service::queue_unavailable(const QueueError& e) const {
   log_event("warn", "redis_error", {{"what", e.what()}});
   throw ApiError(503, "queue_unavailable",
                  "the shared job queue (Redis) is unreachable; retry shortly", {}, 1);
@@ -393,8 +394,8 @@ std::shared_ptr<Job> Service::find(const std::string& id, const Requester& who) 
   if (!job && shared_) {
     try {
       job = shared_->load(*http_conn_, id);
-    } catch (const RedisError& e) {
-      redis_unavailable(e);
+    } catch (const QueueError& e) {
+      queue_unavailable(e);
     }
   }
   if (job && !may_access(*job, who)) {
@@ -613,8 +614,8 @@ Service::Result Service::result(const std::shared_ptr<Job>& job, const WriteOpti
     try {
       if (auto stored = shared_->result(*job))
         bytes = std::make_shared<const std::string>(std::move(*stored));
-    } catch (const RedisError& e) {
-      redis_unavailable(e);
+    } catch (const QueueError& e) {
+      queue_unavailable(e);
     }
   }
   if (status == JobStatus::kQueued || status == JobStatus::kRunning)
@@ -665,7 +666,7 @@ int Service::retry_after_s() const {
 
 std::optional<std::string> Service::not_ready() const {
   if (draining_) return "the server is draining and takes no new jobs";
-  if (shared_ && !http_conn_->ping())
+  if (shared_ && !shared_->ping(*http_conn_))
     return "the shared job queue (Redis) is unreachable; reconnecting";
   return std::nullopt;
 }
@@ -679,7 +680,7 @@ json Service::health(bool ready) const {
     }
     try {
       depth += static_cast<size_t>(shared_->depth(*http_conn_));
-    } catch (const RedisError&) {
+    } catch (const QueueError&) {
     }
   }
   json bounds = json::object();
@@ -799,7 +800,7 @@ void nap(double s, const std::atomic<bool>& stop) {
 }  // namespace
 
 void Service::shared_worker() {
-  const auto conn = shared_->connect();
+  const auto conn = shared_->session();
   std::string cursor = "0-0";
   double backoff_s = 0.05;
   while (!stop_shared_) {
@@ -807,12 +808,12 @@ void Service::shared_worker() {
       nap(0.05, stop_shared_);
       continue;
     }
-    std::optional<RedisJobs::Delivery> delivery;
+    std::optional<SharedQueue::Delivery> delivery;
     try {
       // Short blocks, so that a drain or shutdown is seen within half a second.
       delivery = shared_->next(*conn, cursor, 0.5);
       backoff_s = 0.05;
-    } catch (const RedisError& e) {
+    } catch (const QueueError& e) {
       if (!e.unreachable) log_event("error", "redis_error", {{"what", e.what()}});
       nap(backoff_s, stop_shared_);
       backoff_s = std::min(backoff_s * 2, 2.0);
@@ -822,13 +823,13 @@ void Service::shared_worker() {
   }
 }
 
-void Service::run_shared(RedisClient& conn, const RedisJobs::Delivery& d) {
-  RedisJobs::Start start;
+void Service::run_shared(SharedQueue::Session& conn, const SharedQueue::Delivery& d) {
+  SharedQueue::Start start;
   std::shared_ptr<Job> job;
   try {
-    start = shared_->start(conn, d, consumer_);
-    if (start.kind == RedisJobs::StartKind::kGone) return;
-    if (start.kind == RedisJobs::StartKind::kDone) {
+    start = shared_->start(conn, d);
+    if (start.kind == SharedQueue::StartKind::kGone) return;
+    if (start.kind == SharedQueue::StartKind::kDone) {
       // Its result was stored before the entry was acknowledged: nothing to compute again.
       metrics_.add("nonobtuse_shared_jobs_total", {{"event", "redelivered_finished"}});
       log_event("info", "job_redelivered_finished", {{"job_id", d.job_id}});
@@ -841,14 +842,14 @@ void Service::run_shared(RedisClient& conn, const RedisJobs::Delivery& d) {
     return;
   }
   if (!job) return;
-  const RedisJobs::Lease& lease = start.lease;
-  if (start.kind == RedisJobs::StartKind::kCancel) {
+  const SharedQueue::Lease& lease = start.lease;
+  if (start.kind == SharedQueue::StartKind::kCancel) {
     finish_shared(
         conn, lease, job,
         {JobStatus::kCancelled, JobError{"cancelled", "cancelled by request"}, {}, {}, {}});
     return;
   }
-  if (start.kind == RedisJobs::StartKind::kExhausted) {
+  if (start.kind == SharedQueue::StartKind::kExhausted) {
     metrics_.add("nonobtuse_shared_jobs_total", {{"event", "attempts_exhausted"}});
     finish_shared(conn, lease, job,
                   {JobStatus::kFailed,
@@ -867,7 +868,7 @@ void Service::run_shared(RedisClient& conn, const RedisJobs::Delivery& d) {
         metrics_.add("nonobtuse_shared_jobs_total", {{"event", "handed_back"}});
         log_event("info", "job_handed_back", {{"job_id", job->id}, {"started", false}});
       }
-    } catch (const RedisError&) {
+    } catch (const QueueError&) {
     }
     return;
   }
@@ -905,7 +906,7 @@ void Service::run_shared(RedisClient& conn, const RedisJobs::Delivery& d) {
     }
   } catch (const ApiError& e) {
     outcome = {JobStatus::kFailed, JobError{e.code, e.what()}, {}, {}, {}};
-  } catch (const RedisError& e) {
+  } catch (const QueueError& e) {
     log_event("warn", "redis_error", {{"job_id", job->id}, {"what", e.what()}});
     unreachable = true;
   }
@@ -929,7 +930,7 @@ void Service::run_shared(RedisClient& conn, const RedisJobs::Delivery& d) {
         metrics_.add("nonobtuse_shared_jobs_total", {{"event", "handed_back"}});
         log_event("info", "job_handed_back", {{"job_id", job->id}, {"started", true}});
       }
-    } catch (const RedisError&) {
+    } catch (const QueueError&) {
       // Left pending: another replica takes it over when the lease lapses.
     }
     return;
@@ -937,9 +938,9 @@ void Service::run_shared(RedisClient& conn, const RedisJobs::Delivery& d) {
   finish_shared(conn, lease, job, std::move(outcome));
 }
 
-void Service::finish_shared(RedisClient& conn, const RedisJobs::Lease& lease,
+void Service::finish_shared(SharedQueue::Session& conn, const SharedQueue::Lease& lease,
                             const std::shared_ptr<Job>& job, Outcome o) {
-  const RedisJobs::Finish f{o.status, o.error, o.result, o.report_text};
+  const SharedQueue::Finish f{o.status, o.error, o.result, o.report_text};
   bool stored = false;
   double backoff_s = 0.1;
   for (int attempt = 0; attempt < 6 && !stored; ++attempt) {
@@ -952,7 +953,7 @@ void Service::finish_shared(RedisClient& conn, const RedisJobs::Lease& lease,
         return;
       }
       stored = true;
-    } catch (const RedisError& e) {
+    } catch (const QueueError& e) {
       log_event("warn", "redis_error", {{"job_id", job->id}, {"what", e.what()}});
       std::this_thread::sleep_for(std::chrono::duration<double>(backoff_s));
       backoff_s *= 2;
@@ -988,7 +989,7 @@ void Service::finish_shared(RedisClient& conn, const RedisJobs::Lease& lease,
 }
 
 void Service::keep_leases() {
-  const auto conn = shared_->connect();
+  const auto conn = shared_->session();
   // Every lease/3 at least, and often enough that progress looks live.
   const auto tick = std::chrono::duration_cast<std::chrono::milliseconds>(
       std::chrono::duration<double>(std::min(config_.lease_s / 3, 0.5)));
@@ -1007,18 +1008,18 @@ void Service::keep_leases() {
         progress = h.job->progress;
         stage = h.job->stage;
       }
-      RedisJobs::Renew r;
+      SharedQueue::Renew r;
       try {
         r = shared_->renew(*conn, h.lease, progress, stage);
-      } catch (const RedisError&) {
+      } catch (const QueueError&) {
         continue;  // next tick; should the lease lapse meanwhile, the fence protects the result
       }
-      if (r == RedisJobs::Renew::kHeld) continue;
+      if (r == SharedQueue::Renew::kHeld) continue;
       h.job->cancel_requested = true;
       std::lock_guard held_lock(held_mutex_);
       const auto it = held_.find(id);
       if (it == held_.end()) continue;
-      if (r == RedisJobs::Renew::kLost) {
+      if (r == SharedQueue::Renew::kLost) {
         it->second.lost = true;
         log_event("warn", "job_lease_lost", {{"job_id", id}, {"fence", h.lease.fence}});
       } else {
@@ -1031,24 +1032,24 @@ void Service::keep_leases() {
 
 Service::Cancel Service::cancel_shared(const std::shared_ptr<Job>& job,
                                        std::chrono::milliseconds wait) {
-  RedisJobs::Cancel c = RedisJobs::Cancel::kGone;
+  SharedQueue::Cancel c = SharedQueue::Cancel::kGone;
   try {
     c = shared_->cancel(*http_conn_, job->id);
     switch (c) {
-      case RedisJobs::Cancel::kGone:
+      case SharedQueue::Cancel::kGone:
         break;
-      case RedisJobs::Cancel::kFinished:
+      case SharedQueue::Cancel::kFinished:
         shared_->erase(*http_conn_, job->id);
         log_event("info", "job_deleted", {{"job_id", job->id}});
         return Cancel::kDeleted;
-      case RedisJobs::Cancel::kCancelled:
+      case SharedQueue::Cancel::kCancelled:
         shared_->refresh(*http_conn_, *job);
         count_finished(*job, JobStatus::kCancelled);
         log_finished(*job, JobStatus::kCancelled);
         if (!job->spec.callback_url.empty() && (!keys_.enabled() || keys_.has_id(job->owner)))
           webhooks_->send(job->id, job->spec.callback_url, to_json(*job).dump());
         return Cancel::kCancelled;
-      case RedisJobs::Cancel::kStopping: {
+      case SharedQueue::Cancel::kStopping: {
         // The replica running it sees the flag at its next lease renewal.
         const auto until = SteadyClock::now() + wait;
         for (int i = 0; i < 10'000 && SteadyClock::now() < until; ++i) {
@@ -1060,8 +1061,8 @@ Service::Cancel Service::cancel_shared(const std::shared_ptr<Job>& job,
         return Cancel::kStopping;
       }
     }
-  } catch (const RedisError& e) {
-    redis_unavailable(e);
+  } catch (const QueueError& e) {
+    queue_unavailable(e);
   }
   throw ApiError(404, "job_not_found", "no job '" + job->id + "' (unknown, deleted or expired)");
 }

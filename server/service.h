@@ -8,9 +8,9 @@
 #include "jobs/job.h"
 #include "jobs/job_queue.h"
 #include "jobs/job_store.h"
+#include "jobs/shared_queue.h"
 #include "jobs/webhook.h"
 #include "metrics.h"
-#include "redis_queue.h"
 
 #include <atomic>
 #include <map>
@@ -105,12 +105,12 @@ class Service {
   // --queue redis://: a shared job's worker thread, its run, and the thread
   // that renews the leases of the jobs this replica runs.
   void shared_worker();
-  void run_shared(RedisClient& conn, const RedisJobs::Delivery& delivery);
-  void finish_shared(RedisClient& conn, const RedisJobs::Lease& lease,
+  void run_shared(SharedQueue::Session& conn, const SharedQueue::Delivery& delivery);
+  void finish_shared(SharedQueue::Session& conn, const SharedQueue::Lease& lease,
                      const std::shared_ptr<Job>& job, Outcome outcome);
   void keep_leases();
   Cancel cancel_shared(const std::shared_ptr<Job>& job, std::chrono::milliseconds wait);
-  [[noreturn]] void redis_unavailable(const RedisError& e) const;
+  [[noreturn]] void queue_unavailable(const QueueError& e) const;
   void finish(const std::shared_ptr<Job>& job, JobStatus status, std::optional<JobError> error,
               std::shared_ptr<const std::string> result,
               std::shared_ptr<const nlohmann::ordered_json> report,
@@ -140,12 +140,12 @@ class Service {
 
   // Set with --queue redis://; null for the embedded queue. Sync jobs stay in
   // store_ and queue_ either way: their request waits on this replica.
-  std::unique_ptr<RedisJobs> shared_;
-  std::unique_ptr<RedisClient> http_conn_;  // the HTTP threads' connection (serialised)
-  std::string consumer_;                    // this replica in the consumer group
+  std::unique_ptr<SharedQueue> shared_;
+  std::unique_ptr<SharedQueue::Session> http_conn_;  // the HTTP threads' connection (serialised)
+  std::string consumer_;                             // this replica in the consumer group
   struct Held {
     std::shared_ptr<Job> job;
-    RedisJobs::Lease lease;
+    SharedQueue::Lease lease;
     bool lost = false;       // another worker holds the job now
     bool cancelled = false;  // DELETE from some replica
   };

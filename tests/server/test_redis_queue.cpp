@@ -96,13 +96,15 @@ class RedisJobsTest : public ::testing::Test {
     ASSERT_TRUE(redis_.start())
         << "redis-server did not start: it must be on PATH (packages.txt installs it)";
     conn_ = std::make_unique<RedisClient>(redis_.url());
+    probe_ = jobs("probe");
+    session_ = probe_->session();
   }
 
   std::unique_ptr<RedisJobs> jobs(const std::string& consumer, double lease_s = 0.3,
                                   int max_attempts = 3, std::string blob_dir = {},
                                   uint64_t max_blob_bytes = 64ull << 20) {
     RedisJobs::Options o;
-    o.url = redis_.url();
+    o.url = "redis://127.0.0.1:" + std::to_string(redis_.url().port);
     o.consumer = consumer;
     o.lease_s = lease_s;
     o.max_attempts = max_attempts;
@@ -117,13 +119,14 @@ class RedisJobsTest : public ::testing::Test {
   std::string submit(RedisJobs& q, const std::string& upload = "glb bytes",
                      const std::string& owner = "team-a") {
     Job job(random_id(), "key:" + owner, owner, JobSpec{}, MeshDocument{}, upload.size(), 0, false);
-    const auto a = q.submit(*conn_, job, upload, "", "", 0);
+    const auto a = q.submit(*session_, job, upload, "", "", 0);
     EXPECT_EQ(a.outcome, RedisJobs::Admit::kAccepted);
     return job.id;
   }
 
   // Polls next() for a bounded time.
-  std::optional<RedisJobs::Delivery> next(RedisJobs& q, RedisClient& conn, double within_s) {
+  std::optional<RedisJobs::Delivery> next(RedisJobs& q, SharedQueue::Session& conn,
+                                          double within_s) {
     std::string cursor = "0-0";
     const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(within_s);
     for (int i = 0; i < 100 && std::chrono::steady_clock::now() < end; ++i) {
@@ -137,7 +140,9 @@ class RedisJobsTest : public ::testing::Test {
   }
 
   RedisServer redis_;
-  std::unique_ptr<RedisClient> conn_;
+  std::unique_ptr<RedisClient> conn_;  // raw commands, to look at what is stored
+  std::unique_ptr<RedisJobs> probe_;
+  std::unique_ptr<SharedQueue::Session> session_;  // queue calls "from the HTTP side"
 };
 
 RedisJobs::Finish succeeded(const std::string& bytes) {
@@ -153,27 +158,27 @@ TEST_F(RedisJobsTest, JobRoundTripsWithItsOwnerAndOptions) {
   JobSpec spec;
   spec.options.remesh.target_faces = 1234;
   Job job(random_id(), "key:team-b", "team-b", spec, MeshDocument{}, 9, 0, false);
-  ASSERT_EQ(q->submit(*conn_, job, "glb bytes", "", "", 0).outcome, RedisJobs::Admit::kAccepted);
-  const auto loaded = q->load(*conn_, job.id);
+  ASSERT_EQ(q->submit(*session_, job, "glb bytes", "", "", 0).outcome, RedisJobs::Admit::kAccepted);
+  const auto loaded = q->load(*session_, job.id);
   ASSERT_TRUE(loaded);
   EXPECT_EQ(loaded->owner, "team-b");
   EXPECT_EQ(loaded->client, "key:team-b");
   EXPECT_EQ(loaded->spec.options.remesh.target_faces, 1234u);
   EXPECT_EQ(loaded->status, JobStatus::kQueued);
   EXPECT_TRUE(loaded->shared);
-  EXPECT_EQ(q->depth(*conn_), 1);
-  EXPECT_EQ(q->input(*conn_, job.id).value_or(""), "glb bytes");
-  EXPECT_EQ(q->load(*conn_, "nope"), nullptr);
+  EXPECT_EQ(q->depth(*session_), 1);
+  EXPECT_EQ(q->input(*session_, job.id).value_or(""), "glb bytes");
+  EXPECT_EQ(q->load(*session_, "nope"), nullptr);
 }
 
 TEST_F(RedisJobsTest, StaleFenceResultIsRejectedAndTheSuccessorsStays) {
   auto a = jobs("replica-a"), b = jobs("replica-b");
-  auto ca = a->connect(), cb = b->connect();
+  auto ca = a->session(), cb = b->session();
   const std::string id = submit(*a);
   const auto da = next(*a, *ca, 2);
   ASSERT_TRUE(da);
   EXPECT_FALSE(da->reclaimed);
-  const auto sa = a->start(*ca, *da, "replica-a");
+  const auto sa = a->start(*ca, *da);
   ASSERT_EQ(sa.kind, RedisJobs::StartKind::kRun);
   EXPECT_EQ(sa.attempts, 1);
   // a stops renewing (paused): after the lease b takes the job over.
@@ -182,7 +187,7 @@ TEST_F(RedisJobsTest, StaleFenceResultIsRejectedAndTheSuccessorsStays) {
   ASSERT_TRUE(db);
   EXPECT_TRUE(db->reclaimed);
   EXPECT_EQ(db->job_id, id);
-  const auto sb = b->start(*cb, *db, "replica-b");
+  const auto sb = b->start(*cb, *db);
   ASSERT_EQ(sb.kind, RedisJobs::StartKind::kRun);
   EXPECT_EQ(sb.attempts, 2);
   EXPECT_GT(sb.lease.fence, sa.lease.fence);
@@ -190,7 +195,7 @@ TEST_F(RedisJobsTest, StaleFenceResultIsRejectedAndTheSuccessorsStays) {
   EXPECT_EQ(a->renew(*ca, sa.lease, 0.5, "x"), RedisJobs::Renew::kLost);
   EXPECT_TRUE(b->finish(*cb, sb.lease, succeeded("from-b")));
   EXPECT_FALSE(a->finish(*ca, sa.lease, succeeded("from-a")));
-  const auto job = a->load(*conn_, id);
+  const auto job = a->load(*session_, id);
   ASSERT_TRUE(job);
   EXPECT_EQ(job->status, JobStatus::kSucceeded);
   EXPECT_EQ(job->attempts, 2);
@@ -203,11 +208,11 @@ TEST_F(RedisJobsTest, StaleFenceResultIsRejectedAndTheSuccessorsStays) {
 
 TEST_F(RedisJobsTest, RenewedLeaseIsNotTakenOver) {
   auto a = jobs("replica-a"), b = jobs("replica-b");
-  auto ca = a->connect(), cb = b->connect();
+  auto ca = a->session(), cb = b->session();
   submit(*a);
   const auto d = next(*a, *ca, 2);
   ASSERT_TRUE(d);
-  const auto s = a->start(*ca, *d, "replica-a");
+  const auto s = a->start(*ca, *d);
   ASSERT_EQ(s.kind, RedisJobs::StartKind::kRun);
   // Renewed every 0.1 s (= lease/3) for 1 s: three leases long, never lapses.
   std::string cursor = "0-0";
@@ -215,80 +220,80 @@ TEST_F(RedisJobsTest, RenewedLeaseIsNotTakenOver) {
     EXPECT_EQ(a->renew(*ca, s.lease, 0.1 * i, "stage"), RedisJobs::Renew::kHeld);
     EXPECT_FALSE(b->next(*cb, cursor, 0.1));
   }
-  EXPECT_DOUBLE_EQ(a->load(*conn_, d->job_id)->progress, 0.9);
+  EXPECT_DOUBLE_EQ(a->load(*session_, d->job_id)->progress, 0.9);
 }
 
 TEST_F(RedisJobsTest, RedeliveredFinishedJobIsAcknowledgedNotRecomputed) {
   auto a = jobs("replica-a");
-  auto ca = a->connect();
+  auto ca = a->session();
   const std::string id = submit(*a);
   const auto d = next(*a, *ca, 2);
-  const auto s = a->start(*ca, *d, "replica-a");
+  const auto s = a->start(*ca, *d);
   ASSERT_TRUE(a->finish(*ca, s.lease, succeeded("once")));
   // The same job delivered again (as after a crash between storing and acknowledging).
   conn_->command({"XADD", "nonobtuse:queue", "*", "job", id});
   const auto again = next(*a, *ca, 2);
   ASSERT_TRUE(again);
-  EXPECT_EQ(a->start(*ca, *again, "replica-a").kind, RedisJobs::StartKind::kDone);
+  EXPECT_EQ(a->start(*ca, *again).kind, RedisJobs::StartKind::kDone);
   EXPECT_EQ(pending(), 0);
-  EXPECT_EQ(a->load(*conn_, id)->attempts, 1);
-  EXPECT_EQ(a->result(*a->load(*conn_, id)).value_or(""), "once");
+  EXPECT_EQ(a->load(*session_, id)->attempts, 1);
+  EXPECT_EQ(a->result(*a->load(*session_, id)).value_or(""), "once");
 }
 
 TEST_F(RedisJobsTest, AttemptsAreBoundedByMaxAttempts) {
   auto q = jobs("replica-a", 0.2, 2);
-  auto c = q->connect();
+  auto c = q->session();
   submit(*q);
   for (int attempt = 1; attempt <= 2; ++attempt) {
     const auto d = next(*q, *c, 2);
     ASSERT_TRUE(d);
-    const auto s = q->start(*c, *d, "replica-a");
+    const auto s = q->start(*c, *d);
     ASSERT_EQ(s.kind, RedisJobs::StartKind::kRun);
     EXPECT_EQ(s.attempts, attempt);
     std::this_thread::sleep_for(300ms);  // the worker dies: no renewal
   }
   const auto d = next(*q, *c, 2);
   ASSERT_TRUE(d);
-  const auto s = q->start(*c, *d, "replica-a");
+  const auto s = q->start(*c, *d);
   EXPECT_EQ(s.kind, RedisJobs::StartKind::kExhausted);
   EXPECT_EQ(s.attempts, 2);
 }
 
 TEST_F(RedisJobsTest, CancelQueuedAndRunning) {
   auto q = jobs("replica-a", 5);
-  auto c = q->connect();
+  auto c = q->session();
   const std::string running = submit(*q);
   const auto d = next(*q, *c, 2);
-  const auto s = q->start(*c, *d, "replica-a");
+  const auto s = q->start(*c, *d);
   ASSERT_EQ(s.kind, RedisJobs::StartKind::kRun);
   const std::string queued = submit(*q);
-  EXPECT_EQ(q->cancel(*conn_, queued), RedisJobs::Cancel::kCancelled);
-  EXPECT_EQ(q->load(*conn_, queued)->status, JobStatus::kCancelled);
-  EXPECT_EQ(q->cancel(*conn_, running), RedisJobs::Cancel::kStopping);
+  EXPECT_EQ(q->cancel(*session_, queued), RedisJobs::Cancel::kCancelled);
+  EXPECT_EQ(q->load(*session_, queued)->status, JobStatus::kCancelled);
+  EXPECT_EQ(q->cancel(*session_, running), RedisJobs::Cancel::kStopping);
   EXPECT_EQ(q->renew(*c, s.lease, 0.2, "x"), RedisJobs::Renew::kCancel);
   // The cancelled queued entry is acknowledged when a worker meets it.
   const auto dq = next(*q, *c, 2);
   ASSERT_TRUE(dq);
-  EXPECT_EQ(q->start(*c, *dq, "replica-a").kind, RedisJobs::StartKind::kDone);
-  EXPECT_EQ(q->cancel(*conn_, queued), RedisJobs::Cancel::kFinished);
-  q->erase(*conn_, queued);
-  EXPECT_EQ(q->load(*conn_, queued), nullptr);
-  EXPECT_EQ(q->cancel(*conn_, queued), RedisJobs::Cancel::kGone);
+  EXPECT_EQ(q->start(*c, *dq).kind, RedisJobs::StartKind::kDone);
+  EXPECT_EQ(q->cancel(*session_, queued), RedisJobs::Cancel::kFinished);
+  q->erase(*session_, queued);
+  EXPECT_EQ(q->load(*session_, queued), nullptr);
+  EXPECT_EQ(q->cancel(*session_, queued), RedisJobs::Cancel::kGone);
 }
 
 TEST_F(RedisJobsTest, HandedBackJobIsDeliveredAgainWithoutCountingAnAttempt) {
   auto q = jobs("replica-a", 30);
-  auto c = q->connect();
+  auto c = q->session();
   const std::string id = submit(*q);
   const auto d = next(*q, *c, 2);
-  const auto s = q->start(*c, *d, "replica-a");
+  const auto s = q->start(*c, *d);
   ASSERT_TRUE(q->hand_back(*c, s.lease));
-  EXPECT_EQ(q->load(*conn_, id)->status, JobStatus::kQueued);
+  EXPECT_EQ(q->load(*session_, id)->status, JobStatus::kQueued);
   EXPECT_EQ(pending(), 0);
   const auto again = next(*q, *c, 2);
   ASSERT_TRUE(again);
   EXPECT_FALSE(again->reclaimed);
-  const auto s2 = q->start(*c, *again, "replica-a");
+  const auto s2 = q->start(*c, *again);
   EXPECT_EQ(s2.kind, RedisJobs::StartKind::kRun);
   EXPECT_EQ(s2.attempts, 1);
 }
@@ -297,45 +302,45 @@ TEST_F(RedisJobsTest, QueueFullAndQuota) {
   auto q = jobs("replica-a");
   for (int i = 0; i < 8; ++i) submit(*q, "x", "team-" + std::to_string(i));
   Job extra(random_id(), "key:z", "z", JobSpec{}, MeshDocument{}, 1, 0, false);
-  EXPECT_EQ(q->submit(*conn_, extra, "x", "", "", 0).outcome, RedisJobs::Admit::kFull);
+  EXPECT_EQ(q->submit(*session_, extra, "x", "", "", 0).outcome, RedisJobs::Admit::kFull);
   Job again(random_id(), "key:team-1", "team-1", JobSpec{}, MeshDocument{}, 1, 0, false);
-  EXPECT_EQ(q->submit(*conn_, again, "x", "", "", 1).outcome, RedisJobs::Admit::kQuota);
+  EXPECT_EQ(q->submit(*session_, again, "x", "", "", 1).outcome, RedisJobs::Admit::kQuota);
 }
 
 TEST_F(RedisJobsTest, IdempotencyKeyAcrossReplicas) {
   auto a = jobs("replica-a"), b = jobs("replica-b");
   Job first(random_id(), "key:k", "k", JobSpec{}, MeshDocument{}, 1, 0, false);
-  ASSERT_EQ(a->submit(*conn_, first, "x", "idem-1", "digest-1", 0).outcome,
+  ASSERT_EQ(a->submit(*session_, first, "x", "idem-1", "digest-1", 0).outcome,
             RedisJobs::Admit::kAccepted);
   Job second(random_id(), "key:k", "k", JobSpec{}, MeshDocument{}, 1, 0, false);
-  const auto replay = b->submit(*conn_, second, "x", "idem-1", "digest-1", 0);
+  const auto replay = b->submit(*session_, second, "x", "idem-1", "digest-1", 0);
   EXPECT_EQ(replay.outcome, RedisJobs::Admit::kReplayed);
   EXPECT_EQ(replay.job_id, first.id);
-  EXPECT_EQ(b->submit(*conn_, second, "y", "idem-1", "digest-2", 0).outcome,
+  EXPECT_EQ(b->submit(*session_, second, "y", "idem-1", "digest-2", 0).outcome,
             RedisJobs::Admit::kConflict);
-  EXPECT_EQ(b->depth(*conn_), 1);
+  EXPECT_EQ(b->depth(*session_), 1);
 }
 
 TEST_F(RedisJobsTest, LargeBlobsGoToTheBlobDir) {
   const fs::path blobs = redis_.dir() / "blobs";
   auto q = jobs("replica-a", 30, 3, blobs.string(), 16);
-  auto c = q->connect();
+  auto c = q->session();
   const std::string small = submit(*q, "tiny");
   const std::string large = submit(*q, std::string(1000, 'L'));
   EXPECT_FALSE(fs::exists(blobs / (small + ".input")));
   EXPECT_TRUE(fs::exists(blobs / (large + ".input")));
-  EXPECT_EQ(q->input(*conn_, large).value_or(""), std::string(1000, 'L'));
+  EXPECT_EQ(q->input(*session_, large).value_or(""), std::string(1000, 'L'));
   std::optional<RedisJobs::Delivery> d;
   for (int i = 0; i < 2; ++i) {
     d = next(*q, *c, 2);
     if (d && d->job_id == large) break;
-    q->start(*c, *d, "replica-a");
+    q->start(*c, *d);
   }
   ASSERT_TRUE(d);
-  const auto s = q->start(*c, *d, "replica-a");
+  const auto s = q->start(*c, *d);
   ASSERT_TRUE(q->finish(*c, s.lease, succeeded(std::string(500, 'R'))));
   EXPECT_FALSE(fs::exists(blobs / (large + ".input")));
-  EXPECT_EQ(q->result(*q->load(*conn_, large)).value_or(""), std::string(500, 'R'));
+  EXPECT_EQ(q->result(*q->load(*session_, large)).value_or(""), std::string(500, 'R'));
 }
 
 TEST(RedisClientTest, ReconnectsWithBackoffAfterRedisComesBack) {
