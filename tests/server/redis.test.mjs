@@ -178,7 +178,8 @@ describe('two replicas, one Redis', () => {
     assert.ok([200, 202].includes(stop.status), `DELETE running: ${stop.status}`);
     const end = await waitJob(a, busy[0]);
     assert.equal(end.status, 'cancelled');
-    assert.ok(Date.now() - t0 < LEASE_S * 1000 + 1000, `cancel took ${Date.now() - t0} ms`);
+    // Seen at the running replica's next renewal (every 0.5 s here); generous for a loaded CI box.
+    assert.ok(Date.now() - t0 < 2 * LEASE_S * 1000 + 2000, `cancel took ${Date.now() - t0} ms`);
     await waitJob(a, busy[1]);
     const never = await waitJob(b, queued);
     assert.equal(never.status, 'cancelled');

@@ -42,6 +42,8 @@ int free_port() {
 class RedisServer {
  public:
   RedisServer() : dir_(fs::temp_directory_path() / ("nonobtuse-redis-ut-" + random_id())) {
+    // Writing to a connection the killed server closed must be an error, not the end of the test.
+    ::signal(SIGPIPE, SIG_IGN);
     fs::create_directories(dir_);
     port_ = free_port();
   }
