@@ -245,10 +245,10 @@ Service::Submitted Service::submit(MeshDocument input, uint64_t input_bytes, Job
   if (remesh.time_budget_s <= 0 || remesh.time_budget_s > soft_limit)
     remesh.time_budget_s = soft_limit;
 
-  std::lock_guard admission(admission_mutex_);
   if (shared_ && !sync) {
-    // Idempotency, quota and capacity are checked in Redis, across replicas; the
-    // quota also counts this replica's sync jobs, which never go there.
+    // Idempotency, quota and capacity are checked in Redis, atomically and across
+    // replicas, so no lock here: uploads to Redis go on side by side. The quota
+    // also counts this replica's sync jobs, which never go there.
     int quota = 0;
     if (config_.max_jobs_per_client > 0) {
       quota = config_.max_jobs_per_client - store_.active_jobs(client);
@@ -319,6 +319,8 @@ Service::Submitted Service::submit(MeshDocument input, uint64_t input_bytes, Job
     }
     return {job, false};
   }
+
+  std::lock_guard admission(admission_mutex_);
   if (!idempotency_key.empty()) {
     bool conflict = false;
     if (auto earlier = store_.find_idempotent(client, idempotency_key, digest, conflict)) {
