@@ -307,6 +307,30 @@ void RedisJobs::remove_blob(const std::string& ref) {
 
 void RedisJobs::sweep() {
   if (dir_blobs_) dir_blobs_->sweep();
+  // Replicas that died (kill -9, lost hosts) stay in the group as consumers forever
+  // unless someone removes them; only those with nothing pending, inside the script,
+  // since deleting a consumer drops its pending entries.
+  const char* const script = R"lua(
+local n = 0
+for _, c in ipairs(redis.call('XINFO', 'CONSUMERS', KEYS[1], ARGV[1])) do
+  local f = {}
+  for i = 1, #c, 2 do f[c[i]] = c[i + 1] end
+  if f['pending'] == 0 and f['idle'] > tonumber(ARGV[2]) and f['name'] ~= ARGV[3] then
+    redis.call('XGROUP', 'DELCONSUMER', KEYS[1], ARGV[1], f['name'])
+    n = n + 1
+  end
+end
+return n
+)lua";
+  const auto idle_ms = static_cast<long long>(std::max(10 * options_.lease_s, 1.0) * 1000);
+  try {
+    with_group(*blob_conn_, [&] {
+      return blob_conn_->command(
+          eval(script, {kStream}, {kGroup, std::to_string(idle_ms), options_.consumer}));
+    });
+  } catch (const RedisError&) {
+    // The next sweep tries again.
+  }
 }
 
 RedisJobs::Admission RedisJobs::submit(Session& s, const Job& job, std::string_view upload,

@@ -345,6 +345,32 @@ TEST_F(RedisJobsTest, LargeBlobsGoToTheBlobDir) {
   EXPECT_EQ(q->result(*q->load(*session_, large)).value_or(""), std::string(500, 'R'));
 }
 
+TEST_F(RedisJobsTest, SweepForgetsIdleConsumersWithNothingPending) {
+  auto dead = jobs("dead-replica", 0.05), busy = jobs("busy-replica", 0.05),
+       sweeper = jobs("sweeper", 0.05);
+  auto cd = dead->session(), cb = busy->session();
+  // dead ran a job to its end (nothing pending), then died.
+  submit(*dead);
+  const auto d = next(*dead, *cd, 2);
+  ASSERT_TRUE(d);
+  ASSERT_TRUE(dead->finish(*cd, dead->start(*cd, *d).lease, succeeded("r")));
+  submit(*busy);
+  ASSERT_TRUE(next(*busy, *cb, 2));  // holds an entry: must stay
+  // Idle for longer than sweep()'s bound: 10 leases, at least 1 s.
+  std::this_thread::sleep_for(1500ms);
+  auto consumers = [&] {
+    std::vector<std::string> names;
+    for (const RedisReply& c :
+         conn_->command({"XINFO", "CONSUMERS", "nonobtuse:queue", "workers"}).elements)
+      names.push_back(c.elements.at(1).str);
+    return names;
+  };
+  EXPECT_EQ(consumers().size(), 2u) << ::testing::PrintToString(consumers());
+  sweeper->sweep();
+  EXPECT_EQ(consumers(), std::vector<std::string>{"busy-replica"});
+  EXPECT_EQ(pending(), 1);
+}
+
 TEST(RedisClientTest, ReconnectsWithBackoffAfterRedisComesBack) {
   RedisServer redis;
   ASSERT_TRUE(redis.start()) << "redis-server must be on PATH (packages.txt installs it)";
