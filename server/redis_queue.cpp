@@ -532,6 +532,24 @@ long long RedisJobs::depth(Session& s) {
   });
 }
 
+std::map<std::string, long long> RedisJobs::active_by_owner(Session& s) {
+  RedisClient& conn = client_of(s);
+  std::map<std::string, long long> out;
+  const std::string prefix = "nonobtuse:active:key:";
+  std::string cursor = "0";
+  // Bounded: one set per key id that has active jobs, and --metrics-key-ids caps the labels.
+  for (int i = 0; i < 1000; ++i) {
+    const RedisReply r = conn.command({"SCAN", cursor, "MATCH", prefix + "*", "COUNT", "200"});
+    cursor = r.elements.at(0).str;
+    for (const RedisReply& key : r.elements.at(1).elements) {
+      const long long n = conn.command({"SCARD", key.str}).as_int();
+      if (n > 0) out[key.str.substr(prefix.size())] += n;
+    }
+    if (cursor == "0") break;
+  }
+  return out;
+}
+
 std::optional<RedisJobs::Delivery> RedisJobs::next(Session& s, std::string& cursor,
                                                    double block_s) {
   RedisClient& conn = client_of(s);

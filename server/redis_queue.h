@@ -39,6 +39,7 @@ class RedisJobs : public SharedQueue {
   void erase(Session& s, const std::string& id) override;
   void set_callback(Session& s, const std::string& id, bool delivered, int attempts) override;
   long long depth(Session& s) override;
+  std::map<std::string, long long> active_by_owner(Session& s) override;
 
   std::optional<Delivery> next(Session& s, std::string& cursor, double block_s) override;
   Start start(Session& s, const Delivery& d) override;

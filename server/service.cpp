@@ -176,6 +176,14 @@ void Service::register_key_metrics() {
                    std::map<std::string, double> by_label;
                    for (const auto& [owner, n] : store_.active_by_owner())
                      by_label[key_label(owner)] += n;
+                   if (shared_) {
+                     // In Redis, what the quota counts: every replica's jobs.
+                     try {
+                       for (const auto& [owner, n] : shared_->active_by_owner(*http_conn_))
+                         by_label[key_label(owner)] += n;
+                     } catch (const QueueError&) {
+                     }
+                   }
                    std::vector<std::pair<Metrics::Labels, double>> out;
                    for (const auto& [label, n] : by_label) out.push_back({{{"key_id", label}}, n});
                    return out;

@@ -14,6 +14,7 @@
 #include "jobs/queue_error.h"
 
 #include <cstdint>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -73,6 +74,8 @@ class SharedQueue {
   virtual void set_callback(Session& s, const std::string& id, bool delivered, int attempts) = 0;
   // Jobs waiting for a worker, across replicas.
   virtual long long depth(Session& s) = 0;
+  // Queued and running jobs by owner (API key id), across replicas.
+  virtual std::map<std::string, long long> active_by_owner(Session& s) = 0;
 
   // ---- workers
   struct Delivery {

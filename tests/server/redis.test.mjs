@@ -167,7 +167,7 @@ describe('two replicas, one Redis', () => {
   test('a queued job cancelled on the other replica never runs; a running one stops', async () => {
     // Occupy both workers, then queue one more and cancel it from the other side.
     const busy = [];
-    for (let i = 0; i < 2; ++i) busy.push(assertJob(await submit(a, tetraGlb(), { headers: slow(1500) }), 202).id);
+    for (let i = 0; i < 2; ++i) busy.push(assertJob(await submit(a, tetraGlb(), { headers: slow(2500) }), 202).id);
     const queued = assertJob(await submit(a, tetraGlb()), 202).id;
     const del = await request(`${b.url}/v1/jobs/${queued}`, { method: 'DELETE' });
     const cancelled = assertJob(del, 200);
@@ -351,9 +351,12 @@ describe('owners across replicas', () => {
     const args = ['--api-key-file', keyFile, '--max-jobs-per-client', '1'];
     const [a, b] = await Promise.all([replica(redis.url, args), replica(redis.url, args)]);
     try {
-      const id = assertJob(await submit(a, tetraGlb(), { headers: { ...keyA, ...slow(800) } }), 202).id;
-      // The quota counts per key across replicas.
+      // Long enough to outlast the first schema validation (compiled on first use, ~1 s on a busy box).
+      const id = assertJob(await submit(a, tetraGlb(), { headers: { ...keyA, ...slow(3000) } }), 202).id;
+      // The quota counts per key across replicas, and so does the gauge of active jobs.
       assertError(await submit(b, tetraGlb(), { headers: keyA }), 429, 'quota_exceeded');
+      const m = (await request(`${b.url}/metrics`)).text();
+      assert.equal(metric(m, 'nonobtuse_key_jobs_active', '{key_id="team-a"}'), 1);
       const unknown = await request(`${b.url}/v1/jobs/0123456789abcdef0123456789abcdef`, { headers: keyB });
       for (const r of [a, b]) {
         const other = await request(`${r.url}/v1/jobs/${id}`, { headers: keyB });
