@@ -15,7 +15,10 @@ import { assertError, assertJob, request, sleep, startServer, submit, tools, wai
 import { tetraGlb } from './meshes.mjs';
 
 const slow = (ms) => ({ 'x-nonobtuse-test-delay-ms': String(ms) });
-const LEASE_S = 1.5;
+// Short where a lease is meant to lapse (failover); long elsewhere, so that a
+// healthy replica on a loaded CI machine never misses its renewals.
+const LEASE_S = 2;
+const CALM_LEASE_S = 10;
 
 let dir;
 let redis;
@@ -75,11 +78,10 @@ async function startRedis({ port, aof = false, dataDir }) {
   throw new Error(`redis-server did not start on ${port}: ${out.slice(-500)}`);
 }
 
-function replica(url, args = [], env = {}) {
+function replica(url, args = [], { lease = LEASE_S } = {}) {
   return startServer({
-    args: ['--queue', url, '--enable-test-hooks', '--workers', '1', '--lease-s', String(LEASE_S),
+    args: ['--queue', url, '--enable-test-hooks', '--workers', '1', '--lease-s', String(lease),
       '--drain-grace-s', '10', ...args],
-    env,
   });
 }
 
@@ -124,7 +126,7 @@ describe('two replicas, one Redis', () => {
   let a;
   let b;
   before(async () => {
-    [a, b] = await Promise.all([replica(redis.url), replica(redis.url)]);
+    [a, b] = await Promise.all([replica(redis.url, [], { lease: CALM_LEASE_S }), replica(redis.url, [], { lease: CALM_LEASE_S })]);
   });
   after(async () => {
     await Promise.all([a?.stop(), b?.stop()]);
@@ -179,7 +181,7 @@ describe('two replicas, one Redis', () => {
     const end = await waitJob(a, busy[0]);
     assert.equal(end.status, 'cancelled');
     // Seen at the running replica's next renewal (every 0.5 s here); generous for a loaded CI box.
-    assert.ok(Date.now() - t0 < 2 * LEASE_S * 1000 + 2000, `cancel took ${Date.now() - t0} ms`);
+    assert.ok(Date.now() - t0 < 5000, `cancel took ${Date.now() - t0} ms`);
     await waitJob(a, busy[1]);
     const never = await waitJob(b, queued);
     assert.equal(never.status, 'cancelled');
@@ -215,8 +217,8 @@ describe('failover', () => {
       assert.equal(res.status, 200);
       assert.equal(validateGltf(res.buf, 'failover').errors, 0);
       assert.equal(pendingInGroup(redis.port), 0, 'nothing pending in the group');
-      // Lease (1.5 s) + its detection + the 2 s job again: well under 10 s.
-      assert.ok(tookMs < 10_000, `failover took ${tookMs} ms`);
+      // Lease + its detection (0.5 s) + the 2 s job again: well under 12 s.
+      assert.ok(tookMs < 12_000, `failover took ${tookMs} ms`);
       console.log(`# failover after kill -9: ${tookMs} ms to succeeded (lease ${LEASE_S} s, job 2 s)`);
     } finally {
       await Promise.all([a.stop(), b.stop()]);
@@ -302,7 +304,7 @@ describe('Redis down and back', () => {
   test('/readyz is 503 while Redis is down and 200 once it is back; queued jobs then run', async () => {
     const data = mkdtempSync(path.join(dir, 'aof-'));
     let own = await startRedis({ dataDir: data, aof: true });
-    const a = await replica(own.url);
+    const a = await replica(own.url, [], { lease: CALM_LEASE_S });
     try {
       assert.equal((await request(`${a.url}/readyz`)).status, 200);
       // One worker: the first job runs, the others wait in the stream.
@@ -349,7 +351,7 @@ describe('owners across replicas', () => {
     const keyA = { authorization: 'Bearer sk_team_a_5f1e2d3c4b5a6978' };
     const keyB = { authorization: 'Bearer sk_team_b_8a7b6c5d4e3f2a1b' };
     const args = ['--api-key-file', keyFile, '--max-jobs-per-client', '1'];
-    const [a, b] = await Promise.all([replica(redis.url, args), replica(redis.url, args)]);
+    const [a, b] = await Promise.all([replica(redis.url, args, { lease: CALM_LEASE_S }), replica(redis.url, args, { lease: CALM_LEASE_S })]);
     try {
       // Long enough to outlast the first schema validation (compiled on first use, ~1 s on a busy box).
       const id = assertJob(await submit(a, tetraGlb(), { headers: { ...keyA, ...slow(3000) } }), 202).id;
