@@ -7,6 +7,7 @@
 import assert from 'node:assert/strict';
 import { spawn, spawnSync } from 'node:child_process';
 import { mkdtempSync, rmSync, writeFileSync } from 'node:fs';
+import http from 'node:http';
 import net from 'node:net';
 import os from 'node:os';
 import path from 'node:path';
@@ -126,7 +127,8 @@ describe('two replicas, one Redis', () => {
   let a;
   let b;
   before(async () => {
-    [a, b] = await Promise.all([replica(redis.url, [], { lease: CALM_LEASE_S }), replica(redis.url, [], { lease: CALM_LEASE_S })]);
+    const args = ['--webhook-allow-hosts', '127.0.0.1'];
+    [a, b] = await Promise.all([replica(redis.url, args, { lease: CALM_LEASE_S }), replica(redis.url, args, { lease: CALM_LEASE_S })]);
   });
   after(async () => {
     await Promise.all([a?.stop(), b?.stop()]);
@@ -187,6 +189,42 @@ describe('two replicas, one Redis', () => {
     assert.equal(never.status, 'cancelled');
     assert.equal(never.started_at, null, 'the cancelled job never started');
     assert.ok(![a, b].some((r) => r.events('job_started').some((e) => e.job_id === queued)));
+  });
+
+  test('the webhook comes from whichever replica ran the job; its state is seen on both', async () => {
+    const received = [];
+    const hook = http.createServer((req, res) => {
+      let body = '';
+      req.on('data', (c) => (body += c));
+      req.on('end', () => {
+        received.push(JSON.parse(body));
+        res.statusCode = 204;
+        res.end();
+      });
+    });
+    await new Promise((r) => hook.listen(0, '127.0.0.1', r));
+    try {
+      const url = `http://127.0.0.1:${hook.address().port}/done`;
+      const job = assertJob(await submit(a, tetraGlb(), { query: `callback_url=${encodeURIComponent(url)}` }), 202);
+      for (const r of [a, b]) {
+        const done = await waitJob(r, job.id, { until: (j) => j.callback.state !== 'pending', timeoutMs: 15_000 });
+        assert.equal(done.callback.state, 'delivered');
+        assert.equal(done.callback.attempts, 1);
+      }
+      assert.equal(received.length, 1);
+      assert.equal(received[0].id, job.id);
+      assert.equal(received[0].status, 'succeeded');
+      assert.equal(received[0].attempts, 1);
+    } finally {
+      hook.close();
+    }
+  });
+
+  test('POST /v1/remesh (synchronous) is answered by the replica that took it', async () => {
+    const r = await request(`${b.url}/v1/remesh`, { method: 'POST', headers: { 'content-type': 'model/gltf-binary', accept: 'application/json' }, body: tetraGlb() });
+    assert.equal(r.status, 200);
+    assert.equal(r.json.output.faces > 0, true);
+    assertError(await request(`${a.url}/v1/jobs/${r.headers.get('x-nonobtuse-job-id')}`), 404, 'job_not_found');
   });
 
   test('/metrics reports the shared queue depth and this replica\'s own counters', async () => {
