@@ -111,7 +111,9 @@ void RedisClient::connect_locked() {
     throw RedisError("redis " + url_.host + ":" + std::to_string(url_.port) +
                          " is unreachable (retrying with backoff)",
                      true);
-  redisContext* c = redisConnectWithTimeout(url_.host.c_str(), url_.port, to_timeval(timeout_s_));
+  // A long command timeout (blobs) is no reason to wait that long for an unreachable host.
+  redisContext* c =
+      redisConnectWithTimeout(url_.host.c_str(), url_.port, to_timeval(std::min(timeout_s_, 5.0)));
   if (!c || c->err) {
     const std::string why = c ? c->errstr : "out of memory";
     if (c) redisFree(c);

@@ -2,6 +2,8 @@
 
 #include "upload.h"
 
+#include <array>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <map>
@@ -210,26 +212,33 @@ std::vector<std::string> eval(const char* script, std::vector<std::string> keys,
 }
 
 // Blobs as plain Redis strings with an expiry. References are "redis:NAME".
+// A few connections of their own, with a long timeout: a 256 MiB upload must
+// neither time out nor hold up the small commands of the queue, nor every
+// other blob on this replica.
 class RedisBlobStore : public BlobStore {
  public:
-  explicit RedisBlobStore(RedisClient& conn) : conn_(conn) {}
+  explicit RedisBlobStore(const RedisUrl& url) {
+    for (auto& c : conns_) c = std::make_unique<RedisClient>(url, 60.0);
+  }
   std::string put(const std::string& name, std::string_view bytes, double ttl_s) override {
     const auto ms = static_cast<long long>(std::max(1.0, ttl_s * 1000));
-    conn_.command({"SET", "nonobtuse:blob:" + name, std::string(bytes), "PX", std::to_string(ms)});
+    conn().command({"SET", "nonobtuse:blob:" + name, std::string(bytes), "PX", std::to_string(ms)});
     return "redis:" + name;
   }
   std::optional<std::string> get(const std::string& ref) override {
-    const RedisReply r = conn_.command({"GET", "nonobtuse:blob:" + ref.substr(6)});
+    RedisReply r = conn().command({"GET", "nonobtuse:blob:" + ref.substr(6)});
     if (r.is_nil()) return std::nullopt;
-    return r.str;
+    return std::move(r.str);
   }
   void remove(const std::string& ref) override {
-    conn_.command({"DEL", "nonobtuse:blob:" + ref.substr(6)});
+    conn().command({"DEL", "nonobtuse:blob:" + ref.substr(6)});
   }
   bool owns(const std::string& ref) const override { return ref.rfind("redis:", 0) == 0; }
 
  private:
-  RedisClient& conn_;
+  RedisClient& conn() { return *conns_[next_++ % conns_.size()]; }
+  std::array<std::unique_ptr<RedisClient>, 4> conns_;
+  std::atomic<size_t> next_{0};
 };
 
 struct RedisSession : SharedQueue::Session {
@@ -251,8 +260,8 @@ std::unique_ptr<SharedQueue> make_shared_queue(SharedQueue::Options options) {
 RedisJobs::RedisJobs(Options options)
     : options_(std::move(options)),
       url_(parse_redis_url(options_.url)),
-      blob_conn_(std::make_unique<RedisClient>(url_, 5.0)) {
-  redis_blobs_ = std::make_unique<RedisBlobStore>(*blob_conn_);
+      admin_conn_(std::make_unique<RedisClient>(url_, 5.0)) {
+  redis_blobs_ = std::make_unique<RedisBlobStore>(url_);
   if (!options_.blob_dir.empty())
     dir_blobs_ = std::make_unique<DirBlobStore>(options_.blob_dir, options_.ttl_s);
 }
@@ -324,8 +333,8 @@ return n
 )lua";
   const auto idle_ms = static_cast<long long>(std::max(10 * options_.lease_s, 1.0) * 1000);
   try {
-    with_group(*blob_conn_, [&] {
-      return blob_conn_->command(
+    with_group(*admin_conn_, [&] {
+      return admin_conn_->command(
           eval(script, {kStream}, {kGroup, std::to_string(idle_ms), options_.consumer}));
     });
   } catch (const RedisError&) {

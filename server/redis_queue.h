@@ -60,7 +60,7 @@ class RedisJobs : public SharedQueue {
 
   const Options options_;
   const RedisUrl url_;
-  std::unique_ptr<RedisClient> blob_conn_;  // blobs travel on a connection of their own
+  std::unique_ptr<RedisClient> admin_conn_;  // the housekeeper's sweep
   std::unique_ptr<BlobStore> redis_blobs_, dir_blobs_;
 };
 
