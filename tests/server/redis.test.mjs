@@ -6,13 +6,13 @@
 // packages.txt: when it is missing this suite fails, it is not skipped.
 import assert from 'node:assert/strict';
 import { spawn, spawnSync } from 'node:child_process';
-import { mkdtempSync, rmSync, writeFileSync } from 'node:fs';
+import { mkdtempSync, readdirSync, rmSync, writeFileSync } from 'node:fs';
 import http from 'node:http';
 import net from 'node:net';
 import os from 'node:os';
 import path from 'node:path';
 import { after, before, describe, test } from 'node:test';
-import { assertError, assertJob, request, sleep, startServer, submit, tools, waitJob } from './helpers.mjs';
+import { assertError, assertJob, request, sleep, startServer, submit, tools, validate, waitJob } from './helpers.mjs';
 import { tetraGlb } from './meshes.mjs';
 
 const slow = (ms) => ({ 'x-nonobtuse-test-delay-ms': String(ms) });
@@ -115,6 +115,9 @@ function pendingInGroup(port) {
 }
 
 before(async () => {
+  // Compiles the schemas now (about a second on a busy machine), not while a test's job runs.
+  validate('job', {});
+  validate('error', {});
   dir = mkdtempSync(path.join(os.tmpdir(), 'nonobtuse-redis-'));
   redis = await startRedis({ dataDir: dir });
 });
@@ -378,6 +381,34 @@ describe('Redis down and back', () => {
     } finally {
       await a.stop();
       await own.stop();
+    }
+  });
+});
+
+describe('blobs in a shared directory', () => {
+  test('uploads and results above --max-blob-bytes live in --blob-dir, readable from any replica', async () => {
+    const blobs = mkdtempSync(path.join(dir, 'blobs-'));
+    const args = ['--blob-dir', blobs, '--max-blob-bytes', '100'];
+    const [a, b] = await Promise.all([replica(redis.url, args, { lease: CALM_LEASE_S }), replica(redis.url, args, { lease: CALM_LEASE_S })]);
+    try {
+      const posted = await submit(a, tetraGlb(), { headers: slow(2000) });
+      const { id } = posted.json;
+      // Looked at before anything slow (the first schema validation) lets the job end.
+      assert.ok(readdirSync(blobs).includes(`${id}.input`), 'the upload is a file');
+      assert.equal(redisCli(redis.port, 'EXISTS', `nonobtuse:blob:${id}.input`), '0', 'and not in Redis');
+      assertJob(posted, 202);
+      const job = await waitJob(b, id);
+      assert.equal(job.status, 'succeeded');
+      const files = readdirSync(blobs);
+      assert.ok(!files.includes(`${id}.input`), 'the upload went with the job\'s end');
+      assert.ok(files.some((f) => f.startsWith(`${id}.result.`)), 'the result is a file');
+      const res = await request(`${a.url}/v1/jobs/${id}/result`);
+      assert.equal(res.status, 200);
+      assert.equal(res.buf.length, job.output.bytes);
+      assert.equal((await request(`${b.url}/v1/jobs/${id}`, { method: 'DELETE' })).status, 204);
+      assert.ok(!readdirSync(blobs).some((f) => f.startsWith(id)), 'DELETE removes the files');
+    } finally {
+      await Promise.all([a.stop(), b.stop()]);
     }
   });
 });
