@@ -413,7 +413,8 @@ TEST(AttributeTransfer, ExtensionsNamingMissingAttributesAreDroppedWithAWarning)
   options.measure_distance = false;
   const JobResult r = run_remesh_job(
       [&] { return read_mesh_bytes(glb, "features.glb", MeshFormat::kGlb); }, options);
-  const json& prim = test::split_glb(r.bytes).doc["meshes"][0]["primitives"][0];
+  const json doc = test::split_glb(r.bytes).doc;
+  const json& prim = doc["meshes"][0]["primitives"][0];
   EXPECT_FALSE(prim.contains("extensions") && prim["extensions"].contains("EXT_mesh_features"));
   const std::vector<std::string>& w = r.report.warnings;
   EXPECT_TRUE(std::any_of(w.begin(), w.end(), [](const std::string& s) {
