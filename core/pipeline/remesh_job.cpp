@@ -165,7 +165,10 @@ std::vector<TriangleMesh> remesh_units(const MeshDocument& doc,
       };
     }
     UnitRun& run = report.units[i];
-    outputs.push_back(remesh(mesh, unit_options, unit_progress, &run.method));
+    // Written as float32 in the unit's own space (mesh_writer.cpp): through
+    // its node matrices when it is remeshed in world space.
+    outputs.push_back(remesh(mesh, unit_options, unit_progress, &run.method,
+                             PositionStorage::float32(unit.to_world)));
     run.output_faces = outputs.back().triangles.size();
     for (const std::string& w : run.method.warnings)
       report.warnings.push_back(unit.name + ": " + w);

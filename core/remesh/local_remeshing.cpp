@@ -558,8 +558,8 @@ bool refine_pass(const PassContext& c, const LocalOptions& o, LocalReport& r, Le
   const std::vector<FaceHandle> faces = faces_to_refine(c.mesh, o, before.first > 0);
   TriMesh kept = c.mesh;
   const LocalReport kept_report = r;
-  const size_t edges = region ? local::refine_around(c.mesh, c.curve, c.curves, faces)
-                              : local::bisect_longest(c.mesh, c.curve, c.curves, faces);
+  const size_t edges = region ? local::refine_around(c.mesh, c.curve, c.curves, o.storage, faces)
+                              : local::bisect_longest(c.mesh, c.curve, c.curves, o.storage, faces);
   ++r.fallback_passes;
   run_pass(c, o, r, false);
   if (left(c.mesh, o) < before) {
@@ -888,6 +888,10 @@ TriangleMesh remesh_local(const TriangleMesh& input, const LocalOptions& options
   }
 
   stop.checkpoint(0.5, "local");
+  // The repairs score positions as stored, from the first: a vertex the
+  // initialisation left between float32 values would be scored at a place
+  // the file never holds.
+  for (auto v : mesh.vertices()) mesh.set_point(v, options.storage.round(mesh.point(v)));
   const double attempt_budget =
       std::max(50000.0, options.max_attempts_per_face * static_cast<double>(mesh.n_faces()));
   InputOrientation orientation(input, surface, kOrientationRadius * length);

@@ -3,6 +3,7 @@
 // output lies inside [θmin, θmax] (default [30°, 90°]).
 #pragma once
 
+#include "mesh/position_storage.h"
 #include "mesh/triangle_mesh.h"
 #include "remesh/isotropic_remeshing.h"
 #include "remesh/stage.h"
@@ -30,10 +31,13 @@ struct LocalOptions {
   // per face): bounds the work on inputs nothing can fix, e.g. needles whose
   // apex is far below θmin.
   double max_attempts_per_face = 20;
-  // Degrees, [0, 1], default 0.01: the repairs aim at [θmin + m, θmax - m], so
-  // that rounding positions to float32 (~1e-5° on these meshes) cannot push
-  // an angle across the bound.
+  // Degrees, [0, 1], default 0.01: the repairs aim at [θmin + m, θmax - m].
   double angle_margin_deg = 0.01;
+  // How the output's positions are stored (default float32, in the space
+  // remeshed): every position the repairs weigh is rounded so first, so the
+  // bound they meet is the bound of the file read back, on faces of any size
+  // (a fixed margin cannot cover rounding on faces 1e-4 of the mesh's size).
+  PositionStorage storage = PositionStorage::float32();
   // Degrees, [0, θmin], default 20: the smallest angle accepted, once the
   // repairs stall, in a face with a vertex on the boundary (a boundary that
   // turns sharply cannot always be met at θmin without leaving it).

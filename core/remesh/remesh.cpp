@@ -124,12 +124,14 @@ TriangleMesh run_isotropic(const TriangleMesh& input, const RemeshOptions& optio
 }
 
 TriangleMesh run_local(const TriangleMesh& input, const RemeshOptions& options,
-                       const StopToken& stop, MethodReport& report) {
+                       const PositionStorage& storage, const StopToken& stop,
+                       MethodReport& report) {
   if (input.empty()) return {};
   LocalOptions local{.target_edge_length = options.target_edge_length,
                      .angles = options.angles,
                      .feature_angle_deg = options.feature_angle_deg,
                      .keep_size = options.keep_size};
+  local.storage = storage;
   if (local.target_edge_length == 0 && !(options.keep_size && options.target_faces == 0)) {
     const uint64_t faces = options.target_faces > 0 ? options.target_faces : input.triangles.size();
     local.target_edge_length =
@@ -165,7 +167,8 @@ TriangleMesh run_guaranteed(const TriangleMesh& input, const RemeshOptions& opti
 }  // namespace
 
 TriangleMesh remesh(const TriangleMesh& input, const RemeshOptions& options,
-                    const ProgressFn& progress, MethodReport* report) {
+                    const ProgressFn& progress, MethodReport* report,
+                    const PositionStorage& storage) {
   validate(options);
   MethodReport unused;
   MethodReport& r = report ? *report : unused;
@@ -181,7 +184,7 @@ TriangleMesh remesh(const TriangleMesh& input, const RemeshOptions& options,
       out = run_isotropic(input, options, stop, r);
       break;
     case RemeshMethod::kLocal:
-      out = run_local(input, options, stop, r);
+      out = run_local(input, options, storage, stop, r);
       break;
     case RemeshMethod::kGuaranteed:
       out = run_guaranteed(input, options, stop, r);

@@ -2,6 +2,7 @@
 // to one of them. Methods work on one unit (one glTF primitive) at a time.
 #pragma once
 
+#include "mesh/position_storage.h"
 #include "mesh/triangle_mesh.h"
 #include "remesh/guaranteed/guaranteed_remeshing.h"
 #include "remesh/isotropic_remeshing.h"
@@ -87,9 +88,11 @@ struct MethodReport {
 
 // Remeshes one unit. `progress` is called between passes with the fraction
 // done and the stage; returning false cancels (throws Cancelled). The time
-// budget counts from the call. \pre the mesh passed core/io validation
-// (finite, indices in range).
+// budget counts from the call. `storage`: how the output's positions will be
+// stored, which the local method meets the bound after (LocalOptions).
+// \pre the mesh passed core/io validation (finite, indices in range).
 TriangleMesh remesh(const TriangleMesh& input, const RemeshOptions& options,
-                    const ProgressFn& progress = {}, MethodReport* report = nullptr);
+                    const ProgressFn& progress = {}, MethodReport* report = nullptr,
+                    const PositionStorage& storage = PositionStorage::float32());
 
 }  // namespace nonobtuse

@@ -38,14 +38,17 @@ inline Vec3 unit(const Vec3& v) {
   return n > 0 ? v / n : v;
 }
 
-// Star::project, here so that the pattern search's calls are inlined.
+// Star::project, here so that the pattern search's calls are inlined. The
+// point is rounded as stored before anything scores it: a position between
+// float32 values is never written, and its angles are not the file's.
 inline Vec3 on_site(const Site& site, const Vec3& q, const Vec3& fallback, const AabbTree& surface_,
-                    const CurveProjector& curves_, double length_) {
+                    const CurveProjector& curves_, const PositionStorage& storage_,
+                    double length_) {
   switch (site.kind) {
     case VertexKind::kCorner:
       return fallback;
     case VertexKind::kCurve:
-      return curves_.closest_point(site.curve, q);
+      return storage_.round(curves_.closest_point(site.curve, q));
     case VertexKind::kFree:
       break;
   }
@@ -60,7 +63,7 @@ inline Vec3 on_site(const Site& site, const Vec3& q, const Vec3& fallback, const
     cp = surface_.closest_point(q, sqr(2 * length_));
   }
   if (!(cp.sqr_distance < kInf)) cp = surface_.closest_point(q);
-  return cp.point;
+  return storage_.round(cp.point);
 }
 
 }  // namespace
@@ -124,7 +127,7 @@ inline Score Star::evaluate_against(const Vec3& p, const Score& rival, double ma
 }
 
 Vec3 Star::project(const Site& site, const Vec3& q, const Vec3& fallback) const {
-  return on_site(site, q, fallback, surface_, curves_, length_);
+  return on_site(site, q, fallback, surface_, curves_, storage_, length_);
 }
 
 // Pattern search for the best centre of faces_, from `x` (already on its
@@ -168,7 +171,7 @@ Vec3 Star::place(const Site& site, Vec3 x, const Score& at_x, Score& best, doubl
     Vec3 best_q = x;
     Score best_s = best;
     for (int i = 0; i < ndirs; ++i) {
-      const Vec3 q = on_site(site, x + step * dirs[i], x, surface_, curves_, length_);
+      const Vec3 q = on_site(site, x + step * dirs[i], x, surface_, curves_, storage_, length_);
       const Score s = evaluate_against(q, best_s, max_edge2);
       ++evaluations;
       if (better(s, best_s)) {

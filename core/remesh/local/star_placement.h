@@ -7,6 +7,7 @@
 
 #include "geometry/aabb_tree.h"
 #include "mesh/openmesh_convert.h"
+#include "mesh/position_storage.h"
 #include "mesh/triangle_mesh.h"
 #include "remesh/constrained_mesh.h"
 #include "remesh/feature_detection.h"
@@ -115,10 +116,16 @@ struct Site {
 // replaces), the input surface and its curves, which must outlive it.
 class Star {
  public:
-  // `length`: the target edge length L; `hi`: θmax - m, radians.
+  // `length`: the target edge length L; `hi`: θmax - m, radians; `storage`:
+  // how positions are stored, which every placed position is rounded to.
   Star(const TriMesh& mesh, const AabbTree& surface, const CurveProjector& curves, double length,
-       double hi)
-      : mesh_(mesh), surface_(surface), curves_(curves), length_(length), hi_(hi) {}
+       double hi, const PositionStorage& storage)
+      : mesh_(mesh),
+        surface_(surface),
+        curves_(curves),
+        storage_(storage),
+        length_(length),
+        hi_(hi) {}
 
   void clear() { faces_.clear(); }
   void add(const StarFace& f) { faces_.push_back(f); }
@@ -128,8 +135,8 @@ class Star {
   Score evaluate(const Vec3& p, double max_edge2 = 0) const;
 
   // q on `site`: its closest point on the input surface (free), on the site's
-  // curve (curve), or `fallback` (corner). `fallback` is a point on the
-  // surface near q, which bounds the search.
+  // curve (curve), or `fallback` (corner), rounded as stored. `fallback` is a
+  // point on the surface near q, which bounds the search, and as stored.
   Vec3 project(const Site& site, const Vec3& q, const Vec3& fallback) const;
 
   // Pattern search for the best centre of the fan, from `x` (already on its
@@ -157,6 +164,7 @@ class Star {
   const TriMesh& mesh_;
   const AabbTree& surface_;
   const CurveProjector& curves_;
+  const PositionStorage storage_;
   const double length_, hi_;
   std::vector<StarFace> faces_;
 };
