@@ -77,14 +77,17 @@ inline Margins Star::fan_margins(const Vec3& p, const StarFace& f, double max_ed
   return angle_margins(p, f.b, f.c, f.lo, hi_);
 }
 
-// Score of the fan around p; invalid if a face is (see fan_margins).
+// Score of the fan around p; invalid if a face is (see fan_margins), and
+// then measured on the faces' angles as they are: a fan folded where it
+// stands is what a repair starts from, and what it must not take further
+// over θmax.
 Score Star::evaluate(const Vec3& p, double max_edge2) const {
   Score s;
   for (size_t i = 0; i < faces_.size(); ++i) {
-    const Margins m = fan_margins(p, faces_[i], max_edge2);
+    Margins m = fan_margins(p, faces_[i], max_edge2);
     if (std::isnan(m.lo)) {
       s.valid = false;
-      return s;
+      m = angle_margins(p, faces_[i].b, faces_[i].c, faces_[i].lo, hi_);
     }
     if (m.both() < s.worst) s.worst_face = static_cast<int>(i);
     s.add(m);

@@ -69,6 +69,12 @@ struct Score {
   }
 };
 
+// Whether a is no further and no more over θmax than b: what even a repair
+// made whatever it costs (a forced split) must keep.
+inline bool no_further_over_max(const Score& a, const Score& b) {
+  return a.valid && a.hi_worst >= b.hi_worst - 1e-12 && a.hi_deficit >= b.hi_deficit - 1e-12;
+}
+
 // Whether a is better than b by a finite step. θmax first (issue 21): a patch
 // whose faces are further, or more, over θmax is never better, whatever it
 // does for θmin; otherwise the worst margin decides, then how much less over
@@ -76,21 +82,18 @@ struct Score {
 // m, nor trades θmin for θmax: where θmin is out of reach, the driver lowers
 // the θmin it asks of the repairs, step by step, until no face is left over
 // θmax (local_remeshing.cpp), which keeps the smallest angle as high as the
-// step that needed it.
+// step that needed it. An invalid b (a fan folded where it stands) is beaten
+// by any valid a, but still only one no further over θmax: unfolding a fan
+// must not cost the bound its faces had (b's θmax margins are measured even
+// so, Star::evaluate).
 inline bool better(const Score& a, const Score& b) {
   if (!a.valid) return false;
-  if (!b.valid) return true;
+  if (!b.valid) return no_further_over_max(a, b);
   if (a.hi_worst < b.hi_worst - 1e-12 || a.hi_deficit < b.hi_deficit - 1e-12) return false;
   if (a.worst > b.worst + kProgress) return true;
   if (a.worst < b.worst - 1e-12) return false;
   if (a.hi_deficit > b.hi_deficit + kProgress) return true;
   return a.deficit > b.deficit + kProgress;
-}
-
-// Whether a is no further and no more over θmax than b: what even a repair
-// made whatever it costs (a forced split) must keep.
-inline bool no_further_over_max(const Score& a, const Score& b) {
-  return a.valid && a.hi_worst >= b.hi_worst - 1e-12 && a.hi_deficit >= b.hi_deficit - 1e-12;
 }
 
 // A face of the fan a repair would build around one vertex p: (p, b, c).
@@ -131,7 +134,8 @@ class Star {
   void add(const StarFace& f) { faces_.push_back(f); }
 
   // Score of the fan around p; invalid if a face turns over, folds onto its
-  // outer neighbour, or (max_edge2 > 0) has a fan edge longer than allowed.
+  // outer neighbour, or (max_edge2 > 0) has a fan edge longer than allowed,
+  // with its θmax margins measured all the same (see better()).
   Score evaluate(const Vec3& p, double max_edge2 = 0) const;
 
   // q on `site`: its closest point on the input surface (free), on the site's
