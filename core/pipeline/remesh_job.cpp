@@ -138,6 +138,15 @@ std::vector<TriangleMesh> repair_units(const MeshDocument& doc, const JobOptions
   return repaired;
 }
 
+// How the writer stores a unit's positions (mesh_writer.cpp): glTF and STL
+// as float32 in the unit's own space (through its node matrices when it is
+// remeshed in world space); OBJ, PLY and OFF print every double exactly.
+PositionStorage output_storage(MeshFormat format, const MeshUnit& unit) {
+  const bool float32 =
+      format == MeshFormat::kGlb || format == MeshFormat::kGltf || format == MeshFormat::kStl;
+  return float32 ? PositionStorage::float32(unit.to_world) : PositionStorage::exact();
+}
+
 // Each unit on its own, with its share of a face target and of the progress
 // scale [0.05, 0.85] (both by input faces).
 std::vector<TriangleMesh> remesh_units(const MeshDocument& doc,
@@ -165,10 +174,8 @@ std::vector<TriangleMesh> remesh_units(const MeshDocument& doc,
       };
     }
     UnitRun& run = report.units[i];
-    // Written as float32 in the unit's own space (mesh_writer.cpp): through
-    // its node matrices when it is remeshed in world space.
     outputs.push_back(remesh(mesh, unit_options, unit_progress, &run.method,
-                             PositionStorage::float32(unit.to_world)));
+                             output_storage(options.write.format, unit)));
     run.output_faces = outputs.back().triangles.size();
     for (const std::string& w : run.method.warnings)
       report.warnings.push_back(unit.name + ": " + w);

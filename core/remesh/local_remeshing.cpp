@@ -444,7 +444,14 @@ FaceState face_state(const TriMesh& mesh, FaceHandle f, const LocalOptions& o) {
   const auto h = mesh.halfedge_handle(f);
   const std::array<VertexHandle, 3> v = {mesh.from_vertex_handle(h), mesh.to_vertex_handle(h),
                                          mesh.to_vertex_handle(mesh.next_halfedge_handle(h))};
-  const Vec3 &pa = mesh.point(v[0]), &pb = mesh.point(v[1]), &pc = mesh.point(v[2]);
+  Vec3 pa = mesh.point(v[0]), pb = mesh.point(v[1]), pc = mesh.point(v[2]);
+  // As the file will hold it where storing could turn its angles by the
+  // margin (local::stored_margins): the counts are the file's.
+  if (o.storage.max_turn(pa, pb, pc) >= o.angle_margin_deg * kDegToRad) {
+    pa = o.storage.round(pa);
+    pb = o.storage.round(pb);
+    pc = o.storage.round(pc);
+  }
   const std::array<double, 3> angle = {angle_deg(pa, pb, pc), angle_deg(pb, pc, pa),
                                        angle_deg(pc, pa, pb)};
   FaceState s{};
@@ -558,8 +565,8 @@ bool refine_pass(const PassContext& c, const LocalOptions& o, LocalReport& r, Le
   const std::vector<FaceHandle> faces = faces_to_refine(c.mesh, o, before.first > 0);
   TriMesh kept = c.mesh;
   const LocalReport kept_report = r;
-  const size_t edges = region ? local::refine_around(c.mesh, c.curve, c.curves, o.storage, faces)
-                              : local::bisect_longest(c.mesh, c.curve, c.curves, o.storage, faces);
+  const size_t edges = region ? local::refine_around(c.mesh, c.curve, c.curves, faces)
+                              : local::bisect_longest(c.mesh, c.curve, c.curves, faces);
   ++r.fallback_passes;
   run_pass(c, o, r, false);
   if (left(c.mesh, o) < before) {
@@ -888,10 +895,6 @@ TriangleMesh remesh_local(const TriangleMesh& input, const LocalOptions& options
   }
 
   stop.checkpoint(0.5, "local");
-  // The repairs score positions as stored, from the first: a vertex the
-  // initialisation left between float32 values would be scored at a place
-  // the file never holds.
-  for (auto v : mesh.vertices()) mesh.set_point(v, options.storage.round(mesh.point(v)));
   const double attempt_budget =
       std::max(50000.0, options.max_attempts_per_face * static_cast<double>(mesh.n_faces()));
   InputOrientation orientation(input, surface, kOrientationRadius * length);

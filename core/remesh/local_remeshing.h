@@ -34,9 +34,9 @@ struct LocalOptions {
   // Degrees, [0, 1], default 0.01: the repairs aim at [θmin + m, θmax - m].
   double angle_margin_deg = 0.01;
   // How the output's positions are stored (default float32, in the space
-  // remeshed): every position the repairs weigh is rounded so first, so the
-  // bound they meet is the bound of the file read back, on faces of any size
-  // (a fixed margin cannot cover rounding on faces 1e-4 of the mesh's size).
+  // remeshed): a face that storing could turn by m or more (~1e-4 of its
+  // coordinates, where no fixed margin covers float32) is scored, and
+  // counted, on its positions as stored, so the bound met is the file's.
   PositionStorage storage = PositionStorage::float32();
   // Degrees, [0, θmin], default 20: the smallest angle accepted, once the
   // repairs stall, in a face with a vertex on the boundary (a boundary that

@@ -24,6 +24,7 @@ const char* kCorpus[] = {
     "cheburashka.obj",
     "dirty/teapot.obj",
     "dirty/suzanne.obj",
+    "dirty/beetle.obj",
     "../assets/Duck.glb",
     "../assets/CesiumMan.glb",
     "../assets/test_pos_color.gltf",
@@ -74,13 +75,6 @@ TEST_P(Corpus, DefaultRemeshMeetsTheBoundInTheReportAndInTheFile) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Shared, Corpus, testing::ValuesIn(kCorpus), corpus_test_name);
-
-// Known to fail (issue 15 item 4): the repaired beetle keeps 2 faces over 90° (90.2°, 91.7°) as
-// remeshed, and float32 storage pushes 6 more of its tiny faces (edges ~1e-4 at coordinates ~0.5)
-// over, as the local method's 0.01° margin is not scaled to float32 rounding. Run it with
-// --gtest_also_run_disabled_tests.
-INSTANTIATE_TEST_SUITE_P(DISABLED_KnownFailing, Corpus, testing::Values("dirty/beetle.obj"),
-                         corpus_test_name);
 
 }  // namespace
 }  // namespace nonobtuse

@@ -1,6 +1,7 @@
-// Positions as the file stores them (mesh/position_storage.h): what the local method scores must
-// be what the writer stores, float32 in the unit's own space, so the bound holds on the file read
-// back however small the faces are next to their coordinates.
+// Positions as the file stores them (mesh/position_storage.h): where storing could turn a face's
+// angles by the margin, the local method scores what the writer stores (float32 in the unit's own
+// space), so the bound holds on the file read back however small the faces are next to their
+// coordinates.
 #include "fixtures.h"
 #include "mesh/affine_transform.h"
 #include "mesh/position_storage.h"
@@ -48,21 +49,35 @@ TEST(PositionStorage, ThroughAWorldTransformItIsWhatTheWriterStoresAndDecodes) {
   const Vec3 r = storage.round(p);
   for (int c = 0; c < 3; ++c) EXPECT_EQ(r[c], stored[0][c]) << c;
   EXPECT_EQ(storage.round(r), r);
+  for (int c = 0; c < 3; ++c) EXPECT_LE(std::abs(r[c] - p[c]), storage.max_shift(p));
 }
 
-// A small sphere far from the origin: its faces are ~1e-4 of their coordinates, where float32
-// rounding turns angles by hundredths of a degree, more than the method's fixed 0.01° margin.
-// Scored as stored, the output's positions are float32 values and meet the bound as they are.
+TEST(PositionStorage, OnlyFacesSmallNextToTheirCoordinatesMayTurn) {
+  const PositionStorage storage = PositionStorage::float32();
+  const double margin = 0.01 * M_PI / 180;
+  const Vec3 a(0.5, 0.5, 0.5), b = a + Vec3(1e-2, 0, 0), c = a + Vec3(0, 1e-2, 0);
+  EXPECT_LT(storage.max_turn(a, b, c), margin);
+  const Vec3 d = a + Vec3(1e-4, 0, 0), e = a + Vec3(0, 1e-4, 0);
+  EXPECT_GT(storage.max_turn(a, d, e), margin);
+  EXPECT_EQ(PositionStorage::exact().max_turn(a, d, e), 0.0);
+}
+
+// A small sphere far from the origin: its faces are ~1e-5 of their coordinates, where float32
+// rounding turns angles by degrees, far more than the method's fixed 0.01° margin. Scored as
+// stored, the output meets the bound as the file holds it.
 TEST(PositionStorage, LocalMeetsTheBoundOnTinyFacesFarFromTheOrigin) {
   TriangleMesh in = test::icosphere(3);
   for (Vec3& p : in.positions) p = Vec3(100, 100, 100) + 0.01 * p;
   LocalReport r;
   const TriangleMesh out = remesh_local(in, {.target_edge_length = 0.002}, {}, &r);
   ASSERT_FALSE(out.triangles.empty());
-  for (const Vec3& p : out.positions) {
+  TriangleMesh stored = out;
+  for (Vec3& p : stored.positions) p = PositionStorage::float32().round(p);
+  for (const Vec3& p : stored.positions) {
     for (int c = 0; c < 3; ++c) ASSERT_TRUE(is_float(p[c])) << p;
   }
-  const MeshQuality q = measure_quality(out);
+  EXPECT_TRUE(r.bound_met) << r;
+  const MeshQuality q = measure_quality(stored);
   EXPECT_EQ(q.obtuse_triangles, 0u) << r;
   EXPECT_EQ(q.triangles_below_min_angle, 0u) << r;
   EXPECT_EQ(q.degenerate_faces, 0u);

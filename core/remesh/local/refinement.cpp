@@ -20,20 +20,19 @@ using OpenMesh::VertexHandle;
 namespace {
 
 // h's midpoint, on its curve if it has one: a boundary or feature vertex
-// must stay on the input's curve (a chord's midpoint is off it); as stored.
+// must stay on the input's curve (a chord's midpoint is off it).
 Vec3 midpoint(const TriMesh& mesh, const ConstrainedMesh& cm, const CurveProjector& curves,
-              const PositionStorage& storage, HalfedgeHandle h) {
+              HalfedgeHandle h) {
   const Vec3 m =
       0.5 * (mesh.point(mesh.from_vertex_handle(h)) + mesh.point(mesh.to_vertex_handle(h)));
   const int32_t c = cm.curve_of(h);
-  return storage.round(c == kNoCurve ? m : curves.closest_point(c, m));
+  return c == kNoCurve ? m : curves.closest_point(c, m);
 }
 
 }  // namespace
 
 size_t refine_around(TriMesh& mesh, OpenMesh::EPropHandleT<int32_t> curve,
-                     const CurveProjector& curves, const PositionStorage& storage,
-                     const std::vector<FaceHandle>& faces) {
+                     const CurveProjector& curves, const std::vector<FaceHandle>& faces) {
   ConstrainedMesh cm(mesh, curve);
   std::vector<VertexHandle> vertices;
   for (FaceHandle f : faces) {
@@ -60,7 +59,7 @@ size_t refine_around(TriMesh& mesh, OpenMesh::EPropHandleT<int32_t> curve,
   for (const auto& [a, b] : edges) {
     const HalfedgeHandle h = mesh.find_halfedge(a, b);
     if (!h.is_valid()) continue;
-    const VertexHandle v = cm.split(mesh.edge_handle(h), midpoint(mesh, cm, curves, storage, h));
+    const VertexHandle v = cm.split(mesh.edge_handle(h), midpoint(mesh, cm, curves, h));
     splits.push_back({v, a, b});
   }
   auto is_new = [&](VertexHandle v) { return static_cast<size_t>(v.idx()) >= first_new; };
@@ -83,8 +82,7 @@ size_t refine_around(TriMesh& mesh, OpenMesh::EPropHandleT<int32_t> curve,
 }
 
 size_t bisect_longest(TriMesh& mesh, OpenMesh::EPropHandleT<int32_t> curve,
-                      const CurveProjector& curves, const PositionStorage& storage,
-                      const std::vector<FaceHandle>& faces) {
+                      const CurveProjector& curves, const std::vector<FaceHandle>& faces) {
   ConstrainedMesh cm(mesh, curve);
   // By their ends: a split renews the handles of the faces around it, and
   // two of `faces` may share their longest edge.
@@ -109,7 +107,7 @@ size_t bisect_longest(TriMesh& mesh, OpenMesh::EPropHandleT<int32_t> curve,
   for (const auto& [a, b] : edges) {
     const HalfedgeHandle h = mesh.find_halfedge(a, b);
     if (!h.is_valid()) continue;
-    cm.split(mesh.edge_handle(h), midpoint(mesh, cm, curves, storage, h));
+    cm.split(mesh.edge_handle(h), midpoint(mesh, cm, curves, h));
     ++n;
   }
   return n;

@@ -6,7 +6,6 @@
 #pragma once
 
 #include "mesh/openmesh_convert.h"
-#include "mesh/position_storage.h"
 #include "remesh/constrained_mesh.h"
 #include "remesh/feature_detection.h"
 
@@ -22,22 +21,18 @@ namespace nonobtuse::local {
 // (no angle changes, but where a curve's
 // midpoint goes onto the curve), and a face next to it with one or two edges split
 // becomes two or three, as red-green refinement closes a region. Curves
-// (e:curve) stay on both halves of a split curve edge. New vertices are
-// rounded as `storage` stores them. Returns the number of edges split.
-// \pre the mesh has status flags, and no deleted elements are referenced by
-// `faces`.
+// (e:curve) stay on both halves of a split curve edge. Returns the number of
+// edges split. \pre the mesh has status flags, and no deleted elements are
+// referenced by `faces`.
 size_t refine_around(TriMesh& mesh, OpenMesh::EPropHandleT<int32_t> curve,
-                     const CurveProjector& curves, const PositionStorage& storage,
-                     const std::vector<OpenMesh::FaceHandle>& faces);
+                     const CurveProjector& curves, const std::vector<OpenMesh::FaceHandle>& faces);
 
 // Splits the longest edge of each of `faces` at its midpoint, the new vertex
 // joined to the vertices opposite it (bisection): the largest angle is cut
 // in two, which a vertex on a straight stretch of boundary with two faces
 // (one of them >= 90° wherever it moves) needs, where similar children
-// (refine_around) keep it whole. New vertices are rounded as `storage` stores
-// them. Returns the number of edges split.
+// (refine_around) keep it whole. Returns the number of edges split.
 size_t bisect_longest(TriMesh& mesh, OpenMesh::EPropHandleT<int32_t> curve,
-                      const CurveProjector& curves, const PositionStorage& storage,
-                      const std::vector<OpenMesh::FaceHandle>& faces);
+                      const CurveProjector& curves, const std::vector<OpenMesh::FaceHandle>& faces);
 
 }  // namespace nonobtuse::local

@@ -42,7 +42,8 @@ Repairs::Repairs(TriMesh& mesh, OpenMesh::EPropHandleT<int32_t> curve, const Aab
                          kDegToRad),
       lo_boundary_(lo_),
       report_(report),
-      star_(mesh, surface, curves, length, hi_, options.storage) {
+      star_(mesh, surface, curves, length, hi_, options.angle_margin_deg * kDegToRad,
+            options.storage) {
   mesh_.request_vertex_status();
   mesh_.request_edge_status();
   mesh_.request_halfedge_status();

@@ -119,7 +119,7 @@ class Repairs {
     for (HalfedgeHandle h : Outgoing(mesh_, v)) f(h);
   }
   Margins margins(const Vec3& a, const Vec3& b, const Vec3& c, double lo) const {
-    return local::angle_margins(a, b, c, lo, hi_);
+    return star_.margins(a, b, c, lo);
   }
   double margin(const Vec3& a, const Vec3& b, const Vec3& c, double lo) const {
     return margins(a, b, c, lo).both();

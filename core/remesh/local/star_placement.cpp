@@ -38,17 +38,14 @@ inline Vec3 unit(const Vec3& v) {
   return n > 0 ? v / n : v;
 }
 
-// Star::project, here so that the pattern search's calls are inlined. The
-// point is rounded as stored before anything scores it: a position between
-// float32 values is never written, and its angles are not the file's.
+// Star::project, here so that the pattern search's calls are inlined.
 inline Vec3 on_site(const Site& site, const Vec3& q, const Vec3& fallback, const AabbTree& surface_,
-                    const CurveProjector& curves_, const PositionStorage& storage_,
-                    double length_) {
+                    const CurveProjector& curves_, double length_) {
   switch (site.kind) {
     case VertexKind::kCorner:
       return fallback;
     case VertexKind::kCurve:
-      return storage_.round(curves_.closest_point(site.curve, q));
+      return curves_.closest_point(site.curve, q);
     case VertexKind::kFree:
       break;
   }
@@ -63,7 +60,7 @@ inline Vec3 on_site(const Site& site, const Vec3& q, const Vec3& fallback, const
     cp = surface_.closest_point(q, sqr(2 * length_));
   }
   if (!(cp.sqr_distance < kInf)) cp = surface_.closest_point(q);
-  return storage_.round(cp.point);
+  return cp.point;
 }
 
 }  // namespace
@@ -74,20 +71,17 @@ inline Margins Star::fan_margins(const Vec3& p, const StarFace& f, double max_ed
   const Vec3 n = face_normal(p, f.b, f.c);
   if ((n | f.ref) <= 0 || (f.has_outer && (n | f.outer) <= 0)) return {kNaN, kNaN};
   if (max_edge2 > 0 && (f.b - p).sqrnorm() > max_edge2) return {kNaN, kNaN};
-  return angle_margins(p, f.b, f.c, f.lo, hi_);
+  return margins(p, f.b, f.c, f.lo);
 }
 
-// Score of the fan around p; invalid if a face is (see fan_margins), and
-// then measured on the faces' angles as they are: a fan folded where it
-// stands is what a repair starts from, and what it must not take further
-// over θmax.
+// Score of the fan around p; invalid if a face is (see fan_margins).
 Score Star::evaluate(const Vec3& p, double max_edge2) const {
   Score s;
   for (size_t i = 0; i < faces_.size(); ++i) {
-    Margins m = fan_margins(p, faces_[i], max_edge2);
+    const Margins m = fan_margins(p, faces_[i], max_edge2);
     if (std::isnan(m.lo)) {
       s.valid = false;
-      m = angle_margins(p, faces_[i].b, faces_[i].c, faces_[i].lo, hi_);
+      return s;
     }
     if (m.both() < s.worst) s.worst_face = static_cast<int>(i);
     s.add(m);
@@ -130,7 +124,7 @@ inline Score Star::evaluate_against(const Vec3& p, const Score& rival, double ma
 }
 
 Vec3 Star::project(const Site& site, const Vec3& q, const Vec3& fallback) const {
-  return on_site(site, q, fallback, surface_, curves_, storage_, length_);
+  return on_site(site, q, fallback, surface_, curves_, length_);
 }
 
 // Pattern search for the best centre of faces_, from `x` (already on its
@@ -174,7 +168,7 @@ Vec3 Star::place(const Site& site, Vec3 x, const Score& at_x, Score& best, doubl
     Vec3 best_q = x;
     Score best_s = best;
     for (int i = 0; i < ndirs; ++i) {
-      const Vec3 q = on_site(site, x + step * dirs[i], x, surface_, curves_, storage_, length_);
+      const Vec3 q = on_site(site, x + step * dirs[i], x, surface_, curves_, length_);
       const Score s = evaluate_against(q, best_s, max_edge2);
       ++evaluations;
       if (better(s, best_s)) {

@@ -41,6 +41,23 @@ inline Margins angle_margins(const Vec3& a, const Vec3& b, const Vec3& c, double
   return {std::min({A, B, C}) - lo, hi - std::max({A, B, C})};
 }
 
+// angle_margins of (a, b, c) whose sign holds for the file (`storage`): on
+// a, b, c themselves where storing cannot turn an angle across a side of the
+// bound, i.e. it turns angles by less than `margin` (radians, θmin + margin =
+// lo: faces of ordinary size) or the face is further from that side than
+// storing can turn it; otherwise (a face ~1e-4 of its coordinates, for
+// float32, near a side) on the positions as stored, so what is scored there
+// is what is written. Rounding only where it decides keeps every other
+// face's score, and the repairs' path, as without storage.
+inline Margins stored_margins(const PositionStorage& storage, double margin, const Vec3& a,
+                              const Vec3& b, const Vec3& c, double lo, double hi) {
+  const Margins m = angle_margins(a, b, c, lo, hi);
+  if (storage.is_exact()) return m;
+  const double turn = storage.max_turn(a, b, c);
+  if (turn < margin || (std::abs(m.lo) > turn && std::abs(m.hi) > turn)) return m;
+  return angle_margins(storage.round(a), storage.round(b), storage.round(c), lo, hi);
+}
+
 // The smaller of the two margins; < 0 means outside [lo, hi].
 inline double angle_margin(const Vec3& a, const Vec3& b, const Vec3& c, double lo, double hi) {
   return angle_margins(a, b, c, lo, hi).both();
@@ -69,12 +86,6 @@ struct Score {
   }
 };
 
-// Whether a is no further and no more over θmax than b: what even a repair
-// made whatever it costs (a forced split) must keep.
-inline bool no_further_over_max(const Score& a, const Score& b) {
-  return a.valid && a.hi_worst >= b.hi_worst - 1e-12 && a.hi_deficit >= b.hi_deficit - 1e-12;
-}
-
 // Whether a is better than b by a finite step. θmax first (issue 21): a patch
 // whose faces are further, or more, over θmax is never better, whatever it
 // does for θmin; otherwise the worst margin decides, then how much less over
@@ -82,18 +93,21 @@ inline bool no_further_over_max(const Score& a, const Score& b) {
 // m, nor trades θmin for θmax: where θmin is out of reach, the driver lowers
 // the θmin it asks of the repairs, step by step, until no face is left over
 // θmax (local_remeshing.cpp), which keeps the smallest angle as high as the
-// step that needed it. An invalid b (a fan folded where it stands) is beaten
-// by any valid a, but still only one no further over θmax: unfolding a fan
-// must not cost the bound its faces had (b's θmax margins are measured even
-// so, Star::evaluate).
+// step that needed it.
 inline bool better(const Score& a, const Score& b) {
   if (!a.valid) return false;
-  if (!b.valid) return no_further_over_max(a, b);
+  if (!b.valid) return true;
   if (a.hi_worst < b.hi_worst - 1e-12 || a.hi_deficit < b.hi_deficit - 1e-12) return false;
   if (a.worst > b.worst + kProgress) return true;
   if (a.worst < b.worst - 1e-12) return false;
   if (a.hi_deficit > b.hi_deficit + kProgress) return true;
   return a.deficit > b.deficit + kProgress;
+}
+
+// Whether a is no further and no more over θmax than b: what even a repair
+// made whatever it costs (a forced split) must keep.
+inline bool no_further_over_max(const Score& a, const Score& b) {
+  return a.valid && a.hi_worst >= b.hi_worst - 1e-12 && a.hi_deficit >= b.hi_deficit - 1e-12;
 }
 
 // A face of the fan a repair would build around one vertex p: (p, b, c).
@@ -119,28 +133,33 @@ struct Site {
 // replaces), the input surface and its curves, which must outlive it.
 class Star {
  public:
-  // `length`: the target edge length L; `hi`: θmax - m, radians; `storage`:
-  // how positions are stored, which every placed position is rounded to.
+  // `length`: the target edge length L; `hi`: θmax - m and `margin` m,
+  // radians; `storage`: how positions are stored (stored_margins).
   Star(const TriMesh& mesh, const AabbTree& surface, const CurveProjector& curves, double length,
-       double hi, const PositionStorage& storage)
+       double hi, double margin, const PositionStorage& storage)
       : mesh_(mesh),
         surface_(surface),
         curves_(curves),
         storage_(storage),
         length_(length),
-        hi_(hi) {}
+        hi_(hi),
+        margin_(margin) {}
+
+  // Margins of (a, b, c) against [lo, θmax - m], as stored (stored_margins).
+  Margins margins(const Vec3& a, const Vec3& b, const Vec3& c, double lo) const {
+    return stored_margins(storage_, margin_, a, b, c, lo, hi_);
+  }
 
   void clear() { faces_.clear(); }
   void add(const StarFace& f) { faces_.push_back(f); }
 
   // Score of the fan around p; invalid if a face turns over, folds onto its
-  // outer neighbour, or (max_edge2 > 0) has a fan edge longer than allowed,
-  // with its θmax margins measured all the same (see better()).
+  // outer neighbour, or (max_edge2 > 0) has a fan edge longer than allowed.
   Score evaluate(const Vec3& p, double max_edge2 = 0) const;
 
   // q on `site`: its closest point on the input surface (free), on the site's
-  // curve (curve), or `fallback` (corner), rounded as stored. `fallback` is a
-  // point on the surface near q, which bounds the search, and as stored.
+  // curve (curve), or `fallback` (corner). `fallback` is a point on the
+  // surface near q, which bounds the search.
   Vec3 project(const Site& site, const Vec3& q, const Vec3& fallback) const;
 
   // Pattern search for the best centre of the fan, from `x` (already on its
@@ -169,7 +188,7 @@ class Star {
   const AabbTree& surface_;
   const CurveProjector& curves_;
   const PositionStorage storage_;
-  const double length_, hi_;
+  const double length_, hi_, margin_;
   std::vector<StarFace> faces_;
 };
 
