@@ -444,7 +444,14 @@ FaceState face_state(const TriMesh& mesh, FaceHandle f, const LocalOptions& o) {
   const auto h = mesh.halfedge_handle(f);
   const std::array<VertexHandle, 3> v = {mesh.from_vertex_handle(h), mesh.to_vertex_handle(h),
                                          mesh.to_vertex_handle(mesh.next_halfedge_handle(h))};
-  const Vec3 &pa = mesh.point(v[0]), &pb = mesh.point(v[1]), &pc = mesh.point(v[2]);
+  Vec3 pa = mesh.point(v[0]), pb = mesh.point(v[1]), pc = mesh.point(v[2]);
+  // As the file will hold it where storing could turn its angles by the
+  // margin (local::stored_margins): the counts are the file's.
+  if (o.storage.max_turn(pa, pb, pc) >= o.angle_margin_deg * kDegToRad) {
+    pa = o.storage.round(pa);
+    pb = o.storage.round(pb);
+    pc = o.storage.round(pc);
+  }
   const std::array<double, 3> angle = {angle_deg(pa, pb, pc), angle_deg(pb, pc, pa),
                                        angle_deg(pc, pa, pb)};
   FaceState s{};

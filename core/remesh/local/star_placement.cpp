@@ -71,7 +71,7 @@ inline Margins Star::fan_margins(const Vec3& p, const StarFace& f, double max_ed
   const Vec3 n = face_normal(p, f.b, f.c);
   if ((n | f.ref) <= 0 || (f.has_outer && (n | f.outer) <= 0)) return {kNaN, kNaN};
   if (max_edge2 > 0 && (f.b - p).sqrnorm() > max_edge2) return {kNaN, kNaN};
-  return angle_margins(p, f.b, f.c, f.lo, hi_);
+  return margins(p, f.b, f.c, f.lo);
 }
 
 // Score of the fan around p; invalid if a face is (see fan_margins).

@@ -7,6 +7,7 @@
 
 #include "geometry/aabb_tree.h"
 #include "mesh/openmesh_convert.h"
+#include "mesh/position_storage.h"
 #include "mesh/triangle_mesh.h"
 #include "remesh/constrained_mesh.h"
 #include "remesh/feature_detection.h"
@@ -38,6 +39,23 @@ inline Margins angle_margins(const Vec3& a, const Vec3& b, const Vec3& c, double
   const double B = std::atan2(cross, -(ab | bc));
   const double C = std::numbers::pi - A - B;
   return {std::min({A, B, C}) - lo, hi - std::max({A, B, C})};
+}
+
+// angle_margins of (a, b, c) whose sign holds for the file (`storage`): on
+// a, b, c themselves where storing cannot turn an angle across a side of the
+// bound, i.e. it turns angles by less than `margin` (radians, θmin + margin =
+// lo: faces of ordinary size) or the face is further from that side than
+// storing can turn it; otherwise (a face ~1e-4 of its coordinates, for
+// float32, near a side) on the positions as stored, so what is scored there
+// is what is written. Rounding only where it decides keeps every other
+// face's score, and the repairs' path, as without storage.
+inline Margins stored_margins(const PositionStorage& storage, double margin, const Vec3& a,
+                              const Vec3& b, const Vec3& c, double lo, double hi) {
+  const Margins m = angle_margins(a, b, c, lo, hi);
+  if (storage.is_exact()) return m;
+  const double turn = storage.max_turn(a, b, c);
+  if (turn < margin || (std::abs(m.lo) > turn && std::abs(m.hi) > turn)) return m;
+  return angle_margins(storage.round(a), storage.round(b), storage.round(c), lo, hi);
 }
 
 // The smaller of the two margins; < 0 means outside [lo, hi].
@@ -115,10 +133,22 @@ struct Site {
 // replaces), the input surface and its curves, which must outlive it.
 class Star {
  public:
-  // `length`: the target edge length L; `hi`: θmax - m, radians.
+  // `length`: the target edge length L; `hi`: θmax - m and `margin` m,
+  // radians; `storage`: how positions are stored (stored_margins).
   Star(const TriMesh& mesh, const AabbTree& surface, const CurveProjector& curves, double length,
-       double hi)
-      : mesh_(mesh), surface_(surface), curves_(curves), length_(length), hi_(hi) {}
+       double hi, double margin, const PositionStorage& storage)
+      : mesh_(mesh),
+        surface_(surface),
+        curves_(curves),
+        storage_(storage),
+        length_(length),
+        hi_(hi),
+        margin_(margin) {}
+
+  // Margins of (a, b, c) against [lo, θmax - m], as stored (stored_margins).
+  Margins margins(const Vec3& a, const Vec3& b, const Vec3& c, double lo) const {
+    return stored_margins(storage_, margin_, a, b, c, lo, hi_);
+  }
 
   void clear() { faces_.clear(); }
   void add(const StarFace& f) { faces_.push_back(f); }
@@ -157,7 +187,8 @@ class Star {
   const TriMesh& mesh_;
   const AabbTree& surface_;
   const CurveProjector& curves_;
-  const double length_, hi_;
+  const PositionStorage storage_;
+  const double length_, hi_, margin_;
   std::vector<StarFace> faces_;
 };
 
