@@ -157,7 +157,8 @@ describe('jobs', () => {
 
   test('a transcoded result keeps the textured asset\'s UVs and normals', async () => {
     const duck = mesh('../assets/Duck.glb');
-    const done = await waitJob(server, assertJob(await submit(server, duck, { query: 'measure_distance=false' }), 202).id);
+    // isotropic: the quickest method that writes new vertices, so the values are carried, not copied.
+    const done = await waitJob(server, assertJob(await submit(server, duck, { query: 'method=isotropic&measure_distance=false' }), 202).id);
     assert.equal(done.status, 'succeeded');
     const attributesOf = (buf) => glbChunks(buf).json.meshes[0].primitives[0].attributes;
     const stored = await request(`${server.url}${done.links.result}`);
