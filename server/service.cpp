@@ -881,13 +881,7 @@ void Service::run_shared(SharedQueue::Session& conn, const SharedQueue::Delivery
     return;
   }
   if (draining_ || stop_shared_) {
-    try {
-      if (shared_->hand_back(conn, lease)) {
-        metrics_.add("nonobtuse_shared_jobs_total", {{"event", "handed_back"}});
-        log_event("info", "job_handed_back", {{"job_id", job->id}, {"started", false}});
-      }
-    } catch (const QueueError&) {
-    }
+    hand_back(conn, lease, *job, false);
     return;
   }
   if (d.reclaimed) {
@@ -943,17 +937,22 @@ void Service::run_shared(SharedQueue::Session& conn, const SharedQueue::Delivery
     return;
   }
   if (handing_back_ && !held.cancelled && outcome.status == JobStatus::kCancelled) {
-    try {
-      if (shared_->hand_back(conn, lease)) {
-        metrics_.add("nonobtuse_shared_jobs_total", {{"event", "handed_back"}});
-        log_event("info", "job_handed_back", {{"job_id", job->id}, {"started", true}});
-      }
-    } catch (const QueueError&) {
-      // Left pending: another replica takes it over when the lease lapses.
-    }
+    hand_back(conn, lease, *job, true);
     return;
   }
   finish_shared(conn, lease, job, std::move(outcome));
+}
+
+void Service::hand_back(SharedQueue::Session& conn, const SharedQueue::Lease& lease, const Job& job,
+                        bool started) {
+  try {
+    if (shared_->hand_back(conn, lease)) {
+      metrics_.add("nonobtuse_shared_jobs_total", {{"event", "handed_back"}});
+      log_event("info", "job_handed_back", {{"job_id", job.id}, {"started", started}});
+    }
+  } catch (const QueueError&) {
+    // Left pending: another replica takes it over when the lease lapses.
+  }
 }
 
 void Service::finish_shared(SharedQueue::Session& conn, const SharedQueue::Lease& lease,

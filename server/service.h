@@ -106,6 +106,9 @@ class Service {
   // that renews the leases of the jobs this replica runs.
   void shared_worker();
   void run_shared(SharedQueue::Session& conn, const SharedQueue::Delivery& delivery);
+  // Returns a job this replica will not run (draining, or stopped mid-run) to the queue.
+  void hand_back(SharedQueue::Session& conn, const SharedQueue::Lease& lease, const Job& job,
+                 bool started);
   void finish_shared(SharedQueue::Session& conn, const SharedQueue::Lease& lease,
                      const std::shared_ptr<Job>& job, Outcome outcome);
   void keep_leases();
