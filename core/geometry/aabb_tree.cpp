@@ -394,4 +394,20 @@ bool AabbTree::any_within(const Vec3& query, double max_sqr_distance) const {
   return search<true>(query, max_sqr_distance).sqr_distance <= max_sqr_distance;
 }
 
+TrianglePart triangle_part(const Vec3& barycentric) {
+  constexpr double kZero = 1e-7;
+  int zeros = 0, zero = -1, nonzero = -1;
+  for (int i = 0; i < 3; ++i) {
+    if (barycentric[i] <= kZero) {
+      ++zeros;
+      zero = i;
+    } else {
+      nonzero = i;
+    }
+  }
+  if (zeros == 1) return {TrianglePart::kEdge, (zero + 1) % 3, (zero + 2) % 3};
+  if (zeros == 2) return {TrianglePart::kCorner, nonzero, nonzero};
+  return {};
+}
+
 }  // namespace nonobtuse

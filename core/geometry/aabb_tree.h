@@ -18,6 +18,15 @@ struct ClosestPoint {
   Vec3 barycentric{0, 0, 0};  // of `point` in that triangle
 };
 
+// Where a closest point lies on its triangle, read off its barycentric weights (one within 1e-7
+// of 0 counts as 0): inside (also for the degenerate all-zero case), on the edge from corner `a`
+// to corner `b` (the third weight 0), or at corner `a` (the other two 0).
+struct TrianglePart {
+  enum Kind { kInside, kEdge, kCorner } kind = kInside;
+  int a = 0, b = 0;
+};
+TrianglePart triangle_part(const Vec3& barycentric);
+
 class AabbTree {
  public:
   AabbTree() = default;

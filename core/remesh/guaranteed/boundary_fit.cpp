@@ -106,20 +106,11 @@ size_t trim_protruding(TriangleMesh& mesh, const AabbTree& input_tree, double mi
 
 bool on_mesh_boundary(const TriMesh& mesh, const TriangleMesh& out, const ClosestPoint& cp) {
   const Triangle& t = out.triangles[cp.triangle];
-  constexpr double kZero = 1e-7;
-  int zeros = 0, zero = -1, nonzero = -1;
-  for (int i = 0; i < 3; ++i) {
-    if (cp.barycentric[i] <= kZero) {
-      ++zeros;
-      zero = i;
-    } else {
-      nonzero = i;
-    }
-  }
-  if (zeros == 0 || nonzero < 0) return false;
-  if (zeros == 2) return mesh.is_boundary(TriMesh::VertexHandle(int(t[nonzero])));
-  const auto h = mesh.find_halfedge(TriMesh::VertexHandle(int(t[(zero + 1) % 3])),
-                                    TriMesh::VertexHandle(int(t[(zero + 2) % 3])));
+  const TrianglePart part = triangle_part(cp.barycentric);
+  const auto vertex = [&](int k) { return TriMesh::VertexHandle(int(t[k])); };
+  if (part.kind == TrianglePart::kCorner) return mesh.is_boundary(vertex(part.a));
+  if (part.kind != TrianglePart::kEdge) return false;
+  const auto h = mesh.find_halfedge(vertex(part.a), vertex(part.b));
   return h.is_valid() && mesh.is_boundary(mesh.edge_handle(h));
 }
 

@@ -43,19 +43,9 @@ enum class Side : uint8_t {
 bool on_input_boundary(const ClosestPoint& cp, const TriangleMesh& input,
                        const BoundaryCurves& curves) {
   const Triangle& t = input.triangles[cp.triangle];
-  constexpr double kZero = 1e-7;
-  int zeros = 0, nonzero = -1, zero = -1;
-  for (int i = 0; i < 3; ++i) {
-    if (cp.barycentric[i] <= kZero) {
-      ++zeros;
-      zero = i;
-    } else {
-      nonzero = i;
-    }
-  }
-  if (zeros == 0) return false;
-  if (zeros == 1) return curves.is_boundary_edge(t[(zero + 1) % 3], t[(zero + 2) % 3]);
-  return nonzero >= 0 && curves.is_boundary_vertex(t[nonzero]);
+  const TrianglePart part = triangle_part(cp.barycentric);
+  if (part.kind == TrianglePart::kEdge) return curves.is_boundary_edge(t[part.a], t[part.b]);
+  return part.kind == TrianglePart::kCorner && curves.is_boundary_vertex(t[part.a]);
 }
 
 std::vector<Side> classify_faces(const TriangleMesh& closed, const AabbTree& tree,
