@@ -4,13 +4,13 @@
 // vertex on its own curve.
 #include "remesh/feature_detection.h"
 
+#include "mesh/weld.h"
+
 #include <algorithm>
 #include <cmath>
-#include <cstring>
 #include <numbers>
 #include <ostream>
 #include <stdexcept>
-#include <unordered_map>
 
 namespace nonobtuse {
 namespace {
@@ -30,29 +30,26 @@ bool face_normal(const TriMesh& mesh, OpenMesh::FaceHandle f, Vec3& n) {
   return n.norm() > kNormalRel * longest;
 }
 
-struct PointHash {
-  size_t operator()(const Vec3& p) const {
-    uint64_t h = 0;
-    for (int i = 0; i < 3; ++i) {
-      uint64_t bits;
-      std::memcpy(&bits, &p[i], sizeof bits);
-      h = (h ^ bits) * 0x100000001b3ull;
-    }
-    return static_cast<size_t>(h ^ (h >> 29));
-  }
-};
-
-// Constrains the interior edges named by `seams` that the angle test left free.
+// Constrains the interior edges named by `seams` that the angle test left free. Points are
+// matched by the welding rule (mesh/weld.h), the first vertex at a point standing for it.
 void mark_seams(const TriMesh& mesh, std::span<const Segment> seams,
                 std::vector<uint8_t>& constrained, std::vector<uint8_t>& kept, size_t& marked) {
   if (seams.empty()) return;
-  std::unordered_map<Vec3, OpenMesh::VertexHandle, PointHash> at;
-  at.reserve(mesh.n_vertices());
-  for (auto v : mesh.vertices()) at.emplace(mesh.point(v), v);
+  std::vector<Vec3> points;
+  PositionWelder index(points);
+  index.reserve(mesh.n_vertices());
+  std::vector<OpenMesh::VertexHandle> vertex_at;  // per point
+  for (auto v : mesh.vertices())
+    if (index.add(mesh.point(v)) == vertex_at.size()) vertex_at.push_back(v);
+  // A point no vertex has is added as a new one, past vertex_at.
+  auto find = [&](const Vec3& p) {
+    const uint32_t i = index.add(p);
+    return i < vertex_at.size() ? vertex_at[i] : OpenMesh::VertexHandle();
+  };
   for (const Segment& s : seams) {
-    const auto a = at.find(s[0]), b = at.find(s[1]);
-    if (a == at.end() || b == at.end()) continue;
-    const auto h = mesh.find_halfedge(a->second, b->second);
+    const auto a = find(s[0]), b = find(s[1]);
+    if (!a.is_valid() || !b.is_valid()) continue;
+    const auto h = mesh.find_halfedge(a, b);
     if (!h.is_valid()) continue;
     const int e = mesh.edge_handle(h).idx();
     if (!kept[e]) marked += !constrained[e];

@@ -34,7 +34,8 @@ struct FeatureOptions {
   // Edges to keep as curves whatever their dihedral angle, never pruned: where
   // the input's attributes jump (UV seams, hard normal edges), so that output
   // edges follow them and every output face lies in one chart. An edge is found
-  // by its two end positions, exactly; segments that match no edge are ignored.
+  // by its two end positions (equal as mesh/weld.h compares points); segments
+  // that match no edge are ignored.
   std::span<const Segment> seams = {};
 };
 
