@@ -7,11 +7,10 @@ import { mkdtempSync, rmSync, writeFileSync } from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
 import { after, before, test } from 'node:test';
-import { chromium } from '../tools/node_modules/playwright-core/index.mjs';
+import { launchChromium } from '../web/browser.mjs';
 import { assertError, assertJob, request, startServer } from './helpers.mjs';
 import { tetraGlb } from './meshes.mjs';
 
-const chromiumBin = process.env.NONOBTUSE_CHROMIUM ?? '/usr/bin/chromium';
 const KEY_A = 'sk_page_team_a_4e8b1d7c2a9f';
 const KEY_B = 'sk_page_team_b_7a3c9e1f5d2b';
 
@@ -23,26 +22,7 @@ before(async () => {
   const file = path.join(dir, 'keys');
   writeFileSync(file, `${KEY_A} id=team-a\n${KEY_B} id=team-b\n`);
   server = await startServer({ args: ['--api-key-file', file] });
-  context = await chromium.launchPersistentContext(path.join(dir, 'profile'), {
-    executablePath: chromiumBin,
-    headless: true,
-    viewport: { width: 1280, height: 1000 },
-    timeout: 30_000,
-    args: [
-      '--no-sandbox',
-      '--disable-gpu',
-      '--use-angle=swiftshader',
-      '--enable-unsafe-swiftshader',
-      '--disable-background-networking',
-      '--disable-component-update',
-      '--disable-default-apps',
-      '--disable-sync',
-      '--disable-extensions',
-      '--disable-breakpad',
-      '--no-first-run',
-      '--no-default-browser-check',
-    ],
-  });
+  context = await launchChromium(path.join(dir, 'profile'));
 });
 after(async () => {
   await context?.close();

@@ -7,10 +7,9 @@ import { mkdirSync, mkdtempSync, rmSync } from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
 import { after, before, test } from 'node:test';
-import { chromium } from '../tools/node_modules/playwright-core/index.mjs';
+import { launchChromium } from './browser.mjs';
 import { meshes, request, root, startServer } from '../server/helpers.mjs';
 
-const chromiumBin = process.env.NONOBTUSE_CHROMIUM ?? '/usr/bin/chromium';
 const artifacts = process.env.NONOBTUSE_TEST_ARTIFACTS ?? path.join(root, 'build/test-artifacts');
 const JOB_TIMEOUT_MS = 120_000;
 
@@ -25,30 +24,7 @@ let userDataDir;
 before(async () => {
   server = await startServer();
   userDataDir = mkdtempSync(path.join(os.tmpdir(), 'nonobtuse-chromium-'));
-  context = await chromium.launchPersistentContext(userDataDir, {
-    executablePath: chromiumBin,
-    headless: true,
-    viewport: { width: 1280, height: 1000 },
-    timeout: 30_000,
-    args: [
-      '--no-sandbox',
-      '--disable-gpu',
-      // WebGL without a GPU: ANGLE on SwiftShader, the software rasteriser chromium ships.
-      '--use-angle=swiftshader',
-      '--enable-unsafe-swiftshader',
-      '--disable-background-networking',
-      '--disable-component-update',
-      '--disable-default-apps',
-      '--disable-sync',
-      '--disable-extensions',
-      '--disable-breakpad',
-      '--disable-domain-reliability',
-      '--no-first-run',
-      '--no-default-browser-check',
-      '--metrics-recording-only',
-      '--disable-features=Translate,OptimizationHints,MediaRouter,AutofillServerCommunication',
-    ],
-  });
+  context = await launchChromium(userDataDir);
 });
 after(async () => {
   await context?.close();
