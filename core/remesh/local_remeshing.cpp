@@ -76,6 +76,50 @@ constexpr int kStuckRounds = 3;
 // (InputOrientation): what a face folded over is compared with.
 constexpr double kOrientationRadius = 0.5;
 
+// Whether `unmet` faces are few enough for θmin to be within reach, so that
+// refining them is worth it: else θmin is what is out of reach, and only
+// lowering it helps (or nothing, at θmin itself with no face over θmax).
+bool few(size_t unmet, size_t faces) {
+  return unmet <= std::max<size_t>(16, faces / 1000);
+}
+
+// When a stall may let feature edges go. Released, the repairs may move the
+// surface there by up to local::kMaxFaceError L: where that is a large part
+// of the mesh (a low-poly asset, whose target edge is as long as its faces:
+// a cube came back with its corners cut, 13.6 % of its diagonal off), the
+// fallback's refinement, which keeps them, is tried first while the bad
+// faces are few (`when_many`), and the release only where it fails.
+enum class Release { when_many, always };
+
+// Largest share of the mesh's bounding-box diagonal that releasing a feature
+// may cost at once (kMaxFaceError L) before it waits for refinement.
+constexpr double kMaxReleaseShare = 0.01;
+
+Release release_policy(const TriangleMesh& mesh, double length) {
+  Vec3 lo = mesh.positions.front(), hi = lo;
+  for (const Vec3& p : mesh.positions) {
+    lo.minimize(p);
+    hi.maximize(p);
+  }
+  return local::kMaxFaceError * length > kMaxReleaseShare * (hi - lo).norm() ? Release::when_many
+                                                                             : Release::always;
+}
+
+// Whether a feature (not boundary) edge meets a vertex of `faces`: what a
+// stall would release around them.
+bool feature_edge_at(const TriMesh& mesh, OpenMesh::EPropHandleT<int32_t> curve,
+                     const std::vector<FaceHandle>& faces) {
+  for (FaceHandle f : faces) {
+    for (VertexHandle v : mesh.fv_range(f)) {
+      for (HalfedgeHandle g : Outgoing(mesh, v)) {
+        const EdgeHandle e = mesh.edge_handle(g);
+        if (mesh.property(curve, e) != kNoCurve && !mesh.is_boundary(e)) return true;
+      }
+    }
+  }
+  return false;
+}
+
 // A bad face as seen at the start of a round: how many rounds in a row it
 // has been bad with these vertices and no better than `margin`.
 struct StuckFace {
@@ -96,8 +140,10 @@ class Rounds {
  public:
   Rounds(TriMesh& mesh, OpenMesh::EPropHandleT<int32_t> curve, const AabbTree& surface,
          InputOrientation& orientation, const CurveProjector& curves, const LocalOptions& options,
-         double length, LocalReport& report)
-      : mesh_(mesh),
+         double length, Release release, LocalReport& report)
+      : release_(release),
+        curve_(curve),
+        mesh_(mesh),
         cm_(mesh, curve),
         repairs_(mesh, curve, surface, orientation, curves, options, length, report),
         report_(report) {}
@@ -146,6 +192,13 @@ class Rounds {
           best_count = std::numeric_limits<size_t>::max();
           best_deficit = -kInf;
           collect_bad();
+        } else if (release_ == Release::when_many && few(bad_.size(), mesh_.n_faces()) &&
+                   feature_edge_at(mesh_, curve_, bad_)) {
+          // Held back: the fallback refines first, with the features kept
+          // (and without the costly patience and forced splits below).
+          keep_better_of_snapshot();
+          report_.stalled = true;
+          return;
         } else if (release_features(false) > 0 || release_features(true) > 0) {
           // A feature corner sharper than θmin (two feature lines meeting at
           // 20°, or scan noise) cannot be triangulated within the bound along
@@ -363,6 +416,8 @@ class Rounds {
     }
   }
 
+  Release release_;
+  OpenMesh::EPropHandleT<int32_t> curve_;
   TriMesh& mesh_;
   ConstrainedMesh cm_;
   Repairs repairs_;
@@ -508,6 +563,7 @@ struct PassContext {
   const CurveProjector& curves;
   double length, attempt_budget;
   const StopToken& stop;
+  Release release;
 };
 
 // A pass stops when the time budget is spent; the first pass's (`first`)
@@ -516,7 +572,7 @@ struct PassContext {
 void run_pass(const PassContext& c, const LocalOptions& o, LocalReport& r, bool first) {
   const size_t bad_initial = r.bad_initial;
   r.stalled = r.out_of_budget = false;
-  Rounds rounds(c.mesh, c.curve, c.surface, c.orientation, c.curves, o, c.length, r);
+  Rounds rounds(c.mesh, c.curve, c.surface, c.orientation, c.curves, o, c.length, c.release, r);
   const size_t attempts = r.attempts;
   // The fallback's passes work on what the first left: a floor made for a
   // whole mesh would let each spin for seconds on a part of a few faces.
@@ -557,6 +613,28 @@ Left left(const TriMesh& mesh, const LocalOptions& o) {
   return {r.obtuse_left, unmet};
 }
 
+// The options the fallback measures against at θmin itself: θmin is asked of
+// the faces at the boundary too (issue 15: only input-forced faces may stay
+// below θmin); the rounds accept boundary_min_angle_deg there, and so does
+// the report.
+LocalOptions strict_options(const LocalOptions& options) {
+  LocalOptions strict = options;
+  strict.boundary_min_angle_deg = options.angles.min_angle_deg;
+  return strict;
+}
+
+// Puts back the mesh and report from before passes whose result is not
+// kept; what they cost stays counted.
+void undo_passes(TriMesh& mesh, TriMesh&& kept, LocalReport& r, const LocalReport& kept_report) {
+  mesh = std::move(kept);
+  const size_t attempts = r.attempts;
+  const int rounds = r.rounds, passes = r.fallback_passes;
+  r = kept_report;
+  r.attempts = attempts;
+  r.rounds = rounds;
+  r.fallback_passes = passes;
+}
+
 // Refines the faces over θmax (or, with none, the unmet ones): bisection,
 // or with `region` the 1-to-4 of the region around them; then runs a pass.
 // Keeps the result only if it leaves less than `before`, and says whether.
@@ -573,13 +651,7 @@ bool refine_pass(const PassContext& c, const LocalOptions& o, LocalReport& r, Le
     r.refined_edges += edges;
     return true;
   }
-  c.mesh = std::move(kept);
-  const size_t attempts = r.attempts;
-  const int rounds = r.rounds, passes = r.fallback_passes;
-  r = kept_report;
-  r.attempts = attempts;
-  r.rounds = rounds;
-  r.fallback_passes = passes;
+  undo_passes(c.mesh, std::move(kept), r, kept_report);
   return false;
 }
 
@@ -587,13 +659,6 @@ bool refine_pass(const PassContext& c, const LocalOptions& o, LocalReport& r, Le
 constexpr std::array<double, 4> kFallbackMinSteps = {30, 20, 10, 0};
 // Refinements at one θmin step.
 constexpr int kRefineLevels = 3;
-
-// Whether `unmet` faces are few enough for θmin to be within reach, so that
-// refining them is worth it: else θmin is what is out of reach, and only
-// lowering it helps (or nothing, at θmin itself with no face over θmax).
-bool few(size_t unmet, size_t faces) {
-  return unmet <= std::max<size_t>(16, faces / 1000);
-}
 
 // Refinements at step o (θmin as the fallback asks it): while faces are
 // over θmax, or with `at_min` (o's θmin is the user's) a few unmet, and
@@ -622,11 +687,7 @@ void refine_levels(const PassContext& c, const LocalOptions& o, LocalReport& r, 
 // Each refinement's pass is kept only if it leaves less (Left). The time
 // budget stops it, as it stops the rounds.
 void run_fallback(const PassContext& c, const LocalOptions& options, LocalReport& r) {
-  // At θmin itself the fallback asks it of the faces at the boundary too
-  // (issue 15: only input-forced faces may stay below θmin); the rounds
-  // accept boundary_min_angle_deg there, and so does the report.
-  LocalOptions strict = options;
-  strict.boundary_min_angle_deg = options.angles.min_angle_deg;
+  const LocalOptions strict = strict_options(options);
   count_left(c.mesh, options, r);
   const size_t unmet = left(c.mesh, strict).second;
   r.fallback_min_angle_deg = options.angles.min_angle_deg;
@@ -656,6 +717,32 @@ void run_fallback(const PassContext& c, const LocalOptions& options, LocalReport
     count_left(c.mesh, options, r);
   }
   r.fallback_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+}
+
+// The last resort, once the rounds and the fallback kept the features
+// (Release::when_many) and still left faces over θmax or below θmin next to
+// them: a pass that lets them go where it stalls, and the fallback again
+// after it. Kept only if it leaves less.
+void run_releasing(const PassContext& c, const LocalOptions& options, LocalReport& r) {
+  const LocalOptions strict = strict_options(options);
+  const Left before = left(c.mesh, strict);
+  if (before == Left{0, 0} || c.stop.expired()) return;
+  std::vector<FaceHandle> faces = faces_to_refine(c.mesh, strict, true);
+  const std::vector<FaceHandle> unmet = faces_to_refine(c.mesh, strict, false);
+  faces.insert(faces.end(), unmet.begin(), unmet.end());
+  if (!feature_edge_at(c.mesh, c.curve, faces)) return;
+  const auto start = std::chrono::steady_clock::now();
+  TriMesh kept = c.mesh;
+  const LocalReport kept_report = r;
+  PassContext releasing = c;
+  releasing.release = Release::always;
+  ++r.fallback_passes;
+  run_pass(releasing, options, r, false);
+  run_fallback(releasing, options, r);
+  if (!(left(c.mesh, strict) < before)) undo_passes(c.mesh, std::move(kept), r, kept_report);
+  r.fallback_ms =
+      kept_report.fallback_ms +
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
 }
 
@@ -901,9 +988,12 @@ TriangleMesh remesh_local(const TriangleMesh& input, const LocalOptions& options
   const double attempt_budget =
       std::max(50000.0, options.max_attempts_per_face * static_cast<double>(mesh.n_faces()));
   InputOrientation orientation(input, surface, kOrientationRadius * length);
-  const PassContext pass{mesh, curve, surface, orientation, curves, length, attempt_budget, stop};
+  const PassContext pass{mesh,           curve,  surface,
+                         orientation,    curves, length,
+                         attempt_budget, stop,   release_policy(input, length)};
   run_pass(pass, options, r, true);
   run_fallback(pass, options, r);
+  run_releasing(pass, options, r);
   count_left(mesh, options, r);
   add_warnings(options, r);
   return from_openmesh(mesh);

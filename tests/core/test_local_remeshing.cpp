@@ -274,8 +274,32 @@ TEST(LocalRemeshing, CubeOfTwelveRightTrianglesAtItsOwnSizeMeetsTheBound) {
   EXPECT_GT(r.fallback_passes, 0) << r;
   EXPECT_GT(r.refined_edges, 0u) << r;
   EXPECT_GT(r.fallback_ms, 0.0) << r;
-  EXPECT_EQ(r.fallback_min_angle_deg, 30.0) << r;  // θmin itself: no need to lower it
   expect_valid_topology(measure_quality(in), q);
+  // Its edges kept: released, they let the repairs cut its corners by up to
+  // L/4, which here is 13.6 % of its diagonal (issue 15).
+  EXPECT_EQ(r.released_feature_edges, 0u) << r;
+  EXPECT_LT(surface_distance(out, in).hausdorff_percent_bbox, 0.01);
+}
+
+// The same without the asset: a low-poly cube whose target edge is longer
+// than its own edges, each square face split into right triangles the bound
+// refuses (90° exactly), so nothing helps but more vertices. Released, its
+// edges would let the repairs round the cube off by up to L/4.
+TEST(LocalRemeshing, LowPolyCubeKeepsItsEdgesAndCorners) {
+  const TriangleMesh in = test::cube(1);
+  LocalReport r;
+  const TriangleMesh out = remesh_local(in, {.target_edge_length = 1.1}, {}, &r);
+  EXPECT_EQ(count_outside(rounded_to_float(out)), 0u) << r;
+  EXPECT_TRUE(r.bound_met) << r;
+  expect_valid_topology(measure_quality(in), measure_quality(out));
+  EXPECT_EQ(r.released_feature_edges, 0u) << r;
+  EXPECT_LT(surface_distance(out, in).hausdorff_percent_bbox, 0.01);
+  for (int i = 0; i < 8; ++i) {
+    const Vec3 corner(i & 1, (i >> 1) & 1, (i >> 2) & 1);
+    EXPECT_TRUE(std::any_of(out.positions.begin(), out.positions.end(), [&](const Vec3& p) {
+      return (p - corner).sqrnorm() == 0;
+    })) << corner;
+  }
 }
 
 // A part thinner than the target edge (issue 15: a chain link, a bead) is

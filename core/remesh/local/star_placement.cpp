@@ -13,10 +13,6 @@ using OpenMesh::HalfedgeHandle;
 constexpr double kPi = std::numbers::pi;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-// Largest distance, in target lengths, of a rewritten face's centroid from the
-// input, unless the faces it replaces were further already: keeps the repairs
-// from cutting tips and thin parts (the Hausdorff bound).
-constexpr double kMaxFaceError = 0.25;
 // Largest distance, in target lengths, from a moved or removed vertex's old
 // place to the faces that replace its star (isotropic_remeshing's move limit).
 constexpr double kMaxMoveError = 0.1;

@@ -24,6 +24,11 @@ namespace nonobtuse::local {
 // at least this (radians, ~6e-4°): finite progress per accepted repair.
 inline constexpr double kProgress = 1e-5;
 
+// Largest distance, in target lengths, of a rewritten face's centroid from the
+// input, unless the faces it replaces were further already: keeps the repairs
+// from cutting tips and thin parts (the Hausdorff bound).
+inline constexpr double kMaxFaceError = 0.25;
+
 // Margins of triangle (a, b, c) against [lo, hi] (radians), each < 0 when
 // that side of the bound is broken: `lo` = smallest angle - lo, `hi` = hi -
 // largest angle. Kept apart because θmax comes first (see better()).
