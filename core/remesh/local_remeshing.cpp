@@ -727,7 +727,7 @@ void run_fallback(const PassContext& c, const LocalOptions& options, LocalReport
 void run_releasing(const PassContext& c, const LocalOptions& options, LocalReport& r) {
   const LocalOptions strict = strict_options(options);
   const Left before = left(c.mesh, strict);
-  if (before == Left{0, 0} || c.stop.expired()) return;
+  if (c.release == Release::always || before == Left{0, 0} || c.stop.expired()) return;
   std::vector<FaceHandle> faces = faces_to_refine(c.mesh, strict, true);
   const std::vector<FaceHandle> unmet = faces_to_refine(c.mesh, strict, false);
   faces.insert(faces.end(), unmet.begin(), unmet.end());
