@@ -30,6 +30,7 @@
 #include "geometry/aabb_tree.h"
 #include "mesh/input_error.h"
 #include "mesh/openmesh_convert.h"
+#include "quality/mesh_quality.h"
 #include "remesh/constrained_mesh.h"
 #include "remesh/feature_detection.h"
 #include "remesh/local/input_orientation.h"
@@ -87,22 +88,37 @@ bool few(size_t unmet, size_t faces) {
 // surface there by up to local::kMaxFaceError L: where that is a large part
 // of the mesh (a low-poly asset, whose target edge is as long as its faces:
 // a cube came back with its corners cut, 13.6 % of its diagonal off), the
-// fallback's refinement, which keeps them, is tried first while the bad
-// faces are few (`when_many`), and the release only where it fails.
+// rounds hold them while the faces they stall on are few (`when_many`), so
+// that the fallback's refinement, which keeps them, is tried first; passes
+// that let them go are kept only if the shape stays close (shape_kept), and
+// run_releasing lets them go where refining failed.
 enum class Release { when_many, always };
 
 // Largest share of the mesh's bounding-box diagonal that releasing a feature
 // may cost at once (kMaxFaceError L) before it waits for refinement.
 constexpr double kMaxReleaseShare = 0.01;
 
-Release release_policy(const TriangleMesh& mesh, double length) {
+double bbox_diagonal(const TriangleMesh& mesh) {
   Vec3 lo = mesh.positions.front(), hi = lo;
   for (const Vec3& p : mesh.positions) {
     lo.minimize(p);
     hi.maximize(p);
   }
-  return local::kMaxFaceError * length > kMaxReleaseShare * (hi - lo).norm() ? Release::when_many
-                                                                             : Release::always;
+  return (hi - lo).norm();
+}
+
+Release release_policy(const TriangleMesh& mesh, double length) {
+  return local::kMaxFaceError * length > kMaxReleaseShare * bbox_diagonal(mesh) ? Release::when_many
+                                                                                : Release::always;
+}
+
+// The largest distance of an input vertex from the mesh: what a release
+// costs where it cuts a corner.
+double largest_vertex_distance(const TriangleMesh& input, const TriMesh& mesh) {
+  const AabbTree tree(from_openmesh(mesh));
+  double worst = 0;
+  for (const Vec3& p : input.positions) worst = std::max(worst, tree.closest_point(p).sqr_distance);
+  return std::sqrt(worst);
 }
 
 // Whether a feature (not boundary) edge meets a vertex of `faces`: what a
@@ -550,6 +566,43 @@ size_t count_left(const TriMesh& mesh, const LocalOptions& o, LocalReport& r) {
   return unmet;
 }
 
+// An input's mean edge length, as a multiple of the target's, within which
+// an input already inside the bound is returned as is (face counts within
+// about 0.64-1.56x of the target's).
+constexpr std::array<double, 2> kAsIsLengths = {0.8, 1.25};
+
+// Whether every triangle, as it will be stored, is inside the working bound
+// [θmin + m, θmax - m]; stops at the first that is not (most inputs: within
+// a few faces).
+bool every_face_in_bound(const TriangleMesh& mesh, const LocalOptions& o) {
+  const double lo = o.angles.min_angle_deg + o.angle_margin_deg;
+  const double hi = o.angles.max_angle_deg - o.angle_margin_deg;
+  for (const Triangle& t : mesh.triangles) {
+    const Vec3 a = o.storage.round(mesh.positions[t[0]]), b = o.storage.round(mesh.positions[t[1]]),
+               c = o.storage.round(mesh.positions[t[2]]);
+    const double x = angle_deg(a, b, c), y = angle_deg(b, c, a), z = angle_deg(c, a, b);
+    if (std::min({x, y, z}) < lo || std::max({x, y, z}) > hi) return false;
+  }
+  return true;
+}
+
+// An input already inside the bound, a clean oriented 2-manifold with edges
+// about the target length, is its own best remesh: every vertex, feature
+// and attribute as it was, Hausdorff 0. (A vertex-coloured 224-face sphere
+// made in bound came back resampled at its own size, its colours off by
+// 0.27 at the 95th percentile.)
+bool in_bound_as_is(const TriangleMesh& input, const LocalOptions& o) {
+  if (!every_face_in_bound(input, o)) return false;
+  const MeshQuality q = measure_quality(input);
+  if (q.non_manifold_edges > 0 || q.non_manifold_vertices > 0 ||
+      q.inconsistently_oriented_edges > 0 || q.degenerate_faces > 0 || q.unreferenced_vertices > 0)
+    return false;
+  const double length =
+      o.keep_size || o.target_edge_length == 0 ? q.edge_length.mean : o.target_edge_length;
+  return q.edge_length.mean >= kAsIsLengths[0] * length &&
+         q.edge_length.mean <= kAsIsLengths[1] * length;
+}
+
 // The least a fallback pass may evaluate (the first pass's is 50,000).
 constexpr double kFallbackMinAttempts = 5000;
 
@@ -564,6 +617,7 @@ struct PassContext {
   double length, attempt_budget;
   const StopToken& stop;
   Release release;
+  const TriangleMesh& input;
 };
 
 // A pass stops when the time budget is spent; the first pass's (`first`)
@@ -623,6 +677,23 @@ LocalOptions strict_options(const LocalOptions& options) {
   return strict;
 }
 
+// Whether passes run since the mesh was `kept` leave less (`now` against
+// `before`) and may keep what they did. Where letting features go costs
+// (Release::when_many) and they did, the shape must stay close: no input
+// vertex further from the mesh than from `kept` by more than
+// kMaxReleaseShare of the diagonal (a cube at θmin 40° had its corners cut
+// 16 % of its diagonal deep for its last few faces, where refining with
+// its edges kept meets the bound) -- but for the `last_resort`, where fewer
+// faces over θmax, the first promise, is worth whatever the shape pays.
+bool keeps(const PassContext& c, const TriMesh& kept, Left now, Left before, bool released,
+           bool last_resort) {
+  if (!(now < before)) return false;
+  if (!released || c.release == Release::always) return true;
+  if (last_resort && now.first < before.first) return true;
+  return largest_vertex_distance(c.input, c.mesh) <=
+         largest_vertex_distance(c.input, kept) + kMaxReleaseShare * bbox_diagonal(c.input);
+}
+
 // Puts back the mesh and report from before passes whose result is not
 // kept; what they cost stays counted.
 void undo_passes(TriMesh& mesh, TriMesh&& kept, LocalReport& r, const LocalReport& kept_report) {
@@ -647,7 +718,8 @@ bool refine_pass(const PassContext& c, const LocalOptions& o, LocalReport& r, Le
                               : local::bisect_longest(c.mesh, c.curve, c.curves, faces);
   ++r.fallback_passes;
   run_pass(c, o, r, false);
-  if (left(c.mesh, o) < before) {
+  if (keeps(c, kept, left(c.mesh, o), before,
+            r.released_feature_edges > kept_report.released_feature_edges, false)) {
     r.refined_edges += edges;
     return true;
   }
@@ -723,7 +795,7 @@ void run_fallback(const PassContext& c, const LocalOptions& options, LocalReport
 // The last resort, once the rounds and the fallback kept the features
 // (Release::when_many) and still left faces over θmax or below θmin next to
 // them: a pass that lets them go where it stalls, and the fallback again
-// after it. Kept only if it leaves less.
+// after it, kept as `keeps` says.
 void run_releasing(const PassContext& c, const LocalOptions& options, LocalReport& r) {
   const LocalOptions strict = strict_options(options);
   const Left before = left(c.mesh, strict);
@@ -740,7 +812,9 @@ void run_releasing(const PassContext& c, const LocalOptions& options, LocalRepor
   ++r.fallback_passes;
   run_pass(releasing, options, r, false);
   run_fallback(releasing, options, r);
-  if (!(left(c.mesh, strict) < before)) undo_passes(c.mesh, std::move(kept), r, kept_report);
+  const bool better = keeps(c, kept, left(c.mesh, strict), before,
+                            r.released_feature_edges > kept_report.released_feature_edges, true);
+  if (!better) undo_passes(c.mesh, std::move(kept), r, kept_report);
   r.fallback_ms =
       kept_report.fallback_ms +
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
@@ -899,6 +973,12 @@ TriangleMesh remesh_local(const TriangleMesh& input, const LocalOptions& options
   LocalReport& r = report ? *report : local;
   r = {};
   if (input.triangles.empty()) return {};
+  if (in_bound_as_is(input, options)) {
+    count_left(to_openmesh(input), options, r);
+    r.warnings.push_back(
+        "the input is already inside the bound at the target size: returned as is");
+    return input;
+  }
   // Parts thinner than the target edge (issue 15) are remeshed apart, each
   // at the length of its own dimensions; the rest together, as before.
   if (!options.keep_size) {
@@ -990,7 +1070,8 @@ TriangleMesh remesh_local(const TriangleMesh& input, const LocalOptions& options
   InputOrientation orientation(input, surface, kOrientationRadius * length);
   const PassContext pass{mesh,           curve,  surface,
                          orientation,    curves, length,
-                         attempt_budget, stop,   release_policy(input, length)};
+                         attempt_budget, stop,   release_policy(input, length),
+                         input};
   run_pass(pass, options, r, true);
   run_fallback(pass, options, r);
   run_releasing(pass, options, r);

@@ -281,14 +281,39 @@ TEST(LocalRemeshing, CubeOfTwelveRightTrianglesAtItsOwnSizeMeetsTheBound) {
   EXPECT_LT(surface_distance(out, in).hausdorff_percent_bbox, 0.01);
 }
 
+// A remeshed output is already inside the bound at its own size: remeshed
+// again it comes back as it is (its vertices, and so its attributes, exact),
+// unless a finer size is asked.
+TEST(LocalRemeshing, InputAlreadyInTheBoundAtTheTargetSizeIsReturnedAsIs) {
+  const TriangleMesh once =
+      rounded_to_float(remesh_local(icosphere(4), {.target_edge_length = 0.1}));
+  ASSERT_EQ(count_outside(once), 0u);
+  LocalReport r;
+  const TriangleMesh twice = remesh_local(once, {.target_edge_length = 0.1}, {}, &r);
+  EXPECT_EQ(twice.positions, once.positions);
+  EXPECT_EQ(twice.triangles, once.triangles);
+  EXPECT_TRUE(r.bound_met) << r;
+  EXPECT_EQ(r.rounds, 0) << r;
+  ASSERT_FALSE(r.warnings.empty());
+  EXPECT_NE(r.warnings.back().find("returned as is"), std::string::npos) << r;
+  const TriangleMesh finer = remesh_local(once, {.target_edge_length = 0.05}, {}, &r);
+  EXPECT_GT(finer.triangles.size(), 3 * once.triangles.size());
+}
+
 // The same without the asset: a low-poly cube whose target edge is longer
 // than its own edges, each square face split into right triangles the bound
 // refuses (90° exactly), so nothing helps but more vertices. Released, its
 // edges would let the repairs round the cube off by up to L/4.
-TEST(LocalRemeshing, LowPolyCubeKeepsItsEdgesAndCorners) {
+class LowPolyCube : public ::testing::TestWithParam<double> {};
+
+// At θmin 40° too: refining with the edges kept meets the bound, and a
+// refinement that let them go (fewer faces over θmax, corners cut 16 % of
+// the diagonal deep) must not be kept before that was tried.
+TEST_P(LowPolyCube, KeepsItsEdgesAndCorners) {
   const TriangleMesh in = test::cube(1);
   LocalReport r;
-  const TriangleMesh out = remesh_local(in, {.target_edge_length = 1.1}, {}, &r);
+  const TriangleMesh out = remesh_local(
+      in, {.target_edge_length = 1.1, .angles = {.min_angle_deg = GetParam()}}, {}, &r);
   EXPECT_EQ(count_outside(rounded_to_float(out)), 0u) << r;
   EXPECT_TRUE(r.bound_met) << r;
   expect_valid_topology(measure_quality(in), measure_quality(out));
@@ -301,6 +326,11 @@ TEST(LocalRemeshing, LowPolyCubeKeepsItsEdgesAndCorners) {
     })) << corner;
   }
 }
+
+INSTANTIATE_TEST_SUITE_P(LocalRemeshing, LowPolyCube, ::testing::Values(30.0, 40.0),
+                         [](const auto& info) {
+                           return "at_" + std::to_string(static_cast<int>(info.param));
+                         });
 
 // A part thinner than the target edge (issue 15: a chain link, a bead) is
 // remeshed at the length of its own dimensions, not lost in the big part's

@@ -125,16 +125,18 @@ TEST_F(TwoPrimitives, EachUnitKeepsItsOwnTypedReport) {
 
 TEST_F(TwoPrimitives, AFaceTargetIsSharedOutByFaces) {
   const JobResult result =
-      run_on(glb_, {.method = RemeshMethod::kLocal, .target_faces = 2 * small_.triangles.size()});
+      run_on(glb_, {.method = RemeshMethod::kLocal, .target_faces = 4 * small_.triangles.size()});
   const RunReport& r = result.report;
   ASSERT_EQ(r.units.size(), 2u);
   for (const UnitRun& u : r.units) {
     const auto* local = std::get_if<LocalReport>(&u.method.details);
     ASSERT_NE(local, nullptr) << u.name;
+    // Twice each sphere's faces: remeshed, not returned as is (they are in
+    // the bound already, at their own size).
     EXPECT_EQ(local->isotropic.iterations, 5) << u.name;
     // Half the target each (equal input faces), within local's face tolerance.
-    EXPECT_NEAR(double(u.output_faces), double(small_.triangles.size()),
-                0.15 * double(small_.triangles.size()))
+    EXPECT_NEAR(double(u.output_faces), double(2 * small_.triangles.size()),
+                0.15 * double(2 * small_.triangles.size()))
         << u.name;
   }
   EXPECT_TRUE(r.bound_met);
