@@ -1,9 +1,12 @@
 // Texture coordinates and normals that a mesh file stores per face corner (OBJ's `vt` and `vn`
-// lines and the `v/vt/vn` references of its faces), kept beside the positions so that attributes
-// can be carried over by a later stage; the writers ignore them for now.
+// lines and the `v/vt/vn` references of its faces), as the reader finds them, and their
+// translation into the per-vertex attributes (mesh/vertex_attributes.h) that remeshing carries
+// over and the glTF writer stores, so that an OBJ's UVs and normals reach the output like a glTF
+// primitive's.
 #pragma once
 
 #include "mesh/triangle_mesh.h"
+#include "mesh/vertex_attributes.h"
 
 #include <array>
 #include <cstdint>
@@ -27,5 +30,18 @@ struct CornerAttributes {
 
   bool empty() const { return texcoords.empty() && normals.empty(); }
 };
+
+// The attributes of `mesh` (the triangles `corners` was read with, vertices as the file lists
+// them) as glTF has them:
+// - texcoords become TEXCOORD_0 (u, 1 - v: OBJ's v axis points up the image, glTF's down from its
+//   top-left corner); a w other than 0 is dropped with a warning (glTF's are 2D);
+// - normals become NORMAL, normalised.
+// A kind that some corners lack (no reference, or a normal of zero length) is dropped whole, with
+// a warning naming it: glTF has no "no value" for a vertex, and made-up UVs would be wrong. Corners
+// at one position with equal values share an attribute vertex, also when the file repeats the
+// vertex (the attribute vertex then belongs to the first of them), so what stays apart at one
+// position is a seam. `name` starts each warning.
+VertexAttributes to_vertex_attributes(const TriangleMesh& mesh, const CornerAttributes& corners,
+                                      const std::string& name, std::vector<std::string>& warnings);
 
 }  // namespace nonobtuse

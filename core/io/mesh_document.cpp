@@ -1,5 +1,6 @@
 #include "io/mesh_document.h"
 
+#include "io/corner_attributes.h"
 #include "io/draco_codec.h"
 #include "io/gltf_read.h"
 #include "io/obj_format.h"
@@ -137,7 +138,9 @@ MeshDocument read_any(std::string_view bytes, const std::string& name, MeshForma
       std::vector<std::string> warnings;
       TriangleMesh mesh = read_obj_with_attributes(bytes, name, attributes, warnings);
       MeshDocument doc = single_unit(std::move(mesh), format, name, options, false);
-      if (!attributes.empty()) doc.units[0].attributes = std::move(attributes);
+      MeshUnit& unit = doc.units[0];
+      if (!attributes.empty())
+        unit.vertex_attributes = to_vertex_attributes(unit.mesh, attributes, name, warnings);
       doc.warnings.insert(doc.warnings.end(), warnings.begin(), warnings.end());
       return doc;
     }

@@ -4,7 +4,6 @@
 // materials, names and extras.
 #pragma once
 
-#include "io/corner_attributes.h"
 #include "mesh/triangle_mesh.h"
 #include "mesh/vertex_attributes.h"
 
@@ -38,12 +37,9 @@ struct MeshUnit {
   // Set when `mesh` was moved out of the primitive's own space (pipeline/view_space.h): the
   // writers store positions through its inverse, so the file keeps its node tree unchanged.
   std::optional<Eigen::Affine3d> to_world;
-  // An OBJ's `vt`/`vn` values and the per-corner references of its faces, aligned with
-  // `mesh.triangles` as read (see corner_attributes.h); empty for files without them and for
-  // the other formats. Remeshing and the writers do not use them yet.
-  std::optional<CornerAttributes> attributes;
-  // A glTF primitive's TEXCOORD_n, COLOR_n, NORMAL, JOINTS_n/WEIGHTS_n and `_` attributes, per
-  // corner of `mesh.triangles` (see vertex_attributes.h); empty when it has none of them.
+  // A glTF primitive's TEXCOORD_n, COLOR_n, NORMAL, JOINTS_n/WEIGHTS_n and `_` attributes, or an
+  // OBJ's `vt`/`vn` as TEXCOORD_0/NORMAL (corner_attributes.h), per corner of `mesh.triangles`
+  // (see vertex_attributes.h); empty when it has none of them.
   VertexAttributes vertex_attributes;
 };
 

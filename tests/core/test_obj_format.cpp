@@ -157,22 +157,29 @@ TEST(SimpleFormatsObj, CornerReferencesSurviveIntoTheDocument) {
   EXPECT_EQ(attributes.corner_normals, (std::vector<uint32_t>{0, 0, 0, 0, 0, 0, 1, 0, 1, kNone,
                                                               kNone, kNone, kNone, kNone, kNone}));
 
-  // Through read_mesh_bytes: the unit carries them, and nothing else changes.
+  // Through read_mesh_bytes: some corners lack a texcoord and some a normal, so the unit carries
+  // neither (with a warning naming each), and nothing else changes.
   const MeshDocument doc = read_mesh_bytes(obj, "a.obj");
   ASSERT_EQ(doc.units.size(), 1u);
-  ASSERT_TRUE(doc.units[0].attributes.has_value());
-  EXPECT_EQ(doc.units[0].attributes->corner_texcoords, attributes.corner_texcoords);
+  EXPECT_TRUE(doc.units[0].vertex_attributes.empty());
   EXPECT_EQ(doc.units[0].mesh.triangles, mesh.triangles);
-  EXPECT_TRUE(doc.warnings.empty());
-  // A file without vt / vn has no attributes; normals only leave the texcoord list empty.
-  EXPECT_FALSE(read_mesh_bytes("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n", "p.obj")
-                   .units[0]
-                   .attributes.has_value());
+  ASSERT_EQ(doc.warnings.size(), 2u);
+  EXPECT_NE(doc.warnings[0].find("5 of 15 triangle corners have no texture coordinate"),
+            std::string::npos)
+      << doc.warnings[0];
+  EXPECT_NE(doc.warnings[1].find("6 of 15 triangle corners have no normal"), std::string::npos)
+      << doc.warnings[1];
+  // A file without vt / vn has no attributes; normals only give NORMAL alone.
+  EXPECT_TRUE(read_mesh_bytes("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n", "p.obj")
+                  .units[0]
+                  .vertex_attributes.empty());
   const MeshDocument normals_only =
-      read_mesh_bytes("v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 1\nf 1//1 2//1 3//1\n", "n.obj");
-  ASSERT_TRUE(normals_only.units[0].attributes.has_value());
-  EXPECT_TRUE(normals_only.units[0].attributes->corner_texcoords.empty());
-  EXPECT_EQ(normals_only.units[0].attributes->corner_normals, (std::vector<uint32_t>{0, 0, 0}));
+      read_mesh_bytes("v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 2\nf 1//1 2//1 3//1\n", "n.obj");
+  const VertexAttributes& a = normals_only.units[0].vertex_attributes;
+  ASSERT_EQ(a.channels.size(), 1u);
+  EXPECT_EQ(a.channels[0].name, "NORMAL");
+  EXPECT_EQ(a.channels[0].values, (std::vector<double>{0, 0, 1, 0, 0, 1, 0, 0, 1}));
+  EXPECT_TRUE(normals_only.warnings.empty());
 }
 
 // A bad texcoord or normal reference leaves the geometry readable: that kind is dropped whole,
