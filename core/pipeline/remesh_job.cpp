@@ -2,6 +2,7 @@
 
 #include "mesh/affine_transform.h"
 #include "mesh/input_error.h"
+#include "mesh/weld.h"
 #include "pipeline/attribute_transfer.h"
 
 #include <algorithm>
@@ -173,8 +174,13 @@ std::vector<TriangleMesh> remesh_units(const MeshDocument& doc,
         return progress(0.05 + 0.8 * (faces_done / faces_total + f * share), stage);
       };
     }
-    // By position, so repair's renumbering does not matter (a seam end it split is lost).
-    const std::vector<Segment> seams = seam_segments(unit.vertex_attributes, unit.mesh);
+    // By position, so repair's renumbering does not matter (a seam end it split is lost). On the
+    // welded mesh: an OBJ keeps the file's vertices, and one that repeats them along a seam would
+    // show each side as a boundary, where no two faces meet to differ.
+    const std::vector<Segment> seams =
+        unit.vertex_attributes.empty()
+            ? std::vector<Segment>()
+            : seam_segments(unit.vertex_attributes, weld_by_position(unit.mesh));
     unit_options.seams = seams;
     UnitRun& run = report.units[i];
     run.seam_segments = seams.size();
