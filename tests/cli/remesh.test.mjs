@@ -109,3 +109,20 @@ test('--method guaranteed --draco: quantisation is refined until the bound holds
   assert.equal(q.boundary_edges, 0);
   assert.equal(validateGltf([out])[out].errors, 0);
 });
+
+test("an OBJ's vt reach the GLB as TEXCOORD_0, its UV seams counted in the report", (t) => {
+  const dir = tempDir(t);
+  const out = path.join(dir, 'spot.glb');
+  const rep = path.join(dir, 'spot.json');
+  const r = run('remesh', mesh('spot.obj'), '-o', out, '--report', rep, '-q');
+  assert.equal(r.code, 0, r.stderr);
+  const report = JSON.parse(readFileSync(rep, 'utf8'));
+  assert.deepEqual(validate('run_report', report), []);
+  assert.ok(report.units[0].attributes.seam_edges > 0, JSON.stringify(report.units[0].attributes));
+  assert.ok(report.units[0].attributes.charts > 1);
+  const glb = readFileSync(out);
+  const doc = JSON.parse(glb.subarray(20, 20 + glb.readUInt32LE(12)).toString('utf8'));
+  assert.ok('TEXCOORD_0' in doc.meshes[0].primitives[0].attributes);
+  const results = validateGltf([out]);
+  assert.equal(results[out].errors, 0, results[out].messages.join('; '));
+});
