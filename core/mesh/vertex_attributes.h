@@ -33,8 +33,10 @@ AttributeRule rule_of(const AttributeChannel& channel);
 
 struct VertexAttributes {
   std::vector<AttributeChannel> channels;
-  std::vector<uint32_t> position_of;  // attribute vertex -> vertex of the welded mesh
-  std::vector<Triangle> corners;      // per welded triangle: the attribute vertex of each corner
+  // Attribute vertex -> vertex of the welded mesh (of an OBJ, which keeps the file's vertices,
+  // the first one at that position: io/corner_attributes.h).
+  std::vector<uint32_t> position_of;
+  std::vector<Triangle> corners;  // per welded triangle: the attribute vertex of each corner
 
   bool empty() const { return channels.empty(); }
   size_t size() const { return position_of.size(); }
