@@ -12,6 +12,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -242,6 +243,17 @@ TEST(ObjAttributes, MethodNoneKeepsTheFilesValues) {
   }
   EXPECT_EQ(unmatched, 0u);
   EXPECT_EQ(seen.size(), expected.size());
+
+  // spot.obj too: its 3,225 (v, vt) pairs on 2,930 positions come back as they were read, to
+  // float32.
+  const std::string spot = test::shared_mesh("spot.obj");
+  const MeshDocument in = read_mesh_file(spot);
+  const MeshDocument back = read_mesh_bytes(run_on_file(spot, RemeshMethod::kNone).bytes, "s.glb");
+  EXPECT_EQ(in.units[0].vertex_attributes.size(), 3225u);
+  EXPECT_EQ(back.units[0].vertex_attributes.size(), 3225u);
+  const std::vector<double> e =
+      centroid_errors(in.units[0], back.units[0], "TEXCOORD_0", euclidean);
+  EXPECT_LE(*std::max_element(e.begin(), e.end()), 1e-7);
 }
 
 // The default method on the cube: the output's UVs are the cube's UV map at its vertices, chart
