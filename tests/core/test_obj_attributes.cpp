@@ -361,8 +361,14 @@ TEST(ObjAttributes, SpotKeepsItsTexture) {
 // `none` everywhere. Between its vertices a remesh of such coarse meshes (500 to 1,200 vertices,
 // neighbouring normals tens of degrees apart) interpolates differently from the input.
 TEST(ObjAttributes, RepairedDirtyMeshesKeepTheirNormals) {
-  for (const char* name : {"dirty/beetle.obj", "dirty/suzanne.obj"}) {
-    for (RemeshMethod method : {RemeshMethod::kNone, RemeshMethod::kLocal}) {
+  // beetle's local run (30 s, more under load) is left to DirtyMesh.*: its
+  // repair is what this checks, and `none` covers it.
+  const std::vector<std::pair<const char*, RemeshMethod>> runs = {
+      {"dirty/beetle.obj", RemeshMethod::kNone},
+      {"dirty/suzanne.obj", RemeshMethod::kNone},
+      {"dirty/suzanne.obj", RemeshMethod::kLocal}};
+  for (const auto& [name, method] : runs) {
+    {
       const bool none = method == RemeshMethod::kNone;
       SCOPED_TRACE(std::string(name) + (none ? " none" : " local"));
       const std::string path = test::shared_mesh(name);
