@@ -603,6 +603,10 @@ bool in_bound_as_is(const TriangleMesh& input, const LocalOptions& o) {
          q.edge_length.mean <= kAsIsLengths[1] * length;
 }
 
+// The most the fallback's passes may evaluate together, in first-pass
+// budgets: beetle's, the costliest shared input, takes about 10.
+constexpr double kFallbackBudgets = 16;
+
 // The least a fallback pass may evaluate (the first pass's is 50,000).
 constexpr double kFallbackMinAttempts = 5000;
 
@@ -615,10 +619,20 @@ struct PassContext {
   InputOrientation& orientation;
   const CurveProjector& curves;
   double length, attempt_budget;
+  // All passes together, the fallback's included, stop past this many
+  // repairs evaluated (LocalReport::attempts).
+  double attempt_limit;
   const StopToken& stop;
   Release release;
   const TriangleMesh& input;
 };
+
+// Whether the call's time or its repairs are spent: the fallback's passes,
+// each with a budget of its own, would otherwise add up without end on a
+// mesh whose faces keep failing (beetle at [30°, 80°]: over 10 minutes).
+bool spent(const PassContext& c, const LocalReport& r) {
+  return c.stop.expired() || static_cast<double>(r.attempts) > c.attempt_limit;
+}
 
 // A pass stops when the time budget is spent; the first pass's (`first`)
 // bad faces are the report's bad_initial; stalled and out_of_budget are the
@@ -635,7 +649,7 @@ void run_pass(const PassContext& c, const LocalOptions& o, LocalReport& r, bool 
             : std::max(kFallbackMinAttempts,
                        o.max_attempts_per_face * static_cast<double>(c.mesh.n_faces()));
   auto over_budget = [&] {
-    return static_cast<double>(r.attempts - attempts) > budget || c.stop.expired();
+    return static_cast<double>(r.attempts - attempts) > budget || spent(c, r);
   };
   rounds.run(
       o.max_rounds,
@@ -736,7 +750,7 @@ constexpr int kRefineLevels = 3;
 // over θmax, or with `at_min` (o's θmin is the user's) a few unmet, and
 // θmin is within reach at o (few unmet faces), refine and run a pass.
 void refine_levels(const PassContext& c, const LocalOptions& o, LocalReport& r, bool at_min) {
-  for (int level = 0; level < kRefineLevels && !c.stop.expired(); ++level) {
+  for (int level = 0; level < kRefineLevels && !spent(c, r); ++level) {
     const Left now = left(c.mesh, o);
     if (now.first == 0 && (!at_min || now.second == 0)) return;
     if (!few(now.second, c.mesh.n_faces())) return;
@@ -769,7 +783,7 @@ void run_fallback(const PassContext& c, const LocalOptions& options, LocalReport
   for (double s : kFallbackMinSteps) {
     if (s < steps.back()) steps.push_back(s);
   }
-  for (size_t k = 0; k < steps.size() && !c.stop.expired(); ++k) {
+  for (size_t k = 0; k < steps.size() && !spent(c, r); ++k) {
     LocalOptions o = options;
     o.angles.min_angle_deg = steps[k];
     o.boundary_min_angle_deg = std::min(o.boundary_min_angle_deg, steps[k]);
@@ -782,7 +796,7 @@ void run_fallback(const PassContext& c, const LocalOptions& options, LocalReport
     refine_levels(c, k == 0 ? strict : o, r, k == 0);
     count_left(c.mesh, options, r);
   }
-  if (r.fallback_min_angle_deg < options.angles.min_angle_deg && !c.stop.expired()) {
+  if (r.fallback_min_angle_deg < options.angles.min_angle_deg && !spent(c, r)) {
     ++r.fallback_passes;
     run_pass(c, options, r, false);
     refine_levels(c, strict, r, true);
@@ -799,7 +813,7 @@ void run_fallback(const PassContext& c, const LocalOptions& options, LocalReport
 void run_releasing(const PassContext& c, const LocalOptions& options, LocalReport& r) {
   const LocalOptions strict = strict_options(options);
   const Left before = left(c.mesh, strict);
-  if (c.release == Release::always || before == Left{0, 0} || c.stop.expired()) return;
+  if (c.release == Release::always || before == Left{0, 0} || spent(c, r)) return;
   std::vector<FaceHandle> faces = faces_to_refine(c.mesh, strict, true);
   const std::vector<FaceHandle> unmet = faces_to_refine(c.mesh, strict, false);
   faces.insert(faces.end(), unmet.begin(), unmet.end());
@@ -1068,9 +1082,11 @@ TriangleMesh remesh_local(const TriangleMesh& input, const LocalOptions& options
   const double attempt_budget =
       std::max(50000.0, options.max_attempts_per_face * static_cast<double>(mesh.n_faces()));
   InputOrientation orientation(input, surface, kOrientationRadius * length);
-  const PassContext pass{mesh,           curve,  surface,
-                         orientation,    curves, length,
-                         attempt_budget, stop,   release_policy(input, length),
+  const PassContext pass{mesh,           curve,
+                         surface,        orientation,
+                         curves,         length,
+                         attempt_budget, (1 + kFallbackBudgets) * attempt_budget,
+                         stop,           release_policy(input, length),
                          input};
   run_pass(pass, options, r, true);
   run_fallback(pass, options, r);
