@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -62,7 +63,9 @@ TempDir::TempDir() {
   const auto* info = testing::UnitTest::GetInstance()->current_test_info();
   std::string name = std::string(info->test_suite_name()) + "." + info->name();
   std::replace(name.begin(), name.end(), '/', '_');
-  path_ = fs::path(testing::TempDir()) / ("nonobtuse_" + name);
+  // The process id too: two builds' suites (Release and ASan) run side by side
+  // would otherwise share, and remove, each other's directory.
+  path_ = fs::path(testing::TempDir()) / ("nonobtuse_" + std::to_string(::getpid()) + "_" + name);
   fs::remove_all(path_);
   fs::create_directories(path_);
 }
