@@ -1,5 +1,6 @@
 #include "io/gltf_attributes.h"
 
+#include "io/gltf_morph_targets.h"
 #include "io/gltf_source.h"
 
 #include <algorithm>
@@ -143,7 +144,8 @@ std::vector<Vec3> split_normals(const VertexAttributes& attributes,
 std::vector<EncodedChannel> encode_channels(const VertexAttributes& attributes) {
   std::vector<EncodedChannel> out;
   for (const AttributeChannel& c : attributes.channels) {
-    if (c.name == "NORMAL") continue;
+    // Morph deltas are no attributes of the primitive: gltf_morph_targets.h writes them.
+    if (c.name == "NORMAL" || parse_morph_channel(c.name, nullptr, nullptr)) continue;
     const uint32_t type = stored_type(c);
     EncodedChannel e;
     e.name = c.name;

@@ -35,8 +35,9 @@ TriangleMesh split_at_seams(const TriangleMesh& welded, const VertexAttributes& 
 // normals (what the writer stores for units without attributes).
 std::vector<Vec3> split_normals(const VertexAttributes& attributes,
                                 const std::vector<Vec3>& smooth);
-// Every channel but NORMAL as accessor + bytes. Joints and integer ids keep their input type when
-// its elements fill whole 4-byte words (glTF's vertex alignment); the rest is float32.
+// Every channel but NORMAL and the morph deltas as accessor + bytes. Joints and integer ids keep
+// their input type when its elements fill whole 4-byte words (glTF's vertex alignment); the rest is
+// float32.
 std::vector<EncodedChannel> encode_channels(const VertexAttributes& attributes);
 
 // Reads the bytes of every image whose uri is a relative file next to the .gltf (not for uploads:

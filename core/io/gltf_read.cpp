@@ -9,6 +9,7 @@
 
 #include "io/draco_codec.h"
 #include "io/gltf_attributes.h"
+#include "io/gltf_morph_targets.h"
 #include "io/gltf_scene.h"
 #include "io/gltf_source.h"
 #include "io/meshopt_decode.h"
@@ -658,17 +659,17 @@ class GltfParser {
                            (is_draco ? "Draco-compressed attributes" : "it") + " over yet)");
       }
     }
-    if (auto targets = prim.find("targets"); targets != prim.end()) {
-      warnings.push_back(where +
-                         ": morph targets are dropped (remeshing does not carry them over yet)");
-    }
     if (attributes->find("POSITION") == attributes->end()) {
       fail(InputErrorCode::kMalformed, f_.name() + ": " + where + " has no POSITION attribute");
     }
 
     if (auto ext = prim.find("extensions"); ext != prim.end() && ext->is_object()) {
       if (auto draco = ext->find("KHR_draco_mesh_compression"); draco != ext->end()) {
-        return read_draco_primitive(prim, *draco, *attributes, where, triangles_seen);
+        TriangleMesh raw = read_draco_primitive(prim, *draco, *attributes, where, triangles_seen);
+        // Target accessors are plain, in the order the bitstream decodes to (the extension's
+        // implementation note), which is the order of `raw`.
+        read_targets(prim, where, raw.positions.size(), warnings, channels);
+        return raw;
       }
     }
 
@@ -719,7 +720,57 @@ class GltfParser {
     raw.triangles = assemble_triangles(indices, mode, where);
     triangles_seen += raw.triangles.size();
     read_channels(*attributes, where, position_info.count, warnings, channels);
+    read_targets(prim, where, position_info.count, warnings, channels);
     return raw;
+  }
+
+  // The POSITION and NORMAL deltas of every morph target as channels (gltf_morph_targets.h),
+  // read like the attributes (sparse, any component type). All primitives of a mesh must have as
+  // many targets, so a primitive keeps all of its targets or none.
+  void read_targets(const json& prim, const std::string& where, uint64_t vertices,
+                    std::vector<std::string>& warnings, std::vector<AttributeChannel>& channels) {
+    auto targets = prim.find("targets");
+    if (targets == prim.end()) return;
+    if (!targets->is_array())
+      fail(InputErrorCode::kMalformed, f_.name() + ": " + where + ".targets is not an array");
+    std::vector<AttributeChannel> deltas;
+    for (size_t t = 0; t < targets->size(); ++t) {
+      const json& target = (*targets)[t];
+      const std::string target_where = where + ".targets[" + std::to_string(t) + "]";
+      if (!target.is_object())
+        fail(InputErrorCode::kMalformed, f_.name() + ": " + target_where + " is not an object");
+      bool kept = false;
+      for (auto& [key, value] : target.items()) {
+        if (key != "POSITION" && key != "NORMAL") {
+          warnings.push_back(target_where + ": " + key + " deltas are dropped" +
+                             (key == "TANGENT" ? " (viewers compute MikkTSpace tangents when "
+                                                 "TANGENT is absent)"
+                                               : " (remeshing carries POSITION and NORMAL only)"));
+          continue;
+        }
+        const uint64_t accessor = f_.integer(target, key.c_str(), target_where);
+        const AccessorInfo info = accessor_info(accessor);
+        const bool fits = info.count == vertices && info.components == 3;
+        std::vector<double> values;
+        if (fits) values = read_accessor(accessor, 3);
+        if (!fits ||
+            !std::all_of(values.begin(), values.end(), [](double v) { return std::isfinite(v); })) {
+          warnings.push_back(where + ": morph targets are dropped (" + target_where + "." + key +
+                             ": " + std::to_string(info.count) + " elements of " +
+                             std::to_string(info.components) + " components for " +
+                             std::to_string(vertices) + " vertices, or not finite)");
+          return;
+        }
+        deltas.push_back({morph_channel_name(t, key), 3, 5126, false, std::move(values)});
+        kept = true;
+      }
+      // A target that morphed only what is dropped still counts: zero offsets keep the count.
+      if (!kept) {
+        deltas.push_back({morph_channel_name(t, "POSITION"), 3, 5126, false,
+                          std::vector<double>(3 * vertices, 0.0)});
+      }
+    }
+    for (AttributeChannel& c : deltas) channels.push_back(std::move(c));
   }
 
   // The carried attributes of a plain primitive (gltf_attributes.h), one tuple per vertex.

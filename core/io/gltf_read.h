@@ -9,8 +9,10 @@
 // as is the whole JSON document; images that are files next to a .gltf are read so that the
 // writer can embed them. TEXCOORD_n, COLOR_n, NORMAL, JOINTS_n, WEIGHTS_n and `_` attributes of
 // plain primitives are kept per vertex (MeshUnit::vertex_attributes, with the seams the file
-// stores); TANGENT, morph targets and the further attributes of Draco primitives are dropped
-// with a warning. Every offset and count is checked before it is used.
+// stores), and so are the POSITION and NORMAL deltas of morph targets (gltf_morph_targets.h; of
+// Draco primitives too, whose target accessors follow the decoded order); TANGENT (of the
+// primitive or its targets) and the further attributes of Draco primitives are dropped with a
+// warning. Every offset and count is checked before it is used.
 // - Accessors: any layout (strides, offsets), any component type, normalized or not (so
 //   KHR_mesh_quantization's integer positions read as their integer or normalized values); an
 //   accessor without bufferView reads as zeros; sparse substitutions are applied. Every

@@ -6,6 +6,7 @@
 #include "io/gltf_write.h"
 
 #include "io/draco_codec.h"
+#include "io/gltf_morph_targets.h"
 #include "io/gltf_source.h"
 #include "mesh/normals.h"
 #include "mesh/weld.h"
@@ -240,8 +241,9 @@ void set_extension_listed(json& doc, const char* list, const char* name, bool on
 
 // Whether an attribute left in the document stores a type that only KHR_mesh_quantization
 // allows: POSITION, NORMAL and TANGENT of another type than float, TEXCOORD_n of a signed or
-// non-normalized integer type, and morph targets of any integer type. Replaced primitives are
-// float32 and drop their texcoords and targets, so this is about the primitives kept as they were.
+// non-normalized integer type, and morph targets of any integer type. Replaced primitives store
+// float32 positions, normals, texcoords and targets, so this is about the primitives kept as they
+// were.
 bool needs_quantization(const json& doc) {
   const auto list = doc.find("accessors");
   if (list == doc.end() || !list->is_array()) return false;
@@ -395,7 +397,8 @@ bool has_attribute(const json& prim, const char* name) {
 }
 
 // Skins and morph weights of meshes whose every primitive lost the attributes they need: a
-// replaced primitive loses JOINTS/WEIGHTS and targets, the others keep theirs.
+// replaced primitive may lose JOINTS/WEIGHTS and targets (unreadable input), the others keep
+// theirs.
 bool carries(const GltfPrimitive& prim, const char* name) {
   return std::any_of(prim.channels.begin(), prim.channels.end(),
                      [&](const EncodedChannel& c) { return c.name == name; });
@@ -414,9 +417,14 @@ void find_lost_bindings(const json& doc, const std::vector<std::pair<int, int>>&
         !carries(encoding.primitives[u], "JOINTS_0")) {
       lost_skin[m] = 1;
     }
-    if (prim.contains("targets")) lost_targets[m] = 1;
+    if (prim.contains("targets") && encoding.primitives[u].targets.empty()) lost_targets[m] = 1;
     replaced[m].resize(doc["meshes"][m]["primitives"].size(), 0);
     replaced[m][p] = 1;
+  }
+  // Every primitive of a mesh has as many targets (glTF 3.7.2.2): one that lost them takes them
+  // from its replaced siblings too.
+  for (size_t u = 0; u < slots.size(); ++u) {
+    if (lost_targets[slots[u].first]) encoding.primitives[u].targets.clear();
   }
   for (size_t m = 0; m < meshes; ++m) {
     const json& prims = doc["meshes"][m]["primitives"];
@@ -530,6 +538,15 @@ json replaced_primitive(const json& old, const GltfPrimitive& e, Appended& add) 
     a["bufferView"] = add.view(c.bytes, kArrayBuffer);
     fresh["attributes"][c.name] = add.accessor(std::move(a));
   }
+  for (const std::vector<EncodedChannel>& target : e.targets) {
+    json t = json::object();
+    for (const EncodedChannel& c : target) {
+      json a = c.accessor;
+      a["bufferView"] = add.view(c.bytes, kArrayBuffer);
+      t[c.name] = add.accessor(std::move(a));
+    }
+    fresh["targets"].push_back(std::move(t));
+  }
   return fresh;
 }
 
@@ -618,6 +635,7 @@ void encode_gltf(const MeshDocument& source, const std::vector<TriangleMesh>& ou
   assert(outputs.size() == source.units.size());
   encoding.primitives.clear();
   encoding.primitives.reserve(outputs.size());
+  bool any_draco = false;
   for (size_t u = 0; u < outputs.size(); ++u) {
     const bool has_attributes = u < attributes.size() && !attributes[u].empty();
     const std::vector<Vec3> smooth = vertex_normals(outputs[u]);
@@ -628,25 +646,40 @@ void encode_gltf(const MeshDocument& source, const std::vector<TriangleMesh>& ou
     const TriangleMesh& stored = has_attributes ? mesh : outputs[u];
     const std::vector<EncodedChannel> channels =
         has_attributes ? encode_channels(attributes[u]) : std::vector<EncodedChannel>();
+    std::vector<std::vector<EncodedChannel>> targets =
+        has_attributes ? encode_morph_targets(attributes[u])
+                       : std::vector<std::vector<EncodedChannel>>();
+    // Target accessors would have to follow the order Draco's edgebreaker decodes to, which
+    // reorders and may merge vertices; plain accessors beside compressed data also go against the
+    // extension's "only the Draco compressed data" when it is required. So a morphed primitive
+    // stays plain.
+    if (options.draco && !targets.empty()) {
+      out.warnings.push_back(source.units[u].name +
+                             ": written without Draco compression, to keep its morph targets");
+    }
     TriangleMesh decoded;
-    if (options.draco) {
+    if (options.draco && targets.empty()) {
       encoding.primitives.push_back(
           encode_draco_primitive(stored, has_attributes ? normals : smooth, channels,
                                  options.draco_position_bits, source.units[u].name, decoded));
-      out.max_position_shift = -1;
+      any_draco = true;
     } else {
       encoding.primitives.push_back(encode_plain_primitive(
           stored, has_attributes ? normals : smooth, decoded, out.max_position_shift));
       encoding.primitives.back().channels = channels;
+      encoding.primitives.back().targets = std::move(targets);
     }
     // A reader welds equal positions (float32 rounding or quantisation can merge vertices).
     out.unit_first_vertex.push_back(out.decoded.positions.size());
     append(out.decoded, weld_by_position(decoded));
   }
+  // Quantisation moves positions by an amount the encoder does not report: unknown as a whole.
+  if (any_draco) out.max_position_shift = -1;
   if (source.gltf) {
     const std::vector<std::pair<int, int>> slots = unit_slots(source);
     find_lost_bindings(source.gltf->json, slots, encoding);
-    out.warnings = lost_skin_warnings(source.gltf->json, encoding);
+    for (std::string& w : lost_skin_warnings(source.gltf->json, encoding))
+      out.warnings.push_back(std::move(w));
     for (size_t u = 0; u < slots.size(); ++u) {
       warn_dropped_extensions(source.gltf->json, slots[u], encoding.primitives[u],
                               source.units[u].name, out.warnings);

@@ -1,14 +1,16 @@
 // Internal to core/io: the glTF side of encode_output / assemble_output.
 //
 // encode_gltf stores each unit as a TRIANGLES primitive with POSITION, NORMAL,
-// the attributes carried over (gltf_attributes.h) and indices (float32 and uint16/uint32 buffers,
-// or one Draco bitstream per primitive under KHR_draco_mesh_compression) and notes which skins and
-// morph weights go with the replaced primitives. assemble_gltf rebuilds the document around those
-// primitives: old accessors and buffer views that only the replaced geometry used are dropped,
-// everything still referenced (images, animations, skins, point and line primitives) is copied into
-// one new buffer and renumbered, so the output is self-contained and passes the Khronos validator.
-// Images a .gltf kept in files next to it are embedded (no relative uri dangles), and extensions of
-// a replaced primitive that name attributes it no longer has are dropped with a warning.
+// the attributes carried over (gltf_attributes.h), its morph targets (gltf_morph_targets.h) and
+// indices (float32 and uint16/uint32 buffers, or one Draco bitstream per primitive under
+// KHR_draco_mesh_compression; a primitive with morph targets is always plain, with a warning) and
+// notes which skins and morph weights go with the replaced primitives. assemble_gltf rebuilds the
+// document around those primitives: old accessors and buffer views that only the replaced geometry
+// used are dropped, everything still referenced (images, animations, skins, point and line
+// primitives) is copied into one new buffer and renumbered, so the output is self-contained and
+// passes the Khronos validator. Images a .gltf kept in files next to it are embedded (no relative
+// uri dangles), and extensions of a replaced primitive that name attributes it no longer has are
+// dropped with a warning.
 #pragma once
 
 #include "io/gltf_attributes.h"
@@ -29,7 +31,8 @@ struct GltfPrimitive {
   std::string position_bytes, normal_bytes, index_bytes;  // plain buffers (not with Draco)
   std::string draco;  // the KHR_draco_mesh_compression bitstream
   int draco_position_id = -1, draco_normal_id = -1;
-  std::vector<EncodedChannel> channels;  // carried attributes other than NORMAL
+  std::vector<EncodedChannel> channels;              // carried attributes other than NORMAL
+  std::vector<std::vector<EncodedChannel>> targets;  // morph targets (plain primitives only)
 };
 
 struct GltfEncoding {
