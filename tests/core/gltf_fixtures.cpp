@@ -1,5 +1,7 @@
 #include "gltf_fixtures.h"
 
+#include "fixtures.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -253,6 +255,193 @@ void expect_quantised_copy(const TriangleMesh& decoded, const TriangleMesh& refe
     mapped.push_back({match[t[0]], match[t[1]], match[t[2]]});
   EXPECT_EQ(canonical_sorted(mapped), canonical_sorted(ref.triangles))
       << "the decoded triangles are not the input's (or their winding changed)";
+}
+
+namespace {
+
+size_t count_of(const json& doc, const char* list) {
+  return doc.contains(list) && doc[list].is_array() ? doc[list].size() : 0;
+}
+
+void expect_index(const json& doc, const json& ref, const char* list, const std::string& where) {
+  EXPECT_TRUE(ref.is_number_unsigned() && ref.get<size_t>() < count_of(doc, list))
+      << where << " = " << ref.dump() << " does not resolve in " << list;
+}
+
+// Every "index" of a textureInfo anywhere under `j` (materials and their extensions).
+void expect_texture_infos(const json& doc, const json& j, const std::string& where) {
+  if (j.is_object()) {
+    for (const auto& [k, v] : j.items()) {
+      if (k == "index" && j.contains("texCoord"))
+        expect_index(doc, v, "textures", where + ".index");
+      if (k.ends_with("Texture") && v.is_object() && v.contains("index")) {
+        expect_index(doc, v["index"], "textures", where + "." + k);
+      }
+      expect_texture_infos(doc, v, where + "." + k);
+    }
+  } else if (j.is_array()) {
+    for (size_t i = 0; i < j.size(); ++i) expect_texture_infos(doc, j[i], where);
+  }
+}
+
+}  // namespace
+
+void expect_no_dangling_index(const json& doc, bool is_glb) {
+  for (const json& a : doc.value("accessors", json::array())) {
+    if (a.contains("bufferView")) expect_index(doc, a["bufferView"], "bufferViews", "accessor");
+  }
+  for (const json& v : doc.value("bufferViews", json::array()))
+    expect_index(doc, v["buffer"], "buffers", "bufferView.buffer");
+  for (const json& m : doc.value("meshes", json::array())) {
+    for (const json& p : m["primitives"]) {
+      for (const auto& [name, ref] : p["attributes"].items())
+        expect_index(doc, ref, "accessors", "attribute " + name);
+      if (p.contains("indices")) expect_index(doc, p["indices"], "accessors", "indices");
+      if (p.contains("material")) expect_index(doc, p["material"], "materials", "material");
+      for (const json& t : p.value("targets", json::array()))
+        for (const auto& [name, ref] : t.items()) expect_index(doc, ref, "accessors", "target");
+      if (p.contains("extensions") && p["extensions"].contains("KHR_draco_mesh_compression"))
+        expect_index(doc, p["extensions"]["KHR_draco_mesh_compression"]["bufferView"],
+                     "bufferViews", "draco");
+    }
+  }
+  for (const json& t : doc.value("textures", json::array())) {
+    if (t.contains("source")) expect_index(doc, t["source"], "images", "texture.source");
+    if (t.contains("sampler")) expect_index(doc, t["sampler"], "samplers", "texture.sampler");
+  }
+  for (const json& img : doc.value("images", json::array())) {
+    if (img.contains("bufferView")) expect_index(doc, img["bufferView"], "bufferViews", "image");
+    if (img.contains("uri")) {
+      const std::string uri = img["uri"].get<std::string>();
+      EXPECT_EQ(uri.rfind("data:", 0), 0u) << "image uri '" << uri << "' is relative";
+    }
+    EXPECT_TRUE(img.contains("uri") || img.contains("bufferView"));
+  }
+  expect_texture_infos(doc, doc.value("materials", json::array()), "materials");
+  for (const json& n : doc.value("nodes", json::array())) {
+    if (n.contains("mesh")) expect_index(doc, n["mesh"], "meshes", "node.mesh");
+    if (n.contains("skin")) expect_index(doc, n["skin"], "skins", "node.skin");
+    if (n.contains("camera")) expect_index(doc, n["camera"], "cameras", "node.camera");
+    for (const json& c : n.value("children", json::array())) expect_index(doc, c, "nodes", "child");
+  }
+  for (const json& s : doc.value("skins", json::array())) {
+    for (const json& j : s["joints"]) expect_index(doc, j, "nodes", "skin.joints");
+    if (s.contains("inverseBindMatrices"))
+      expect_index(doc, s["inverseBindMatrices"], "accessors", "skin.inverseBindMatrices");
+    if (s.contains("skeleton")) expect_index(doc, s["skeleton"], "nodes", "skin.skeleton");
+  }
+  for (const json& a : doc.value("animations", json::array())) {
+    for (const json& s : a["samplers"]) {
+      expect_index(doc, s["input"], "accessors", "animation sampler input");
+      expect_index(doc, s["output"], "accessors", "animation sampler output");
+    }
+    for (const json& c : a["channels"]) {
+      if (c["target"].contains("node")) expect_index(doc, c["target"]["node"], "nodes", "target");
+      EXPECT_TRUE(c["sampler"].get<size_t>() < a["samplers"].size());
+    }
+  }
+  for (const json& s : doc.value("scenes", json::array()))
+    for (const json& n : s.value("nodes", json::array())) expect_index(doc, n, "nodes", "scene");
+  if (doc.contains("scene")) expect_index(doc, doc["scene"], "scenes", "scene");
+  for (const json& b : doc.value("buffers", json::array())) {
+    if (is_glb) continue;
+    EXPECT_EQ(b.value("uri", std::string()).rfind("data:", 0), 0u);
+  }
+}
+
+MorphedSphere morphed_sphere(int levels) {
+  MorphedSphere s;
+  s.mesh = icosphere(levels);
+  const size_t n = s.mesh.positions.size();
+  std::vector<uint32_t> upper;
+  for (size_t i = 0; i < n; ++i) {
+    const Vec3 p = rounded_to_float(s.mesh.positions[i]);
+    s.mesh.positions[i] = p;
+    s.inflate.push_back(rounded_to_float(p * 0.1));
+    s.inflate_normal.push_back(rounded_to_float(Vec3(0.1 * p[2], 0, -0.1 * p[0])));
+    s.lift.push_back(p[2] > 0 ? rounded_to_float(Vec3(0, 0, 0.3 * p[2])) : Vec3(0, 0, 0));
+    if (p[2] > 0) upper.push_back(static_cast<uint32_t>(i));
+  }
+  std::string bin;
+  json views = json::array();
+  auto add_view = [&](const std::string& bytes, bool vertices) {
+    json v = {{"buffer", 0}, {"byteOffset", bin.size()}, {"byteLength", bytes.size()}};
+    if (vertices) v["target"] = 34962;
+    bin += bytes;
+    views.push_back(v);
+    return views.size() - 1;
+  };
+  auto vec3_bytes = [](const std::vector<Vec3>& v) {
+    std::string bytes;
+    for (const Vec3& p : v)
+      for (int k = 0; k < 3; ++k) append_values<float>(bytes, {static_cast<float>(p[k])});
+    return bytes;
+  };
+  auto bounds = [](const std::vector<Vec3>& v, json& accessor) {
+    Vec3 lo = v[0], hi = v[0];
+    for (const Vec3& p : v) {
+      for (int k = 0; k < 3; ++k) lo[k] = std::min(lo[k], p[k]), hi[k] = std::max(hi[k], p[k]);
+    }
+    accessor["min"] = {static_cast<float>(lo[0]), static_cast<float>(lo[1]),
+                       static_cast<float>(lo[2])};
+    accessor["max"] = {static_cast<float>(hi[0]), static_cast<float>(hi[1]),
+                       static_cast<float>(hi[2])};
+  };
+  auto vec3_accessor = [&](const std::vector<Vec3>& v, bool with_bounds) {
+    json a = {{"bufferView", add_view(vec3_bytes(v), true)},
+              {"componentType", 5126},
+              {"count", v.size()},
+              {"type", "VEC3"}};
+    if (with_bounds) bounds(v, a);
+    return a;
+  };
+  json accessors = json::array();
+  accessors.push_back(vec3_accessor(s.mesh.positions, true));
+  accessors.push_back(vec3_accessor(s.mesh.positions, false));  // unit sphere: normal = position
+  accessors.push_back(vec3_accessor(s.inflate, true));
+  accessors.push_back(vec3_accessor(s.inflate_normal, false));
+  std::string upper_indices, upper_values;
+  for (uint32_t i : upper) {
+    append_values<uint32_t>(upper_indices, {i});
+    for (int k = 0; k < 3; ++k)
+      append_values<float>(upper_values, {static_cast<float>(s.lift[i][k])});
+  }
+  json lift = {
+      {"componentType", 5126},
+      {"count", n},
+      {"type", "VEC3"},
+      {"sparse",
+       {{"count", upper.size()},
+        {"indices", {{"bufferView", add_view(upper_indices, false)}, {"componentType", 5125}}},
+        {"values", {{"bufferView", add_view(upper_values, false)}}}}}};
+  bounds(s.lift, lift);
+  accessors.push_back(lift);
+  std::string index_bytes;
+  for (const Triangle& t : s.mesh.triangles)
+    append_values<uint16_t>(index_bytes, {static_cast<uint16_t>(t[0]), static_cast<uint16_t>(t[1]),
+                                          static_cast<uint16_t>(t[2])});
+  json indices = {{"bufferView", add_view(index_bytes, false)},
+                  {"componentType", 5123},
+                  {"count", 3 * s.mesh.triangles.size()},
+                  {"type", "SCALAR"}};
+  views.back()["target"] = 34963;
+  accessors.push_back(indices);
+  const json doc = {{"asset", {{"version", "2.0"}}},
+                    {"scene", 0},
+                    {"scenes", {{{"nodes", {0}}}}},
+                    {"nodes", {{{"mesh", 0}, {"weights", {0.5, 0.75}}}}},
+                    {"meshes",
+                     {{{"primitives",
+                        {{{"attributes", {{"POSITION", 0}, {"NORMAL", 1}}},
+                          {"indices", 5},
+                          {"targets", {{{"POSITION", 2}, {"NORMAL", 3}}, {{"POSITION", 4}}}}}}},
+                       {"weights", {0.25, 0.5}},
+                       {"extras", {{"targetNames", {"inflate", "lift"}}}}}}},
+                    {"accessors", accessors},
+                    {"bufferViews", views},
+                    {"buffers", {{{"byteLength", bin.size()}}}}};
+  s.glb = make_glb(doc, bin);
+  return s;
 }
 
 }  // namespace nonobtuse::test

@@ -112,4 +112,26 @@ double half_step(const TriangleMesh& mesh, int bits);
 // with the same winding.
 void expect_quantised_copy(const TriangleMesh& decoded, const TriangleMesh& reference, int bits);
 
+// --- every index of a written document resolves
+
+// EXPECTs every reference of `doc` (accessors, views, buffers, targets, Draco views, textures,
+// images, materials, nodes, skins, animations, scenes) to name an existing object, and buffers
+// and images of a .gltf (`is_glb` false) to be data URIs.
+void expect_no_dangling_index(const nlohmann::json& doc, bool is_glb);
+
+// --- a sphere with morph targets
+
+struct MorphedSphere {
+  TriangleMesh mesh;  // as stored: float32 positions (each unique: the sphere has no seam)
+  // Per vertex, as stored (float32): target 0's POSITION and NORMAL deltas, target 1's POSITION.
+  std::vector<Vec3> inflate, inflate_normal, lift;
+  std::string glb;
+};
+
+// test::icosphere(levels) as a GLB with POSITION, NORMAL and two morph targets: "inflate" moves
+// every vertex 0.1 along its normal and turns its normal (NORMAL deltas); "lift" raises the
+// upper half (z > 0) by 0.3 z, as a sparse accessor without bufferView that lists only those
+// vertices. mesh.weights [0.25, 0.5], mesh.extras.targetNames and node weights [0.5, 0.75].
+MorphedSphere morphed_sphere(int levels);
+
 }  // namespace nonobtuse::test

@@ -374,94 +374,6 @@ TEST(AttributeTransfer, ExtensionsNamingMissingAttributesAreDroppedWithAWarning)
 
 // --- no index of a written file dangles
 
-size_t count_of(const json& doc, const char* list) {
-  return doc.contains(list) && doc[list].is_array() ? doc[list].size() : 0;
-}
-
-void expect_index(const json& doc, const json& ref, const char* list, const std::string& where) {
-  EXPECT_TRUE(ref.is_number_unsigned() && ref.get<size_t>() < count_of(doc, list))
-      << where << " = " << ref.dump() << " does not resolve in " << list;
-}
-
-// Every "index" of a textureInfo anywhere under `j` (materials and their extensions).
-void expect_texture_infos(const json& doc, const json& j, const std::string& where) {
-  if (j.is_object()) {
-    for (const auto& [k, v] : j.items()) {
-      if (k == "index" && j.contains("texCoord"))
-        expect_index(doc, v, "textures", where + ".index");
-      if (k.ends_with("Texture") && v.is_object() && v.contains("index")) {
-        expect_index(doc, v["index"], "textures", where + "." + k);
-      }
-      expect_texture_infos(doc, v, where + "." + k);
-    }
-  } else if (j.is_array()) {
-    for (size_t i = 0; i < j.size(); ++i) expect_texture_infos(doc, j[i], where);
-  }
-}
-
-void expect_no_dangling_index(const json& doc, bool is_glb) {
-  for (const json& a : doc.value("accessors", json::array())) {
-    if (a.contains("bufferView")) expect_index(doc, a["bufferView"], "bufferViews", "accessor");
-  }
-  for (const json& v : doc.value("bufferViews", json::array()))
-    expect_index(doc, v["buffer"], "buffers", "bufferView.buffer");
-  for (const json& m : doc.value("meshes", json::array())) {
-    for (const json& p : m["primitives"]) {
-      for (const auto& [name, ref] : p["attributes"].items())
-        expect_index(doc, ref, "accessors", "attribute " + name);
-      if (p.contains("indices")) expect_index(doc, p["indices"], "accessors", "indices");
-      if (p.contains("material")) expect_index(doc, p["material"], "materials", "material");
-      for (const json& t : p.value("targets", json::array()))
-        for (const auto& [name, ref] : t.items()) expect_index(doc, ref, "accessors", "target");
-      if (p.contains("extensions") && p["extensions"].contains("KHR_draco_mesh_compression"))
-        expect_index(doc, p["extensions"]["KHR_draco_mesh_compression"]["bufferView"],
-                     "bufferViews", "draco");
-    }
-  }
-  for (const json& t : doc.value("textures", json::array())) {
-    if (t.contains("source")) expect_index(doc, t["source"], "images", "texture.source");
-    if (t.contains("sampler")) expect_index(doc, t["sampler"], "samplers", "texture.sampler");
-  }
-  for (const json& img : doc.value("images", json::array())) {
-    if (img.contains("bufferView")) expect_index(doc, img["bufferView"], "bufferViews", "image");
-    if (img.contains("uri")) {
-      const std::string uri = img["uri"].get<std::string>();
-      EXPECT_EQ(uri.rfind("data:", 0), 0u) << "image uri '" << uri << "' is relative";
-    }
-    EXPECT_TRUE(img.contains("uri") || img.contains("bufferView"));
-  }
-  expect_texture_infos(doc, doc.value("materials", json::array()), "materials");
-  for (const json& n : doc.value("nodes", json::array())) {
-    if (n.contains("mesh")) expect_index(doc, n["mesh"], "meshes", "node.mesh");
-    if (n.contains("skin")) expect_index(doc, n["skin"], "skins", "node.skin");
-    if (n.contains("camera")) expect_index(doc, n["camera"], "cameras", "node.camera");
-    for (const json& c : n.value("children", json::array())) expect_index(doc, c, "nodes", "child");
-  }
-  for (const json& s : doc.value("skins", json::array())) {
-    for (const json& j : s["joints"]) expect_index(doc, j, "nodes", "skin.joints");
-    if (s.contains("inverseBindMatrices"))
-      expect_index(doc, s["inverseBindMatrices"], "accessors", "skin.inverseBindMatrices");
-    if (s.contains("skeleton")) expect_index(doc, s["skeleton"], "nodes", "skin.skeleton");
-  }
-  for (const json& a : doc.value("animations", json::array())) {
-    for (const json& s : a["samplers"]) {
-      expect_index(doc, s["input"], "accessors", "animation sampler input");
-      expect_index(doc, s["output"], "accessors", "animation sampler output");
-    }
-    for (const json& c : a["channels"]) {
-      if (c["target"].contains("node")) expect_index(doc, c["target"]["node"], "nodes", "target");
-      EXPECT_TRUE(c["sampler"].get<size_t>() < a["samplers"].size());
-    }
-  }
-  for (const json& s : doc.value("scenes", json::array()))
-    for (const json& n : s.value("nodes", json::array())) expect_index(doc, n, "nodes", "scene");
-  if (doc.contains("scene")) expect_index(doc, doc["scene"], "scenes", "scene");
-  for (const json& b : doc.value("buffers", json::array())) {
-    if (is_glb) continue;
-    EXPECT_EQ(b.value("uri", std::string()).rfind("data:", 0), 0u);
-  }
-}
-
 TEST(AttributeTransfer, NoWrittenIndexDanglesAndTheValidatorAgrees) {
   test::TempDir dir;  // elsewhere than the assets: relative uris would dangle here
   std::vector<std::string> files;
@@ -486,7 +398,7 @@ TEST(AttributeTransfer, NoWrittenIndexDanglesAndTheValidatorAgrees) {
         SCOPED_TRACE(path);
         const json doc =
             format == MeshFormat::kGlb ? test::split_glb(r.bytes).doc : json::parse(r.bytes);
-        expect_no_dangling_index(doc, format == MeshFormat::kGlb);
+        test::expect_no_dangling_index(doc, format == MeshFormat::kGlb);
         EXPECT_NO_THROW(read_mesh_file(path));
       }
     }
