@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <map>
@@ -181,6 +182,73 @@ TEST(MorphTargets, TangentDeltasAreDroppedWithAWarningAndTheTargetCountKept) {
   const json& prim = doc["meshes"][0]["primitives"][0];
   ASSERT_EQ(prim["targets"].size(), 2u);
   EXPECT_FALSE(prim["targets"][1].contains("TANGENT"));
+}
+
+// KHR_mesh_quantization lets deltas be normalized integers: they read as their normalized values
+// and come back as float32.
+TEST(MorphTargets, QuantizedDeltasReadAsTheirNormalizedValues) {
+  const test::MorphedSphere s = test::morphed_sphere(1);
+  test::GlbParts in = test::split_glb(s.glb);
+  json& doc = in.doc;
+  std::vector<Vec3> expected;
+  std::string shorts;
+  for (const Vec3& d : s.inflate) {
+    Vec3 e;
+    for (int k = 0; k < 3; ++k) {
+      const auto q = static_cast<int16_t>(std::lround(d[k] * 32767));
+      test::append_values<int16_t>(shorts, {q});
+      e[k] = test::float_rounded(q / 32767.0);
+    }
+    test::append_values<int16_t>(shorts, {0});  // vertex elements are 4-byte aligned
+    expected.push_back(e);
+  }
+  while (in.bin.size() % 4 != 0) in.bin.push_back('\0');
+  doc["bufferViews"].push_back({{"buffer", 0},
+                                {"byteOffset", in.bin.size()},
+                                {"byteLength", shorts.size()},
+                                {"byteStride", 8},
+                                {"target", 34962}});
+  in.bin += shorts;
+  doc["buffers"][0]["byteLength"] = in.bin.size();
+  json& target = doc["accessors"][2];
+  target["bufferView"] = doc["bufferViews"].size() - 1;
+  target["componentType"] = 5122;
+  target["normalized"] = true;
+  Vec3 lo = expected[0], hi = expected[0];
+  for (const Vec3& e : expected) lo.minimize(e), hi.maximize(e);
+  target["min"] = {lo[0], lo[1], lo[2]};
+  target["max"] = {hi[0], hi[1], hi[2]};
+  doc["extensionsUsed"] = {"KHR_mesh_quantization"};
+  doc["extensionsRequired"] = {"KHR_mesh_quantization"};
+  const JobResult r = remesh(test::make_glb(doc, in.bin), RemeshMethod::kNone);
+  const test::GlbParts out = test::split_glb(r.bytes);
+  EXPECT_FALSE(out.doc.contains("extensionsRequired"));  // nothing quantized is left
+  const OutputDeltas d = output_deltas(out);
+  ASSERT_EQ(d.positions.size(), s.mesh.positions.size());
+  for (size_t v = 0; v < d.positions.size(); ++v) {
+    size_t i = 0;
+    while (i < s.mesh.positions.size() && s.mesh.positions[i] != d.positions[v]) ++i;
+    ASSERT_LT(i, s.mesh.positions.size());
+    EXPECT_EQ(d.inflate[v], expected[i]) << v;
+  }
+}
+
+// glTF wants one target count for all primitives of a mesh: when one primitive's targets cannot
+// be read, its sibling's go too, and so do the weights, which would count targets no longer
+// there.
+TEST(MorphTargets, AMeshKeepsOneTargetCountAcrossItsPrimitives) {
+  const test::MorphedSphere s = test::morphed_sphere(1);
+  test::GlbParts in = test::split_glb(s.glb);
+  json& prims = in.doc["meshes"][0]["primitives"];
+  prims.push_back(prims[0]);
+  prims[1]["targets"][1]["POSITION"] = 5;  // the indices: no VEC3 per vertex
+  const JobResult r = remesh(test::make_glb(in.doc, in.bin), RemeshMethod::kNone);
+  EXPECT_TRUE(any_warning_with(r.report, "morph targets are dropped"));
+  const json doc = test::split_glb(r.bytes).doc;
+  for (const json& prim : doc["meshes"][0]["primitives"]) EXPECT_FALSE(prim.contains("targets"));
+  EXPECT_FALSE(doc["meshes"][0].contains("weights"));
+  EXPECT_FALSE(doc["nodes"][0].contains("weights"));
+  test::expect_no_dangling_index(doc, true);
 }
 
 TEST(MorphTargets, DracoOutputLeavesTheMorphedPrimitivePlain) {
