@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <unordered_map>
 #include <unordered_set>
@@ -93,7 +94,7 @@ struct Sample {
 // The chart an output vertex is closest to, over the whole input, and how far.
 struct Nearest {
   uint32_t chart = 0;
-  double distance = 0;
+  double distance = 0, sqr_distance = 0;
 };
 
 // The closest point to `p` on `chart`, taken on the side of the output face: a chart can touch
@@ -286,20 +287,32 @@ VertexAttributes transfer_attributes(const TriangleMesh& input, const VertexAttr
         // Most output vertices meet faces of one chart only: their sample is taken once.
         std::unordered_map<uint64_t, Sample> samples;
         std::unordered_map<uint32_t, Nearest> nearest;  // per output vertex, over all charts
-        auto sample_of = [&](uint32_t v, uint32_t c) -> const Sample& {
-          auto [it, inserted] = samples.try_emplace(uint64_t{v} << 32 | c);
-          if (inserted) {
-            const ClosestPoint cp = charts[c].tree.closest_point(output.positions[v]);
-            it->second = {charts[c].triangles[cp.triangle], cp.barycentric,
-                          std::sqrt(cp.sqr_distance)};
-          }
-          return it->second;
-        };
         auto nearest_of = [&](uint32_t v) -> const Nearest& {
           auto [it, inserted] = nearest.try_emplace(v);
           if (inserted) {
             const ClosestPoint cp = whole.closest_point(output.positions[v]);
-            it->second = {chart_of[cp.triangle], std::sqrt(cp.sqr_distance)};
+            it->second = {chart_of[cp.triangle], std::sqrt(cp.sqr_distance), cp.sqr_distance};
+          }
+          return it->second;
+        };
+        auto sample_of = [&](uint32_t v, uint32_t c) -> const Sample& {
+          auto [it, inserted] = samples.try_emplace(uint64_t{v} << 32 | c);
+          if (inserted) {
+            const Vec3& p = output.positions[v];
+            // No point of a chart is nearer than the whole input's nearest, and on the vertex's
+            // own chart one is that near: the bound prunes the search to it (same answer as
+            // unbounded, which a query beyond the bound falls back to).
+            const Nearest& n = nearest_of(v);
+            ClosestPoint cp;
+            if (n.chart == c) {
+              cp = charts[c].tree.closest_point(
+                  p, std::nextafter(n.sqr_distance, std::numeric_limits<double>::infinity()));
+            }
+            if (!(cp.sqr_distance < std::numeric_limits<double>::infinity())) {
+              cp = charts[c].tree.closest_point(p);
+            }
+            it->second = {charts[c].triangles[cp.triangle], cp.barycentric,
+                          std::sqrt(cp.sqr_distance)};
           }
           return it->second;
         };
@@ -314,8 +327,9 @@ VertexAttributes transfer_attributes(const TriangleMesh& input, const VertexAttr
           const Triangle& t = output.triangles[f];
           const Vec3 centroid =
               (output.positions[t[0]] + output.positions[t[1]] + output.positions[t[2]]) / 3.0;
-          uint32_t c = chart_of[whole.closest_point(centroid).triangle];
+          uint32_t c = 0;
           if (chart_count > 1) {
+            c = chart_of[whole.closest_point(centroid).triangle];
             // The chart the whole face lies on: the centroid's, unless a corner's own chart holds
             // all three corners closer (a face next to a seam, or on a part that another part
             // overlaps, whose centroid is nearer the other side).
