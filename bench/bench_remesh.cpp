@@ -18,6 +18,7 @@
 #include "mesh/repair.h"
 #include "quality/mesh_quality.h"
 #include "quality/surface_distance.h"
+#include "remesh/local_remeshing.h"
 #include "remesh/remesh.h"
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
@@ -42,6 +43,7 @@
 #include <optional>
 #include <sstream>
 #include <string>
+#include <variant>
 #include <vector>
 
 #ifndef NONOBTUSE_SHARED_MESHES
@@ -274,6 +276,7 @@ struct Run {
   TriangleMesh output;
   double seconds = 0, cpu_seconds = 0;
   std::vector<std::string> warnings;
+  size_t forced_below_min = 0;  // local's faces below θmin at input-forced boundary corners
 };
 
 // One of our methods with its angle bound: "local", "local@40" (θmin 40°) or "local@30-80"
@@ -337,6 +340,9 @@ Run run_once(const std::string& method, const TriangleMesh& input, double L) {
   run.seconds = watch.wall();
   run.cpu_seconds = watch.cpu();
   run.warnings = std::move(report.warnings);
+  if (const auto* local = std::get_if<nonobtuse::LocalReport>(&report.details)) {
+    run.forced_below_min = local->forced_below_min;
+  }
   return run;
 }
 
@@ -349,6 +355,7 @@ struct Row {
   double cpu_seconds = std::numeric_limits<double>::quiet_NaN();
   MeshQuality quality;
   std::optional<SurfaceDistance> distance;
+  size_t forced_below_min = 0;  // Run's
 };
 
 Row measure(const std::string& method, const TriangleMesh& input,
@@ -367,6 +374,7 @@ Row measure(const std::string& method, const TriangleMesh& input,
     row.seconds = median(times);
     row.cpu_seconds = median(cpu_times);
     row.quality = nonobtuse::measure_quality(run.output, parse_spec(method).angles);
+    row.forced_below_min = run.forced_below_min;
     if (!run.output.empty()) {
       row.distance = nonobtuse::surface_distance(run.output, input, input_tree);
     }
@@ -491,11 +499,14 @@ void print_min_angle_summary(const std::vector<MeshResult>& results) {
     for (const Row& r : mr.rows) {
       if (!r.ok || r.name.rfind("local@", 0) != 0 || !base || base->quality.faces == 0) continue;
       const auto& q = r.quality;
-      out << "  " << mr.mesh << " " << r.name << ": bound "
-          << (q.obtuse_triangles == 0 && q.triangles_below_min_angle == 0 ? "met" : "MISSED")
-          << " (min " << fmt(q.min_angle_deg, 2) << "°, " << q.obtuse_triangles
-          << " obtuse), faces " << fmt(static_cast<double>(q.faces) / base->quality.faces, 2)
-          << "×, time " << fmt(r.seconds / base->seconds, 2) << "×";
+      // Faces below θmin at boundary corners the input forces are allowed (issue 15), as in
+      // the report.
+      const bool met = q.obtuse_triangles == 0 && q.triangles_below_min_angle <= r.forced_below_min;
+      out << "  " << mr.mesh << " " << r.name << ": bound " << (met ? "met" : "MISSED") << " (min "
+          << fmt(q.min_angle_deg, 2) << "°, " << q.obtuse_triangles << " obtuse"
+          << (r.forced_below_min > 0 ? ", " + std::to_string(r.forced_below_min) + " forced" : "")
+          << "), faces " << fmt(static_cast<double>(q.faces) / base->quality.faces, 2) << "×, time "
+          << fmt(r.seconds / base->seconds, 2) << "×";
       if (cgal && cgal->distance && r.distance && cgal->distance->hausdorff > 0)
         out << ", Hausdorff " << fmt(r.distance->hausdorff / cgal->distance->hausdorff, 2)
             << "× CGAL";
