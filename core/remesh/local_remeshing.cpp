@@ -90,7 +90,7 @@ bool few(size_t unmet, size_t faces) {
 // a cube came back with its corners cut, 13.6 % of its diagonal off), the
 // rounds hold them while the faces they stall on are few (`when_many`), so
 // that the fallback's refinement, which keeps them, is tried first; passes
-// that let them go are kept only if the shape stays close (shape_kept), and
+// that let them go are kept only if the shape stays close (keeps), and
 // run_releasing lets them go where refining failed.
 enum class Release { when_many, always };
 
@@ -604,7 +604,8 @@ bool in_bound_as_is(const TriangleMesh& input, const LocalOptions& o) {
 }
 
 // The most the fallback's passes may evaluate together, in first-pass
-// budgets: beetle's, the costliest shared input, takes about 10.
+// budgets: about what beetle's default run, the costliest shared input,
+// spent without a limit (2.0M evaluations; 1.75M with it).
 constexpr double kFallbackBudgets = 16;
 
 // The least a fallback pass may evaluate (the first pass's is 50,000).
