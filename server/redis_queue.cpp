@@ -155,22 +155,30 @@ if redis.call('HGET', KEYS[1], 'cancel') == '1' then return 'cancel' end
 return 'held'
 )lua";
 
+// What a job that ends gives back, for the scripts that end one: its client's active slot, and
+// its idempotency key, which now lives as long as the job.
+const std::string kRelease = R"lua(
+local function release(job, id, ttl)
+  local client = redis.call('HGET', job, 'client')
+  if client then redis.call('SREM', 'nonobtuse:active:' .. client, id) end
+  local idem = redis.call('HGET', job, 'idem')
+  if idem then redis.call('EXPIRE', idem, ttl) end
+end
+)lua";
+
 // KEYS: job, stream. ARGV: group, entry id, fence, ttl (s), id, then field/value pairs.
-const char* const kFinish = R"lua(
+const std::string kFinish = kRelease + R"lua(
 if redis.call('HGET', KEYS[1], 'fence') ~= ARGV[3] then return 'stale' end
 redis.call('HSET', KEYS[1], unpack(ARGV, 6))
 redis.call('EXPIRE', KEYS[1], ARGV[4])
 redis.call('XACK', KEYS[2], ARGV[1], ARGV[2])
 redis.call('XDEL', KEYS[2], ARGV[2])
-local client = redis.call('HGET', KEYS[1], 'client')
-if client then redis.call('SREM', 'nonobtuse:active:' .. client, ARGV[5]) end
-local idem = redis.call('HGET', KEYS[1], 'idem')
-if idem then redis.call('EXPIRE', idem, ARGV[4]) end
+release(KEYS[1], ARGV[5], ARGV[4])
 return 'ok'
 )lua";
 
 // KEYS: job. ARGV: now (ms), ttl (s), id, expiry (ms).
-const char* const kCancel = R"lua(
+const std::string kCancel = kRelease + R"lua(
 local st = redis.call('HGET', KEYS[1], 'status')
 if not st then return 'gone' end
 if st == 'queued' then
@@ -178,10 +186,7 @@ if st == 'queued' then
              'expires_ms', ARGV[4], 'error_code', 'cancelled', 'error_message',
              'cancelled by request', 'cancel', '1')
   redis.call('EXPIRE', KEYS[1], ARGV[2])
-  local client = redis.call('HGET', KEYS[1], 'client')
-  if client then redis.call('SREM', 'nonobtuse:active:' .. client, ARGV[3]) end
-  local idem = redis.call('HGET', KEYS[1], 'idem')
-  if idem then redis.call('EXPIRE', idem, ARGV[2]) end
+  release(KEYS[1], ARGV[3], ARGV[2])
   return 'cancelled'
 end
 if st == 'running' then
@@ -496,7 +501,7 @@ RedisJobs::Cancel RedisJobs::cancel(Session& s, const std::string& id) {
   RedisClient& conn = client_of(s);
   const long long now = now_ms();
   const auto expires = now + static_cast<long long>(options_.ttl_s * 1000);
-  const std::string r = conn.command(eval(kCancel, {job_key(id)},
+  const std::string r = conn.command(eval(kCancel.c_str(), {job_key(id)},
                                           {std::to_string(now), seconds(options_.ttl_s), id,
                                            std::to_string(expires)}))
                             .str;
@@ -660,7 +665,7 @@ bool RedisJobs::finish(Session& s, const Lease& lease, const Finish& o) {
   }
   // Should this throw, the blob is left to its TTL: whether the write landed is unknown.
   const std::string r =
-      conn.command(eval(kFinish, {job_key(lease.job_id), kStream}, std::move(args))).str;
+      conn.command(eval(kFinish.c_str(), {job_key(lease.job_id), kStream}, std::move(args))).str;
   if (r != "ok") {
     if (!result_ref.empty()) remove_blob(result_ref);
     return false;
