@@ -233,6 +233,18 @@ Service::Submitted Service::submit(MeshDocument input, uint64_t input_bytes, Job
                                    const std::string& idempotency_key, const std::string& digest,
                                    bool sync, std::string_view upload) {
   const bool keyed = keys_.enabled();
+  // Once a job is in either queue: counted, and logged with `fields`.
+  auto count_queued = [&](const Job& job, json fields) {
+    metrics_.add("nonobtuse_jobs_submitted_total");
+    if (keyed)
+      metrics_.add("nonobtuse_key_jobs_submitted_total", {{"key_id", key_label(who.key_id)}});
+    fields["job_id"] = job.id;
+    fields["faces"] = job.input_faces;
+    fields["bytes"] = job.input_bytes;
+    fields["method"] = to_string(job.spec.options.remesh.method);
+    if (keyed) fields["key_id"] = who.key_id;
+    log_event("info", "job_queued", std::move(fields));
+  };
   auto count_reject = [&](const std::string& code) {
     metrics_.add("nonobtuse_rejects_total", {{"reason", code}});
     if (keyed)
@@ -310,17 +322,7 @@ Service::Submitted Service::submit(MeshDocument input, uint64_t input_bytes, Job
                retry_after_s());
         break;
     }
-    metrics_.add("nonobtuse_jobs_submitted_total");
-    if (keyed)
-      metrics_.add("nonobtuse_key_jobs_submitted_total", {{"key_id", key_label(who.key_id)}});
-    json fields = {{"job_id", job->id},
-                   {"faces", job->input_faces},
-                   {"bytes", job->input_bytes},
-                   {"method", to_string(job->spec.options.remesh.method)},
-                   {"sync", false},
-                   {"queue", "redis"}};
-    if (keyed) fields["key_id"] = who.key_id;
-    log_event("info", "job_queued", std::move(fields));
+    count_queued(*job, {{"sync", false}, {"queue", "redis"}});
     try {
       if (auto stored = shared_->load(*http_conn_, job->id)) return {stored, false};
     } catch (const QueueError&) {
@@ -380,16 +382,7 @@ Service::Submitted Service::submit(MeshDocument input, uint64_t input_bytes, Job
   }
   if (!idempotency_key.empty())
     store_.remember_idempotent(client, idempotency_key, digest, job->id);
-  metrics_.add("nonobtuse_jobs_submitted_total");
-  if (keyed)
-    metrics_.add("nonobtuse_key_jobs_submitted_total", {{"key_id", key_label(who.key_id)}});
-  json fields = {{"job_id", job->id},
-                 {"faces", job->input_faces},
-                 {"bytes", job->input_bytes},
-                 {"method", to_string(job->spec.options.remesh.method)},
-                 {"sync", sync}};
-  if (keyed) fields["key_id"] = who.key_id;
-  log_event("info", "job_queued", std::move(fields));
+  count_queued(*job, {{"sync", sync}});
   return {job, false};
 }
 
