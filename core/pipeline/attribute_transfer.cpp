@@ -2,6 +2,7 @@
 
 #include "geometry/aabb_tree.h"
 #include "parallel/parallel_for.h"
+#include "pipeline/attribute_fit.h"
 
 #include <algorithm>
 #include <chrono>
@@ -226,6 +227,80 @@ std::vector<SkinSet> skin_sets(const VertexAttributes& in) {
   return sets;
 }
 
+// Whether a channel is fitted (fit_attributes) rather than sampled at the vertices: what is seen
+// across the whole face, a texture lookup or a colour. Morph deltas move the vertices, which must
+// stay on the morphed surface as the base positions stay on the input; application data and
+// normals keep the values at their points.
+bool fitted(const AttributeChannel& c) {
+  return rule_of(c) == AttributeRule::kInterpolate &&
+         (c.name.starts_with("TEXCOORD_") || c.name.starts_with("COLOR_"));
+}
+
+// The input's values of the fitted channels at the midpoints of every output face's edges,
+// each on the face's chart (fit_attributes' samples).
+std::vector<EdgeMidpointSamples> sample_edge_midpoints(
+    const TriangleMesh& input, const VertexAttributes& in, const std::vector<Chart>& charts,
+    const TriangleMesh& output, const std::vector<uint32_t>& face_chart,
+    const std::vector<double>& corner_distance, Parallelism parallelism) {
+  std::vector<EdgeMidpointSamples> samples;
+  for (size_t ch = 0; ch < in.channels.size(); ++ch) {
+    if (!fitted(in.channels[ch])) continue;
+    samples.push_back({ch, std::vector<double>(output.triangles.size() * 3 *
+                                               static_cast<size_t>(in.channels[ch].components))});
+  }
+  if (samples.empty()) return samples;
+  constexpr size_t kGrain = 4096;
+  parallel_chunks(
+      output.triangles.size(), kGrain, parallelism, [&](size_t, size_t begin, size_t end) {
+        // An edge's midpoint is sampled once for the two faces of one chart that share it.
+        std::unordered_map<uint64_t, std::pair<uint32_t, Sample>> at_edge;
+        for (size_t f = begin; f < end; ++f) {
+          const Triangle& t = output.triangles[f];
+          const uint32_t c = face_chart[f];
+          const Chart& chart = charts[c];
+          const Vec3 centroid =
+              (output.positions[t[0]] + output.positions[t[1]] + output.positions[t[2]]) / 3.0;
+          for (int k = 0; k < 3; ++k) {
+            const uint32_t a = t[k], b = t[(k + 1) % 3];
+            const uint64_t key = uint64_t{std::min(a, b)} << 32 | std::max(a, b);
+            auto [it, inserted] = at_edge.try_emplace(key, c, Sample{});
+            Sample s;
+            if (!inserted && it->second.first == c) {
+              s = it->second.second;
+            } else {
+              const Vec3 m = 0.5 * (output.positions[a] + output.positions[b]);
+              if (chart.touches_itself) {
+                s = sample_chart(input, chart, m, centroid);
+              } else {
+                // The chart is no further from the midpoint than from either end plus half
+                // the edge: the bound prunes the search (an unbounded one if it finds none).
+                const double reach =
+                    0.5 * (output.positions[b] - output.positions[a]).norm() +
+                    std::min(corner_distance[3 * f + k], corner_distance[3 * f + (k + 1) % 3]);
+                ClosestPoint cp = chart.tree.closest_point(
+                    m, std::nextafter(reach * reach, std::numeric_limits<double>::infinity()));
+                if (!(cp.sqr_distance < std::numeric_limits<double>::infinity()))
+                  cp = chart.tree.closest_point(m);
+                s = {chart.triangles[cp.triangle], cp.barycentric};
+              }
+              if (inserted) it->second.second = s;
+            }
+            const Triangle& corners = in.corners[s.triangle];
+            for (EdgeMidpointSamples& m : samples) {
+              const AttributeChannel& src = in.channels[m.channel];
+              const size_t n = static_cast<size_t>(src.components);
+              for (size_t i = 0; i < n; ++i) {
+                m.values[(3 * f + k) * n + i] = s.barycentric[0] * src.values[corners[0] * n + i] +
+                                                s.barycentric[1] * src.values[corners[1] * n + i] +
+                                                s.barycentric[2] * src.values[corners[2] * n + i];
+              }
+            }
+          }
+        }
+      });
+  return samples;
+}
+
 }  // namespace
 
 std::vector<uint32_t> attribute_charts(const VertexAttributes& attributes, size_t* chart_count) {
@@ -282,6 +357,10 @@ VertexAttributes transfer_attributes(const TriangleMesh& input, const VertexAttr
   // chart, so the values are the same for any thread count.
   constexpr size_t kGrain = 4096;
   std::vector<size_t> straddling(chunk_count(output.triangles.size(), kGrain), 0);
+  std::vector<char> inexact(straddling.size(), 0);  // a corner sampled off the input's corners
+  std::vector<uint32_t> face_chart(output.triangles.size(), 0);
+  // How far each corner's sample lies from it (0 where a chart touching itself was sampled).
+  std::vector<double> corner_distance(corners, 0.0);
   parallel_chunks(
       output.triangles.size(), kGrain, parallelism, [&](size_t chunk, size_t begin, size_t end) {
         // Most output vertices meet faces of one chart only: their sample is taken once.
@@ -342,6 +421,7 @@ VertexAttributes transfer_attributes(const TriangleMesh& input, const VertexAttr
             }
             straddling[chunk] += worst > 1e-3 * longest_edge(output, t);
           }
+          face_chart[f] = c;
           const Chart& chart = charts[c];
           for (int k = 0; k < 3; ++k) {
             const size_t corner = 3 * f + k;
@@ -353,6 +433,9 @@ VertexAttributes transfer_attributes(const TriangleMesh& input, const VertexAttr
                 })) {
               s = sample_chart(input, chart, output.positions[t[k]], centroid);
             }
+            corner_distance[corner] = s.distance;
+            inexact[chunk] |= std::none_of(s.barycentric.data(), s.barycentric.data() + 3,
+                                           [](double b) { return b == 1.0; });
             evaluate(attributes, skins, in_skin, s, out.channels, corner);
             out.position_of[corner] = t[k];
             out.corners[f][k] = static_cast<uint32_t>(corner);
@@ -362,6 +445,13 @@ VertexAttributes transfer_attributes(const TriangleMesh& input, const VertexAttr
   // The same point sampled through two triangles of one chart (an input edge or vertex) differs
   // by rounding only; float32 storage could not tell those values apart anyway.
   merge_equal_attribute_vertices(out, output.positions.size(), 1e-6);
+  // An output whose every corner is an input corner (`--method none`) keeps the input's values.
+  if (std::any_of(inexact.begin(), inexact.end(), [](char x) { return x != 0; })) {
+    fit_attributes(output,
+                   sample_edge_midpoints(input, attributes, charts, output, face_chart,
+                                         corner_distance, parallelism),
+                   attributes, out);
+  }
   if (report) {
     report->input_charts = chart_count;
     report->output_vertices = out.size();

@@ -177,11 +177,10 @@ TEST(AttributeTransfer, DefaultMethodKeepsTheDucksTexture) {
       std::count_if(uv.begin(), uv.end(), [&](double e) { return e * texels > 2; });
   std::printf("Duck (%.0f texels): UV p95 %.3f texel, %.2f%% over 2 texels; NORMAL p95 %.2f deg\n",
               texels, p95(uv) * texels, 100.0 * over_2 / uv.size(), p95(normal));
-  // Measured 0.67 texel and 0.9 % over 2 texels with the seams kept as curves (1.30 texel and 3.4 %
-  // before). The 1 % over 2 texels holds; its 0.5 texel p95 does not yet: the remaining
-  // error is the piecewise-linear UV map re-sampled at the input's own resolution (at four times
-  // the faces it is 0.21, FinerOutputMeetsTheTexelBound).
-  EXPECT_LE(p95(uv) * texels, 0.8);
+  // The bound. Measured 0.356 texel and 0.20 % over 2 texels with the UVs fitted
+  // (pipeline/attribute_fit.h); sampled at the vertices only it was 0.67 and 0.9 % (1.30 and 3.4 %
+  // before the seams were kept as curves).
+  EXPECT_LE(p95(uv) * texels, 0.5);
   EXPECT_LE(over_2, uv.size() / 100);
   // Every seam was found and handed to the remesher.
   EXPECT_EQ(r.report.units[0].seam_segments, 288u);
@@ -226,7 +225,7 @@ TEST(AttributeTransfer, FinerOutputMeetsTheTexelBound) {
   const std::vector<double> uv =
       centroid_errors(in.units[0], out.units[0], "TEXCOORD_0", euclidean);
   std::printf("Duck x4 faces: UV p95 %.3f texel\n", p95(uv) * duck_texels());
-  EXPECT_LE(p95(uv) * duck_texels(), 0.5);  // measured 0.21
+  EXPECT_LE(p95(uv) * duck_texels(), 0.25);  // measured 0.132 (0.21 sampled at the vertices)
 }
 
 TEST(AttributeTransfer, DefaultMethodKeepsVertexColours) {
@@ -236,9 +235,9 @@ TEST(AttributeTransfer, DefaultMethodKeepsVertexColours) {
   ASSERT_EQ(out.units.size(), 1u);
   const std::vector<double> colour = centroid_errors(in.units[0], out.units[0], "COLOR_0", max_abs);
   std::printf("test_pos_color: COLOR_0 p95 %.4f\n", p95(colour));
-  // Measured 0.274: a 224-face sphere whose neighbouring vertices jump from blue to red, remeshed
-  // at its own resolution, cannot keep that field (the 0.02 needs colour jumps as
-  // features, like seams).
+  // Measured 0.234 (0.274 sampled at the vertices only): a 224-face sphere whose neighbouring
+  // vertices jump from blue to red, remeshed at its own resolution, cannot keep that field (the
+  // issue's 0.02 needs colour jumps as features, like seams).
   EXPECT_LE(p95(colour), 0.3);
 }
 

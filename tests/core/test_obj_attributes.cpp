@@ -320,9 +320,9 @@ TEST(ObjAttributes, DefaultMethodKeepsTheCubesCharts) {
   }
 }
 
-// spot.obj's UVs (13 charts) at its own resolution and at four times its faces: the error at its
-// own resolution is the Duck's (test_attribute_transfer.cpp: 0.67 texel of 512, i.e. 1.3 of 1024),
-// the piecewise-linear UV map re-sampled; finer, the transfer's own accuracy shows.
+// spot.obj's UVs (13 charts) at its own resolution and at four times its faces: at its own
+// resolution the error is the piecewise-linear UV map re-sampled by faces as large as its own,
+// worst along the seams; finer, the transfer's own accuracy shows.
 TEST(ObjAttributes, SpotKeepsItsTexture) {
   const std::string path = test::shared_mesh("spot.obj");
   const MeshDocument in = read_mesh_file(path);
@@ -348,10 +348,13 @@ TEST(ObjAttributes, SpotKeepsItsTexture) {
     EXPECT_EQ(unit.attribute_charts, 13u);
     EXPECT_TRUE(r.report.bound_met);
     if (faces == 0) {
-      EXPECT_LE(p95(uv) * kTexels, 1.6);       // measured 1.44
-      EXPECT_LE(over_2, uv.size() * 4 / 100);  // measured 3.0 %
+      // Measured 0.954 texel and 1.41 % fitted (pipeline/attribute_fit.h), 1.44 and 3.0 % sampled
+      // at the vertices only. The 0.5 and 1 % are not met: the faces along the 288 seam
+      // segments (18 % of the faces) are 2.2 texels off at the 95th percentile, the rest 0.67.
+      EXPECT_LE(p95(uv) * kTexels, 1.1);
+      EXPECT_LE(over_2, uv.size() * 2 / 100);
     } else {
-      EXPECT_LE(p95(uv) * kTexels, 0.6);
+      EXPECT_LE(p95(uv) * kTexels, 0.5);  // measured 0.359 (0.378 sampled at the vertices)
     }
   }
 }
