@@ -12,10 +12,14 @@ namespace nonobtuse::server {
 namespace {
 
 // The Draco decoder runs as WebAssembly in a worker that DRACOLoader builds
-// from a blob: URL; everything else comes from this origin.
+// from a blob: URL. GLTFLoader fetches a file's images (and a .gltf's
+// buffers) from the blob: URLs it makes of a GLB's buffer views and from
+// data: URIs: connect-src takes those two local schemes, which only reach
+// bytes the page already holds. Everything else comes from this origin.
 constexpr const char* kPagePolicy =
     "default-src 'self'; script-src 'self' 'wasm-unsafe-eval'; worker-src blob:; "
-    "img-src 'self' data: blob:; connect-src 'self'; style-src 'self'; object-src 'none'; "
+    "img-src 'self' data: blob:; connect-src 'self' blob: data:; style-src 'self'; "
+    "object-src 'none'; "
     "base-uri 'none'; form-action 'none'; frame-ancestors 'none'";
 
 // By extension; what web/build.mjs writes, and octet-stream for anything else.
