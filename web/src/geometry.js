@@ -1,7 +1,9 @@
 // Meshes as the page draws and measures them: one triangle soup per file, a
 // Float32Array of 9 floats per triangle in world space, whatever the file's
-// nodes, primitives and indices were.
-import { Matrix4, Vector3 } from 'three';
+// nodes, primitives and indices were (the angle view and its counts); and the
+// file's scene as three's loaders read it, with its materials, textures, UVs,
+// vertex colours and skins (the material view).
+import { Matrix4, Mesh, MeshStandardMaterial, Vector3 } from 'three';
 import { DRACOLoader } from 'three/addons/loaders/DRACOLoader.js';
 import { GLTFLoader } from 'three/addons/loaders/GLTFLoader.js';
 
@@ -61,16 +63,24 @@ function parseDraco(buffer) {
   return new Promise((resolve, reject) => dracoLoader().parse(buffer, resolve, reject));
 }
 
-// The file's triangles, or an Error saying why they could not be read.
-export async function loadTriangles(buffer, format) {
+// The file as {soup, scene}: its triangles, and the Object3D three loaded
+// (a .drc has no material: its mesh gets a plain one, with its colours if any);
+// or an Error saying why it could not be read.
+export async function loadModel(buffer, format) {
   try {
     if (format === 'drc') {
       const geometry = await parseDraco(buffer);
       const out = new Float32Array(triangleCount(geometry) * 9);
       soupOf(geometry, new Matrix4(), out, 0);
-      return out;
+      const material = new MeshStandardMaterial({
+        vertexColors: Boolean(geometry.getAttribute('color')),
+        // As GLTFLoader does for a primitive without NORMAL.
+        flatShading: !geometry.getAttribute('normal'),
+      });
+      return { soup: out, scene: new Mesh(geometry, material) };
     }
-    return soupOfScene(await parseGltf(buffer));
+    const scene = await parseGltf(buffer);
+    return { soup: soupOfScene(scene), scene };
   } catch (err) {
     throw new Error(`the browser could not read this ${format} file: ${err?.message ?? err}`);
   }

@@ -2,7 +2,8 @@
 import { ApiError, formatOf, getReportText, getResult, serverInfo, setApiKey, submitJob, waitJob } from './api.js';
 import { angleChart, valenceChart } from './charts.js';
 import { angleBounds, jobOptions, setMethods, wireSizeField } from './form.js';
-import { loadTriangles } from './geometry.js';
+import { dropUvs } from './appearance.js';
+import { loadModel } from './geometry.js';
 import { classColours, classifyTriangles } from './quality.js';
 import { clearReportTable, fillReportTable } from './report_table.js';
 import { Viewer } from './viewer.js';
@@ -45,10 +46,10 @@ function labelOf(side, q) {
 }
 
 // Classifies and draws one side; bounds are the form's for the input, the job's for the output.
-function draw(side, soup, bounds) {
+function draw(side, { soup, scene }, bounds) {
   const q = classifyTriangles(soup, bounds.min, bounds.max);
   state[side] = { soup, bounds, q };
-  viewer.show(side, soup, classColours(q.classes));
+  viewer.show(side, soup, classColours(q.classes), scene);
   labelOf(side, q);
 }
 
@@ -108,9 +109,9 @@ async function pick(file) {
   $('start').disabled = false;
   setStatus(0, `${file.name}: ${(file.size / 1024).toFixed(0)} KiB, ready to remesh.`);
   try {
-    const soup = await loadTriangles(await file.arrayBuffer(), format);
+    const model = await loadModel(await file.arrayBuffer(), format);
     if (generation !== state.generation) return;
-    draw('input', soup, angleBounds());
+    draw('input', model, angleBounds());
     viewer.frame('input');
   } catch (err) {
     if (generation !== state.generation) return;
@@ -146,9 +147,9 @@ async function run() {
     angleChart($('angle-chart'), report);
     valenceChart($('valence-chart'), report);
     const [lo, hi] = report.output.angle_bound_deg;
-    const soup = await loadTriangles(glb, 'glb');
+    const model = await loadModel(glb, 'glb');
     if (!current()) return;
-    draw('output', soup, { min: lo, max: hi });
+    draw('output', model, { min: lo, max: hi });
     if (!state.input) viewer.frame('output');
     setStatus(1, `Done: ${report.output.faces.toLocaleString('en-US')} faces, bound ${report.bound_met ? 'met' : 'not met'}.`);
     document.body.dataset.job = 'succeeded';
@@ -187,11 +188,33 @@ function wire() {
     $('label-input').hidden = e.target.value === 'output';
     $('label-output').hidden = e.target.value === 'input';
   });
+  $('shading').addEventListener('change', (e) => {
+    const material = e.target.value === 'material';
+    viewer.setShading(e.target.value);
+    // The angle classes' legend and wireframe belong to the angle colouring.
+    $('wireframe').disabled = material;
+    $('legend').hidden = material;
+  });
   $('wireframe').addEventListener('change', (e) => viewer.setWireframe(e.target.checked));
   $('download-mesh').addEventListener('click', () => download('download-mesh'));
   $('download-report').addEventListener('click', () => download('download-report'));
   wireSizeField();
 }
 
+// TEST ONLY: hooks for the page test, on a page opened with ?debug and never otherwise.
+function debugHooks() {
+  if (!new URLSearchParams(window.location.search).has('debug')) return;
+  window.__nonobtuseDebug = {
+    // Removes the UVs of one side's material view; returns how many UV sets went.
+    dropUvs(side) {
+      const scene = viewer.materialScene(side);
+      const dropped = scene ? dropUvs(scene) : 0;
+      viewer.render();
+      return dropped;
+    },
+  };
+}
+
 wire();
+debugHooks();
 serverInfo().then((info) => setMethods(info?.methods, info?.angle_bounds));

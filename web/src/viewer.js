@@ -1,8 +1,12 @@
 // The 3D view: one WebGL canvas showing the input and the output side by side
 // (scissored halves under one camera, so both move together) or either alone.
-// It renders on demand, not in a loop, so an idle page costs nothing.
+// It renders on demand, not in a loop, so an idle page costs nothing. Two
+// shadings: 'angles' draws each side's triangle soup coloured by angle class,
+// 'material' draws each side's loaded scene with its own base colour, texture
+// and vertex colours (web/src/appearance.js); both under the same camera.
 import { BufferGeometry, Color, Float32BufferAttribute, Mesh, PerspectiveCamera, Scene, Uint8BufferAttribute, Vector3, WebGLRenderer } from 'three';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
+import { aimHeadlight, disposeScene, materialScene } from './appearance.js';
 import { meshMaterial } from './shading.js';
 
 export const BACKGROUND = [244, 244, 240];
@@ -21,13 +25,18 @@ export class Viewer {
     this.controls.addEventListener('change', () => this.render());
     this.material = meshMaterial();
     this.scenes = { input: new Scene(), output: new Scene() };
+    this.materialScenes = { input: null, output: null };
     this.mode = 'both';
+    this.shading = 'angles';
     new ResizeObserver(() => this.resize()).observe(canvas.parentElement);
     this.resize();
   }
 
-  // soup: Float32Array of 9 floats per triangle; colours: Uint8Array of 3 per vertex.
-  show(side, soup, colours) {
+  // soup: Float32Array of 9 floats per triangle; colours: Uint8Array of 3 per
+  // vertex; object: the file's scene as loaded (for the material view), if any.
+  show(side, soup, colours, object = null) {
+    if (this.materialScenes[side]) disposeScene(this.materialScenes[side]);
+    this.materialScenes[side] = object ? materialScene(object) : null;
     const scene = this.scenes[side];
     for (const old of [...scene.children]) {
       old.geometry.dispose();
@@ -72,6 +81,17 @@ export class Viewer {
     this.resize();
   }
 
+  // 'angles' or 'material'.
+  setShading(shading) {
+    this.shading = shading;
+    this.render();
+  }
+
+  // The Scene the material view draws for `side` (null when none is loaded).
+  materialScene(side) {
+    return this.materialScenes[side];
+  }
+
   setWireframe(on) {
     this.material.uniforms.wireframe.value = on ? 1 : 0;
     this.render();
@@ -87,8 +107,10 @@ export class Viewer {
     const w = this.canvas.clientWidth;
     const h = this.canvas.clientHeight;
     if (this.mode !== 'both') return [[this.mode, 0, w]];
+    // Halves of one width (an odd middle column stays background), so the two
+    // sides are the same picture frame pixel for pixel.
     const half = Math.floor(w / 2);
-    return [['input', 0, half], ['output', half, w - half]];
+    return [['input', 0, half], ['output', w - half, half]];
   }
 
   render() {
@@ -105,7 +127,10 @@ export class Viewer {
         this.camera.updateProjectionMatrix();
         this.renderer.setViewport(x, 0, w, h);
         this.renderer.setScissor(x, 0, w, h);
-        this.renderer.render(this.scenes[side], this.camera);
+        const scene = this.shading === 'material' ? this.materialScenes[side] : this.scenes[side];
+        if (!scene) continue;
+        if (scene.userData.headlight) aimHeadlight(scene, this.camera, this.controls.target);
+        this.renderer.render(scene, this.camera);
       }
       this.canvas.dataset.frames = String(Number(this.canvas.dataset.frames ?? 0) + 1);
     });
