@@ -48,6 +48,7 @@
 #include <ostream>
 #include <sstream>
 #include <stdexcept>
+#include <string_view>
 #include <utility>
 
 namespace nonobtuse {
@@ -944,6 +945,9 @@ void add_warnings(const LocalOptions& options, LocalReport& r) {
   }
 }
 
+// How the warning of remesh_retrying starts.
+constexpr std::string_view kRestartWarning = "the run at the target edge left ";
+
 // Adds the report of one part to the whole's (but its warnings: the
 // whole's are made from the whole's counts).
 void add_part(LocalReport& r, const LocalReport& p) {
@@ -977,64 +981,17 @@ void add_part(LocalReport& r, const LocalReport& p) {
     r.fallback_min_angle_deg = std::min(r.fallback_min_angle_deg, p.fallback_min_angle_deg);
   }
   r.fallback_ms += p.fallback_ms;
+  r.restarts += p.restarts;
+  // A part's own warnings are left out (the whole's are made from the
+  // whole's counts), but that it was run again is said.
+  for (const std::string& w : p.warnings)
+    if (p.restarts > 0 && w.starts_with(kRestartWarning)) r.warnings.push_back(w);
 }
 
-}  // namespace
-
-TriangleMesh remesh_local(const TriangleMesh& input, const LocalOptions& options,
-                          const StopToken& stop, LocalReport* report) {
-  validate(options);
-  LocalReport local;
-  LocalReport& r = report ? *report : local;
-  r = {};
-  if (input.triangles.empty()) return {};
-  if (in_bound_as_is(input, options)) {
-    count_left(to_openmesh(input), options, r);
-    r.warnings.push_back(
-        "the input is already inside the bound at the target size: returned as is");
-    return input;
-  }
-  // Parts thinner than the target edge (issue 15) are remeshed apart, each
-  // at the length of its own dimensions; the rest together, as before.
-  if (!options.keep_size) {
-    const std::vector<std::vector<uint32_t>> parts = component_faces(input);
-    std::vector<uint32_t> rest;
-    std::vector<std::pair<TriangleMesh, double>> thin;
-    for (const std::vector<uint32_t>& faces : parts) {
-      if (parts.size() == 1) break;
-      TriangleMesh part = sub_mesh(input, faces);
-      const double own = own_length(part, options.target_edge_length);
-      if (own < options.target_edge_length) {
-        thin.emplace_back(std::move(part), own);
-      } else {
-        rest.insert(rest.end(), faces.begin(), faces.end());
-      }
-    }
-    if (!thin.empty()) {
-      if (!rest.empty()) thin.emplace_back(sub_mesh(input, rest), options.target_edge_length);
-      TriangleMesh out;
-      r.fallback_min_angle_deg = options.angles.min_angle_deg;
-      for (size_t i = 0; i < thin.size(); ++i) {
-        LocalOptions o = options;
-        o.target_edge_length = thin[i].second;
-        LocalReport p;
-        append(out, remesh_local(thin[i].first, o, stop, &p));
-        add_part(r, p);
-      }
-      count_left(to_openmesh(out), options, r);
-      add_warnings(options, r);
-      std::ostringstream w;
-      w << thin.size() - (rest.empty() ? 0 : 1)
-        << " parts thinner than the target edge remeshed at their own length (down to "
-        << std::min_element(thin.begin(), thin.end(),
-                            [](const auto& x, const auto& y) { return x.second < y.second; })
-               ->second
-        << ")";
-      r.warnings.push_back(w.str());
-      return out;
-    }
-  }
-
+// One run of the method on `input` as one piece: the isotropic start, the
+// first pass of repairs, the fallback and the last resort.
+TriangleMesh remesh_once(const TriangleMesh& input, const LocalOptions& options,
+                         const StopToken& stop, LocalReport& r) {
   ConversionReport conversion;
   TriMesh mesh = to_openmesh(input, &conversion);
   append_warnings(conversion, r.warnings);
@@ -1095,6 +1052,121 @@ TriangleMesh remesh_local(const TriangleMesh& input, const LocalOptions& options
   count_left(mesh, options, r);
   add_warnings(options, r);
   return from_openmesh(mesh);
+}
+
+// Target lengths, as multiples of the asked one, of the runs made again when
+// a run leaves faces over θmax. Where a run ends is sensitive to where the
+// isotropic start put its vertices: a three-face fin that a repair cut off
+// the dirty beetle ended with 0, 3 or 6 faces over 90° (up to 110.8°) at
+// lengths 1 % apart; another start, not more effort on the same one (four
+// times the fallback's work changed nothing there), is what finds a mesh
+// within θmax.
+constexpr std::array<double, 4> kRetryLengths = {0.9, 1.1, 0.8, 1.25};
+
+// remesh_once, and while a few faces are left over θmax (the first promise)
+// and the time lasts, again from other isotropic starts (kRetryLengths);
+// keeps the run that leaves the least (Left: faces over θmax, then unmet).
+TriangleMesh remesh_retrying(const TriangleMesh& input, const LocalOptions& options,
+                             const StopToken& stop, LocalReport& r) {
+  TriangleMesh best = remesh_once(input, options, stop, r);
+  // Many faces over θmax (θmax out of reach, e.g. acute bounds on a dirty
+  // mesh) are not a matter of the start: the runs would only multiply the time.
+  if (r.obtuse_left == 0 || !few(r.obtuse_left, best.triangles.size()) || options.keep_size ||
+      options.isotropic_iterations == 0)
+    return best;
+  const LocalOptions strict = strict_options(options);
+  auto left_of = [&](const TriangleMesh& m) { return left(to_openmesh(m), strict); };
+  Left best_left = left_of(best);
+  const size_t first_over = r.obtuse_left;
+  size_t attempts = r.attempts;
+  double chosen = 1;
+  int restarts = 0;
+  for (double k : kRetryLengths) {
+    if (best_left.first == 0 || stop.expired()) break;
+    ++restarts;
+    LocalOptions o = options;
+    o.target_edge_length = k * options.target_edge_length;
+    LocalReport p;
+    TriangleMesh m = remesh_once(input, o, stop, p);
+    attempts += p.attempts;
+    const Left now = left_of(m);
+    if (now < best_left) {
+      best = std::move(m);
+      best_left = now;
+      r = std::move(p);
+      chosen = k;
+    }
+  }
+  r.attempts = attempts;
+  r.restarts = restarts;
+  std::ostringstream w;
+  w << kRestartWarning << first_over << " faces over θmax: ";
+  if (chosen == 1) {
+    w << "runs from other isotropic starts did no better";
+  } else {
+    w << "kept the run at " << chosen << " x the target edge (" << r.obtuse_left << " over θmax)";
+  }
+  r.warnings.push_back(w.str());
+  return best;
+}
+
+}  // namespace
+
+TriangleMesh remesh_local(const TriangleMesh& input, const LocalOptions& options,
+                          const StopToken& stop, LocalReport* report) {
+  validate(options);
+  LocalReport local;
+  LocalReport& r = report ? *report : local;
+  r = {};
+  if (input.triangles.empty()) return {};
+  if (in_bound_as_is(input, options)) {
+    count_left(to_openmesh(input), options, r);
+    r.warnings.push_back(
+        "the input is already inside the bound at the target size: returned as is");
+    return input;
+  }
+  // Parts thinner than the target edge (issue 15) are remeshed apart, each
+  // at the length of its own dimensions; the rest together, as before.
+  if (!options.keep_size) {
+    const std::vector<std::vector<uint32_t>> parts = component_faces(input);
+    std::vector<uint32_t> rest;
+    std::vector<std::pair<TriangleMesh, double>> thin;
+    for (const std::vector<uint32_t>& faces : parts) {
+      if (parts.size() == 1) break;
+      TriangleMesh part = sub_mesh(input, faces);
+      const double own = own_length(part, options.target_edge_length);
+      if (own < options.target_edge_length) {
+        thin.emplace_back(std::move(part), own);
+      } else {
+        rest.insert(rest.end(), faces.begin(), faces.end());
+      }
+    }
+    if (!thin.empty()) {
+      if (!rest.empty()) thin.emplace_back(sub_mesh(input, rest), options.target_edge_length);
+      TriangleMesh out;
+      r.fallback_min_angle_deg = options.angles.min_angle_deg;
+      for (size_t i = 0; i < thin.size(); ++i) {
+        LocalOptions o = options;
+        o.target_edge_length = thin[i].second;
+        LocalReport p;
+        append(out, remesh_local(thin[i].first, o, stop, &p));
+        add_part(r, p);
+      }
+      count_left(to_openmesh(out), options, r);
+      add_warnings(options, r);
+      std::ostringstream w;
+      w << thin.size() - (rest.empty() ? 0 : 1)
+        << " parts thinner than the target edge remeshed at their own length (down to "
+        << std::min_element(thin.begin(), thin.end(),
+                            [](const auto& x, const auto& y) { return x.second < y.second; })
+               ->second
+        << ")";
+      r.warnings.push_back(w.str());
+      return out;
+    }
+  }
+
+  return remesh_retrying(input, options, stop, r);
 }
 
 std::ostream& operator<<(std::ostream& os, const LocalReport& r) {

@@ -79,8 +79,11 @@ struct LocalReport {
   size_t refined_edges = 0;           // edges split by the fallback's refinements
   double fallback_min_angle_deg = 0;  // the lowest θmin the fallback asked for (θmin if none)
   double fallback_ms = 0;             // time the fallback took
-  bool stalled = false;               // the last round changed nothing and faces were left
-  bool out_of_budget = false;         // rounds or time ran out first
+  // Runs made again from another isotropic start (another target length)
+  // after a run left a few faces over θmax, over all parts.
+  int restarts = 0;
+  bool stalled = false;        // the last round changed nothing and faces were left
+  bool out_of_budget = false;  // rounds or time ran out first
   std::vector<std::string> warnings;
 };
 

@@ -135,6 +135,7 @@ json to_json(const LocalReport& r) {
       {"refined_edges", r.refined_edges},
       {"fallback_min_angle_deg", finite(r.fallback_min_angle_deg)},
       {"fallback_ms", finite(r.fallback_ms)},
+      {"restarts", r.restarts},
       {"stalled", r.stalled},
       {"out_of_budget", r.out_of_budget},
   };

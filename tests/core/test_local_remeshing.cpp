@@ -332,6 +332,37 @@ INSTANTIATE_TEST_SUITE_P(LocalRemeshing, LowPolyCube, ::testing::Values(30.0, 40
                            return "at_" + std::to_string(static_cast<int>(info.param));
                          });
 
+// A fin that repairing the dirty beetle cut off (issue 15): three faces round
+// a vertex 0.0007 from a corner of their open boundary, remeshed at its own
+// at lengths a few percent off its own. From one isotropic start the repairs
+// ended with 1 or 2 faces over 90° at each (and up to 6, up to 110.8°, at
+// others nearby); another start found a mesh within θmax, which the report
+// says.
+TEST(LocalRemeshing, AFinLeftOverThetaMaxIsRemeshedFromAnotherStart) {
+  const TriangleMesh fin{{{0.10361968, 0.490609731, 0.338633381},
+                          {0.0993202179, 0.518826203, 0.324495149},
+                          {0.10361968, 0.514587733, 0.317795986},
+                          {0.099378, 0.519117, 0.32375}},
+                         {{2, 3, 1}, {0, 3, 2}, {1, 3, 0}}};
+  size_t started_again = 0;
+  for (double k : {1.02, 1.03, 1.05}) {
+    SCOPED_TRACE(k);
+    LocalReport r;
+    const TriangleMesh out = remesh_local(fin, {.target_edge_length = k * 0.0030434}, {}, &r);
+    EXPECT_EQ(measure_quality(rounded_to_float(out)).obtuse_triangles, 0u) << r;
+    EXPECT_EQ(r.obtuse_left, 0u) << r;
+    EXPECT_LE(r.restarts, 4);
+    expect_valid_topology(measure_quality(fin), measure_quality(out));
+    std::printf("fin at %.2f x: %zu faces, %s\n", k, out.triangles.size(),
+                r.warnings.empty() ? "" : r.warnings.back().c_str());
+    started_again += std::any_of(r.warnings.begin(), r.warnings.end(), [](const std::string& w) {
+      return w.find("faces over θmax: kept the run at") != std::string::npos;
+    });
+  }
+  // The case the test is about happened (it depends on the isotropic start).
+  EXPECT_GT(started_again, 0u);
+}
+
 // A part thinner than the target edge (issue 15: a chain link, a bead) is
 // remeshed at the length of its own dimensions, not lost in the big part's
 // edges nor left with faces the repairs cannot move.
