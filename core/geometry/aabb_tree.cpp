@@ -224,22 +224,38 @@ struct AabbTree::Builder {
     uint32_t tri;
   };
   AabbTree& tree;
-  const std::vector<Tri>& input;
+  const TriangleMesh& mesh;  // a leaf's triangles are made (make_frame) as it is emitted
   std::vector<Item> items;
+  const std::vector<uint32_t>* labels = nullptr;  // per input triangle, or none
 
-  // Box (relative to the tree's origin) returned through lo, hi.
-  Range build(uint32_t begin, uint32_t end, Vec3& lo, Vec3& hi) {
+  static uint16_t node_label(uint32_t label) {
+    return label < kMixedLabel ? static_cast<uint16_t>(label) : kMixedLabel;
+  }
+
+  // Box (relative to the tree's origin) returned through lo, hi; the one label of the range's
+  // triangles (or kMixedLabel) through label.
+  Range build(uint32_t begin, uint32_t end, Vec3& lo, Vec3& hi, uint16_t& label) {
     if (end - begin <= kLeafSize) {
-      lo = input[items[begin].tri].a - tree.origin_;
+      lo = mesh.positions[mesh.triangles[items[begin].tri][0]] - tree.origin_;
       hi = lo;
+      label = labels ? node_label((*labels)[items[begin].tri]) : kMixedLabel;
       for (uint32_t i = begin; i < end; ++i) {
-        const Tri& t = input[items[i].tri];
-        for (const Vec3* v : {&t.a, &t.b, &t.c}) {
+        const uint32_t id = items[i].tri;
+        const Triangle& corners = mesh.triangles[id];
+        const Frame f = make_frame(mesh.positions[corners[0]], mesh.positions[corners[1]],
+                                   mesh.positions[corners[2]]);
+        for (const Vec3* v : {&f.a, &f.b, &f.c}) {
           lo.minimize(*v - tree.origin_);
           hi.maximize(*v - tree.origin_);
         }
         assert(tree.triangles_.size() == i);  // leaves are made left to right
-        tree.triangles_.push_back(t);
+        tree.triangles_.push_back(
+            {f.a, f.b, f.c, f.n, f.ab2, f.ac2, f.ab_ac, f.inv_n2, id, f.is_degenerate});
+        if (labels) {
+          const uint32_t l = (*labels)[items[i].tri];
+          tree.labels_.push_back(l);
+          if (node_label(l) != label) label = kMixedLabel;
+        }
       }
       return {begin, end - begin};
     }
@@ -264,12 +280,14 @@ struct AabbTree::Builder {
     const uint32_t index = static_cast<uint32_t>(tree.nodes_.size());
     tree.nodes_.push_back({});
     Vec3 box_lo[2], box_hi[2];
-    const Range children[2] = {build(begin, mid, box_lo[0], box_hi[0]),
-                               build(mid, end, box_lo[1], box_hi[1])};
+    uint16_t labels_of[2];
+    const Range children[2] = {build(begin, mid, box_lo[0], box_hi[0], labels_of[0]),
+                               build(mid, end, box_lo[1], box_hi[1], labels_of[1])};
     Node& node = tree.nodes_[index];
     for (int c = 0; c < 2; ++c) {
       node.child[c] = children[c].index;
       node.count[c] = static_cast<uint8_t>(children[c].count);
+      node.label[c] = labels_of[c];
       for (int k = 0; k < 3; ++k) {
         node.lo[k][c] = round_down(box_lo[c][k]);
         node.hi[k][c] = round_up(box_hi[c][k]);
@@ -277,29 +295,31 @@ struct AabbTree::Builder {
     }
     lo = box_lo[0].min(box_lo[1]);
     hi = box_hi[0].max(box_hi[1]);
+    label = labels_of[0] == labels_of[1] ? labels_of[0] : kMixedLabel;
     return {index, 0};
   }
 };
 
-AabbTree::AabbTree(const TriangleMesh& mesh) {
+AabbTree::AabbTree(const TriangleMesh& mesh) : AabbTree(mesh, {}) {}
+
+AabbTree::AabbTree(const TriangleMesh& mesh, const std::vector<uint32_t>& labels) {
   const size_t n = mesh.triangles.size();
   assert(n < (size_t{1} << 32));
+  assert(labels.empty() || labels.size() == n);
+  static_assert(sizeof(Node) == 64, "a node is one cache line");
   if (n == 0) return;
-  std::vector<Tri> input(n);
-  Builder builder{*this, input, std::vector<Builder::Item>(n)};
+  Builder builder{*this, mesh, std::vector<Builder::Item>(n), labels.empty() ? nullptr : &labels};
   Vec3 lo(HUGE_VAL), hi(-HUGE_VAL);
   for (size_t i = 0; i < n; ++i) {
     const Triangle& t = mesh.triangles[i];
     assert(t[0] < mesh.positions.size() && t[1] < mesh.positions.size() &&
            t[2] < mesh.positions.size());
-    const Frame f = make_frame(mesh.positions[t[0]], mesh.positions[t[1]], mesh.positions[t[2]]);
-    const uint32_t id = static_cast<uint32_t>(i);
-    input[i] = {f.a, f.b, f.c, f.n, f.ab2, f.ac2, f.ab_ac, f.inv_n2, id, f.is_degenerate};
-    const Vec3 centroid = (f.a + f.b + f.c) / 3.0;
+    const Vec3 &a = mesh.positions[t[0]], &b = mesh.positions[t[1]], &c = mesh.positions[t[2]];
+    const Vec3 centroid = (a + b + c) / 3.0;
     builder.items[i] = {{static_cast<float>(centroid[0]), static_cast<float>(centroid[1]),
                          static_cast<float>(centroid[2])},
-                        id};
-    for (const Vec3* v : {&f.a, &f.b, &f.c}) {
+                        static_cast<uint32_t>(i)};
+    for (const Vec3* v : {&a, &b, &c}) {
       lo.minimize(*v);
       hi.maximize(*v);
     }
@@ -310,15 +330,17 @@ AabbTree::AabbTree(const TriangleMesh& mesh) {
   triangles_.reserve(n);
   // Every leaf holds at least two triangles once n > kLeafSize, so n/2 inner nodes suffice.
   nodes_.reserve(n / 2 + 1);
-  root_ = builder.build(0, static_cast<uint32_t>(n), root_lo_, root_hi_);
+  if (!labels.empty()) labels_.reserve(n);
+  uint16_t root_label;
+  root_ = builder.build(0, static_cast<uint32_t>(n), root_lo_, root_hi_, root_label);
 }
 
 ClosestPoint AabbTree::closest_point(const Vec3& query) const {
   return closest_point(query, std::numeric_limits<double>::infinity());
 }
 
-template <bool kAnyWithin>
-ClosestPoint AabbTree::search(const Vec3& query, double max_sqr_distance) const {
+template <bool kAnyWithin, AabbTree::Filter kFilter>
+ClosestPoint AabbTree::search(const Vec3& query, double max_sqr_distance, uint32_t label) const {
   ClosestPoint result;
   if (triangles_.empty()) return result;
   double best = max_sqr_distance;
@@ -329,6 +351,8 @@ ClosestPoint AabbTree::search(const Vec3& query, double max_sqr_distance) const 
   // bound may still hold a triangle at it.
   if (kAnyWithin) best = std::nextafter(max_sqr_distance, std::numeric_limits<double>::infinity());
   if (!(box_sqr_distance(q, root_lo_, root_hi_) < best)) return result;
+  // A child whose triangles all have one label the filter rejects holds none to consider.
+  [[maybe_unused]] const uint16_t own = Builder::node_label(label);
 
   Range stack[kStackSize];
   double stack_d2[kStackSize];
@@ -338,6 +362,10 @@ ClosestPoint AabbTree::search(const Vec3& query, double max_sqr_distance) const 
     if (at.count != 0) {
       const Tri* t = triangles_.data() + at.index;
       for (const Tri* e = t + at.count; t != e; ++t) {
+        if constexpr (kFilter != Filter::kAll) {
+          const bool same = labels_[static_cast<size_t>(t - triangles_.data())] == label;
+          if (same != (kFilter == Filter::kLabel)) continue;
+        }
         Vec3 bary;
         const Vec3 p = closest_on_triangle(query, *t, bary);
         const double d2 = sqr_distance3(query, p);
@@ -357,7 +385,13 @@ ClosestPoint AabbTree::search(const Vec3& query, double max_sqr_distance) const 
       }
     } else {
       const Node& node = nodes_[at.index];
-      const ChildDistances dist = children_sqr_distance(node.lo, node.hi, q);
+      ChildDistances dist = children_sqr_distance(node.lo, node.hi, q);
+      if constexpr (kFilter != Filter::kAll) {
+        for (int c = 0; c < 2; ++c) {
+          if (node.label[c] != kMixedLabel && (node.label[c] == own) != (kFilter == Filter::kLabel))
+            dist.d[c] = std::numeric_limits<double>::infinity();
+        }
+      }
       const double* d = dist.d;
       const int near = d[1] < d[0] ? 1 : 0;
       const int far = 1 - near;
@@ -392,6 +426,19 @@ ClosestPoint AabbTree::closest_point(const Vec3& query, double max_sqr_distance)
 
 bool AabbTree::any_within(const Vec3& query, double max_sqr_distance) const {
   return search<true>(query, max_sqr_distance).sqr_distance <= max_sqr_distance;
+}
+
+ClosestPoint AabbTree::closest_point_labelled(const Vec3& query, uint32_t label,
+                                              double max_sqr_distance) const {
+  assert(labels_.size() == triangles_.size());
+  return search<false, Filter::kLabel>(query, max_sqr_distance, label);
+}
+
+bool AabbTree::any_other_label_within(const Vec3& query, uint32_t label,
+                                      double max_sqr_distance) const {
+  assert(labels_.size() == triangles_.size());
+  return search<true, Filter::kOtherLabels>(query, max_sqr_distance, label).sqr_distance <=
+         max_sqr_distance;
 }
 
 TrianglePart triangle_part(const Vec3& barycentric) {

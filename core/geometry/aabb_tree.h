@@ -33,6 +33,11 @@ class AabbTree {
   // Copies the triangles' corner positions; `mesh` may be destroyed afterwards.
   // Degenerate triangles are kept (their closest point is still exact).
   explicit AabbTree(const TriangleMesh& mesh);
+  // Same tree, with a label per triangle (labels[i] for mesh triangle i, e.g. its attribute
+  // chart) that closest_point_labelled() can restrict a query to: one tree then answers for
+  // every label as separate trees of each label's triangles would (up to which of several
+  // equally close triangles is returned). Unlabelled queries are those of the tree without.
+  AabbTree(const TriangleMesh& mesh, const std::vector<uint32_t>& labels);
 
   bool empty() const { return triangles_.empty(); }
   size_t size() const { return triangles_.size(); }
@@ -53,6 +58,14 @@ class AabbTree {
   // True if some triangle is within sqrt(max_sqr_distance) of the query:
   // stops at the first one found (much cheaper than the closest point).
   bool any_within(const Vec3& query, double max_sqr_distance) const;
+  // closest_point(query, max_sqr_distance) among the triangles labelled `label` alone.
+  // Subtrees of other labels only are skipped whole. \pre built with labels.
+  ClosestPoint closest_point_labelled(
+      const Vec3& query, uint32_t label,
+      double max_sqr_distance = std::numeric_limits<double>::infinity()) const;
+  // any_within(query, max_sqr_distance) among the triangles not labelled `label`: e.g. whether
+  // a point's closest triangles all have one label. \pre built with labels.
+  bool any_other_label_within(const Vec3& query, uint32_t label, double max_sqr_distance) const;
 
  private:
   // An inner node holds the boxes of both children, so that one cache line
@@ -61,7 +74,9 @@ class AabbTree {
     float lo[3][2], hi[3][2];  // [axis][child]
     uint32_t child[2];         // inner child: node index; leaf child: first triangle
     uint8_t count[2];          // 0 for an inner child, else the leaf's triangle count
+    uint16_t label[2];         // the label of all the child's triangles, or kMixedLabel
   };
+  static constexpr uint16_t kMixedLabel = 0xffff;  // also every label >= it
   // A triangle with everything that does not depend on the query precomputed.
   struct Tri {
     Vec3 a, b, c;
@@ -76,11 +91,15 @@ class AabbTree {
   };
   struct Builder;
   // closest_point, or with kAnyWithin the first triangle within the bound.
-  template <bool kAnyWithin>
-  ClosestPoint search(const Vec3& query, double max_sqr_distance) const;
+  // Which triangles a search considers.
+  enum class Filter { kAll, kLabel, kOtherLabels };
+  // With kLabel, among the triangles labelled `label` alone; with kOtherLabels, the others.
+  template <bool kAnyWithin, Filter kFilter = Filter::kAll>
+  ClosestPoint search(const Vec3& query, double max_sqr_distance, uint32_t label = 0) const;
 
   std::vector<Tri> triangles_;
   std::vector<Node> nodes_;
+  std::vector<uint32_t> labels_;  // per entry of triangles_ (empty without labels)
   Range root_{0, 0};
   Vec3 origin_{0, 0, 0};                      // centre of the root box
   Vec3 root_lo_{0, 0, 0}, root_hi_{0, 0, 0};  // root box, relative to origin_

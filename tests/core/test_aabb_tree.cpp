@@ -243,6 +243,54 @@ TEST(AabbTree, AnyWithinAgreesWithTheClosestPoint) {
   EXPECT_FALSE(AabbTree().any_within(Vec3(0, 0, 0), 1e300));
 }
 
+// Labels by octant and by a random draw (many small mixed subtrees), and more labels than the
+// nodes can name (>= 0xffff): a labelled query gives the distance of the closest triangle of
+// that label by brute force, and any_other_label_within agrees with the others' closest one.
+TEST(AabbTree, LabelledQueriesMatchBruteForcePerLabel) {
+  const TriangleMesh sphere = icosphere(3);
+  std::mt19937_64 rng(5);
+  std::vector<std::vector<uint32_t>> labellings(3, std::vector<uint32_t>(sphere.triangles.size()));
+  for (size_t t = 0; t < sphere.triangles.size(); ++t) {
+    const Triangle& tri = sphere.triangles[t];
+    const Vec3 c = sphere.positions[tri[0]] + sphere.positions[tri[1]] + sphere.positions[tri[2]];
+    labellings[0][t] = (c[0] > 0) + 2 * (c[1] > 0) + 4 * (c[2] > 0);
+    labellings[1][t] = static_cast<uint32_t>(rng() % 5);
+    labellings[2][t] = 0xfffe + static_cast<uint32_t>(rng() % 3);  // 0xfffe, 0xffff, 0x10000
+  }
+  std::uniform_real_distribution<double> coord(-1.5, 1.5);
+  for (const std::vector<uint32_t>& labels : labellings) {
+    const AabbTree tree(sphere, labels);
+    const AabbTree plain(sphere);
+    std::vector<uint32_t> names(labels);
+    std::sort(names.begin(), names.end());
+    names.erase(std::unique(names.begin(), names.end()), names.end());
+    for (int i = 0; i < 300; ++i) {
+      const Vec3 q(coord(rng), coord(rng), coord(rng));
+      // Unlabelled queries are those of the tree without labels.
+      const ClosestPoint all = tree.closest_point(q);
+      ASSERT_EQ(all.triangle, plain.closest_point(q).triangle);
+      for (uint32_t label : names) {
+        double own = kInf, others = kInf;
+        for (size_t t = 0; t < sphere.triangles.size(); ++t) {
+          const Triangle& tri = sphere.triangles[t];
+          const Vec3 p = closest_point_on_triangle(
+              q, sphere.positions[tri[0]], sphere.positions[tri[1]], sphere.positions[tri[2]]);
+          double& d2 = labels[t] == label ? own : others;
+          d2 = std::min(d2, (q - p).sqrnorm());
+        }
+        const ClosestPoint cp = tree.closest_point_labelled(q, label);
+        ASSERT_EQ(labels[cp.triangle], label) << "query " << i;
+        ASSERT_NEAR(cp.sqr_distance, own, 1e-12) << "query " << i;
+        // A bound below the label's distance finds nothing, one above finds the same.
+        EXPECT_EQ(tree.closest_point_labelled(q, label, own * (1 - 1e-6)).sqr_distance, kInf);
+        EXPECT_EQ(tree.closest_point_labelled(q, label, own * (1 + 1e-6)).triangle, cp.triangle);
+        EXPECT_EQ(tree.any_other_label_within(q, label, others * (1 + 1e-9)), others < kInf);
+        EXPECT_FALSE(tree.any_other_label_within(q, label, others * (1 - 1e-6)));
+      }
+    }
+  }
+}
+
 TEST(AabbTree, ConstQueriesFromSeveralThreads) {
   const TriangleMesh sphere = icosphere(4);
   const AabbTree tree(sphere);
