@@ -9,6 +9,7 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <optional>
 #include <unordered_map>
 #include <unordered_set>
 
@@ -21,10 +22,9 @@ uint32_t find_root(std::vector<uint32_t>& parent, uint32_t x) {
   return x;
 }
 
-// One chart's triangles as a mesh of their own, with a tree, and its triangles' input ids.
+// A chart of the input: its triangles are those of the whole input's tree labelled with its
+// index (AabbTree::closest_point_labelled), which answers as a tree of its own would.
 struct Chart {
-  AabbTree tree;
-  std::vector<uint32_t> triangles;
   // Whether the chart touches itself along a seam (two of its attribute vertices share a
   // position, like a UV chart wrapped round a cylinder): only then can one output vertex need
   // two values from one chart.
@@ -55,36 +55,6 @@ std::unordered_set<uint64_t> find_self_seams(const VertexAttributes& attributes,
   return seams;
 }
 
-std::vector<Chart> build_charts(const TriangleMesh& input, const std::vector<uint32_t>& chart_of,
-                                size_t chart_count) {
-  std::vector<std::vector<uint32_t>> members(chart_count);
-  for (uint32_t t = 0; t < chart_of.size(); ++t) members[chart_of[t]].push_back(t);
-  std::vector<Chart> charts(chart_count);
-  if (chart_count == 1) {  // the whole input: no copy to make
-    charts[0].tree = AabbTree(input);
-    charts[0].triangles = std::move(members[0]);
-    return charts;
-  }
-  std::unordered_map<uint32_t, uint32_t> local;
-  for (size_t c = 0; c < chart_count; ++c) {
-    TriangleMesh part;
-    local.clear();
-    for (uint32_t t : members[c]) {
-      Triangle tri;
-      for (int k = 0; k < 3; ++k) {
-        const uint32_t v = input.triangles[t][k];
-        auto [it, inserted] = local.try_emplace(v, static_cast<uint32_t>(part.positions.size()));
-        if (inserted) part.positions.push_back(input.positions[v]);
-        tri[k] = it->second;
-      }
-      part.triangles.push_back(tri);
-    }
-    charts[c].tree = AabbTree(part);
-    charts[c].triangles = std::move(members[c]);
-  }
-  return charts;
-}
-
 // Where an output corner samples the input: a triangle and barycentric weights.
 struct Sample {
   uint32_t triangle = 0;
@@ -92,33 +62,35 @@ struct Sample {
   double distance = 0;  // from the sampled point; not kept up by sample_chart
 };
 
-// The chart an output vertex is closest to, over the whole input, and how far.
+// The closest point of the whole input to an output vertex: its chart, how far, and where (which
+// is also the closest point of that chart).
 struct Nearest {
   uint32_t chart = 0;
   double distance = 0, sqr_distance = 0;
+  Sample sample;
 };
 
 // The closest point to `p` on `chart`, taken on the side of the output face: a chart can touch
 // itself along a seam (a UV chart wrapped round a cylinder), where both sides are equally close.
 // A point moved slightly towards the face's centroid picks the side; it is kept unless another
 // triangle is truly closer to `p` itself.
-Sample sample_chart(const TriangleMesh& input, const Chart& chart, const Vec3& p,
-                    const Vec3& centroid) {
-  if (!chart.touches_itself) {
-    const ClosestPoint cp = chart.tree.closest_point(p);
-    return {chart.triangles[cp.triangle], cp.barycentric};
+Sample sample_chart(const TriangleMesh& input, const AabbTree& tree, uint32_t chart,
+                    const Chart& info, const Vec3& p, const Vec3& centroid) {
+  if (!info.touches_itself) {
+    const ClosestPoint cp = tree.closest_point_labelled(p, chart);
+    return {cp.triangle, cp.barycentric};
   }
   const Vec3 towards = p + 1e-3 * (centroid - p);
-  const ClosestPoint side = chart.tree.closest_point(towards);
+  const ClosestPoint side = tree.closest_point_labelled(towards, chart);
   Sample s;
-  s.triangle = chart.triangles[side.triangle];
+  s.triangle = side.triangle;
   const Triangle& t = input.triangles[s.triangle];
   const Vec3 q = closest_point_on_triangle(p, input.positions[t[0]], input.positions[t[1]],
                                            input.positions[t[2]], &s.barycentric);
   const double d2 = (q - p).sqrnorm();
-  const ClosestPoint closer = chart.tree.closest_point(p, d2 * (1 - 1e-9));
+  const ClosestPoint closer = tree.closest_point_labelled(p, chart, d2 * (1 - 1e-9));
   if (closer.sqr_distance < d2 * (1 - 1e-9)) {
-    s.triangle = chart.triangles[closer.triangle];
+    s.triangle = closer.triangle;
     s.barycentric = closer.barycentric;
   }
   return s;
@@ -136,9 +108,11 @@ struct SkinSet {
 };
 
 // The merged, renormalised skin of a sample: at most 4 influences per set.
+// `influences` is scratch space, kept by the caller so that a corner allocates nothing.
 void merge_skin(const std::vector<SkinSet>& sets, const Triangle& corners, const Vec3& b,
-                std::vector<AttributeChannel>& out, size_t corner) {
-  std::vector<std::pair<double, double>> influences;  // (weight, joint)
+                std::vector<AttributeChannel>& out, size_t corner,
+                std::vector<std::pair<double, double>>& influences) {
+  influences.clear();  // (weight, joint)
   for (const SkinSet& s : sets) {
     for (int k = 0; k < 3; ++k) {
       for (int i = 0; i < 4; ++i) {
@@ -170,10 +144,12 @@ void merge_skin(const std::vector<SkinSet>& sets, const Triangle& corners, const
 
 // Writes the values of `s` for output corner `corner` into every channel of `out`. Skins are
 // merged even at an input corner: exporters write weights that do not sum to 1 (CesiumMan's
-// do not), which glTF 2.0 forbids.
+// do not), which glTF 2.0 forbids. `rules` holds rule_of of each channel; `scratch` is
+// merge_skin's.
 void evaluate(const VertexAttributes& in, const std::vector<SkinSet>& skins,
-              const std::vector<char>& in_skin, const Sample& s, std::vector<AttributeChannel>& out,
-              size_t corner) {
+              const std::vector<char>& in_skin, const std::vector<AttributeRule>& rules,
+              const Sample& s, std::vector<AttributeChannel>& out, size_t corner,
+              std::vector<std::pair<double, double>>& scratch) {
   const Triangle& c = in.corners[s.triangle];
   const Vec3& b = s.barycentric;
   int exact = -1;  // an input corner itself: copied, not recomputed
@@ -187,7 +163,7 @@ void evaluate(const VertexAttributes& in, const std::vector<SkinSet>& skins,
     const size_t n = static_cast<size_t>(src.components);
     double* dst = &out[ch].values[corner * n];
     if (in_skin[ch]) continue;
-    const AttributeRule rule = rule_of(src);
+    const AttributeRule rule = rules[ch];
     // Joints or weights without their partner set cannot be merged: treated as ids.
     if (exact >= 0 || rule == AttributeRule::kNearest || rule == AttributeRule::kJoints ||
         rule == AttributeRule::kWeights) {
@@ -207,7 +183,7 @@ void evaluate(const VertexAttributes& in, const std::vector<SkinSet>& skins,
         dst[i] = len > 0 ? dst[i] / len : src.values[c[nearest] * n + i];
     }
   }
-  if (!skins.empty()) merge_skin(skins, c, b, out, corner);
+  if (!skins.empty()) merge_skin(skins, c, b, out, corner, scratch);
 }
 
 // JOINTS_n with WEIGHTS_n of the same n, both VEC4; a set without its partner is interpolated
@@ -236,12 +212,46 @@ bool fitted(const AttributeChannel& c) {
          (c.name.starts_with("TEXCOORD_") || c.name.starts_with("COLOR_"));
 }
 
+// A set of at most `max_keys` edge keys (two vertex ids, the smaller in the high half), each with
+// a value: open addressing with linear probing in a power-of-two table at most 3/4 full.
+class EdgeTable {
+ public:
+  static constexpr uint32_t kNone = UINT32_MAX;
+  explicit EdgeTable(size_t max_keys) {
+    size_t capacity = 16;
+    while (capacity < max_keys + max_keys / 3) capacity *= 2;
+    keys_.assign(capacity, kEmpty);
+    values_.assign(capacity, kNone);
+    mask_ = capacity - 1;
+  }
+  // The value of `key`, kNone when it was not there (then the caller sets it).
+  uint32_t& find(uint64_t key) {
+    size_t i = (key * 0x9e3779b97f4a7c15ull) >> 32 & mask_;
+    while (keys_[i] != key && keys_[i] != kEmpty) i = (i + 1) & mask_;
+    keys_[i] = key;
+    return values_[i];
+  }
+
+ private:
+  static constexpr uint64_t kEmpty = UINT64_MAX;  // no edge has two equal ends
+  std::vector<uint64_t> keys_;
+  std::vector<uint32_t> values_;
+  size_t mask_ = 0;
+};
+
 // The input's values of the fitted channels at the midpoints of every output face's edges,
-// each on the face's chart (fit_attributes' samples).
+// each on the face's chart (fit_attributes' samples). `corner_distance` holds how far each
+// corner's sample on its face's chart lies from it.
+//
+// An edge's two faces on one chart share its sample. On a chart that does not touch itself the
+// sample is the chart's closest point, the same whichever face asks; on one that does, it is
+// taken on the side of the face that asks first (sample_chart), and shared by a face that asks
+// later in the same block of kSharingBlock faces only.
 std::vector<EdgeMidpointSamples> sample_edge_midpoints(
-    const TriangleMesh& input, const VertexAttributes& in, const std::vector<Chart>& charts,
-    const TriangleMesh& output, const std::vector<uint32_t>& face_chart,
-    const std::vector<double>& corner_distance, Parallelism parallelism) {
+    const TriangleMesh& input, const VertexAttributes& in, const AabbTree& tree,
+    const std::vector<Chart>& charts, const TriangleMesh& output,
+    const std::vector<uint32_t>& face_chart, const std::vector<double>& corner_distance,
+    Parallelism parallelism) {
   std::vector<EdgeMidpointSamples> samples;
   for (size_t ch = 0; ch < in.channels.size(); ++ch) {
     if (!fitted(in.channels[ch])) continue;
@@ -249,55 +259,89 @@ std::vector<EdgeMidpointSamples> sample_edge_midpoints(
                                                static_cast<size_t>(in.channels[ch].components))});
   }
   if (samples.empty()) return samples;
-  constexpr size_t kGrain = 4096;
-  parallel_chunks(
-      output.triangles.size(), kGrain, parallelism, [&](size_t, size_t begin, size_t end) {
-        // An edge's midpoint is sampled once for the two faces of one chart that share it.
-        std::unordered_map<uint64_t, std::pair<uint32_t, Sample>> at_edge;
-        for (size_t f = begin; f < end; ++f) {
-          const Triangle& t = output.triangles[f];
-          const uint32_t c = face_chart[f];
-          const Chart& chart = charts[c];
-          const Vec3 centroid =
-              (output.positions[t[0]] + output.positions[t[1]] + output.positions[t[2]]) / 3.0;
-          for (int k = 0; k < 3; ++k) {
-            const uint32_t a = t[k], b = t[(k + 1) % 3];
-            const uint64_t key = uint64_t{std::min(a, b)} << 32 | std::max(a, b);
-            auto [it, inserted] = at_edge.try_emplace(key, c, Sample{});
-            Sample s;
-            if (!inserted && it->second.first == c) {
-              s = it->second.second;
-            } else {
-              const Vec3 m = 0.5 * (output.positions[a] + output.positions[b]);
-              if (chart.touches_itself) {
-                s = sample_chart(input, chart, m, centroid);
-              } else {
-                // The chart is no further from the midpoint than from either end plus half
-                // the edge: the bound prunes the search (an unbounded one if it finds none).
-                const double reach =
-                    0.5 * (output.positions[b] - output.positions[a]).norm() +
-                    std::min(corner_distance[3 * f + k], corner_distance[3 * f + (k + 1) % 3]);
-                ClosestPoint cp = chart.tree.closest_point(
-                    m, std::nextafter(reach * reach, std::numeric_limits<double>::infinity()));
-                if (!(cp.sqr_distance < std::numeric_limits<double>::infinity()))
-                  cp = chart.tree.closest_point(m);
-                s = {chart.triangles[cp.triangle], cp.barycentric};
-              }
-              if (inserted) it->second.second = s;
-            }
-            const Triangle& corners = in.corners[s.triangle];
-            for (EdgeMidpointSamples& m : samples) {
-              const AttributeChannel& src = in.channels[m.channel];
-              const size_t n = static_cast<size_t>(src.components);
-              for (size_t i = 0; i < n; ++i) {
-                m.values[(3 * f + k) * n + i] = s.barycentric[0] * src.values[corners[0] * n + i] +
-                                                s.barycentric[1] * src.values[corners[1] * n + i] +
-                                                s.barycentric[2] * src.values[corners[2] * n + i];
-              }
-            }
-          }
-        }
-      });
+  const size_t edges = 3 * output.triangles.size();  // face edges: 3 * f + k
+  auto key_of = [&](size_t e) {
+    const Triangle& t = output.triangles[e / 3];
+    const uint32_t a = t[e % 3], b = t[(e % 3 + 1) % 3];
+    return uint64_t{std::min(a, b)} << 32 | std::max(a, b);
+  };
+  // Which face edge's sample each face edge takes (itself when it is sampled).
+  std::vector<uint32_t> source(edges);
+  {
+    const bool any_touching =
+        std::any_of(charts.begin(), charts.end(), [](const Chart& c) { return c.touches_itself; });
+    constexpr size_t kSharingBlock = 4096;  // faces
+    EdgeTable first(edges);                 // each edge's first face edge
+    std::optional<EdgeTable> in_block;      // each edge's first face edge in the block
+    for (size_t e = 0; e < edges; ++e) {
+      if (any_touching && e % (3 * kSharingBlock) == 0) in_block.emplace(3 * kSharingBlock);
+      const uint64_t key = key_of(e);
+      const uint32_t c = face_chart[e / 3];
+      const bool touching = charts[c].touches_itself;
+      source[e] = static_cast<uint32_t>(e);
+      uint32_t& g = first.find(key);
+      if (g == EdgeTable::kNone) {
+        g = static_cast<uint32_t>(e);
+      } else if (!touching && face_chart[g / 3] == c) {
+        source[e] = source[g];
+      }
+      if (!any_touching) continue;
+      uint32_t& h = in_block->find(key);
+      if (h == EdgeTable::kNone) {
+        h = static_cast<uint32_t>(e);
+      } else if (touching && face_chart[h / 3] == c) {
+        source[e] = h;
+      }
+    }
+  }
+  // The values of every face edge that is its own source; then the others', copied.
+  auto write = [&](size_t e, const Sample& s) {
+    const Triangle& corners = in.corners[s.triangle];
+    for (EdgeMidpointSamples& m : samples) {
+      const AttributeChannel& src = in.channels[m.channel];
+      const size_t n = static_cast<size_t>(src.components);
+      for (size_t i = 0; i < n; ++i) {
+        m.values[e * n + i] = s.barycentric[0] * src.values[corners[0] * n + i] +
+                              s.barycentric[1] * src.values[corners[1] * n + i] +
+                              s.barycentric[2] * src.values[corners[2] * n + i];
+      }
+    }
+  };
+  constexpr size_t kGrain = 1024;  // face edges; any cut gives the same samples
+  parallel_chunks(edges, kGrain, parallelism, [&](size_t, size_t begin, size_t end) {
+    for (size_t e = begin; e < end; ++e) {
+      if (source[e] != e) continue;
+      const size_t f = e / 3, k = e % 3;
+      const Triangle& t = output.triangles[f];
+      const uint32_t c = face_chart[f];
+      const uint32_t a = t[k], b = t[(k + 1) % 3];
+      const Vec3 m = 0.5 * (output.positions[a] + output.positions[b]);
+      if (charts[c].touches_itself) {
+        const Vec3 centroid =
+            (output.positions[t[0]] + output.positions[t[1]] + output.positions[t[2]]) / 3.0;
+        write(e, sample_chart(input, tree, c, charts[c], m, centroid));
+        continue;
+      }
+      // The chart is no further from the midpoint than from either end plus half the edge: the
+      // bound prunes the search (an unbounded one if it finds none).
+      const double reach = 0.5 * (output.positions[b] - output.positions[a]).norm() +
+                           std::min(corner_distance[e], corner_distance[3 * f + (k + 1) % 3]);
+      ClosestPoint cp = tree.closest_point_labelled(
+          m, c, std::nextafter(reach * reach, std::numeric_limits<double>::infinity()));
+      if (!(cp.sqr_distance < std::numeric_limits<double>::infinity()))
+        cp = tree.closest_point_labelled(m, c);
+      write(e, Sample{cp.triangle, cp.barycentric});
+    }
+  });
+  parallel_chunks(edges, kGrain, parallelism, [&](size_t, size_t begin, size_t end) {
+    for (size_t e = begin; e < end; ++e) {
+      if (source[e] == e) continue;
+      for (EdgeMidpointSamples& m : samples) {
+        const size_t n = static_cast<size_t>(in.channels[m.channel].components);
+        std::copy_n(&m.values[source[e] * n], n, &m.values[e * n]);
+      }
+    }
+  });
   return samples;
 }
 
@@ -336,10 +380,10 @@ VertexAttributes transfer_attributes(const TriangleMesh& input, const VertexAttr
   if (attributes.empty() || output.triangles.empty() || input.triangles.empty()) return out;
   size_t chart_count = 0;
   const std::vector<uint32_t> chart_of = attribute_charts(attributes, &chart_count);
-  std::vector<Chart> charts = build_charts(input, chart_of, chart_count);
+  std::vector<Chart> charts(chart_count);
   const std::unordered_set<uint64_t> self_seams = find_self_seams(attributes, chart_of, charts);
-  const AabbTree whole_copy = chart_count == 1 ? AabbTree() : AabbTree(input);
-  const AabbTree& whole = chart_count == 1 ? charts[0].tree : whole_copy;
+  // One tree for the whole input and every chart (a query on chart c: closest_point_labelled).
+  const AabbTree whole(input, chart_of);
   const std::vector<SkinSet> skins = skin_sets(attributes);
   std::vector<char> in_skin(attributes.channels.size(), 0);
   for (const SkinSet& set : skins) in_skin[set.joints_out] = in_skin[set.weights_out] = 1;
@@ -353,53 +397,67 @@ VertexAttributes transfer_attributes(const TriangleMesh& input, const VertexAttr
   }
   out.position_of.resize(corners);
   out.corners.resize(output.triangles.size());
-  // Faces in fixed chunks, each with its own caches: a sample depends only on the vertex and the
-  // chart, so the values are the same for any thread count.
-  constexpr size_t kGrain = 4096;
+  // Vertices and faces in fixed chunks of kGrain, each with its own caches: a sample depends only
+  // on the vertex and the chart, so the values are the same for any thread count (and any cut).
+  constexpr size_t kGrain = 1024;
+  // Every output vertex's closest point on the whole input: its own chart's sample.
+  std::vector<Nearest> nearest(output.positions.size());
+  parallel_chunks(output.positions.size(), kGrain, parallelism,
+                  [&](size_t, size_t begin, size_t end) {
+                    for (size_t v = begin; v < end; ++v) {
+                      const ClosestPoint cp = whole.closest_point(output.positions[v]);
+                      const double d = std::sqrt(cp.sqr_distance);
+                      nearest[v] = {chart_of[cp.triangle], d, cp.sqr_distance,
+                                    Sample{cp.triangle, cp.barycentric, d}};
+                    }
+                  });
   std::vector<size_t> straddling(chunk_count(output.triangles.size(), kGrain), 0);
   std::vector<char> inexact(straddling.size(), 0);  // a corner sampled off the input's corners
   std::vector<uint32_t> face_chart(output.triangles.size(), 0);
   // How far each corner's sample lies from it (0 where a chart touching itself was sampled).
   std::vector<double> corner_distance(corners, 0.0);
+  std::vector<AttributeRule> rules;
+  for (const AttributeChannel& c : attributes.channels) rules.push_back(rule_of(c));
   parallel_chunks(
       output.triangles.size(), kGrain, parallelism, [&](size_t chunk, size_t begin, size_t end) {
-        // Most output vertices meet faces of one chart only: their sample is taken once.
+        // A vertex's samples on charts other than its nearest, next to seams.
         std::unordered_map<uint64_t, Sample> samples;
-        std::unordered_map<uint32_t, Nearest> nearest;  // per output vertex, over all charts
-        auto nearest_of = [&](uint32_t v) -> const Nearest& {
-          auto [it, inserted] = nearest.try_emplace(v);
+        std::vector<std::pair<double, double>> scratch;  // merge_skin's
+        auto sample_of = [&](uint32_t v, uint32_t c) -> const Sample& {
+          // No point of a chart is nearer than the whole input's nearest, so where that lies on
+          // chart c it is chart c's closest point.
+          if (nearest[v].chart == c) return nearest[v].sample;
+          auto [it, inserted] = samples.try_emplace(uint64_t{v} << 32 | c);
           if (inserted) {
-            const ClosestPoint cp = whole.closest_point(output.positions[v]);
-            it->second = {chart_of[cp.triangle], std::sqrt(cp.sqr_distance), cp.sqr_distance};
+            const ClosestPoint cp = whole.closest_point_labelled(output.positions[v], c);
+            it->second = {cp.triangle, cp.barycentric, std::sqrt(cp.sqr_distance)};
           }
           return it->second;
         };
-        auto sample_of = [&](uint32_t v, uint32_t c) -> const Sample& {
-          auto [it, inserted] = samples.try_emplace(uint64_t{v} << 32 | c);
-          if (inserted) {
-            const Vec3& p = output.positions[v];
-            // No point of a chart is nearer than the whole input's nearest, and on the vertex's
-            // own chart one is that near: the bound prunes the search to it (same answer as
-            // unbounded, which a query beyond the bound falls back to).
-            const Nearest& n = nearest_of(v);
-            ClosestPoint cp;
-            if (n.chart == c) {
-              cp = charts[c].tree.closest_point(
-                  p, std::nextafter(n.sqr_distance, std::numeric_limits<double>::infinity()));
-            }
-            if (!(cp.sqr_distance < std::numeric_limits<double>::infinity())) {
-              cp = charts[c].tree.closest_point(p);
-            }
-            it->second = {charts[c].triangles[cp.triangle], cp.barycentric,
-                          std::sqrt(cp.sqr_distance)};
+        // The chart of the whole input's closest point to the face's centroid. Where the corners'
+        // closest points lie on one chart and no other chart comes as near the centroid as they
+        // do, that closest point is on it too (ties with other charts included): no need to find
+        // it.
+        auto centroid_chart = [&](const Triangle& t, const Vec3& centroid) {
+          const uint32_t c0 = nearest[t[0]].chart;
+          if (nearest[t[1]].chart == c0 && nearest[t[2]].chart == c0) {
+            // Each corner's closest point is no further from the centroid than the corner plus
+            // its distance.
+            double reach = std::numeric_limits<double>::infinity();
+            for (uint32_t v : t)
+              reach =
+                  std::min(reach, nearest[v].distance + (output.positions[v] - centroid).norm());
+            const double bound =
+                std::nextafter(reach * reach * (1 + 1e-9), std::numeric_limits<double>::infinity());
+            if (!whole.any_other_label_within(centroid, c0, bound)) return c0;
           }
-          return it->second;
+          return chart_of[whole.closest_point(centroid).triangle];
         };
         // How far the face's worst corner lies off chart c, beyond its distance to the input.
         auto off_chart = [&](const Triangle& t, uint32_t c) {
           double worst = 0;
           for (uint32_t v : t)
-            worst = std::max(worst, sample_of(v, c).distance - nearest_of(v).distance);
+            worst = std::max(worst, sample_of(v, c).distance - nearest[v].distance);
           return worst;
         };
         for (size_t f = begin; f < end; ++f) {
@@ -408,13 +466,13 @@ VertexAttributes transfer_attributes(const TriangleMesh& input, const VertexAttr
               (output.positions[t[0]] + output.positions[t[1]] + output.positions[t[2]]) / 3.0;
           uint32_t c = 0;
           if (chart_count > 1) {
-            c = chart_of[whole.closest_point(centroid).triangle];
+            c = centroid_chart(t, centroid);
             // The chart the whole face lies on: the centroid's, unless a corner's own chart holds
             // all three corners closer (a face next to a seam, or on a part that another part
             // overlaps, whose centroid is nearer the other side).
             double worst = off_chart(t, c);
             for (int k = 0; k < 3 && worst > 0; ++k) {
-              const uint32_t other = nearest_of(t[k]).chart;
+              const uint32_t other = nearest[t[k]].chart;
               if (other == c) continue;
               const double w = off_chart(t, other);
               if (w < worst) worst = w, c = other;
@@ -431,12 +489,12 @@ VertexAttributes transfer_attributes(const TriangleMesh& input, const VertexAttr
             if (chart.touches_itself && std::any_of(near.begin(), near.end(), [&](uint32_t v) {
                   return self_seams.count(position_in_chart(v, c)) > 0;
                 })) {
-              s = sample_chart(input, chart, output.positions[t[k]], centroid);
+              s = sample_chart(input, whole, c, chart, output.positions[t[k]], centroid);
             }
             corner_distance[corner] = s.distance;
             inexact[chunk] |= std::none_of(s.barycentric.data(), s.barycentric.data() + 3,
                                            [](double b) { return b == 1.0; });
-            evaluate(attributes, skins, in_skin, s, out.channels, corner);
+            evaluate(attributes, skins, in_skin, rules, s, out.channels, corner, scratch);
             out.position_of[corner] = t[k];
             out.corners[f][k] = static_cast<uint32_t>(corner);
           }
@@ -447,10 +505,9 @@ VertexAttributes transfer_attributes(const TriangleMesh& input, const VertexAttr
   merge_equal_attribute_vertices(out, output.positions.size(), 1e-6);
   // An output whose every corner is an input corner (`--method none`) keeps the input's values.
   if (std::any_of(inexact.begin(), inexact.end(), [](char x) { return x != 0; })) {
-    fit_attributes(output,
-                   sample_edge_midpoints(input, attributes, charts, output, face_chart,
-                                         corner_distance, parallelism),
-                   attributes, out);
+    auto mids = sample_edge_midpoints(input, attributes, whole, charts, output, face_chart,
+                                      corner_distance, parallelism);
+    fit_attributes(output, mids, attributes, out);
   }
   if (report) {
     report->input_charts = chart_count;
