@@ -12,6 +12,16 @@ target_compile_definitions(bench_surface_distance PRIVATE
 set_target_properties(bench_surface_distance PROPERTIES
   RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
+# bench_transfer: the attribute transfer beside the default method's remeshing on the shared
+# files with attributes (issue 16, item 7); no CGAL, no Google Benchmark.
+get_filename_component(NONOBTUSE_BENCH_SHARED ${PROJECT_SOURCE_DIR}/../shared ABSOLUTE)
+add_executable(bench_transfer bench_transfer.cpp)
+target_link_libraries(bench_transfer PRIVATE remesh_core)
+target_compile_definitions(bench_transfer PRIVATE
+  NONOBTUSE_SHARED_DIR="${NONOBTUSE_BENCH_SHARED}")
+set_target_properties(bench_transfer PROPERTIES
+  RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
 # bench_remesh: our methods against CGAL's PMP::isotropic_remeshing on the shared
 # meshes (make bench). Off by default so that CGAL never slows the normal build;
 # CGAL is linked by this program alone, and its headers come in as SYSTEM
