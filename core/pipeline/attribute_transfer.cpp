@@ -74,14 +74,22 @@ struct Nearest {
 // itself along a seam (a UV chart wrapped round a cylinder), where both sides are equally close.
 // A point moved slightly towards the face's centroid picks the side; it is kept unless another
 // triangle is truly closer to `p` itself.
+// `reach` bounds the distance from p to the chart (infinity when unknown): it prunes the searches.
 Sample sample_chart(const TriangleMesh& input, const AabbTree& tree, uint32_t chart,
-                    const Chart& info, const Vec3& p, const Vec3& centroid) {
+                    const Chart& info, const Vec3& p, const Vec3& centroid,
+                    double reach = std::numeric_limits<double>::infinity()) {
   if (!info.touches_itself) {
     const ClosestPoint cp = tree.closest_point_labelled(p, chart);
     return {cp.triangle, cp.barycentric};
   }
   const Vec3 towards = p + 1e-3 * (centroid - p);
-  const ClosestPoint side = tree.closest_point_labelled(towards, chart);
+  // The chart is no further from `towards` than from p plus the step (a bound that finds
+  // nothing falls back to an unbounded search).
+  const double r = reach + (towards - p).norm();
+  ClosestPoint side = tree.closest_point_labelled(
+      towards, chart, std::nextafter(r * r * (1 + 1e-9), std::numeric_limits<double>::infinity()));
+  if (!(side.sqr_distance < std::numeric_limits<double>::infinity()))
+    side = tree.closest_point_labelled(towards, chart);
   Sample s;
   s.triangle = side.triangle;
   const Triangle& t = input.triangles[s.triangle];
@@ -251,7 +259,7 @@ std::vector<EdgeMidpointSamples> sample_edge_midpoints(
     const TriangleMesh& input, const VertexAttributes& in, const AabbTree& tree,
     const std::vector<Chart>& charts, const TriangleMesh& output,
     const std::vector<uint32_t>& face_chart, const std::vector<double>& corner_distance,
-    Parallelism parallelism) {
+    const std::unordered_set<uint64_t>& self_seams, Parallelism parallelism) {
   std::vector<EdgeMidpointSamples> samples;
   for (size_t ch = 0; ch < in.channels.size(); ++ch) {
     if (!fitted(in.channels[ch])) continue;
@@ -316,12 +324,6 @@ std::vector<EdgeMidpointSamples> sample_edge_midpoints(
       const uint32_t c = face_chart[f];
       const uint32_t a = t[k], b = t[(k + 1) % 3];
       const Vec3 m = 0.5 * (output.positions[a] + output.positions[b]);
-      if (charts[c].touches_itself) {
-        const Vec3 centroid =
-            (output.positions[t[0]] + output.positions[t[1]] + output.positions[t[2]]) / 3.0;
-        write(e, sample_chart(input, tree, c, charts[c], m, centroid));
-        continue;
-      }
       // The chart is no further from the midpoint than from either end plus half the edge: the
       // bound prunes the search (an unbounded one if it finds none).
       const double reach = 0.5 * (output.positions[b] - output.positions[a]).norm() +
@@ -330,6 +332,17 @@ std::vector<EdgeMidpointSamples> sample_edge_midpoints(
           m, c, std::nextafter(reach * reach, std::numeric_limits<double>::infinity()));
       if (!(cp.sqr_distance < std::numeric_limits<double>::infinity()))
         cp = tree.closest_point_labelled(m, c);
+      // Only next to where a chart touches itself can the side of the face matter (as at the
+      // corners).
+      const Triangle& near = input.triangles[cp.triangle];
+      if (charts[c].touches_itself && std::any_of(near.begin(), near.end(), [&](uint32_t v) {
+            return self_seams.count(position_in_chart(v, c)) > 0;
+          })) {
+        const Vec3 centroid =
+            (output.positions[t[0]] + output.positions[t[1]] + output.positions[t[2]]) / 3.0;
+        write(e, sample_chart(input, tree, c, charts[c], m, centroid, reach));
+        continue;
+      }
       write(e, Sample{cp.triangle, cp.barycentric});
     }
   });
@@ -414,7 +427,7 @@ VertexAttributes transfer_attributes(const TriangleMesh& input, const VertexAttr
   std::vector<size_t> straddling(chunk_count(output.triangles.size(), kGrain), 0);
   std::vector<char> inexact(straddling.size(), 0);  // a corner sampled off the input's corners
   std::vector<uint32_t> face_chart(output.triangles.size(), 0);
-  // How far each corner's sample lies from it (0 where a chart touching itself was sampled).
+  // How far each corner lies from its face's chart.
   std::vector<double> corner_distance(corners, 0.0);
   std::vector<AttributeRule> rules;
   for (const AttributeChannel& c : attributes.channels) rules.push_back(rule_of(c));
@@ -484,14 +497,15 @@ VertexAttributes transfer_attributes(const TriangleMesh& input, const VertexAttr
           for (int k = 0; k < 3; ++k) {
             const size_t corner = 3 * f + k;
             Sample s = sample_of(t[k], c);
+            corner_distance[corner] = s.distance;
             // Only next to where a chart touches itself can the side of the face matter.
             const Triangle& near = input.triangles[s.triangle];
             if (chart.touches_itself && std::any_of(near.begin(), near.end(), [&](uint32_t v) {
                   return self_seams.count(position_in_chart(v, c)) > 0;
                 })) {
-              s = sample_chart(input, whole, c, chart, output.positions[t[k]], centroid);
+              s = sample_chart(input, whole, c, chart, output.positions[t[k]], centroid,
+                               corner_distance[corner]);
             }
-            corner_distance[corner] = s.distance;
             inexact[chunk] |= std::none_of(s.barycentric.data(), s.barycentric.data() + 3,
                                            [](double b) { return b == 1.0; });
             evaluate(attributes, skins, in_skin, rules, s, out.channels, corner, scratch);
@@ -505,9 +519,10 @@ VertexAttributes transfer_attributes(const TriangleMesh& input, const VertexAttr
   merge_equal_attribute_vertices(out, output.positions.size(), 1e-6);
   // An output whose every corner is an input corner (`--method none`) keeps the input's values.
   if (std::any_of(inexact.begin(), inexact.end(), [](char x) { return x != 0; })) {
-    auto mids = sample_edge_midpoints(input, attributes, whole, charts, output, face_chart,
-                                      corner_distance, parallelism);
-    fit_attributes(output, mids, attributes, out);
+    fit_attributes(output,
+                   sample_edge_midpoints(input, attributes, whole, charts, output, face_chart,
+                                         corner_distance, self_seams, parallelism),
+                   attributes, out);
   }
   if (report) {
     report->input_charts = chart_count;
