@@ -10,6 +10,7 @@
 #include <limits>
 #include <numeric>
 #include <optional>
+#include <tuple>
 #include <unordered_map>
 #include <unordered_set>
 
@@ -436,13 +437,23 @@ VertexAttributes transfer_attributes(const TriangleMesh& input, const VertexAttr
         // A vertex's samples on charts other than its nearest, next to seams.
         std::unordered_map<uint64_t, Sample> samples;
         std::vector<std::pair<double, double>> scratch;  // merge_skin's
-        auto sample_of = [&](uint32_t v, uint32_t c) -> const Sample& {
+        // Vertex v's sample on chart c; `from` is a point within from_distance of chart c, which
+        // bounds the search (the answer is the unbounded one's, whatever the bound).
+        auto sample_of = [&](uint32_t v, uint32_t c, const Vec3& from,
+                             double from_distance) -> const Sample& {
           // No point of a chart is nearer than the whole input's nearest, so where that lies on
           // chart c it is chart c's closest point.
           if (nearest[v].chart == c) return nearest[v].sample;
           auto [it, inserted] = samples.try_emplace(uint64_t{v} << 32 | c);
           if (inserted) {
-            const ClosestPoint cp = whole.closest_point_labelled(output.positions[v], c);
+            const Vec3& p = output.positions[v];
+            const double reach = (p - from).norm() + from_distance;
+            ClosestPoint cp = whole.closest_point_labelled(
+                p, c,
+                std::nextafter(reach * reach * (1 + 1e-9),
+                               std::numeric_limits<double>::infinity()));
+            if (!(cp.sqr_distance < std::numeric_limits<double>::infinity()))
+              cp = whole.closest_point_labelled(p, c);
             it->second = {cp.triangle, cp.barycentric, std::sqrt(cp.sqr_distance)};
           }
           return it->second;
@@ -451,7 +462,10 @@ VertexAttributes transfer_attributes(const TriangleMesh& input, const VertexAttr
         // closest points lie on one chart and no other chart comes as near the centroid as they
         // do, that closest point is on it too (ties with other charts included): no need to find
         // it.
-        auto centroid_chart = [&](const Triangle& t, const Vec3& centroid) {
+        // Also returns how far that point is (infinity when it was not searched for: then every
+        // corner's closest point is on that chart).
+        auto centroid_chart = [&](const Triangle& t,
+                                  const Vec3& centroid) -> std::pair<uint32_t, double> {
           const uint32_t c0 = nearest[t[0]].chart;
           if (nearest[t[1]].chart == c0 && nearest[t[2]].chart == c0) {
             // Each corner's closest point is no further from the centroid than the corner plus
@@ -462,15 +476,21 @@ VertexAttributes transfer_attributes(const TriangleMesh& input, const VertexAttr
                   std::min(reach, nearest[v].distance + (output.positions[v] - centroid).norm());
             const double bound =
                 std::nextafter(reach * reach * (1 + 1e-9), std::numeric_limits<double>::infinity());
-            if (!whole.any_other_label_within(centroid, c0, bound)) return c0;
+            if (!whole.any_other_label_within(centroid, c0, bound))
+              return {c0, std::numeric_limits<double>::infinity()};
           }
-          return chart_of[whole.closest_point(centroid).triangle];
+          const ClosestPoint cp = whole.closest_point(centroid);
+          return {chart_of[cp.triangle], std::sqrt(cp.sqr_distance)};
         };
-        // How far the face's worst corner lies off chart c, beyond its distance to the input.
-        auto off_chart = [&](const Triangle& t, uint32_t c) {
+        // How far the face's worst corner lies off chart c, beyond its distance to the input
+        // (`from` and from_distance as for sample_of).
+        auto off_chart = [&](const Triangle& t, uint32_t c, const Vec3& from,
+                             double from_distance) {
           double worst = 0;
-          for (uint32_t v : t)
-            worst = std::max(worst, sample_of(v, c).distance - nearest[v].distance);
+          for (uint32_t v : t) {
+            worst = std::max(worst,
+                             sample_of(v, c, from, from_distance).distance - nearest[v].distance);
+          }
           return worst;
         };
         for (size_t f = begin; f < end; ++f) {
@@ -479,15 +499,16 @@ VertexAttributes transfer_attributes(const TriangleMesh& input, const VertexAttr
               (output.positions[t[0]] + output.positions[t[1]] + output.positions[t[2]]) / 3.0;
           uint32_t c = 0;
           if (chart_count > 1) {
-            c = centroid_chart(t, centroid);
+            double centroid_distance;
+            std::tie(c, centroid_distance) = centroid_chart(t, centroid);
             // The chart the whole face lies on: the centroid's, unless a corner's own chart holds
             // all three corners closer (a face next to a seam, or on a part that another part
             // overlaps, whose centroid is nearer the other side).
-            double worst = off_chart(t, c);
+            double worst = off_chart(t, c, centroid, centroid_distance);
             for (int k = 0; k < 3 && worst > 0; ++k) {
               const uint32_t other = nearest[t[k]].chart;
               if (other == c) continue;
-              const double w = off_chart(t, other);
+              const double w = off_chart(t, other, output.positions[t[k]], nearest[t[k]].distance);
               if (w < worst) worst = w, c = other;
             }
             straddling[chunk] += worst > 1e-3 * longest_edge(output, t);
@@ -496,7 +517,8 @@ VertexAttributes transfer_attributes(const TriangleMesh& input, const VertexAttr
           const Chart& chart = charts[c];
           for (int k = 0; k < 3; ++k) {
             const size_t corner = 3 * f + k;
-            Sample s = sample_of(t[k], c);
+            // Found above (by off_chart) unless it is the corner's own.
+            Sample s = sample_of(t[k], c, centroid, std::numeric_limits<double>::infinity());
             corner_distance[corner] = s.distance;
             // Only next to where a chart touches itself can the side of the face matter.
             const Triangle& near = input.triangles[s.triangle];
