@@ -54,22 +54,27 @@ void merge_equal_attribute_vertices(VertexAttributes& attributes, size_t welded_
                                     double tolerance) {
   const size_t count = attributes.size();
   std::vector<uint32_t> merged(count, kUnset);
-  std::vector<std::vector<uint32_t>> at_position(welded_vertices);  // kept, new numbering
-  std::vector<uint32_t> kept_old;                                   // new -> old
+  // The kept vertices at each position (new numbering) in the order they were kept: a list
+  // through `next`, from first[p] to last[p].
+  std::vector<uint32_t> first(welded_vertices, kUnset), last(welded_vertices, kUnset), next;
+  std::vector<uint32_t> kept_old;  // new -> old
   for (Triangle& t : attributes.corners) {
     for (uint32_t& a : t) {
       if (merged[a] == kUnset) {
-        std::vector<uint32_t>& here = at_position[attributes.position_of[a]];
-        for (uint32_t k : here) {
+        const uint32_t p = attributes.position_of[a];
+        for (uint32_t k = first[p]; k != kUnset; k = next[k]) {
           if (same_values(attributes.channels, kept_old[k], a, tolerance)) {
             merged[a] = k;
             break;
           }
         }
         if (merged[a] == kUnset) {
-          merged[a] = static_cast<uint32_t>(kept_old.size());
+          const uint32_t k = static_cast<uint32_t>(kept_old.size());
+          merged[a] = k;
           kept_old.push_back(a);
-          here.push_back(merged[a]);
+          next.push_back(kUnset);
+          (first[p] == kUnset ? first[p] : next[last[p]]) = k;
+          last[p] = k;
         }
       }
       a = merged[a];

@@ -365,14 +365,17 @@ std::vector<uint32_t> attribute_charts(const VertexAttributes& attributes, size_
   const size_t faces = attributes.corners.size();
   std::vector<uint32_t> parent(faces);
   std::iota(parent.begin(), parent.end(), 0u);
-  std::unordered_map<uint64_t, uint32_t> edge_face;
-  edge_face.reserve(faces * 2);
+  EdgeTable edge_face(3 * faces);  // an edge's first face
   for (uint32_t t = 0; t < faces; ++t) {
     const Triangle& c = attributes.corners[t];
     for (int k = 0; k < 3; ++k) {
       const uint64_t a = std::min(c[k], c[(k + 1) % 3]), b = std::max(c[k], c[(k + 1) % 3]);
-      auto [it, inserted] = edge_face.try_emplace(a << 32 | b, t);
-      if (!inserted) parent[find_root(parent, t)] = find_root(parent, it->second);
+      uint32_t& first = edge_face.find(a << 32 | b);
+      if (first == EdgeTable::kNone) {
+        first = t;
+      } else {
+        parent[find_root(parent, t)] = find_root(parent, first);
+      }
     }
   }
   std::vector<uint32_t> chart(faces), dense(faces, UINT32_MAX);
