@@ -20,79 +20,6 @@ double area(const TriangleMesh& mesh, const Triangle& t) {
 constexpr double kTolerance = 1e-9;
 constexpr int kMaxIterations = 200;
 
-// The mass matrix of the faces with area, assembled as Eigen's setFromTriplets would from the
-// triplets (unknown[c[i]], unknown[c[j]], A/12 (i == j ? 2 : 1)) of each face in order, i and j
-// in 0..2: the same matrix to the bit (each entry sums its faces' terms in face order, rows
-// sorted in each column), without the triplets and the transposed copy it goes through.
-Eigen::SparseMatrix<double> mass_matrix(const VertexAttributes& attributes,
-                                        const std::vector<double>& areas,
-                                        const std::vector<int>& unknown, int unknowns) {
-  const size_t faces = attributes.corners.size();
-  // The faces at each unknown, in face order (a face twice if it holds it twice).
-  std::vector<int> first(static_cast<size_t>(unknowns) + 1, 0);
-  for (size_t f = 0; f < faces; ++f) {
-    if (!(areas[f] > 0)) continue;
-    for (uint32_t a : attributes.corners[f]) ++first[unknown[a] + 1];
-  }
-  for (int u = 0; u < unknowns; ++u) first[u + 1] += first[u];
-  std::vector<uint32_t> at(static_cast<size_t>(first[unknowns]));
-  std::vector<int> next(first.begin(), first.end() - 1);
-  for (size_t f = 0; f < faces; ++f) {
-    if (!(areas[f] > 0)) continue;
-    for (uint32_t a : attributes.corners[f]) at[next[unknown[a]]++] = static_cast<uint32_t>(f);
-  }
-
-  Eigen::SparseMatrix<double> mass(unknowns, unknowns);
-  std::vector<int> rows;       // of the column being assembled, in first-seen order
-  std::vector<double> values;  // of those rows
-  std::vector<int> slot(static_cast<size_t>(unknowns), -1);  // row -> index into rows
-  std::vector<int> inner;
-  std::vector<double> entries;
-  inner.reserve(static_cast<size_t>(first[unknowns]));
-  entries.reserve(static_cast<size_t>(first[unknowns]));
-  std::vector<int> outer(static_cast<size_t>(unknowns) + 1, 0);
-  std::vector<int> order;
-  for (int col = 0; col < unknowns; ++col) {
-    rows.clear();
-    values.clear();
-    for (int k = first[col]; k < first[col + 1]; ++k) {
-      const uint32_t f = at[static_cast<size_t>(k)];
-      if (k > first[col] && at[static_cast<size_t>(k) - 1] == f) continue;  // the same face again
-      const Triangle& c = attributes.corners[f];
-      // Face f's triplets of this column, in their order: (i, j) row-major with unknown[c[j]]
-      // the column.
-      for (int i = 0; i < 3; ++i) {
-        for (int j = 0; j < 3; ++j) {
-          if (unknown[c[j]] != col) continue;
-          const int row = unknown[c[i]];
-          const double v = areas[f] / 12 * (i == j ? 2 : 1);
-          if (slot[row] < 0) {
-            slot[row] = static_cast<int>(rows.size());
-            rows.push_back(row);
-            values.push_back(v);
-          } else {
-            values[static_cast<size_t>(slot[row])] += v;
-          }
-        }
-      }
-    }
-    order.resize(rows.size());
-    for (size_t r = 0; r < rows.size(); ++r) order[r] = static_cast<int>(r);
-    std::sort(order.begin(), order.end(), [&](int x, int y) { return rows[x] < rows[y]; });
-    for (int r : order) {
-      inner.push_back(rows[r]);
-      entries.push_back(values[r]);
-      slot[rows[r]] = -1;
-    }
-    outer[col + 1] = static_cast<int>(inner.size());
-  }
-  mass.resizeNonZeros(static_cast<Eigen::Index>(inner.size()));
-  std::copy(outer.begin(), outer.end(), mass.outerIndexPtr());
-  std::copy(inner.begin(), inner.end(), mass.innerIndexPtr());
-  std::copy(entries.begin(), entries.end(), mass.valuePtr());
-  return mass;
-}
-
 }  // namespace
 
 void fit_attributes(const TriangleMesh& output, const std::vector<EdgeMidpointSamples>& samples,
@@ -112,7 +39,18 @@ void fit_attributes(const TriangleMesh& output, const std::vector<EdgeMidpointSa
   if (unknowns == 0) return;
 
   // Per face: M_f = A/12 [2 1 1; 1 2 1; 1 1 2]; b_i = A/6 (f(m_ij) + f(m_ki)).
-  const Eigen::SparseMatrix<double> mass = mass_matrix(attributes, areas, unknown, unknowns);
+  std::vector<Eigen::Triplet<double>> entries;
+  entries.reserve(faces * 9);
+  for (size_t f = 0; f < faces; ++f) {
+    if (!(areas[f] > 0)) continue;
+    const Triangle& c = attributes.corners[f];
+    for (int i = 0; i < 3; ++i) {
+      for (int j = 0; j < 3; ++j)
+        entries.emplace_back(unknown[c[i]], unknown[c[j]], areas[f] / 12 * (i == j ? 2 : 1));
+    }
+  }
+  Eigen::SparseMatrix<double> mass(unknowns, unknowns);
+  mass.setFromTriplets(entries.begin(), entries.end());
   Eigen::ConjugateGradient<Eigen::SparseMatrix<double>, Eigen::Lower | Eigen::Upper> cg;
   cg.setTolerance(kTolerance);
   cg.setMaxIterations(kMaxIterations);
