@@ -96,11 +96,17 @@ Sample sample_chart(const TriangleMesh& input, const AabbTree& tree, uint32_t ch
   const Triangle& t = input.triangles[s.triangle];
   const Vec3 q = closest_point_on_triangle(p, input.positions[t[0]], input.positions[t[1]],
                                            input.positions[t[2]], &s.barycentric);
+  // Truly closer: by more than rounding, relative to the distance and to the face's size. A
+  // point on the seam itself (distances of 1e-10 on both sides) keeps the face's side, which
+  // the tree's order of traversal would otherwise pick (CesiumMan's UVs, 0.1 apart there).
   const double d2 = (q - p).sqrnorm();
-  const ClosestPoint closer = tree.closest_point_labelled(p, chart, d2 * (1 - 1e-9));
-  if (closer.sqr_distance < d2 * (1 - 1e-9)) {
-    s.triangle = closer.triangle;
-    s.barycentric = closer.barycentric;
+  const double bound = d2 * (1 - 1e-9) - 1e-12 * (centroid - p).sqrnorm();
+  if (bound > 0) {
+    const ClosestPoint closer = tree.closest_point_labelled(p, chart, bound);
+    if (closer.sqr_distance < bound) {
+      s.triangle = closer.triangle;
+      s.barycentric = closer.barycentric;
+    }
   }
   return s;
 }
