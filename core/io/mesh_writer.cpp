@@ -25,9 +25,61 @@ bool is_gltf(MeshFormat format) {
   return format == MeshFormat::kGlb || format == MeshFormat::kGltf;
 }
 
+// The channels of the units' attributes the simple format keeps (OBJ: TEXCOORD_0 and NORMAL,
+// where every unit has them), combined like the units' meshes (out.unit_first_vertex); the
+// others are named in a warning, so that none goes unsaid.
+VertexAttributes simple_attributes(const std::vector<VertexAttributes>& attributes,
+                                   MeshFormat format, EncodedOutput& out) {
+  std::vector<std::string> names;  // every channel some unit has, in first-seen order
+  for (const VertexAttributes& a : attributes) {
+    for (const AttributeChannel& c : a.channels) {
+      if (std::find(names.begin(), names.end(), c.name) == names.end()) names.push_back(c.name);
+    }
+  }
+  std::vector<std::string> kept, dropped;
+  for (const std::string& name : names) {
+    const bool everywhere = std::all_of(attributes.begin(), attributes.end(),
+                                        [&](const VertexAttributes& a) { return a.find(name); });
+    const bool has_place = format == MeshFormat::kObj && (name == "TEXCOORD_0" || name == "NORMAL");
+    (everywhere && has_place ? kept : dropped).push_back(name);
+  }
+  std::vector<std::string> said;  // morph targets' channels (morph:<t>:<semantic>) said once
+  for (const std::string& name : dropped) {
+    const std::string what = name.starts_with("morph:") ? "morph targets" : name;
+    if (std::find(said.begin(), said.end(), what) == said.end()) said.push_back(what);
+  }
+  if (!said.empty()) {
+    std::string w = std::string("the ") + to_string(format) + " output does not keep ";
+    for (size_t i = 0; i < said.size(); ++i) w += (i ? ", " : "") + said[i];
+    out.warnings.push_back(w +
+                           " (OBJ keeps TEXCOORD_0 and NORMAL where every part has them; glTF "
+                           "keeps every attribute)");
+  }
+  VertexAttributes combined;
+  if (kept.empty()) return combined;
+  for (const std::string& name : kept) {
+    const AttributeChannel& c = *attributes[0].find(name);
+    combined.channels.push_back({name, c.components, c.component_type, c.normalized, {}});
+  }
+  for (size_t u = 0; u < attributes.size(); ++u) {
+    const VertexAttributes& a = attributes[u];
+    const uint32_t first_position = static_cast<uint32_t>(out.unit_first_vertex[u]);
+    const uint32_t first = static_cast<uint32_t>(combined.size());
+    for (uint32_t p : a.position_of) combined.position_of.push_back(first_position + p);
+    for (const Triangle& t : a.corners)
+      combined.corners.push_back({first + t[0], first + t[1], first + t[2]});
+    for (AttributeChannel& c : combined.channels) {
+      const std::vector<double>& values = a.find(c.name)->values;
+      c.values.insert(c.values.end(), values.begin(), values.end());
+    }
+  }
+  return combined;
+}
+
 // The simple formats write the combined mesh as it is, so encoding them is writing them.
 void encode_simple(const MeshDocument& source, const std::vector<TriangleMesh>& outputs,
-                   const WriteOptions& options, std::string& file, EncodedOutput& out) {
+                   const std::vector<VertexAttributes>& attributes, const WriteOptions& options,
+                   std::string& file, EncodedOutput& out) {
   for (const TriangleMesh& mesh : outputs) {
     out.unit_first_vertex.push_back(out.decoded.positions.size());
     append(out.decoded, mesh);
@@ -38,9 +90,10 @@ void encode_simple(const MeshDocument& source, const std::vector<TriangleMesh>& 
                            "of the glTF input are not written");
   }
   if (options.draco) out.warnings.push_back("--draco applies to glTF output only; ignored");
+  const VertexAttributes kept = simple_attributes(attributes, options.format, out);
   switch (options.format) {
     case MeshFormat::kObj:
-      file = write_obj(out.decoded);
+      file = write_obj(out.decoded, kept);
       break;
     case MeshFormat::kPly:
       file = write_ply(out.decoded);
@@ -109,7 +162,7 @@ EncodedOutput encode(const MeshDocument& source, const std::vector<TriangleMesh>
   if (is_gltf(options.format)) {
     encode_gltf(source, stored, attributes, options, geometry.gltf, out);
   } else {
-    encode_simple(source, stored, options, geometry.file, out);
+    encode_simple(source, stored, attributes, options, geometry.file, out);
   }
   if (own) decoded_to_world(source, out);
   return out;

@@ -230,17 +230,46 @@ TriangleMesh read_obj_with_attributes(std::string_view bytes, const std::string&
 }
 
 std::string write_obj(const TriangleMesh& mesh) {
+  return write_obj(mesh, VertexAttributes{});
+}
+
+std::string write_obj(const TriangleMesh& mesh, const VertexAttributes& attributes) {
+  const AttributeChannel* uv = attributes.find("TEXCOORD_0");
+  const AttributeChannel* normal = attributes.find("NORMAL");
+  if (uv && uv->components != 2) uv = nullptr;
+  if (normal && normal->components != 3) normal = nullptr;
+  if (attributes.corners.size() != mesh.triangles.size()) uv = normal = nullptr;
   std::string out;
-  out.reserve(mesh.positions.size() * 60 + mesh.triangles.size() * 24);
+  out.reserve(mesh.positions.size() * 60 + mesh.triangles.size() * 24 +
+              attributes.size() * ((uv ? 40 : 0) + (normal ? 60 : 0)));
   for (const Vec3& p : mesh.positions) {
     out += "v ";
     append_xyz(out, p);
   }
-  for (const Triangle& t : mesh.triangles) {
+  for (size_t a = 0; uv && a < attributes.size(); ++a) {
+    out += "vt ";
+    append_number(out, uv->values[2 * a]);
+    out.push_back(' ');
+    append_number(out, 1 - uv->values[2 * a + 1]);
+    out.push_back('\n');
+  }
+  for (size_t a = 0; normal && a < attributes.size(); ++a) {
+    out += "vn ";
+    append_xyz(out, {normal->values[3 * a], normal->values[3 * a + 1], normal->values[3 * a + 2]});
+  }
+  for (size_t f = 0; f < mesh.triangles.size(); ++f) {
     out.push_back('f');
-    for (uint32_t v : t) {
+    for (int k = 0; k < 3; ++k) {
       out.push_back(' ');
-      append_number(out, uint64_t{v} + 1);
+      append_number(out, uint64_t{mesh.triangles[f][k]} + 1);
+      if (!uv && !normal) continue;
+      const uint64_t a = uint64_t{attributes.corners[f][k]} + 1;
+      out.push_back('/');
+      if (uv) append_number(out, a);
+      if (normal) {
+        out.push_back('/');
+        append_number(out, a);
+      }
     }
     out.push_back('\n');
   }

@@ -28,6 +28,7 @@
 
 #include "io/corner_attributes.h"
 #include "mesh/triangle_mesh.h"
+#include "mesh/vertex_attributes.h"
 
 #include <string>
 #include <string_view>
@@ -44,5 +45,11 @@ TriangleMesh read_obj_with_attributes(std::string_view bytes, const std::string&
 
 // OBJ text: `v x y z` with 17 significant digits (reads back bit-exactly), `f a b c` 1-based.
 std::string write_obj(const TriangleMesh& mesh);
+// The same with each corner's texture coordinates and normal from `attributes`, which belongs to
+// `mesh` (its corners per triangle, its attribute vertices' positions in `mesh`): TEXCOORD_0 as
+// `vt u v'` with v' = 1 - v (the reader's flip undone) and NORMAL as `vn x y z`, one line per
+// attribute vertex in order, faces `f v/t/n` (or `v/t`, `v//n` with one of the two); other
+// channels have no place in OBJ and are not written.
+std::string write_obj(const TriangleMesh& mesh, const VertexAttributes& attributes);
 
 }  // namespace nonobtuse

@@ -363,6 +363,75 @@ TEST(ObjAttributes, SpotKeepsItsTexture) {
 // reach the output: at its vertices the values of the input at their closest points, and for
 // `none` everywhere. Between its vertices a remesh of such coarse meshes (500 to 1,200 vertices,
 // neighbouring normals tens of degrees apart) interpolates differently from the input.
+// OBJ output writes the carried UVs and normals as `vt`/`vn` (issue 16: no attribute silently
+// lost): spot.obj remeshed to OBJ reads back with the UVs its GLB output has, `--method none`
+// gives back the file's own UVs and normals. What a format has no place for is named in a
+// warning.
+TEST(ObjAttributes, ObjOutputKeepsTexcoordsAndNormals) {
+  const std::string path = test::shared_mesh("spot.obj");
+  const MeshDocument in = read_mesh_file(path);
+  auto run = [&](RemeshMethod method, MeshFormat format) {
+    JobOptions options;
+    options.remesh.method = method;
+    options.write.format = format;
+    options.measure_distance = false;
+    return run_remesh_job([&] { return read_mesh_file(path); }, options);
+  };
+  for (RemeshMethod method : {RemeshMethod::kNone, RemeshMethod::kLocal}) {
+    SCOPED_TRACE(to_string(method));
+    const JobResult obj = run(method, MeshFormat::kObj);
+    ASSERT_EQ(obj.bytes.rfind("v ", 0), 0u);
+    const MeshDocument from_obj = read_mesh_bytes(obj.bytes, "out.obj");
+    const MeshDocument from_glb = read_mesh_bytes(run(method, MeshFormat::kGlb).bytes, "out.glb");
+    const VertexAttributes& a = from_obj.units[0].vertex_attributes;
+    ASSERT_TRUE(a.find("TEXCOORD_0"));  // spot.obj has no `vn`
+    EXPECT_EQ(from_obj.triangle_count(), from_glb.triangle_count());
+    for (const std::string& w : obj.report.warnings)
+      EXPECT_EQ(w.find("does not keep"), w.npos) << w;
+    const std::vector<double> uv_obj =
+        centroid_errors(in.units[0], from_obj.units[0], "TEXCOORD_0", euclidean);
+    const std::vector<double> uv_glb =
+        centroid_errors(in.units[0], from_glb.units[0], "TEXCOORD_0", euclidean);
+    std::printf("spot.obj %s -> obj: UV p95 %.4f texel (glb %.4f)\n", to_string(method),
+                p95(uv_obj) * kTexels, p95(uv_glb) * kTexels);
+    // The glb stores float32, the obj 17 digits: the same values to float32's resolution.
+    EXPECT_NEAR(p95(uv_obj) * kTexels, p95(uv_glb) * kTexels, 1e-3);
+    if (method == RemeshMethod::kNone) {
+      EXPECT_LE(*std::max_element(uv_obj.begin(), uv_obj.end()) * kTexels, 1e-6);
+    }
+  }
+  // Normals: the 4 x 4 cube with `vt` and `vn` through `--method none` to OBJ, each corner's
+  // normal its face's.
+  const CubeObj cube = cube_obj(4);
+  JobOptions options;
+  options.remesh.method = RemeshMethod::kNone;
+  options.write.format = MeshFormat::kObj;
+  const JobResult r =
+      run_remesh_job([&] { return read_mesh_bytes(cube.text, "cube.obj"); }, options);
+  const MeshDocument back = read_mesh_bytes(r.bytes, "out.obj");
+  const VertexAttributes& a = back.units[0].vertex_attributes;
+  const AttributeChannel* normal = a.find("NORMAL");
+  ASSERT_TRUE(normal && a.find("TEXCOORD_0"));
+  EXPECT_EQ(a.size(), cube.corner_triples);
+  const TriangleMesh& m = back.units[0].mesh;
+  size_t wrong = 0;
+  for (size_t f = 0; f < m.triangles.size(); ++f) {
+    const Triangle& t = m.triangles[f];
+    const Vec3 n = face_normal(cube_face((m.positions[t[1]] - m.positions[t[0]]) %
+                                         (m.positions[t[2]] - m.positions[t[0]])));
+    for (uint32_t c : a.corners[f]) {
+      wrong +=
+          Vec3(normal->values[3 * c], normal->values[3 * c + 1], normal->values[3 * c + 2]) != n;
+    }
+  }
+  EXPECT_EQ(wrong, 0u);
+  // PLY keeps positions only: the UVs and normals it drops are named.
+  const JobResult ply = run(RemeshMethod::kNone, MeshFormat::kPly);
+  EXPECT_TRUE(std::any_of(ply.report.warnings.begin(), ply.report.warnings.end(), [](auto& w) {
+    return w.find("does not keep TEXCOORD_0") != std::string::npos;
+  })) << ply.report.warnings.size();
+}
+
 TEST(ObjAttributes, RepairedDirtyMeshesKeepTheirNormals) {
   // beetle's local run (30 s, more under load) is left to DirtyMesh.*: its
   // repair is what this checks, and `none` covers it.
