@@ -39,6 +39,7 @@ VertexAttributes to_vertex_attributes(const TriangleMesh& mesh, const CornerAttr
   const size_t corner_count = 3 * mesh.triangles.size();
   bool uv = !corners.corner_texcoords.empty();
   bool normals = !corners.corner_normals.empty();
+  bool colours = !corners.corner_colours.empty();
   std::vector<Vec3> unit(corners.normals.size());
   std::vector<char> has_unit(corners.normals.size());
   for (size_t i = 0; i < unit.size(); ++i) has_unit[i] = unit_normal(corners.normals[i], unit[i]);
@@ -61,8 +62,16 @@ VertexAttributes to_vertex_attributes(const TriangleMesh& mesh, const CornerAttr
                          "(the output's NORMAL is computed from its faces)");
     }
   }
+  if (colours) {
+    const size_t missing = corners_without(corners.corner_colours, [](uint32_t) { return true; });
+    if (missing > 0) {
+      colours = false;
+      warnings.push_back(name + ": " + share(missing, corner_count) +
+                         " have no colour, so none are carried over (the output has no COLOR_0)");
+    }
+  }
   VertexAttributes out;
-  if (!uv && !normals) return out;
+  if (!uv && !normals && !colours) return out;
   if (uv && std::any_of(corners.corner_texcoords.begin(), corners.corner_texcoords.end(),
                         [&](uint32_t r) { return corners.texcoords[r][2] != 0; })) {
     warnings.push_back(name +
@@ -78,7 +87,7 @@ VertexAttributes to_vertex_attributes(const TriangleMesh& mesh, const CornerAttr
   // One attribute vertex per distinct (position, texcoord, normal) reference, found through a list
   // per position: most have one or two, and a map over all corners would cost more.
   std::vector<uint32_t> first(welded.positions.size(), kNone), next;
-  std::vector<uint32_t> texcoord_of, normal_of;
+  std::vector<uint32_t> texcoord_of, normal_of, colour_of;
   out.corners.resize(mesh.triangles.size());
   for (size_t t = 0; t < mesh.triangles.size(); ++t) {
     for (int k = 0; k < 3; ++k) {
@@ -87,13 +96,16 @@ VertexAttributes to_vertex_attributes(const TriangleMesh& mesh, const CornerAttr
       const uint32_t v = representative[w];
       const uint32_t tc = uv ? corners.corner_texcoords[3 * t + k] : kNone;
       const uint32_t n = normals ? corners.corner_normals[3 * t + k] : kNone;
+      const uint32_t c = colours ? corners.corner_colours[3 * t + k] : kNone;
       uint32_t a = first[w];
-      while (a != kNone && (texcoord_of[a] != tc || normal_of[a] != n)) a = next[a];
+      while (a != kNone && (texcoord_of[a] != tc || normal_of[a] != n || colour_of[a] != c))
+        a = next[a];
       if (a == kNone) {
         a = static_cast<uint32_t>(out.position_of.size());
         out.position_of.push_back(v);
         texcoord_of.push_back(tc);
         normal_of.push_back(n);
+        colour_of.push_back(c);
         next.push_back(first[w]);
         first[w] = a;
       }
@@ -101,6 +113,14 @@ VertexAttributes to_vertex_attributes(const TriangleMesh& mesh, const CornerAttr
     }
   }
   // In the order the glTF reader lists a primitive's (by name).
+  if (colours) {
+    const int n = corners.colour_components;
+    AttributeChannel c{"COLOR_0", n, 5126, false, {}};
+    c.values.reserve(static_cast<size_t>(n) * out.size());
+    for (uint32_t r : colour_of)
+      c.values.insert(c.values.end(), corners.colours[r].begin(), corners.colours[r].begin() + n);
+    out.channels.push_back(std::move(c));
+  }
   if (normals) {
     AttributeChannel c{"NORMAL", 3, 5126, false, {}};
     c.values.reserve(3 * out.size());

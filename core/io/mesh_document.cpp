@@ -12,6 +12,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -144,8 +145,48 @@ MeshDocument read_any(std::string_view bytes, const std::string& name, MeshForma
       doc.warnings.insert(doc.warnings.end(), warnings.begin(), warnings.end());
       return doc;
     }
-    case MeshFormat::kPly:
-      return single_unit(read_ply(bytes, name), format, name, options, false);
+    case MeshFormat::kPly: {
+      PlyVertexData data;
+      std::vector<std::string> warnings;
+      MeshDocument doc = single_unit(read_ply(bytes, name, data), format, name, options, false);
+      MeshUnit& unit = doc.units[0];
+      for (const std::string& kind : data.unread) {
+        warnings.push_back(name + ": the vertex " + kind +
+                           " lack a component (e.g. red without blue): not carried over");
+      }
+      // Per-vertex values are per-corner values that every corner of a vertex shares.
+      CornerAttributes corners;
+      auto refs = [&](std::vector<uint32_t>& out) {
+        out.reserve(3 * unit.mesh.triangles.size());
+        for (const Triangle& t : unit.mesh.triangles) out.insert(out.end(), t.begin(), t.end());
+      };
+      const auto finite = [](const auto& v) {
+        return std::all_of(v.begin(), v.end(), [](double x) { return std::isfinite(x); });
+      };
+      if (!data.texcoords.empty() && !std::all_of(data.texcoords.begin(), data.texcoords.end(),
+                                                  [&](const auto& t) { return finite(t); })) {
+        warnings.push_back(name +
+                           ": a texture coordinate is not a finite number: none are carried over");
+        data.texcoords.clear();
+      }
+      if (!data.texcoords.empty() && data.texcoords.size() == unit.mesh.positions.size()) {
+        corners.texcoords = std::move(data.texcoords);
+        refs(corners.corner_texcoords);
+      }
+      if (!data.normals.empty() && data.normals.size() == unit.mesh.positions.size()) {
+        corners.normals = std::move(data.normals);
+        refs(corners.corner_normals);
+      }
+      if (!data.colours.empty() && data.colours.size() == unit.mesh.positions.size()) {
+        corners.colours = std::move(data.colours);
+        corners.colour_components = data.colour_components;
+        refs(corners.corner_colours);
+      }
+      if (!corners.empty())
+        unit.vertex_attributes = to_vertex_attributes(unit.mesh, corners, name, warnings);
+      doc.warnings.insert(doc.warnings.end(), warnings.begin(), warnings.end());
+      return doc;
+    }
     case MeshFormat::kOff:
       return single_unit(read_off(bytes, name), format, name, options, false);
     case MeshFormat::kStl:

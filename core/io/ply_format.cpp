@@ -4,9 +4,11 @@
 #include "io/format_support.h"
 
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <cassert>
 #include <cstring>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -56,7 +58,15 @@ double unsigned_all_ones(PlyType t) {
 
 // What the reader does with a property: nothing (skip it), a vertex coordinate, or the index list
 // of a face or of a triangle strip.
-enum class PlyRole : uint8_t { kSkip, kAxis, kFaceIndices, kStripIndices };
+enum class PlyRole : uint8_t {
+  kSkip,
+  kAxis,
+  kFaceIndices,
+  kStripIndices,
+  kNormal,    // axis: 0, 1, 2
+  kColour,    // axis: 0..3 for red, green, blue, alpha
+  kTexcoord,  // axis: 0, 1 for u, v
+};
 
 struct PlyProperty {
   std::string_view name;
@@ -302,7 +312,7 @@ class Strip {
 };
 
 template <class Reader>
-void read_ply_body(Reader& in, const PlyHeader& h, TriangleMesh& mesh) {
+void read_ply_body(Reader& in, const PlyHeader& h, TriangleMesh& mesh, PlyVertexData* data) {
   for (const PlyElement& e : h.elements) {
     if (e.properties.empty()) continue;  // nothing to read, however large the count
     const bool is_vertex = e.name == "vertex";
@@ -311,7 +321,19 @@ void read_ply_body(Reader& in, const PlyHeader& h, TriangleMesh& mesh) {
       for (const PlyProperty& prop : e.properties) {
         if (!prop.is_list) {
           const double v = in.read(prop.type);
-          if (prop.role != PlyRole::kAxis) continue;
+          if (prop.role == PlyRole::kSkip) continue;
+          if (prop.role == PlyRole::kNormal) {
+            data->normals[item][prop.axis] = v;
+            continue;
+          }
+          if (prop.role == PlyRole::kColour) {
+            data->colours[item][static_cast<size_t>(prop.axis)] = v;
+            continue;
+          }
+          if (prop.role == PlyRole::kTexcoord) {
+            data->texcoords[item][static_cast<size_t>(prop.axis)] = v;
+            continue;
+          }
           if (!std::isfinite(v)) {
             fail(Code::kNonFinite, in.where(),
                  "vertex " + std::to_string(item) + " has a non-finite coordinate");
@@ -367,11 +389,133 @@ void read_ply_body(Reader& in, const PlyHeader& h, TriangleMesh& mesh) {
   }
 }
 
-}  // namespace
+// Per-vertex data by the names writers use (Stanford's tools, MeshLab, Open3D, photogrammetry
+// exporters): each set of names is one kind, read only when the element has all of its
+// required names (alpha is optional).
+struct VertexDataNames {
+  PlyRole role;
+  std::string_view kind;
+  std::vector<std::array<std::string_view, 4>> sets;  // per axis; "" for an optional one absent
+  int required;                                       // axes every set must have
+};
 
-TriangleMesh read_ply(std::string_view bytes, const std::string& name) {
+const std::array<VertexDataNames, 3>& vertex_data_names() {
+  static const std::array<VertexDataNames, 3> names = {{
+      {PlyRole::kColour,
+       "colours",
+       {{"red", "green", "blue", "alpha"},
+        {"r", "g", "b", "a"},
+        {"diffuse_red", "diffuse_green", "diffuse_blue", "diffuse_alpha"}},
+       3},
+      {PlyRole::kNormal,
+       "normals",
+       {{"nx", "ny", "nz", ""}, {"normal_x", "normal_y", "normal_z", ""}},
+       3},
+      {PlyRole::kTexcoord,
+       "texture coordinates",
+       {{"u", "v", "", ""},
+        {"s", "t", "", ""},
+        {"texture_u", "texture_v", "", ""},
+        {"texture_s", "texture_t", "", ""},
+        {"texcoord_u", "texcoord_v", "", ""}},
+       2},
+  }};
+  return names;
+}
+
+// Marks the vertex element's scalar properties that hold data `data` asks for, and returns the
+// kinds it has but does not read (a set with an axis missing, or no `data`).
+std::vector<std::string> lay_out_vertex_data(PlyHeader& h, PlyVertexData* data) {
+  std::vector<std::string> unread;
+  for (PlyElement& e : h.elements) {
+    if (e.name != "vertex") continue;
+    auto find = [&](std::string_view n) {
+      return std::find_if(e.properties.begin(), e.properties.end(), [&](const PlyProperty& p) {
+        return !n.empty() && !p.is_list && p.name == n && p.role == PlyRole::kSkip;
+      });
+    };
+    for (const VertexDataNames& kind : vertex_data_names()) {
+      bool read = false, seen = false;
+      for (const auto& set : kind.sets) {
+        int found = 0;
+        for (int a = 0; a < kind.required; ++a) found += find(set[a]) != e.properties.end();
+        seen |= found > 0;
+        if (read || found < kind.required || !data) continue;
+        for (int a = 0; a < 4; ++a) {
+          auto it = find(set[a]);
+          if (it == e.properties.end()) continue;
+          it->role = kind.role;
+          it->axis = a;
+          if (kind.role == PlyRole::kColour)
+            data->colour_components = std::max(data->colour_components, a + 1);
+        }
+        read = true;
+      }
+      if (seen && !read) unread.emplace_back(kind.kind);
+      if (read) {
+        if (kind.role == PlyRole::kColour) data->colours.resize(e.count, {0, 0, 0, 1});
+        if (kind.role == PlyRole::kNormal) data->normals.resize(e.count, Vec3(0, 0, 0));
+        if (kind.role == PlyRole::kTexcoord) data->texcoords.resize(e.count, {0, 0, 0});
+      }
+    }
+  }
+  return unread;
+}
+
+// The largest value of an integer type (what full intensity is in it).
+double colour_range(PlyType t) {
+  switch (t) {
+    case PlyType::kInt8:
+      return 127;
+    case PlyType::kInt16:
+      return 32767;
+    case PlyType::kInt32:
+      return 2147483647.0;
+    default:
+      return unsigned_all_ones(t);
+  }
+}
+
+// Integer colours as the fraction of their type's range (0-255 for uchar, 0-65535 for ushort);
+// float colours as they are, unless a value over 1 says the file wrote 0-255 in floats.
+void normalise_colours(const PlyHeader& h, PlyVertexData& data) {
+  if (data.colours.empty()) return;
+  for (const PlyElement& e : h.elements) {
+    if (e.name != "vertex") continue;
+    bool any_float = false;
+    double float_max = 0;
+    for (const PlyProperty& p : e.properties) {
+      if (p.role != PlyRole::kColour) continue;
+      const double range = colour_range(p.type);
+      const bool is_float = p.type == PlyType::kFloat32 || p.type == PlyType::kFloat64;
+      any_float |= is_float;
+      for (auto& c : data.colours) {
+        double& v = c[static_cast<size_t>(p.axis)];
+        if (is_float) {
+          float_max = std::max(float_max, v);
+        } else {
+          v /= range;
+        }
+      }
+    }
+    if (any_float && float_max > 1) {
+      for (const PlyProperty& p : e.properties) {
+        if (p.role != PlyRole::kColour) continue;
+        if (p.type != PlyType::kFloat32 && p.type != PlyType::kFloat64) continue;
+        for (auto& c : data.colours) c[static_cast<size_t>(p.axis)] /= 255.0;
+      }
+    }
+    for (auto& c : data.colours)
+      for (double& v : c) v = std::clamp(std::isfinite(v) ? v : 0.0, 0.0, 1.0);
+  }
+}
+
+TriangleMesh read_ply_impl(std::string_view bytes, const std::string& name, PlyVertexData* data) {
   PlyHeader h = parse_ply_header(bytes, name);
   lay_out_ply(h, bytes, name);
+  if (data) *data = {};
+  std::vector<std::string> unread = lay_out_vertex_data(h, data);
+  if (data) data->unread = std::move(unread);
   TriangleMesh mesh;
   for (const PlyElement& e : h.elements) {
     if (e.name == "vertex") mesh.positions.reserve(e.count);
@@ -379,12 +523,23 @@ TriangleMesh read_ply(std::string_view bytes, const std::string& name) {
   }
   if (h.format == PlyFormat::kAscii) {
     PlyAsciiReader in(bytes.substr(h.body_offset), h.body_line, name);
-    read_ply_body(in, h, mesh);
+    read_ply_body(in, h, mesh, data);
   } else {
     PlyBinaryReader in(bytes, h.body_offset, h.format == PlyFormat::kBigEndian, name);
-    read_ply_body(in, h, mesh);
+    read_ply_body(in, h, mesh, data);
   }
+  if (data) normalise_colours(h, *data);
   return mesh;
+}
+
+}  // namespace
+
+TriangleMesh read_ply(std::string_view bytes, const std::string& name) {
+  return read_ply_impl(bytes, name, nullptr);
+}
+
+TriangleMesh read_ply(std::string_view bytes, const std::string& name, PlyVertexData& data) {
+  return read_ply_impl(bytes, name, &data);
 }
 
 std::string write_ply(const TriangleMesh& mesh) {

@@ -35,13 +35,31 @@
 
 #include "mesh/triangle_mesh.h"
 
+#include <array>
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace nonobtuse {
 
+// Per-vertex data a PLY file may hold besides positions, one entry per file vertex (empty when
+// the file has none of that kind): colours as `red green blue [alpha]` (also `r g b a`,
+// `diffuse_red ...`) as fractions in [0, 1] (integers over their type's range, floats as they
+// are unless one exceeds 1, then over 255; alpha 1 when absent), normals as `nx ny nz` (or
+// `normal_x ...`) as written, texture coordinates as `u v` (or `s t`, `texture_u texture_v`,
+// `texture_s texture_t`, `texcoord_u texcoord_v`) as written (v up, like OBJ's).
+struct PlyVertexData {
+  std::vector<std::array<double, 4>> colours;
+  int colour_components = 0;  // 3, or 4 with alpha
+  std::vector<Vec3> normals;
+  std::vector<std::array<double, 3>> texcoords;  // u, v, 0
+  std::vector<std::string> unread;  // kinds the file has only in part ("colours", ...), skipped
+};
+
 // Reads a PLY file; `name` starts every error message.
 TriangleMesh read_ply(std::string_view bytes, const std::string& name);
+// The same, also filling `data` (replaced) with its per-vertex data.
+TriangleMesh read_ply(std::string_view bytes, const std::string& name, PlyVertexData& data);
 
 // Binary little-endian PLY: double x y z, `list uchar int vertex_indices` (exact).
 // \pre fewer than 2^31 vertices (indices are written as int32).

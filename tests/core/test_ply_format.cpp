@@ -3,6 +3,7 @@
 #include "io/ply_format.h"
 
 #include "format_test_support.h"
+#include "io/mesh_document.h"
 
 #include <gtest/gtest.h>
 
@@ -60,6 +61,61 @@ TEST(SimpleFormatsPly, AsciiWithExtraPropertiesAndElements) {
   EXPECT_EQ(mesh.positions[2], Vec3(2, 7, 1000));
   EXPECT_EQ(mesh.positions[3], Vec3(3, 4, 0));
   EXPECT_EQ(mesh.triangles, tris({{0, 1, 2}, {0, 2, 3}, {3, 2, 1}}));
+  // A red without green and blue is no colour: skipped, and said to be.
+  PlyVertexData data;
+  read_ply(ply, "a.ply", data);
+  EXPECT_TRUE(data.colours.empty() && data.normals.empty() && data.texcoords.empty());
+  EXPECT_EQ(data.unread, std::vector<std::string>{"colours"});
+}
+
+// A scan's per-vertex normals, texture coordinates and colours (names as MeshLab and
+// photogrammetry tools write them) reach the document as NORMAL, TEXCOORD_0 (v flipped, as
+// OBJ's) and COLOR_0; a kind given in part is said and skipped.
+TEST(SimpleFormatsPly, VertexNormalsTexcoordsAndColoursAreRead) {
+  const std::string scan =
+      "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+      "property float z\nproperty float nx\nproperty float ny\nproperty float nz\n"
+      "property float s\nproperty float t\nproperty float red\nproperty float green\n"
+      "property float blue\nproperty float alpha\nproperty uchar diffuse_red\n"
+      "element face 1\nproperty list uchar int vertex_indices\nend_header\n"
+      "0 0 0 0 0 2 0 0 255 0 0 255 7\n"
+      "1 0 0 0 0 1 1 0 0 255 0 127.5 7\n"
+      "0 1 0 0 0 1 0 1 0 0 255 255 7\n"
+      "3 0 1 2\n";
+  PlyVertexData data;
+  read_ply(scan, "scan.ply", data);
+  ASSERT_EQ(data.colours.size(), 3u);
+  EXPECT_EQ(data.colour_components, 4);
+  EXPECT_EQ(data.colours[0], (std::array<double, 4>{1, 0, 0, 1}));  // floats over 1: 0-255
+  EXPECT_EQ(data.colours[1][3], 0.5);
+  ASSERT_EQ(data.normals.size(), 3u);
+  EXPECT_EQ(data.normals[0], Vec3(0, 0, 2));  // as written
+  ASSERT_EQ(data.texcoords.size(), 3u);
+  EXPECT_EQ(data.texcoords[2][1], 1.0);
+
+  const MeshDocument doc = read_mesh_bytes(scan, "scan.ply");
+  const VertexAttributes& a = doc.units[0].vertex_attributes;
+  ASSERT_TRUE(a.find("COLOR_0") && a.find("NORMAL") && a.find("TEXCOORD_0"));
+  EXPECT_EQ(a.find("COLOR_0")->components, 4);
+  EXPECT_EQ(a.size(), 3u);
+  for (uint32_t v = 0; v < a.size(); ++v) {
+    const uint32_t p = a.position_of[v];
+    EXPECT_EQ(a.find("NORMAL")->values[3 * v + 2], 1.0);  // normalised
+    EXPECT_EQ(a.find("TEXCOORD_0")->values[2 * v + 1], 1 - data.texcoords[p][1]);
+  }
+  EXPECT_TRUE(doc.warnings.empty()) << doc.warnings[0];
+
+  // Red and green without blue: the colours are skipped, and said to be.
+  const std::string partial =
+      "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+      "property float z\nproperty uchar red\nproperty uchar green\nelement face 1\n"
+      "property list uchar int vertex_indices\nend_header\n0 0 0 1 2\n1 0 0 1 2\n0 1 0 1 2\n"
+      "3 0 1 2\n";
+  const MeshDocument part = read_mesh_bytes(partial, "partial.ply");
+  EXPECT_TRUE(part.units[0].vertex_attributes.empty());
+  ASSERT_EQ(part.warnings.size(), 1u);
+  EXPECT_NE(part.warnings[0].find("vertex colours lack a component"), std::string::npos)
+      << part.warnings[0];
 }
 
 TEST(SimpleFormatsPly, BinaryLittleAndBigEndian) {
