@@ -114,6 +114,48 @@ MeshDocument single_unit(TriangleMesh mesh, MeshFormat format, const std::string
   return doc;
 }
 
+// A PLY's per-vertex data as the attributes of `mesh` (the file's vertices and triangles):
+// per-vertex values are per-corner values that every corner of a vertex shares, which OBJ's path
+// (to_vertex_attributes) turns into attribute vertices. Kinds the file has in part, and
+// texture coordinates that are not finite, are dropped with a warning.
+VertexAttributes ply_vertex_attributes(const TriangleMesh& mesh, PlyVertexData&& data,
+                                       const std::string& name,
+                                       std::vector<std::string>& warnings) {
+  for (const std::string& kind : data.unread) {
+    warnings.push_back(name + ": the vertex " + kind +
+                       " lack a component (e.g. red without blue): not carried over");
+  }
+  const auto finite = [](const std::array<double, 3>& t) {
+    return std::all_of(t.begin(), t.end(), [](double x) { return std::isfinite(x); });
+  };
+  if (!std::all_of(data.texcoords.begin(), data.texcoords.end(), finite)) {
+    warnings.push_back(name +
+                       ": a texture coordinate is not a finite number: none are carried over");
+    data.texcoords.clear();
+  }
+  CornerAttributes corners;
+  auto refs = [&](std::vector<uint32_t>& out) {
+    out.reserve(3 * mesh.triangles.size());
+    for (const Triangle& t : mesh.triangles) out.insert(out.end(), t.begin(), t.end());
+  };
+  const size_t n = mesh.positions.size();
+  if (!data.texcoords.empty() && data.texcoords.size() == n) {
+    corners.texcoords = std::move(data.texcoords);
+    refs(corners.corner_texcoords);
+  }
+  if (!data.normals.empty() && data.normals.size() == n) {
+    corners.normals = std::move(data.normals);
+    refs(corners.corner_normals);
+  }
+  if (!data.colours.empty() && data.colours.size() == n) {
+    corners.colours = std::move(data.colours);
+    corners.colour_components = data.colour_components;
+    refs(corners.corner_colours);
+  }
+  if (corners.empty()) return {};
+  return to_vertex_attributes(mesh, corners, name, warnings);
+}
+
 MeshDocument read_any(std::string_view bytes, const std::string& name, MeshFormat format,
                       const ReadOptions& options, const std::filesystem::path& dir) {
   if (bytes.empty()) throw InputError(InputErrorCode::kEmpty, name + ": the file is empty");
@@ -147,44 +189,10 @@ MeshDocument read_any(std::string_view bytes, const std::string& name, MeshForma
     }
     case MeshFormat::kPly: {
       PlyVertexData data;
-      std::vector<std::string> warnings;
       MeshDocument doc = single_unit(read_ply(bytes, name, data), format, name, options, false);
       MeshUnit& unit = doc.units[0];
-      for (const std::string& kind : data.unread) {
-        warnings.push_back(name + ": the vertex " + kind +
-                           " lack a component (e.g. red without blue): not carried over");
-      }
-      // Per-vertex values are per-corner values that every corner of a vertex shares.
-      CornerAttributes corners;
-      auto refs = [&](std::vector<uint32_t>& out) {
-        out.reserve(3 * unit.mesh.triangles.size());
-        for (const Triangle& t : unit.mesh.triangles) out.insert(out.end(), t.begin(), t.end());
-      };
-      const auto finite = [](const auto& v) {
-        return std::all_of(v.begin(), v.end(), [](double x) { return std::isfinite(x); });
-      };
-      if (!data.texcoords.empty() && !std::all_of(data.texcoords.begin(), data.texcoords.end(),
-                                                  [&](const auto& t) { return finite(t); })) {
-        warnings.push_back(name +
-                           ": a texture coordinate is not a finite number: none are carried over");
-        data.texcoords.clear();
-      }
-      if (!data.texcoords.empty() && data.texcoords.size() == unit.mesh.positions.size()) {
-        corners.texcoords = std::move(data.texcoords);
-        refs(corners.corner_texcoords);
-      }
-      if (!data.normals.empty() && data.normals.size() == unit.mesh.positions.size()) {
-        corners.normals = std::move(data.normals);
-        refs(corners.corner_normals);
-      }
-      if (!data.colours.empty() && data.colours.size() == unit.mesh.positions.size()) {
-        corners.colours = std::move(data.colours);
-        corners.colour_components = data.colour_components;
-        refs(corners.corner_colours);
-      }
-      if (!corners.empty())
-        unit.vertex_attributes = to_vertex_attributes(unit.mesh, corners, name, warnings);
-      doc.warnings.insert(doc.warnings.end(), warnings.begin(), warnings.end());
+      unit.vertex_attributes =
+          ply_vertex_attributes(unit.mesh, std::move(data), name, doc.warnings);
       return doc;
     }
     case MeshFormat::kOff:
