@@ -6,12 +6,11 @@
 // input; one whose UVs are lost (a test-only hook of the page removes them)
 // does not.
 import assert from 'node:assert/strict';
-import { mkdirSync, mkdtempSync, rmSync } from 'node:fs';
-import os from 'node:os';
+import { mkdirSync } from 'node:fs';
 import path from 'node:path';
-import { after, before, test } from 'node:test';
-import { launchChromium } from './browser.mjs';
-import { meshes, root, startServer } from '../server/helpers.mjs';
+import { test } from 'node:test';
+import { openPage, withServerAndBrowser } from './browser.mjs';
+import { meshes, root } from '../server/helpers.mjs';
 
 const artifacts = process.env.NONOBTUSE_TEST_ARTIFACTS ?? path.join(root, 'build/test-artifacts');
 const duck = path.join(meshes, '../assets/Duck.glb');
@@ -41,19 +40,7 @@ const BACKGROUND = [244, 244, 240];
 // yellow would add about 1.4 (estimated from the input half), 2.7 in all.
 const BOUND = 2.5;
 
-let server;
-let context;
-let userDataDir;
-before(async () => {
-  server = await startServer();
-  userDataDir = mkdtempSync(path.join(os.tmpdir(), 'nonobtuse-chromium-'));
-  context = await launchChromium(userDataDir);
-});
-after(async () => {
-  await context?.close();
-  if (userDataDir) rmSync(userDataDir, { recursive: true, force: true });
-  assert.equal((await server.stop()).code, 0);
-});
+const fixture = withServerAndBrowser();
 
 // Runs `action` and waits for the viewer to draw a frame after it.
 async function drawnAfter(page, action) {
@@ -112,11 +99,7 @@ function compare(page, [a, sideA], [b, sideB]) {
 }
 
 test('the Duck in the material view: the output looks like the input, and not once its UVs are gone', async () => {
-  const page = await context.newPage();
-  const problems = [];
-  page.on('pageerror', (e) => problems.push(`page error: ${e.message}`));
-  page.on('console', (m) => m.type() === 'error' && problems.push(`console: ${m.text()}`));
-  await page.goto(`${server.url}/?debug`, { waitUntil: 'load', timeout: 30_000 });
+  const { page, problems } = await openPage(fixture, '/?debug');
   await page.setInputFiles('#file', duck);
   await page.waitForFunction(() => document.getElementById('label-input').dataset.faces > 0, null, { timeout: 30_000 });
   await page.click('#start');
@@ -167,8 +150,7 @@ test('the Duck in the material view: the output looks like the input, and not on
 });
 
 test('the debug hooks exist only on a page opened with ?debug', async () => {
-  const page = await context.newPage();
-  await page.goto(`${server.url}/`, { waitUntil: 'load', timeout: 30_000 });
+  const { page } = await openPage(fixture);
   await page.waitForFunction(() => document.getElementById('shading'));
   assert.equal(await page.evaluate(() => typeof window.__nonobtuseDebug), 'undefined');
   await page.close();

@@ -3,12 +3,11 @@
 // check the report table and the pixels the viewer drew, save a screenshot;
 // and a garbage upload shows the API's error message.
 import assert from 'node:assert/strict';
-import { mkdirSync, mkdtempSync, rmSync } from 'node:fs';
-import os from 'node:os';
+import { mkdirSync } from 'node:fs';
 import path from 'node:path';
-import { after, before, test } from 'node:test';
-import { launchChromium } from './browser.mjs';
-import { meshes, request, root, startServer } from '../server/helpers.mjs';
+import { test } from 'node:test';
+import { openPage, withServerAndBrowser } from './browser.mjs';
+import { meshes, request, root } from '../server/helpers.mjs';
 
 const artifacts = process.env.NONOBTUSE_TEST_ARTIFACTS ?? path.join(root, 'build/test-artifacts');
 const JOB_TIMEOUT_MS = 120_000;
@@ -18,28 +17,7 @@ const JOB_TIMEOUT_MS = 120_000;
 const BACKGROUND = [244, 244, 240];
 const PINK = { minRed: 60, redOverGreen: 0.45, blueOverGreen: 0.2 };
 
-let server;
-let context;
-let userDataDir;
-before(async () => {
-  server = await startServer();
-  userDataDir = mkdtempSync(path.join(os.tmpdir(), 'nonobtuse-chromium-'));
-  context = await launchChromium(userDataDir);
-});
-after(async () => {
-  await context?.close();
-  if (userDataDir) rmSync(userDataDir, { recursive: true, force: true });
-  assert.equal((await server.stop()).code, 0);
-});
-
-async function openPage() {
-  const page = await context.newPage();
-  const problems = [];
-  page.on('pageerror', (e) => problems.push(`page error: ${e.message}`));
-  page.on('console', (m) => m.type() === 'error' && problems.push(`console: ${m.text()}`));
-  await page.goto(`${server.url}/`, { waitUntil: 'load', timeout: 30_000 });
-  return { page, problems };
-}
+const fixture = withServerAndBrowser();
 
 // Pixels of the viewer's canvas, by half: how many differ from the background, how many are pink.
 function canvasPixels(page) {
@@ -67,7 +45,7 @@ function canvasPixels(page) {
 const cell = (page, key, side) => page.locator(`#report td[data-key="${key}"][data-side="${side}"]`).textContent();
 
 test('upload spot, remesh, 0 obtuse in the report and in the output view; the canvas drew both meshes', async () => {
-  const { page, problems } = await openPage();
+  const { page, problems } = await openPage(fixture);
   await page.setInputFiles('#file', path.join(meshes, 'spot.draco.glb'));
   // The input preview is decoded in the browser (Draco, in three's wasm decoder).
   await page.waitForFunction(() => document.getElementById('label-input').dataset.faces > 0, null, { timeout: 30_000 });
@@ -113,7 +91,7 @@ test('upload spot, remesh, 0 obtuse in the report and in the output view; the ca
 });
 
 test("the θ fields take the method's range, and a value out of it shows the API's message", async () => {
-  const { page, problems } = await openPage();
+  const { page, problems } = await openPage(fixture);
   await page.waitForFunction(() => document.getElementById('method').options.length > 1, null, { timeout: 30_000 });
   await page.selectOption('#method', 'guaranteed');
   assert.match(await page.locator('#angle-range').textContent(), /guaranteed: θmin 0–35°, θmax 90–180°/);
@@ -137,14 +115,14 @@ test("the θ fields take the method's range, and a value out of it shows the API
 });
 
 test('a garbage upload shows the API error message on the page', async () => {
-  const { page, problems } = await openPage();
+  const { page, problems } = await openPage(fixture);
   const garbage = Buffer.from('glTF this is not a mesh, just some bytes that start like one'.repeat(4));
   await page.setInputFiles('#file', { name: 'garbage.glb', mimeType: 'model/gltf-binary', buffer: garbage });
   await page.click('#start');
   await page.locator('#error').waitFor({ state: 'visible', timeout: 30_000 });
   const shown = await page.locator('#error').textContent();
   // The same upload through the API directly: the page shows its message and code.
-  const direct = await request(`${server.url}/v1/jobs`, { method: 'POST', headers: { 'content-type': 'model/gltf-binary' }, body: garbage });
+  const direct = await request(`${fixture.server.url}/v1/jobs`, { method: 'POST', headers: { 'content-type': 'model/gltf-binary' }, body: garbage });
   assert.ok(direct.status >= 400 && direct.status < 500, `${direct.status}`);
   assert.ok(shown.includes(direct.json.error.message), `page shows "${shown}", the API said "${direct.json.error.message}"`);
   assert.ok(shown.includes(direct.json.error.code));
