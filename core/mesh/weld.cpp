@@ -1,7 +1,7 @@
 #include "mesh/weld.h"
 
+#include <bit>
 #include <cstring>
-#include <unordered_map>
 
 namespace nonobtuse {
 
@@ -10,15 +10,6 @@ namespace {
 struct BitKey {
   uint64_t x, y, z;
   bool operator==(const BitKey&) const = default;
-};
-
-struct BitKeyHash {
-  size_t operator()(const BitKey& k) const {
-    uint64_t h = k.x * 0x9E3779B97F4A7C15ull;
-    h ^= k.y + 0x632BE59BD9B4E019ull + (h << 6) + (h >> 2);
-    h ^= k.z + 0x85EBCA77C2B2AE63ull + (h << 6) + (h >> 2);
-    return static_cast<size_t>(h);
-  }
 };
 
 BitKey key_of(const Vec3& p) {
@@ -31,49 +22,98 @@ BitKey key_of(const Vec3& p) {
   return k;
 }
 
+uint64_t hash_of(const BitKey& k) {
+  uint64_t h = k.x * 0x9E3779B97F4A7C15ull;
+  h ^= std::rotl(k.y * 0xC2B2AE3D27D4EB4Full, 21);
+  h ^= std::rotl(k.z * 0x165667B19E3779F9ull, 42);
+  h ^= h >> 29;
+  h *= 0xBF58476D1CE4E5B9ull;
+  return h ^ (h >> 32);
+}
+
 }  // namespace
 
-// The rule, once: point -> index of its first occurrence, keyed by key_of.
-using PointIndex = std::unordered_map<BitKey, uint32_t, BitKeyHash>;
-
-// The same table for PositionWelder, but its own instantiation (a hasher type of its own): with
-// two users of one instantiation g++ stops inlining the insertion into weld_by_position, which then
-// costs 3% more instructions per weld.
-struct WelderHash : BitKeyHash {};
-
+// The rule, once: point -> index of its first occurrence among the welded positions. Open
+// addressing over those indices, with a hash fragment per slot so that a probe rarely reads a
+// position: a node-based map cost one allocation per point, and on a 1.1M-vertex upload the
+// allocations and the page faults of their memory were most of the read (its welds 24 % of it).
 class PositionWelder::Index {
  public:
-  std::unordered_map<BitKey, uint32_t, WelderHash> map;
+  explicit Index(const std::vector<Vec3>& positions) : positions_(positions) { rehash(16); }
+
+  void reserve(size_t n) {
+    size_t want = 16;
+    while (want < n + n / 2) want *= 2;  // load at most 2/3
+    if (want > slots_.size()) rehash(want);
+  }
+
+  // The index of the point equal to p, or `fresh` (then recorded) when there is none.
+  uint32_t find_or_add(const Vec3& p, uint32_t fresh) {
+    if (3 * (size_ + 1) > 2 * slots_.size()) rehash(2 * slots_.size());
+    const BitKey key = key_of(p);
+    const uint64_t h = hash_of(key);
+    const uint32_t tag = static_cast<uint32_t>(h >> 32);
+    for (size_t i = h & mask_;; i = (i + 1) & mask_) {
+      Slot& s = slots_[i];
+      if (s.index == kEmpty) {
+        s = {fresh, tag};
+        ++size_;
+        return fresh;
+      }
+      if (s.tag == tag && key_of(positions_[s.index]) == key) return s.index;
+    }
+  }
+
+ private:
+  static constexpr uint32_t kEmpty = UINT32_MAX;
+  struct Slot {
+    uint32_t index, tag;
+  };
+
+  void rehash(size_t n) {
+    std::vector<Slot> old = std::move(slots_);
+    slots_.assign(n, Slot{kEmpty, 0});
+    mask_ = n - 1;
+    for (const Slot& s : old) {
+      if (s.index == kEmpty) continue;
+      size_t i = hash_of(key_of(positions_[s.index])) & mask_;
+      while (slots_[i].index != kEmpty) i = (i + 1) & mask_;
+      slots_[i] = s;
+    }
+  }
+
+  const std::vector<Vec3>& positions_;  // the welded positions the slots index
+  std::vector<Slot> slots_;
+  size_t mask_ = 0, size_ = 0;
 };
 
 PositionWelder::PositionWelder(std::vector<Vec3>& positions)
-    : index_(std::make_unique<Index>()), positions_(positions) {}
+    : index_(std::make_unique<Index>(positions)), positions_(positions) {}
 
 PositionWelder::~PositionWelder() = default;
 
 void PositionWelder::reserve(size_t n) {
-  index_->map.reserve(n);
+  index_->reserve(n);
 }
 
 uint32_t PositionWelder::add(const Vec3& p) {
-  const auto [it, inserted] =
-      index_->map.try_emplace(key_of(p), static_cast<uint32_t>(positions_.size()));
-  if (inserted) positions_.push_back(p);
-  return it->second;
+  const uint32_t fresh = static_cast<uint32_t>(positions_.size());
+  const uint32_t i = index_->find_or_add(p, fresh);
+  if (i == fresh) positions_.push_back(p);
+  return i;
 }
 
-// PositionWelder's loop, spelled out: a whole mesh welds without a call per vertex.
 TriangleMesh weld_by_position(const TriangleMesh& mesh) {
   TriangleMesh out;
-  PointIndex index;
-  index.reserve(mesh.positions.size());
   std::vector<uint32_t> remap(mesh.positions.size());
-  out.positions.reserve(mesh.positions.size());
-  for (size_t i = 0; i < mesh.positions.size(); ++i) {
-    auto [it, inserted] =
-        index.try_emplace(key_of(mesh.positions[i]), static_cast<uint32_t>(out.positions.size()));
-    if (inserted) out.positions.push_back(mesh.positions[i]);
-    remap[i] = it->second;
+  {
+    PositionWelder welder(out.positions);
+    // A quarter: meshes split at seams have few duplicates, an STL-like soup about six per
+    // point, and a table sized for the soup's every corner is mostly empty slots that miss the
+    // cache (slower than the two doublings this costs the other kind).
+    welder.reserve(mesh.positions.size() / 4);
+    out.positions.reserve(mesh.positions.size());
+    for (size_t i = 0; i < mesh.positions.size(); ++i) remap[i] = welder.add(mesh.positions[i]);
   }
   out.triangles.reserve(mesh.triangles.size());
   for (const Triangle& t : mesh.triangles) {

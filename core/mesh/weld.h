@@ -12,6 +12,7 @@
 #include "mesh/triangle_mesh.h"
 
 #include <cstddef>
+#include <cstdint>
 #include <memory>
 
 namespace nonobtuse {
