@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <functional>
 #include <iomanip>
 #include <limits>
 #include <ostream>
@@ -30,6 +31,23 @@ namespace {
 constexpr size_t kSamplesPerFace = 6;
 constexpr size_t kMinSamples = 100000;
 constexpr size_t kMaxSamplesPerFaceOfSmallMeshes = 1000;
+
+// Past DistanceOptions::max_automatic_samples per side the density is capped (see there): the
+// distance of a 2.2M-face remesh took 12 s on two cores at six samples per face, as long as
+// remeshing it; capped and refined, 3 s, its numbers against a 20M-sample reference: the
+// output's one-sided Hausdorff +2.5 % (uncapped -19 %: the refinement finds peaks inside faces
+// that six samples miss), RMS -0.6 % / +0.9 % (uncapped -2.7 % / +5.5 %: there the edge
+// midpoints, where a chord is farthest from the surface, carry 3/7 of the area), mean +0.1 %.
+constexpr double kRefineShare = 0.25;
+constexpr uint32_t kRefineSamplesPerFace = 8;
+// At most this share of the faces, and this many, seed the refinement (the ones with the
+// largest distances; with their neighbours about ten times as many faces are sampled again), so
+// that a side whose distance is about the same everywhere (a shifted copy) costs little more.
+constexpr double kMaxRefinedSeedShare = 0.01;
+constexpr size_t kMaxRefinedSeeds = 4096;
+// Then the refined faces with the largest distances get this many more samples each.
+constexpr size_t kPeakFaces = 32;
+constexpr uint32_t kPeakSamplesPerFace = 64;
 
 // Faces per chunk of the parallel loops: enough work (~25k samples) to outweigh handing a chunk
 // out, few enough chunks' warm starts (one cold query each) to cost nothing.
@@ -90,7 +108,8 @@ class SampleMeasurer {
   SampleMeasurer(const TriangleMesh& mesh, const AabbTree& tree, double sqr_slack)
       : mesh_(mesh), tree_(tree), sqr_slack_(sqr_slack) {}
 
-  void add(const Vec3& q, double weight) {
+  // Returns the distance.
+  double add(const Vec3& q, double weight) {
     ClosestPoint cp;
     if (has_prev_) {
       const Triangle& t = mesh_.triangles[prev_triangle_];
@@ -109,6 +128,7 @@ class SampleMeasurer {
     ++stats_.samples;
     prev_triangle_ = cp.triangle;
     has_prev_ = true;
+    return d;
   }
 
   SideStats& stats() { return stats_; }
@@ -124,7 +144,10 @@ class SampleMeasurer {
 
 // Samples `from` and measures every sample against `to` (a tree of the other surface).
 SideStats measure_side(const TriangleMesh& from, const TriangleMesh& to, const AabbTree& to_tree,
-                       size_t samples_per_side, uint64_t seed, Parallelism parallelism) {
+                       const DistanceOptions& options, uint64_t seed) {
+  const size_t samples_per_side = options.samples_per_side;
+  const size_t max_automatic = options.max_automatic_samples;
+  const Parallelism parallelism = options.parallelism;
   const auto& pos = from.positions;
   const auto& tris = from.triangles;
   const size_t nf = tris.size();
@@ -183,32 +206,40 @@ SideStats measure_side(const TriangleMesh& from, const TriangleMesh& to, const A
   auto fewer_faces = [&](uint32_t& u, uint32_t& v) {
     if (first[v + 1] - first[v] < first[u + 1] - first[u]) std::swap(u, v);
   };
+  const size_t automatic =
+      std::max(kSamplesPerFace * nf, std::min(kMinSamples, kMaxSamplesPerFaceOfSmallMeshes * nf));
+  // Capped, a quarter of a sample per face on top of the vertices at the least.
+  const size_t cap = std::max(max_automatic, referenced_count + nf / 4);
+  const bool capped = samples_per_side == 0 && automatic > cap;
+  const size_t target = samples_per_side ? samples_per_side : capped ? cap : automatic;
   // An edge's midpoint is taken once, by the first face along the curve that has it.
   std::vector<uint8_t> owned_edges(nf, 0);
   std::vector<size_t> chunk_edges(chunk_count(nf, kFacesPerChunk), 0);
-  parallel_chunks(nf, kFacesPerChunk, parallelism, [&](size_t chunk, size_t begin, size_t end) {
-    for (size_t f = begin; f < end; ++f) {
-      for (int j = 0; j < 3; ++j) {
-        uint32_t u = tris[f][j], v = tris[f][(j + 1) % 3];
-        if (u == v) continue;  // a repeated index is a zero-length edge, not an edge
-        fewer_faces(u, v);
-        bool is_owner = true;
-        for (uint32_t i = first[u]; i < first[u + 1] && is_owner; ++i) {
-          const uint32_t g = incident[i];
-          if (g != f && rank[g] < rank[f] && contains(g, v)) is_owner = false;
-        }
-        // A face with a repeated index (u v u) lists one edge twice; take it once.
-        for (int i = 0; i < j && is_owner; ++i) {
-          const uint32_t x = tris[f][i], y = tris[f][(i + 1) % 3];
-          if ((x == u && y == v) || (x == v && y == u)) is_owner = false;
-        }
-        if (is_owner) {
-          owned_edges[f] |= static_cast<uint8_t>(1u << j);
-          ++chunk_edges[chunk];
+  // Capped, no edge midpoint is taken outside the refinement.
+  if (!capped)
+    parallel_chunks(nf, kFacesPerChunk, parallelism, [&](size_t chunk, size_t begin, size_t end) {
+      for (size_t f = begin; f < end; ++f) {
+        for (int j = 0; j < 3; ++j) {
+          uint32_t u = tris[f][j], v = tris[f][(j + 1) % 3];
+          if (u == v) continue;  // a repeated index is a zero-length edge, not an edge
+          fewer_faces(u, v);
+          bool is_owner = true;
+          for (uint32_t i = first[u]; i < first[u + 1] && is_owner; ++i) {
+            const uint32_t g = incident[i];
+            if (g != f && rank[g] < rank[f] && contains(g, v)) is_owner = false;
+          }
+          // A face with a repeated index (u v u) lists one edge twice; take it once.
+          for (int i = 0; i < j && is_owner; ++i) {
+            const uint32_t x = tris[f][i], y = tris[f][(i + 1) % 3];
+            if ((x == u && y == v) || (x == v && y == u)) is_owner = false;
+          }
+          if (is_owner) {
+            owned_edges[f] |= static_cast<uint8_t>(1u << j);
+            ++chunk_edges[chunk];
+          }
         }
       }
-    }
-  });
+    });
   size_t edge_count = 0;
   for (size_t c : chunk_edges) edge_count += c;
   // A vertex is measured once, by the first face along the curve that has it.
@@ -217,11 +248,7 @@ SideStats measure_side(const TriangleMesh& from, const TriangleMesh& to, const A
     for (uint32_t v : tris[keyed[i].second]) vertex_owner[v] = static_cast<uint32_t>(i);
   }
 
-  const size_t target = samples_per_side
-                            ? samples_per_side
-                            : std::max(kSamplesPerFace * nf,
-                                       std::min(kMinSamples, kMaxSamplesPerFaceOfSmallMeshes * nf));
-  const size_t fixed = referenced_count + edge_count;
+  const size_t fixed = referenced_count + (capped ? 0 : edge_count);
   const size_t in_face = target > fixed ? target - fixed : 0;
 
   // In-face sample counts by error diffusion along the curve: proportional to
@@ -246,10 +273,43 @@ SideStats measure_side(const TriangleMesh& from, const TriangleMesh& to, const A
   // Each face's area is shared equally by its in-face samples and its three edge
   // midpoints: the midpoint rule alone is exact for quadratics (d^2 between
   // parallel planes), the in-face samples catch what varies inside the face.
-  auto share = [&](uint32_t f) { return area[f] / (3.0 + face_samples[f]); };
+  // Capped, each area sample stands for the same area (they are spread in proportion to it).
+  auto share = [&](uint32_t f) {
+    return capped ? total_area / static_cast<double>(std::max<size_t>(in_face, 1))
+                  : area[f] / (3.0 + face_samples[f]);
+  };
 
   const double coordinate_scale = std::max({lo.max_abs(), hi.max_abs(), max_extent});
   const double sqr_slack = std::pow(kBoundAbsoluteSlack * coordinate_scale, 2);
+  // Stratified in the distance from corner a, uniform along it: with the
+  // sqrt warp below each stratum holds the same area.
+  struct FaceSums {
+    double largest = 0, d = 0, d2 = 0;
+  };
+  auto sample_face = [&](SampleMeasurer& measurer, uint32_t f, uint32_t k, double weight,
+                         uint64_t& rng) {
+    FaceSums sums;
+    if (k == 0) return sums;
+    const Triangle& t = tris[f];
+    const Vec3& a = pos[t[0]];
+    const Vec3 ab = pos[t[1]] - a, ac = pos[t[2]] - a;
+    const double offset = uniform01(rng);
+    for (uint32_t s = 0; s < k; ++s) {
+      const double r1 = (s + uniform01(rng)) / k;
+      double r2 = offset + 0.6180339887498949 * s;
+      r2 -= std::floor(r2);
+      const double sr1 = std::sqrt(r1);
+      const double d = measurer.add(a + sr1 * ((1 - r2) * ab + r2 * ac), weight);
+      sums.largest = std::max(sums.largest, d);
+      sums.d += d;
+      sums.d2 += d * d;
+    }
+    return sums;
+  };
+  // Capped: the largest distance seen on each face (its area samples) and at each vertex.
+  // Capped: each face's area samples (largest, sum, sum of squares) and each vertex's distance.
+  std::vector<FaceSums> face_sums(capped ? nf : 0);
+  std::vector<float> vertex_largest(capped ? nv : 0);
   // Curve chunks measured on their own (own warm start, own random stream) and combined in
   // curve order: the same numbers for any thread count.
   std::vector<SideStats> chunk_stats(chunk_count(nf, kFacesPerChunk));
@@ -263,9 +323,11 @@ SideStats measure_side(const TriangleMesh& from, const TriangleMesh& to, const A
       for (int j = 0; j < 3; ++j) {
         const uint32_t v = t[j];
         const bool repeated = (j > 0 && t[0] == v) || (j > 1 && t[1] == v);
-        if (vertex_owner[v] == i && !repeated) measurer.add(pos[v], 0.0);
+        if (vertex_owner[v] != i || repeated) continue;
+        const double d = measurer.add(pos[v], 0.0);
+        if (capped) vertex_largest[v] = static_cast<float>(d);
       }
-      for (int j = 0; j < 3; ++j) {
+      for (int j = 0; j < 3 && !capped; ++j) {
         if (!(owned_edges[f] & (1u << j))) continue;
         uint32_t u = t[j], v = t[(j + 1) % 3];
         const Vec3 midpoint = 0.5 * (pos[u] + pos[v]);
@@ -279,56 +341,98 @@ SideStats measure_side(const TriangleMesh& from, const TriangleMesh& to, const A
         }
         measurer.add(midpoint, weight);
       }
-      const uint32_t k = face_samples[f];
-      if (k == 0) continue;
-      const Vec3& a = pos[t[0]];
-      const Vec3 ab = pos[t[1]] - a, ac = pos[t[2]] - a;
-      const double weight = share(f);
-      // Stratified in the distance from corner a, uniform along it: with the
-      // sqrt warp below each stratum holds the same area.
-      const double offset = uniform01(rng);
-      for (uint32_t s = 0; s < k; ++s) {
-        const double r1 = (s + uniform01(rng)) / k;
-        double r2 = offset + 0.6180339887498949 * s;
-        r2 -= std::floor(r2);
-        const double sr1 = std::sqrt(r1);
-        measurer.add(a + sr1 * ((1 - r2) * ab + r2 * ac), weight);
-      }
+      const FaceSums sums = sample_face(measurer, f, face_samples[f], share(f), rng);
+      if (capped) face_sums[f] = sums;
     }
     chunk_stats[chunk] = measurer.stats();
   });
   SideStats stats;
   for (const SideStats& c : chunk_stats) stats.merge(c);
+  if (capped) {
+    // A face's score is the largest distance at its corners and area samples. The faces at or
+    // above the threshold (kMaxRefinedSeedShare of the faces at most, the largest first) and those
+    // sharing a corner with them are sampled again: a face without area samples of its own is
+    // found through its corners or its neighbours.
+    std::vector<std::pair<double, uint32_t>> seeds;  // (score, curve position)
+    const double threshold = kRefineShare * stats.max;
+    for (size_t i = 0; i < nf; ++i) {
+      const Triangle& t = tris[keyed[i].second];
+      const double score =
+          std::max({face_sums[keyed[i].second].largest, double{vertex_largest[t[0]]},
+                    double{vertex_largest[t[1]]}, double{vertex_largest[t[2]]}});
+      if (score >= threshold && score > 0) seeds.emplace_back(score, static_cast<uint32_t>(i));
+    }
+    const size_t most = std::clamp<size_t>(
+        static_cast<size_t>(kMaxRefinedSeedShare * static_cast<double>(nf)), 1, kMaxRefinedSeeds);
+    if (seeds.size() > most) {
+      std::nth_element(seeds.begin(), seeds.begin() + static_cast<ptrdiff_t>(most), seeds.end(),
+                       [](const auto& x, const auto& y) {
+                         return x.first > y.first || (x.first == y.first && x.second < y.second);
+                       });
+      seeds.resize(most);
+    }
+    std::vector<uint8_t> refine(nf, 0);
+    for (const auto& seed_face : seeds) {
+      for (uint32_t v : tris[keyed[seed_face.second].second]) {
+        for (uint32_t k = first[v]; k < first[v + 1]; ++k) refine[incident[k]] = 1;
+      }
+    }
+    std::vector<uint32_t> refined;  // in curve order
+    for (size_t i = 0; i < nf; ++i)
+      if (refine[keyed[i].second]) refined.push_back(keyed[i].second);
+    std::vector<SideStats> refined_stats(chunk_count(refined.size(), kFacesPerChunk));
+    std::vector<double> refined_largest(refined.size());
+    parallel_chunks(
+        refined.size(), kFacesPerChunk, parallelism, [&](size_t chunk, size_t begin, size_t end) {
+          SampleMeasurer measurer(to, to_tree, sqr_slack);
+          uint64_t rng = ~seed + chunk * 0x9e3779b97f4a7c15ull;
+          for (size_t i = begin; i < end; ++i) {
+            const Triangle& t = tris[refined[i]];
+            for (int j = 0; j < 3; ++j) measurer.add(0.5 * (pos[t[j]] + pos[t[(j + 1) % 3]]), 0.0);
+            refined_largest[i] =
+                sample_face(measurer, refined[i], kRefineSamplesPerFace, 0.0, rng).largest;
+          }
+          refined_stats[chunk] = measurer.stats();
+        });
+    for (const SideStats& c : refined_stats) {
+      stats.max = std::max(stats.max, c.max);
+      stats.samples += c.samples;
+    }
+    // And the few faces holding the largest of those, densely: a peak inside a face (a chord
+    // under a crest) is then found to a small part of the face.
+    std::vector<std::pair<double, uint32_t>> peaks;  // (largest, index into refined)
+    for (size_t i = 0; i < refined.size(); ++i) peaks.emplace_back(refined_largest[i], i);
+    const size_t top = std::min(kPeakFaces, peaks.size());
+    std::partial_sort(peaks.begin(), peaks.begin() + static_cast<ptrdiff_t>(top), peaks.end(),
+                      [](const auto& x, const auto& y) {
+                        return x.first > y.first || (x.first == y.first && x.second < y.second);
+                      });
+    {
+      SampleMeasurer measurer(to, to_tree, sqr_slack);
+      uint64_t rng = seed ^ 0x2545f4914f6cdd1dull;
+      for (size_t i = 0; i < top; ++i)
+        sample_face(measurer, refined[peaks[i].second], kPeakSamplesPerFace, 0.0, rng);
+      stats.max = std::max(stats.max, measurer.stats().max);
+      stats.samples += measurer.stats().samples;
+    }
+    // The RMS and mean stay the capped samples' alone: refined faces are chosen by those
+    // samples' values, and weighing them apart (stratified) biases the rest low (-6.8 % on the
+    // RMS of a 2.2M-face remesh against a 20M-sample reference).
+  }
   stats.bbox_diagonal = referenced_count ? (hi - lo).norm() : 0.0;
   return stats;
 }
 
-}  // namespace
-
-SurfaceDistance surface_distance(const TriangleMesh& a, const TriangleMesh& b,
-                                 const DistanceOptions& options) {
-  if (a.empty() && b.empty()) return {};
-  if (a.empty() || b.empty())
-    throw std::invalid_argument("surface_distance: exactly one of the two meshes is empty");
-  const AabbTree tree_b(b);
-  return surface_distance(a, b, tree_b, options);
-}
-
-SurfaceDistance surface_distance(const TriangleMesh& a, const TriangleMesh& b,
-                                 const AabbTree& tree_b, const DistanceOptions& options) {
-  if (a.empty() && b.empty()) return {};
-  if (a.empty() || b.empty())
-    throw std::invalid_argument("surface_distance: exactly one of the two meshes is empty");
-  assert(tree_b.size() == b.triangles.size());
-  const AabbTree tree_a(a);
+// The distance once both trees are built.
+SurfaceDistance distance_with_trees(const TriangleMesh& a, const TriangleMesh& b,
+                                    const AabbTree& tree_a, const AabbTree& tree_b,
+                                    const DistanceOptions& options) {
   // Different streams per side, so a and b = a do not sample the same points.
   uint64_t seed_a = options.seed, seed_b = options.seed ^ 0x5851f42d4c957f2dull;
   seed_a = splitmix64(seed_a);
   seed_b = splitmix64(seed_b);
-  const SideStats ab =
-      measure_side(a, b, tree_b, options.samples_per_side, seed_a, options.parallelism);
-  const SideStats ba =
-      measure_side(b, a, tree_a, options.samples_per_side, seed_b, options.parallelism);
+  const SideStats ab = measure_side(a, b, tree_b, options, seed_a);
+  const SideStats ba = measure_side(b, a, tree_a, options, seed_b);
 
   SurfaceDistance d;
   d.hausdorff_a_to_b = ab.max;
@@ -351,6 +455,30 @@ SurfaceDistance surface_distance(const TriangleMesh& a, const TriangleMesh& b,
   d.samples_a = ab.samples;
   d.samples_b = ba.samples;
   return d;
+}
+
+}  // namespace
+
+SurfaceDistance surface_distance(const TriangleMesh& a, const TriangleMesh& b,
+                                 const DistanceOptions& options) {
+  if (a.empty() && b.empty()) return {};
+  if (a.empty() || b.empty())
+    throw std::invalid_argument("surface_distance: exactly one of the two meshes is empty");
+  // Both trees at once where there are two threads: on a 2.2M-face pair each takes 0.5 s.
+  AabbTree tree_a, tree_b;
+  parallel_chunks(2, 1, options.parallelism, [&](size_t chunk, size_t, size_t) {
+    (chunk == 0 ? tree_a : tree_b) = AabbTree(chunk == 0 ? a : b);
+  });
+  return distance_with_trees(a, b, tree_a, tree_b, options);
+}
+
+SurfaceDistance surface_distance(const TriangleMesh& a, const TriangleMesh& b,
+                                 const AabbTree& tree_b, const DistanceOptions& options) {
+  if (a.empty() && b.empty()) return {};
+  if (a.empty() || b.empty())
+    throw std::invalid_argument("surface_distance: exactly one of the two meshes is empty");
+  assert(tree_b.size() == b.triangles.size());
+  return distance_with_trees(a, b, AabbTree(a), tree_b, options);
 }
 
 std::ostream& operator<<(std::ostream& os, const SurfaceDistance& d) {

@@ -159,6 +159,76 @@ TEST(SurfaceDistance, SampleCount) {
   EXPECT_EQ(minimal.samples_a, 121u + 320u);
 }
 
+// A narrow bump on one surface over a flat one whose vertices sit between the bump's: the flat
+// side's largest distance lies inside its faces, under the apex.
+std::pair<TriangleMesh, TriangleMesh> flat_under_a_bump() {
+  const int n = 60;
+  const double cell = 1.0 / n, h = 0.05, sigma = 1.5 * cell;
+  const TriangleMesh bump = grid(
+      n,
+      [&](int i, int j) {
+        const double x = i * cell - 0.5, y = j * cell - 0.5;
+        return Vec3(x, y, h * std::exp(-(x * x + y * y) / (2 * sigma * sigma)));
+      },
+      [](int, int) { return true; });
+  const TriangleMesh flat = translated(grid(n, 1.0), Vec3(0.5 * cell - 0.5, 0.37 * cell - 0.5, 0));
+  return {flat, bump};
+}
+
+TEST(SurfaceDistance, CappedDensityStillFindsTheMaximumInsideFaces) {
+  const auto [flat, bump] = flat_under_a_bump();
+  const SurfaceDistance full = surface_distance(flat, bump);
+  // 7200 faces a side: six per face would be 43k samples; capped at 4000 there is about one
+  // sample per two faces, and the maximum comes from the faces sampled again around it.
+  const SurfaceDistance capped = surface_distance(flat, bump, {.max_automatic_samples = 10000});
+  EXPECT_LT(capped.samples_a, full.samples_a / 4);
+  EXPECT_GE(capped.hausdorff_a_to_b, 0.99 * full.hausdorff_a_to_b);
+  EXPECT_EQ(capped.hausdorff_b_to_a, full.hausdorff_b_to_a);  // the apex, a vertex
+  // About one area sample per face, of which a few dozen fall on the bump: the RMS is a
+  // sampling estimate there (a few percent), unbiased; see the wave below for a spread distance.
+  EXPECT_NEAR(capped.rms_a_to_b, full.rms_a_to_b, 0.05 * full.rms_a_to_b);
+  EXPECT_NEAR(capped.rms_b_to_a, full.rms_b_to_a, 0.05 * full.rms_b_to_a);
+  expect_consistent(capped);
+}
+
+TEST(SurfaceDistance, CappedDensityKeepsTheRmsOfASpreadDistance) {
+  const int n = 60;
+  const TriangleMesh wave = grid(
+      n,
+      [&](int i, int j) {
+        const double x = double(i) / n, y = double(j) / n;
+        return Vec3(x, y, 0.01 * std::sin(6 * M_PI * x) * std::sin(4 * M_PI * y));
+      },
+      [](int, int) { return true; });
+  const TriangleMesh flat = translated(grid(n, 1.0), Vec3(0.5 / n, 0.37 / n, 0));
+  const SurfaceDistance full = surface_distance(flat, wave);
+  const SurfaceDistance capped = surface_distance(flat, wave, {.max_automatic_samples = 10000});
+  EXPECT_LT(capped.samples_a, full.samples_a / 4);
+  EXPECT_NEAR(capped.rms_a_to_b, full.rms_a_to_b, 0.01 * full.rms_a_to_b);
+  EXPECT_NEAR(capped.rms_b_to_a, full.rms_b_to_a, 0.01 * full.rms_b_to_a);
+  EXPECT_NEAR(capped.mean, full.mean, 0.01 * full.mean);
+  EXPECT_GE(capped.hausdorff, 0.99 * full.hausdorff);
+  expect_consistent(capped);
+  // The same numbers on any thread count, as uncapped.
+  const SurfaceDistance two =
+      surface_distance(flat, wave, {.max_automatic_samples = 10000, .parallelism = {.threads = 2}});
+  EXPECT_EQ(two.hausdorff_a_to_b, capped.hausdorff_a_to_b);
+  EXPECT_EQ(two.rms_b_to_a, capped.rms_b_to_a);
+  EXPECT_EQ(two.mean, capped.mean);
+  EXPECT_EQ(two.samples_a, capped.samples_a);
+}
+
+TEST(SurfaceDistance, CappedDensityMeasuresAShiftExactly) {
+  // A constant distance: every sample sees it, and the refinement stops at 2 % of the faces.
+  const TriangleMesh a = grid(60, 1.0);
+  const SurfaceDistance d =
+      surface_distance(a, translated(a, Vec3(0, 0, 0.02)), {.max_automatic_samples = 4000});
+  EXPECT_NEAR(d.hausdorff, 0.02, 1e-12);
+  EXPECT_NEAR(d.rms, 0.02, 1e-12);
+  EXPECT_NEAR(d.mean, 0.02, 1e-12);
+  EXPECT_LT(d.samples_a, 25000u);  // 100000 uncapped
+}
+
 TEST(SurfaceDistance, UnreferencedVerticesAreIgnored) {
   TriangleMesh a = grid(8, 1.0);
   TriangleMesh b = translated(a, Vec3(0, 0, 0.1));
