@@ -7,6 +7,8 @@
 // instead of 1.1 s. glibc's own switch for this (GLIBC_TUNABLES=glibc.malloc.hugetlb=1) is read
 // from the environment at start-up only, which a library cannot set.
 //
+// Large blocks also come from the heap rather than from mappings of their own (see HeapBlocks).
+//
 // This replaces the global operator new (the program's definition wins over libstdc++'s, and
 // every executable that links remesh_core pulls this member in to resolve it); operator delete
 // stays libstdc++'s, which frees what malloc gave. Sanitizer builds keep their own allocator,
@@ -21,6 +23,7 @@
 #endif
 
 #if !defined(NONOBTUSE_OWN_ALLOCATOR) && defined(__linux__)
+#include <malloc.h>
 #include <sys/mman.h>
 
 #include <cstdint>
@@ -41,6 +44,20 @@ void advise_huge_pages(void* p, std::size_t n) {
   const std::uintptr_t hi = (begin + n) & ~(kHugePage - 1);
   if (hi > lo) madvise(reinterpret_cast<void*>(lo), hi - lo, MADV_HUGEPAGE);
 }
+
+// glibc maps every block over 32 MiB (its largest mmap threshold) on its own and unmaps it when
+// freed, so each big temporary (a tree of a 2M-face input holds 300 MB) came back as fresh pages
+// the kernel zeroes again: 12 % of a 2.2M-face job was clear_page. From the heap, a freed block
+// is reused. The top of the heap is returned to the system past kKeepFree, so a service keeps
+// that much at most after a big job.
+constexpr int kKeepFree = 512 << 20;
+
+struct HeapBlocks {
+  HeapBlocks() {
+    mallopt(M_MMAP_MAX, 0);
+    mallopt(M_TRIM_THRESHOLD, kKeepFree);
+  }
+} heap_blocks;
 
 }  // namespace
 
