@@ -223,8 +223,9 @@ void measure_storage(const MeshDocument& doc, const std::vector<TriangleMesh>& o
   const QualityOptions bounds = options.remesh.angles;
   TriangleMesh before_encoding;
   for (const TriangleMesh& mesh : outputs) append(before_encoding, mesh);
-  const MeshQuality before = measure_quality(before_encoding, bounds);
-  report.output = measure_quality(encoded.decoded, bounds);
+  // Only angles are compared before and after storing.
+  const MeshQuality before = measure_angles(before_encoding, bounds, options.parallelism);
+  report.output = measure_quality(encoded.decoded, bounds, options.parallelism);
   if (options.keep_bound_when_quantising) {
     const QuantisationRefinement refined = refine_quantisation(
         doc, outputs, before, bounds, encoded, report.output, options.encode, attributes);
@@ -279,7 +280,7 @@ JobResult run_remesh_job(const std::function<MeshDocument()>& read, const JobOpt
   if (progress && !progress(0.85, "report")) throw Cancelled();
 
   const TriangleMesh input = doc.combined();
-  report.input = measure_quality(input, options.remesh.angles);
+  report.input = measure_quality(input, options.remesh.angles, options.parallelism);
   double report_ms = clock.lap_ms();
 
   EncodedOutput encoded = options.encode(doc, outputs, options.write, attributes);

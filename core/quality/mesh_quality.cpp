@@ -14,6 +14,8 @@
 // vertex are its fans, which gives bow-ties and boundary loops.
 #include "quality/mesh_quality.h"
 
+#include "parallel/parallel_for.h"
+
 #include <algorithm>
 #include <cassert>
 #include <cmath>
@@ -99,6 +101,38 @@ class DisjointSets {
   std::vector<uint32_t> parent_;
 };
 
+// Faces per chunk of measure_angles.
+constexpr size_t kFacesPerChunk = 16384;
+
+// The angle statistics of a run of faces.
+struct AngleSums {
+  size_t degenerate = 0, obtuse = 0, below = 0, outside = 0;
+  double area = 0, sum_min = 0, min_deg = 180, max_deg = 0;
+  std::array<size_t, 18> histogram{};
+
+  void add(const CornerAngles& ca, const QualityOptions& options) {
+    const TriangleAngles mm = min_max(ca);
+    degenerate += ca.degenerate;
+    area += 0.5 * ca.double_area;
+    min_deg = std::min(min_deg, mm.min_deg);
+    max_deg = std::max(max_deg, mm.max_deg);
+    sum_min += mm.min_deg;
+    const bool is_over = is_obtuse(mm.max_deg, options.max_angle_deg);
+    const bool is_under = is_below_min(mm.min_deg, options.min_angle_deg);
+    obtuse += is_over;
+    below += is_under;
+    outside += is_over || is_under;
+    for (double d : ca.deg) ++histogram[histogram_bin(d)];
+  }
+  void merge(const AngleSums& o) {
+    degenerate += o.degenerate, obtuse += o.obtuse, below += o.below, outside += o.outside;
+    area += o.area, sum_min += o.sum_min;
+    min_deg = std::min(min_deg, o.min_deg);
+    max_deg = std::max(max_deg, o.max_deg);
+    for (size_t i = 0; i < histogram.size(); ++i) histogram[i] += o.histogram[i];
+  }
+};
+
 }  // namespace
 
 TriangleAngles triangle_angles(const Vec3& a, const Vec3& b, const Vec3& c) {
@@ -125,13 +159,46 @@ size_t count_components(const TriangleMesh& mesh) {
   return n;
 }
 
-MeshQuality measure_quality(const TriangleMesh& mesh, const QualityOptions& options) {
+MeshQuality measure_angles(const TriangleMesh& mesh, const QualityOptions& options,
+                           Parallelism parallelism) {
   MeshQuality q;
   q.min_angle_bound_deg = options.min_angle_deg;
   q.max_angle_bound_deg = options.max_angle_deg;
   q.vertices = mesh.positions.size();
   q.faces = mesh.triangles.size();
   q.unreferenced_vertices = q.vertices;
+  if (mesh.triangles.empty()) return q;
+  const auto& pos = mesh.positions;
+  const size_t nv = pos.size();
+  // Chunks of a fixed size, summed in their order: the same numbers for any thread count.
+  std::vector<AngleSums> chunks(chunk_count(mesh.triangles.size(), kFacesPerChunk));
+  parallel_chunks(mesh.triangles.size(), kFacesPerChunk, parallelism,
+                  [&](size_t chunk, size_t begin, size_t end) {
+                    AngleSums& c = chunks[chunk];
+                    for (size_t f = begin; f < end; ++f) {
+                      const Triangle& t = mesh.triangles[f];
+                      assert(t[0] < nv && t[1] < nv && t[2] < nv);
+                      (void)nv;
+                      c.add(corner_angles(pos[t[0]], pos[t[1]], pos[t[2]]), options);
+                    }
+                  });
+  AngleSums all;
+  for (const AngleSums& c : chunks) all.merge(c);
+  q.degenerate_faces = all.degenerate;
+  q.area = all.area;
+  q.min_angle_deg = all.min_deg;
+  q.max_angle_deg = all.max_deg;
+  q.mean_min_angle_deg = all.sum_min / static_cast<double>(q.faces);
+  q.obtuse_triangles = all.obtuse;
+  q.triangles_below_min_angle = all.below;
+  q.triangles_outside_bound = all.outside;
+  q.angle_histogram = all.histogram;
+  return q;
+}
+
+MeshQuality measure_quality(const TriangleMesh& mesh, const QualityOptions& options,
+                            Parallelism parallelism) {
+  MeshQuality q = measure_angles(mesh, options, parallelism);
   if (mesh.triangles.empty()) return q;
 
   const auto& pos = mesh.positions;
@@ -141,27 +208,6 @@ MeshQuality measure_quality(const TriangleMesh& mesh, const QualityOptions& opti
   // Corners and directed edges are numbered 3f + k in 32 bits.
   assert(nf <= std::numeric_limits<uint32_t>::max() / 3);
   assert(nv <= std::numeric_limits<uint32_t>::max());
-
-  q.min_angle_deg = 180;
-  q.max_angle_deg = 0;
-  double sum_min_angle = 0;
-  for (const Triangle& t : tris) {
-    assert(t[0] < nv && t[1] < nv && t[2] < nv);
-    const CornerAngles ca = corner_angles(pos[t[0]], pos[t[1]], pos[t[2]]);
-    const TriangleAngles mm = min_max(ca);
-    q.degenerate_faces += ca.degenerate;
-    q.area += 0.5 * ca.double_area;
-    q.min_angle_deg = std::min(q.min_angle_deg, mm.min_deg);
-    q.max_angle_deg = std::max(q.max_angle_deg, mm.max_deg);
-    sum_min_angle += mm.min_deg;
-    const bool obtuse = is_obtuse(mm.max_deg, options.max_angle_deg);
-    const bool below = is_below_min(mm.min_deg, options.min_angle_deg);
-    q.obtuse_triangles += obtuse;
-    q.triangles_below_min_angle += below;
-    q.triangles_outside_bound += obtuse || below;
-    for (double d : ca.deg) ++q.angle_histogram[histogram_bin(d)];
-  }
-  q.mean_min_angle_deg = sum_min_angle / static_cast<double>(nf);
 
   const std::vector<uint8_t> referenced = referenced_vertices(mesh);
   q.components = count_components(mesh);

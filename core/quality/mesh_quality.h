@@ -4,6 +4,7 @@
 #pragma once
 
 #include "mesh/triangle_mesh.h"
+#include "parallel/parallel_for.h"
 #include "quality/angle_bounds.h"
 
 #include <array>
@@ -85,7 +86,15 @@ struct MeshQuality {
 // Edges are the undirected vertex pairs of the faces; the self-loop of a face
 // with a repeated index is not an edge. Empty mesh: all counts zero.
 // \pre every triangle index < mesh.positions.size() (asserted).
-MeshQuality measure_quality(const TriangleMesh& mesh, const QualityOptions& options = {});
+// The work is spread over `parallelism`; the numbers are the same for any thread count.
+MeshQuality measure_quality(const TriangleMesh& mesh, const QualityOptions& options = {},
+                            Parallelism parallelism = {});
+
+// The angle part of measure_quality alone (vertices, faces, degenerate faces, area, the angle
+// extremes, mean, counts and histogram; the rest as for an empty mesh): for a comparison that
+// needs no topology, e.g. before and after storing. A third of measure_quality's time.
+MeshQuality measure_angles(const TriangleMesh& mesh, const QualityOptions& options = {},
+                           Parallelism parallelism = {});
 
 // MeshQuality::components alone (faces joined through shared vertices), for
 // callers that need nothing else: O(F) with one word per vertex.
