@@ -77,6 +77,11 @@ struct SideStats {
   double sum_d = 0, sum_d2 = 0;               // unweighted, for a side of zero area
   size_t samples = 0;
   double bbox_diagonal = 0;  // of the sampled side
+  double area = 0;           // of the sampled side
+
+  double spacing() const {
+    return samples && area > 0 ? std::sqrt(area / static_cast<double>(samples)) : 0.0;
+  }
 
   // Adds a later chunk's samples (chunks combine in curve order, whatever thread measured them).
   void merge(const SideStats& o) {
@@ -420,6 +425,7 @@ SideStats measure_side(const TriangleMesh& from, const TriangleMesh& to, const A
     // RMS of a 2.2M-face remesh against a 20M-sample reference).
   }
   stats.bbox_diagonal = referenced_count ? (hi - lo).norm() : 0.0;
+  stats.area = total_area;
   return stats;
 }
 
@@ -454,6 +460,8 @@ SurfaceDistance distance_with_trees(const TriangleMesh& a, const TriangleMesh& b
   }
   d.samples_a = ab.samples;
   d.samples_b = ba.samples;
+  d.sample_spacing_a = ab.spacing();
+  d.sample_spacing_b = ba.spacing();
   return d;
 }
 

@@ -43,6 +43,10 @@ struct SurfaceDistance {
   double bbox_diagonal = 0;  // of b (the reference), over its referenced vertices
   double hausdorff_percent_bbox = 0, rms_percent_bbox = 0;  // 100 * value / bbox_diagonal (0 if 0)
   size_t samples_a = 0, samples_b = 0;                      // samples taken on each side
+  // The stated density, per side: sqrt(area / samples), the mean spacing of the samples, mesh
+  // units (0 for a side of no area). The distance is 1-Lipschitz, so a one-sided maximum can
+  // miss the true one by at most about the spacing, far less where the surfaces are smooth.
+  double sample_spacing_a = 0, sample_spacing_b = 0;
 };
 
 // Two-sided distance between surface a (e.g. a remeshed result) and reference b

@@ -77,6 +77,7 @@ json to_json(const SurfaceDistance& d) {
       {"rms_input_to_output", finite(d.rms_b_to_a)},
       {"reference_bbox_diagonal", finite(d.bbox_diagonal)},
       {"samples", {d.samples_a, d.samples_b}},
+      {"sample_spacing", {finite(d.sample_spacing_a), finite(d.sample_spacing_b)}},
   };
 }
 

@@ -152,6 +152,10 @@ TEST(SurfaceDistance, SampleCount) {
   const TriangleMesh g = grid(10, 1.0);  // 121 vertices, 320 edges, 200 faces
   const SurfaceDistance automatic = surface_distance(g, g);
   EXPECT_NEAR(static_cast<double>(automatic.samples_a), 100000.0, 2.0);
+  // The stated density: the unit square's area over its samples.
+  EXPECT_NEAR(automatic.sample_spacing_a, std::sqrt(1.0 / static_cast<double>(automatic.samples_a)),
+              1e-12);
+  EXPECT_NEAR(automatic.sample_spacing_b, automatic.sample_spacing_a, 1e-12);
   const SurfaceDistance few = surface_distance(g, g, {.samples_per_side = 5000});
   EXPECT_NEAR(static_cast<double>(few.samples_a), 5000.0, 2.0);
   // Vertices and edge midpoints are always taken.
