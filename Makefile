@@ -46,7 +46,8 @@ serve: build
 
 # Our methods against CGAL 5.5's isotropic_remeshing on ../shared/meshes
 # (bench/bench_remesh.cpp), in its own Release build dir with CGAL enabled.
-# Options: make bench BENCH_ARGS="--repeat 3", "--scale 0.5 --mesh spot", "--scaling".
+# Options: make bench BENCH_ARGS="--repeat 3", "--scale 0.5 --mesh spot", "--scaling", "--big"
+# (the whole job on a 2.2M-face upload and a scan-like copy beside CGAL, issue 22).
 BENCH_DIR ?= build-bench
 BENCH_ARGS ?=
 .PHONY: bench

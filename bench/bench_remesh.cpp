@@ -15,7 +15,10 @@
 // by this program alone.
 #include "geometry/aabb_tree.h"
 #include "io/mesh_document.h"
+#include "io/mesh_writer.h"
+#include "mesh/normals.h"
 #include "mesh/repair.h"
+#include "pipeline/remesh_job.h"
 #include "quality/mesh_quality.h"
 #include "quality/surface_distance.h"
 #include "remesh/local_remeshing.h"
@@ -41,6 +44,7 @@
 #include <limits>
 #include <map>
 #include <optional>
+#include <random>
 #include <sstream>
 #include <string>
 #include <variant>
@@ -398,6 +402,8 @@ struct Options {
   bool scaling = false;
   std::string scaling_mesh = "spot";
   std::vector<uint64_t> scaling_faces{10'000, 20'000, 50'000, 100'000, 200'000, 500'000, 1'000'000};
+  bool big = false;
+  fs::path big_dir = fs::temp_directory_path() / "nonobtuse-big-inputs";  // --big's inputs
 };
 
 std::vector<std::string> methods_to_run(const Options& o) {
@@ -628,6 +634,73 @@ void print_summary(const std::vector<MeshResult>& results, const std::vector<std
                "Hausdorff ≤ 1.25× CGAL's per mesh and ≤ 1.0× over the median; 0 obtuse.\n";
 }
 
+// --- big (issue 22): a whole job on a 2.2M-face upload beside CGAL's remeshing of it.
+
+// The inputs, made once into `dir` (kept for later runs): spot.obj refined by our isotropic method
+// to 2M target faces (~2.2M), and a scan-like copy with every vertex moved along its normal by a
+// seeded random 0-20 % of the mean edge length.
+std::vector<fs::path> big_inputs(const fs::path& shared, const fs::path& dir) {
+  fs::create_directories(dir);
+  const fs::path smooth = dir / "spot-2m.glb", scan = dir / "spot-2m-scan.glb";
+  if (fs::exists(smooth) && fs::exists(scan)) return {smooth, scan};
+  std::cerr << "bench_remesh --big: making " << smooth << " and " << scan << "\n";
+  nonobtuse::MeshDocument doc = nonobtuse::read_mesh_file((shared / "spot.glb").string());
+  nonobtuse::RemeshOptions options;
+  options.method = nonobtuse::RemeshMethod::kIsotropic;
+  options.target_faces = 2'000'000;
+  TriangleMesh big = nonobtuse::remesh(doc.units.at(0).mesh, options);
+  auto write = [&](const TriangleMesh& m, const fs::path& path) {
+    const nonobtuse::WriteResult w = nonobtuse::write_mesh(doc, {m});
+    std::ofstream(path, std::ios::binary)
+        .write(w.bytes.data(), static_cast<std::streamsize>(w.bytes.size()));
+  };
+  write(big, smooth);
+  const MeshQuality q = nonobtuse::measure_quality(big);
+  const std::vector<nonobtuse::Vec3> normals = nonobtuse::vertex_normals(big);
+  std::mt19937_64 rng(22);
+  std::uniform_real_distribution<double> share(0.0, 0.2);
+  for (size_t v = 0; v < big.positions.size(); ++v)
+    big.positions[v] += share(rng) * q.edge_length.mean * normals[v];
+  write(big, scan);
+  return {smooth, scan};
+}
+
+int run_big(const Options& o) {
+  const std::vector<fs::path> inputs = big_inputs(o.dir, o.big_dir);
+  std::cout << "# Big uploads: the whole job (`nonobtuse remesh` defaults: local, the input's face "
+               "count, all cores) beside CGAL "
+            << CGAL_VERSION_STR << " isotropic_remeshing (" << kCgalIterations
+            << " it.) at the same edge length, the remeshing call alone\n\n";
+  Table table({"input", "faces in", "faces out", "read s", "repair s", "remesh s", "report s",
+               "write s", "job s", "report share", "peak RSS MiB", "CGAL s", "job / CGAL"},
+              "lrrrrrrrrrrrr");
+  for (const fs::path& path : inputs) {
+    const TriangleMesh input = nonobtuse::read_mesh_file(path.string()).combined();
+    const MeshQuality q = nonobtuse::measure_quality(input);
+    const double L = edge_length_for(q.area, q.faces);
+    nonobtuse::JobOptions job;
+    job.remesh.target_edge_length = L;
+    job.parallelism.threads = 0;
+    const nonobtuse::JobResult result =
+        nonobtuse::run_remesh_job([&] { return nonobtuse::read_mesh_file(path.string()); }, job);
+    std::map<std::string, double> ms(result.report.timings_ms.begin(),
+                                     result.report.timings_ms.end());
+    const long peak_kib = proc_status_kib("VmHWM");
+    const Run cgal = run_once(kCgal, input, L);
+    const double total = ms["total"] / 1000;
+    table.add({path.stem().string(), std::to_string(q.faces),
+               std::to_string(result.report.output.faces), fmt(ms["read"] / 1000, 2),
+               fmt(ms["repair"] / 1000, 2), fmt(ms["remesh"] / 1000, 2),
+               fmt(ms["report"] / 1000, 2), fmt(ms["write"] / 1000, 2), fmt(total, 2),
+               fmt(100 * ms["report"] / ms["total"], 1) + " %", std::to_string(peak_kib / 1024),
+               fmt(cgal.seconds, 2), fmt(total / cgal.seconds, 2)});
+  }
+  table.print(std::cout);
+  std::cout << "\nPeak RSS is the process's high-water mark so far (it includes making the "
+               "inputs on a first run).\n";
+  return 0;
+}
+
 // --- scaling: each run in a fresh child process (exec of this program), so
 // that its VmHWM is the peak of that run alone (plus reading the input file).
 
@@ -792,7 +865,9 @@ void usage(std::ostream& os) {
         "  --scale S       target edge length S × the protocol's L (e.g. 0.5 or 2; list allowed)\n"
         "  --repeat N      time the median of N runs (default 1)\n"
         "  --scaling       time per output face from ~10k to ~1M faces, each run in a child\n"
-        "                  process with its peak RSS (default mesh spot)\n";
+        "                  process with its peak RSS (default mesh spot)\n"
+        "  --big           the whole job on a 2.2M-face spot and a scan-like copy, beside CGAL\n"
+        "                  (made once into --big-dir, default $TMPDIR/nonobtuse-big-inputs)\n";
 }
 
 }  // namespace
@@ -837,6 +912,10 @@ int main(int argc, char** argv) {
         if (o.repeat < 1) throw std::invalid_argument("--repeat must be >= 1");
       } else if (a == "--scaling") {
         o.scaling = true;
+      } else if (a == "--big") {
+        o.big = true;
+      } else if (a == "--big-dir") {
+        o.big_dir = value();
       } else if (a == "--scaling-mesh") {
         o.scaling_mesh = value();
       } else if (a == "--scaling-faces") {
@@ -858,6 +937,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   if (o.scaling) return run_scaling(o, methods);
+  if (o.big) return run_big(o);
 
   std::vector<fs::path> files;
   std::error_code ec;
