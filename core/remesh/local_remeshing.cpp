@@ -33,6 +33,7 @@
 #include "quality/mesh_quality.h"
 #include "remesh/constrained_mesh.h"
 #include "remesh/feature_detection.h"
+#include "remesh/local/altitude_split.h"
 #include "remesh/local/input_orientation.h"
 #include "remesh/local/refinement.h"
 #include "remesh/local/repairs.h"
@@ -988,6 +989,19 @@ void add_part(LocalReport& r, const LocalReport& p) {
     if (p.restarts > 0 && w.starts_with(kRestartWarning)) r.warnings.push_back(w);
 }
 
+// Adds what a part's remesh cost to the whole's report where the remesh is
+// not what is kept (as undo_passes keeps it): its repairs evaluated, rounds,
+// fallback passes and time.
+void add_cost(LocalReport& r, const LocalReport& p) {
+  r.attempts += p.attempts;
+  r.rounds = std::max(r.rounds, p.rounds);
+  r.fallback_passes += p.fallback_passes;
+  if (p.fallback_passes > 0) {
+    r.fallback_min_angle_deg = std::min(r.fallback_min_angle_deg, p.fallback_min_angle_deg);
+  }
+  r.fallback_ms += p.fallback_ms;
+}
+
 // One run of the method on `input` as one piece: the isotropic start, the
 // first pass of repairs, the fallback and the last resort.
 TriangleMesh remesh_once(const TriangleMesh& input, const LocalOptions& options,
@@ -1110,6 +1124,19 @@ TriangleMesh remesh_retrying(const TriangleMesh& input, const LocalOptions& opti
   return best;
 }
 
+// Parts of at most this many faces, thinner than the target edge, are also
+// built from their own faces (local/altitude_split.h): the pieces a repair
+// cuts off a dirty mesh at its non-manifold edges (1-4 faces on the beetle).
+constexpr size_t kMaxBuiltFaces = 32;
+
+// A small part built from its own faces, each face over θmax - m split at
+// the foot of its largest corner's altitude (a cascade of at most a few
+// splits per face).
+TriangleMesh build_part(const TriangleMesh& part, const LocalOptions& o) {
+  return local::altitude_split(part, o.angles.max_angle_deg - o.angle_margin_deg, o.storage,
+                               8 + 4 * part.triangles.size());
+}
+
 }  // namespace
 
 TriangleMesh remesh_local(const TriangleMesh& input, const LocalOptions& options,
@@ -1145,22 +1172,42 @@ TriangleMesh remesh_local(const TriangleMesh& input, const LocalOptions& options
       if (!rest.empty()) thin.emplace_back(sub_mesh(input, rest), options.target_edge_length);
       TriangleMesh out;
       r.fallback_min_angle_deg = options.angles.min_angle_deg;
+      const size_t n_thin = thin.size() - (rest.empty() ? 0 : 1);
+      size_t built = 0, built_only = 0;
       for (size_t i = 0; i < thin.size(); ++i) {
         LocalOptions o = options;
         o.target_edge_length = thin[i].second;
+        const bool small = i < n_thin && thin[i].first.triangles.size() <= kMaxBuiltFaces;
+        TriangleMesh part = small ? build_part(thin[i].first, options) : TriangleMesh{};
+        const Left part_left = small ? left(to_openmesh(part), strict_options(options)) : Left{};
+        if (small && part_left == Left{0, 0}) {
+          ++built, ++built_only;
+          append(out, part);
+          continue;
+        }
         LocalReport p;
-        append(out, remesh_local(thin[i].first, o, stop, &p));
+        TriangleMesh remeshed = remesh_local(thin[i].first, o, stop, &p);
+        if (small && part_left < left(to_openmesh(remeshed), strict_options(options))) {
+          ++built;
+          append(out, part);
+          add_cost(r, p);
+          continue;
+        }
+        append(out, remeshed);
         add_part(r, p);
       }
       count_left(to_openmesh(out), options, r);
       add_warnings(options, r);
       std::ostringstream w;
-      w << thin.size() - (rest.empty() ? 0 : 1)
-        << " parts thinner than the target edge remeshed at their own length (down to "
+      w << n_thin << " parts thinner than the target edge remeshed at their own length (down to "
         << std::min_element(thin.begin(), thin.end(),
                             [](const auto& x, const auto& y) { return x.second < y.second; })
                ->second
         << ")";
+      if (built > 0) {
+        w << ", " << built << " of them built instead from their own faces split at altitude feet ("
+          << built_only << " not remeshed: inside the bound as built)";
+      }
       r.warnings.push_back(w.str());
       return out;
     }
