@@ -1153,7 +1153,8 @@ TriangleMesh remesh_local(const TriangleMesh& input, const LocalOptions& options
     return input;
   }
   // Parts thinner than the target edge (issue 15) are remeshed apart, each
-  // at the length of its own dimensions; the rest together, as before.
+  // at the length of its own dimensions (or, small, built from their own
+  // faces where that leaves less); the rest together, as before.
   if (!options.keep_size) {
     const std::vector<std::vector<uint32_t>> parts = component_faces(input);
     std::vector<uint32_t> rest;

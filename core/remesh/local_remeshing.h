@@ -117,7 +117,11 @@ struct LocalReport {
 // lowering the θmin it asks step by step while faces are over θmax, then asks
 // θmin again (report: fallback_*). A connected part thinner than the target
 // edge (a quarter of the square root of its area, or its thickness 3V/A if
-// closed) is remeshed apart at that length.
+// closed) is remeshed apart at that length; one of at most 32 faces (a piece a
+// repair cut off a dirty mesh) is also built from its own faces, each face over
+// θmax split at its altitude's foot (local/altitude_split.h), and the built one
+// is kept where it leaves less (faces over θmax, then unmet; not remeshed at all
+// when it leaves nothing).
 //
 // Features and boundaries are kept exactly as remesh_isotropic keeps them.
 // Where the repairs stall (a feature corner sharper than θmin, a boundary
