@@ -18,6 +18,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <map>
 #include <numbers>
 #include <set>
@@ -194,6 +195,27 @@ TEST(LocalRemeshing, ASliverCutOffIsSplitAtItsAltitudeInTheFile) {
       std::any_of(job.report.warnings.begin(), job.report.warnings.end(), [](const std::string& w) {
         return w.find("built instead from their own faces") != std::string::npos;
       }));
+}
+
+// A small part the splits cannot help (a flat square of two right triangles: 90° is over the
+// working bound, and a vertex on its flat diagonal has 360° for four faces) is remeshed as
+// before, and the remesh, which leaves less, is what is kept.
+TEST(LocalRemeshing, ASmallPartTheSplitsCannotHelpIsStillRemeshed) {
+  TriangleMesh in = test::icosphere(2);
+  const double s = 0.05;
+  append(in, TriangleMesh{{{3, 0, 0}, {3 + s, 0, 0}, {3 + s, s, 0}, {3, s, 0}},
+                          {{0, 1, 2}, {0, 2, 3}}});
+  LocalReport r;
+  const TriangleMesh out = remesh_local(in, {.target_edge_length = 0.3}, {}, &r);
+  size_t square_faces = 0;
+  for (const Triangle& t : out.triangles) square_faces += out.positions[t[0]][0] > 2;
+  EXPECT_GT(square_faces, 2u);
+  std::printf("square: %zu faces; %s\n", square_faces, r.warnings.back().c_str());
+  EXPECT_EQ(r.obtuse_left, 0u) << r;
+  EXPECT_LE(largest_deg(out), kMaxDeg);
+  EXPECT_FALSE(std::any_of(r.warnings.begin(), r.warnings.end(), [](const std::string& w) {
+    return w.find("built instead") != std::string::npos;
+  })) << r;
 }
 
 }  // namespace
