@@ -109,6 +109,50 @@ TEST(LocalAltitudeSplit, AnObtuseFaceBecomesTwoAcuteOnesOnTheInput) {
   EXPECT_GT(largest_distance(out, in), 0.0);  // 90° itself is over the working bound
 }
 
+// An obtuse triangle, small and away from the origin (float32 turns its angles by hundredths of
+// a degree there), becomes two faces inside θmax as stored, below θmin only at its own corners
+// unless one of those is over 90° - θmin; but where one corner is near 90° and the other tiny
+// (75° and 0.05°), which no push of the foot can serve, it is left as it is.
+TEST(LocalAltitudeSplit, EveryObtuseTriangleBecomesTwoInsideTheBoundAsStored) {
+  const PositionStorage storage = PositionStorage::float32();
+  size_t cases = 0, left = 0;
+  for (double alpha : {0.05, 0.5, 1.0, 5.0, 15.0, 29.0, 35.0, 44.0, 61.0, 75.0}) {
+    for (double beta : {0.05, 0.3, 2.0, 10.0, 25.0, 40.0}) {
+      if (alpha + beta >= 89.9) continue;
+      SCOPED_TRACE(std::to_string(alpha) + "°, " + std::to_string(beta) + "°");
+      const double length = 0.05, ta = std::tan(alpha / kDeg), tb = std::tan(beta / kDeg);
+      const double h = length / (1 / ta + 1 / tb);
+      const Vec3 at(1, 2, 3), u = Vec3(1, 0.3, -0.2).normalized(), v = Vec3(0, 0.2, 0.3);
+      const Vec3 w = (v - (v | u) * u).normalized();
+      const TriangleMesh in{{at, at + length * u, at + (h / ta) * u + h * w}, {{0, 1, 2}}};
+      local::AltitudeSplitReport r;
+      const TriangleMesh out = local::altitude_split(in, kMaxDeg, storage, 8, &r);
+      // Where one corner is near 90° and the other tiny, the push the foot needs (~1e-4 of the
+      // long side) turns the short side's corner over 90° (by atan(push / short side)): left.
+      const double push = std::tan(0.012 / kDeg) * h / std::min(ta, tb);
+      if (std::atan(push * std::max(ta, tb) / h) * kDeg > 89.99 - std::max(alpha, beta)) {
+        EXPECT_EQ(r.unsplittable, 1u);
+        EXPECT_EQ(out.triangles, in.triangles);
+        ++left;
+        continue;
+      }
+      ASSERT_EQ(out.triangles.size(), 2u);
+      TriangleMesh stored = out;
+      for (Vec3& p : stored.positions) p = storage.round(p);
+      EXPECT_LE(largest_deg(out), kMaxDeg);
+      EXPECT_LE(largest_deg(stored), kMaxDeg);
+      const size_t unmet = alpha > 60 || beta > 60 ? 1 : 0;
+      EXPECT_EQ(below_and_unmet(stored)[1], unmet);
+      // Further than the 2e-4 of the edge the margin needs where storing turns the angles at
+      // the foot (up to 6e-4 here, for corners of 0.05°).
+      EXPECT_LT(largest_distance(out, in), 1e-3 * length);
+      ++cases;
+    }
+  }
+  EXPECT_GT(cases, 40u);
+  EXPECT_GT(left, 0u);
+}
+
 // Two obtuse faces across one edge whose altitudes meet it at the same point, folded 90°: the
 // foot, pushed off both planes, is inside the bound in all four faces.
 TEST(LocalAltitudeSplit, TwoObtuseFacesFoldedAcrossTheirLongEdgeAreSplitAtOnePoint) {
