@@ -19,8 +19,10 @@
 // beetle's built parts are within 5.4e-5 of its 1.01 diagonal). An interior edge needs its
 // neighbour split from D too; pushed off both faces' planes, D is only inside the bound where the
 // two faces fold (on flat ground a valence-4 vertex has 360° to share); the neighbour's new faces
-// are split in turn where they are over (a cascade, bounded). What is left over or unmet is for the
-// caller to weigh against the remeshed part.
+// are split in turn where they are over (a cascade, bounded). The push opens the corners at A and B
+// by atan(push / |AD|) and atan(push / |DB|): a face with one of them near 90° - m and the other
+// tiny (75° and 0.05°) cannot be served and is left. What is left over or unmet is for the caller
+// to weigh against the remeshed part.
 #pragma once
 
 #include "mesh/position_storage.h"
