@@ -103,7 +103,7 @@ TEST(LocalAltitudeSplit, AnObtuseFaceBecomesTwoAcuteOnesOnTheInput) {
   EXPECT_LE(largest_deg(out), kMaxDeg);
   // The two corners below θmin are the input's own boundary corners, sharper than θmin.
   EXPECT_EQ(below_and_unmet(out), (std::array<size_t, 2>{2, 0}));
-  // The input's vertices stay; the foot is off the long edge by ~2e-4 of it.
+  // The input's vertices stay; the foot is off the long edge by less than 2e-4 of it.
   EXPECT_TRUE(std::equal(in.positions.begin(), in.positions.end(), out.positions.begin()));
   EXPECT_LT(largest_distance(out, in), 2e-4 * 0.3);
   EXPECT_GT(largest_distance(out, in), 0.0);  // 90° itself is over the working bound
@@ -112,7 +112,8 @@ TEST(LocalAltitudeSplit, AnObtuseFaceBecomesTwoAcuteOnesOnTheInput) {
 // An obtuse triangle, small and away from the origin (float32 turns its angles by hundredths of
 // a degree there), becomes two faces inside θmax as stored, below θmin only at its own corners
 // unless one of those is over 90° - θmin; but where one corner is near 90° and the other tiny
-// (75° and 0.05°), which no push of the foot can serve, it is left as it is.
+// (75° and 0.05°: a short side of 1e-5 at coordinates of 3, whose angles float32 turns by a
+// degree), it is left as it is.
 TEST(LocalAltitudeSplit, EveryObtuseTriangleBecomesTwoInsideTheBoundAsStored) {
   const PositionStorage storage = PositionStorage::float32();
   size_t cases = 0, left = 0;
@@ -127,8 +128,9 @@ TEST(LocalAltitudeSplit, EveryObtuseTriangleBecomesTwoInsideTheBoundAsStored) {
       const TriangleMesh in{{at, at + length * u, at + (h / ta) * u + h * w}, {{0, 1, 2}}};
       local::AltitudeSplitReport r;
       const TriangleMesh out = local::altitude_split(in, kMaxDeg, storage, 8, &r);
-      // Where one corner is near 90° and the other tiny, the push the foot needs (~1e-4 of the
-      // long side) turns the short side's corner over 90° (by atan(push / short side)): left.
+      // Where one corner is near 90° and the other tiny, the push the unslid foot needs (~2e-4
+      // of the long side) turns the short side's corner over 90° (by atan(push / short side));
+      // slid, the push is ~4e-4 of the short side, which float32 turns by more: left.
       const double push = std::tan(0.012 / kDeg) * h / std::min(ta, tb);
       if (std::atan(push * std::max(ta, tb) / h) * kDeg > 89.99 - std::max(alpha, beta)) {
         EXPECT_EQ(r.unsplittable, 1u);

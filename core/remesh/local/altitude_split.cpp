@@ -26,6 +26,8 @@ constexpr double kMinFold = 0.05;
 // edge's length.
 constexpr double kGrowth = 1.25;
 constexpr double kMaxPush = 0.05;
+// Fractions of the slide that balances the foot's two angles, tried in turn.
+constexpr std::array<double, 5> kSlides = {1, 0.75, 0.5, 0.25, 0};
 
 double angle(const Vec3& p, const Vec3& q, const Vec3& r) {
   const Vec3 a = q - p, b = r - p;
@@ -108,24 +110,59 @@ TriangleMesh altitude_split(const TriangleMesh& part, double max_deg,
     std::optional<Vec3> split;
     if (away.norm() >= kMinFold) {
       away.normalize();
-      // First order: the angle at the foot of a side of length l drops by
-      // t' / l for a push t' in c's plane.
-      const double side = std::max((foot - A).norm(), (B - foot).norm());
+      // First order, for a push t in c's plane, the two angles at the foot sum
+      // to 180° - t / |AD| - t / |DB|. Slid along the edge so that D-C halves
+      // their sum, each is inside once t >= 2 m |AD| |DB| / |AB| (the corners
+      // at A and B open by less than 2 m), but the corner at C on the long
+      // side opens by t / 2 (1 / |DB| - 1 / |AD|), over 90° where the corner
+      // at A is within a few m; unslid, t >= m max(|AD|, |DB|). So the least
+      // push is searched, for each push from the slid foot back to the unslid.
+      const double da = (foot - A).norm(), db = (B - foot).norm();
       const double need = (90 - max_deg + 2 * kSlackDeg) * kDegToRad;
       const double in_plane = away | from_c;
       const Vec3 normal = face_normal(m, t);
-      for (double push = side * std::tan(need) / in_plane; push <= kMaxPush * std::sqrt(len2);
-           push *= kGrowth) {
-        const Vec3 D = foot + push * away;
-        if (!faces_along(C, A, D, normal) || !faces_along(C, D, B, normal)) break;
+      const Vec3 along = ab / std::sqrt(len2);
+      // The slide where the angles A-D-C and C-D-B are equal (A-D-C falls as
+      // D goes towards B).
+      auto balanced = [&](double push) {
+        double lo = -da, hi = db;
+        for (int i = 0; i < 80; ++i) {
+          const double x = 0.5 * (lo + hi);
+          const Vec3 D = foot + x * along + push * away;
+          (angle(D, A, C) > angle(D, C, B) ? lo : hi) = x;
+        }
+        return 0.5 * (lo + hi);
+      };
+      auto inside = [&](const Vec3& D) {
+        if (!faces_along(C, A, D, normal) || !faces_along(C, D, B, normal)) return false;
         if (across != kNone) {
           const Vec3 E = m.positions[e];
-          if (!faces_along(E, B, D, normal_across) || !faces_along(E, D, A, normal_across)) break;
+          if (!faces_along(E, B, D, normal_across) || !faces_along(E, D, A, normal_across))
+            return false;
         }
-        if (largest_deg(storage, C, A, D) <= max_deg - kSlackDeg &&
-            largest_deg(storage, C, D, B) <= max_deg - kSlackDeg) {
-          split = D;
-          break;
+        return largest_deg(storage, C, A, D) <= max_deg - kSlackDeg &&
+               largest_deg(storage, C, D, B) <= max_deg - kSlackDeg;
+      };
+      // The pushes tried: from the least the slid foot needs, growing, and the
+      // least the unslid one needs (first order) among them.
+      std::vector<double> pushes;
+      const double most = kMaxPush * std::sqrt(len2);
+      for (double push = 2 * std::tan(need) * da * db / (da + db) / in_plane; push <= most;
+           push *= kGrowth) {
+        pushes.push_back(push);
+      }
+      const double unslid = std::tan(need) * std::max(da, db) / in_plane;
+      if (unslid <= most)
+        pushes.insert(std::upper_bound(pushes.begin(), pushes.end(), unslid), unslid);
+      for (double push : pushes) {
+        if (split) break;
+        const double slide = balanced(push);
+        for (double k : kSlides) {
+          const Vec3 D = foot + (k * slide) * along + push * away;
+          if (inside(D)) {
+            split = D;
+            break;
+          }
         }
       }
     }

@@ -10,19 +10,24 @@
 // of C's altitude, gives two right triangles whose angles are the input's two
 // acute corners A and B (forced where they are below θmin and boundary
 // corners of the part sharper than θmin, as a lone triangle's are), 90° at D,
-// and 90° - A, 90° - B at C, which meet θmin when A, B <= 90° - θmin. Nothing is moved off the
-// input but D: the bound counts 90° itself as over (the working bound stops at θmax - m), and the
-// two angles at a point of a straight edge sum to 180°, so D is pushed off the edge, away from C
-// (and from the opposite corner of the face across the edge, where there is one), by the least that
-// brings both its angles inside the bound as stored: about m in radians times the edge, so the part
-// stays on the input to ~2e-4 of the split edge (more where two faces fold only a little; the
-// beetle's built parts are within 5.4e-5 of its 1.01 diagonal). An interior edge needs its
-// neighbour split from D too; pushed off both faces' planes, D is only inside the bound where the
-// two faces fold (on flat ground a valence-4 vertex has 360° to share); the neighbour's new faces
-// are split in turn where they are over (a cascade, bounded). The push opens the corners at A and B
-// by atan(push / |AD|) and atan(push / |DB|): a face with one of them near 90° - m and the other
-// tiny (75° and 0.05°) cannot be served and is left. What is left over or unmet is for the caller
-// to weigh against the remeshed part.
+// and 90° - A, 90° - B at C, which meet θmin when A, B <= 90° - θmin.
+//
+// Nothing is moved off the input but D: the bound counts 90° itself as over
+// (the working bound stops at θmax - m), and the two angles at a point of a
+// straight edge sum to 180°, so D is pushed off the edge, away from C (and
+// from the opposite corner of the face across the edge, where there is one),
+// and slid along it so that D-C halves the angle between D-A and D-B: then a
+// push of about 2 m |AD| |DB| / |AB| brings both angles at D inside the
+// bound, and the corners at A and B open by less than 2 m. The least push
+// that does, as stored, is searched (the beetle's built parts are within
+// 4.1e-6 of the input, on a 1.01 diagonal). An interior edge needs its
+// neighbour split from D too; pushed off both faces' planes, D is only inside
+// the bound where the two faces fold (on flat ground a valence-4 vertex has
+// 360° to share); the neighbour's new faces are split in turn where they are
+// over (a cascade, bounded). A face whose short side float32 turns by more
+// than the push leaves room for (75° and 0.05° a few units from the origin)
+// is left. What is left over or unmet is for the caller to weigh against the
+// remeshed part.
 #pragma once
 
 #include "mesh/position_storage.h"
