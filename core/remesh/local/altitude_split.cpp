@@ -147,10 +147,10 @@ TriangleMesh altitude_split(const TriangleMesh& part, double max_deg,
       // least the unslid one needs (first order) among them.
       std::vector<double> pushes;
       const double most = kMaxPush * std::sqrt(len2);
-      for (double push = 2 * std::tan(need) * da * db / (da + db) / in_plane; push <= most;
-           push *= kGrowth) {
-        pushes.push_back(push);
-      }
+      const double least = 2 * std::tan(need) * da * db / (da + db) / in_plane;
+      // (least is 0 where the foot is at A or B in double precision: then only
+      // the unslid push is tried.)
+      for (double push = least; push > 0 && push <= most; push *= kGrowth) pushes.push_back(push);
       const double unslid = std::tan(need) * std::max(da, db) / in_plane;
       if (unslid <= most)
         pushes.insert(std::upper_bound(pushes.begin(), pushes.end(), unslid), unslid);
