@@ -1,8 +1,10 @@
 #include "pipeline/remesh_job.h"
 
+#include "geometry/aabb_tree.h"
 #include "mesh/affine_transform.h"
 #include "mesh/input_error.h"
 #include "mesh/weld.h"
+#include "parallel/parallel_for.h"
 #include "pipeline/attribute_transfer.h"
 
 #include <algorithm>
@@ -272,15 +274,36 @@ JobResult run_remesh_job(const std::function<MeshDocument()>& read, const JobOpt
   const std::vector<TriangleMesh> repaired = repair_units(doc, options, report);
   report.timings_ms.emplace_back("repair", clock.lap_ms());
 
-  const std::vector<TriangleMesh> outputs = remesh_units(doc, repaired, options, progress, report);
+  // The input's side of the report, its quality and its tree for the distance, on a second
+  // thread while the units are remeshed (one thread's work): on a 2.2M-face upload 0.8 s of a
+  // 3.6 s report. On one thread it is done in the report's time, after the remeshing.
+  TriangleMesh input;
+  AabbTree input_tree;
+  auto measure_input = [&](Parallelism parallelism) {
+    input = doc.combined();
+    report.input = measure_quality(input, options.remesh.angles, parallelism);
+    if (options.measure_distance) input_tree = AabbTree(input);
+  };
+  const bool beside = options.parallelism.resolved() > 1;
+  std::vector<TriangleMesh> outputs;
+  if (beside) {
+    parallel_chunks(2, 1, {.threads = 2}, [&](size_t chunk, size_t, size_t) {
+      if (chunk == 0) {
+        outputs = remesh_units(doc, repaired, options, progress, report);
+      } else {
+        measure_input({.threads = 1});
+      }
+    });
+  } else {
+    outputs = remesh_units(doc, repaired, options, progress, report);
+  }
   report.timings_ms.emplace_back("remesh", clock.lap_ms());
   const std::vector<VertexAttributes> attributes =
       transfer_units(doc, outputs, options.parallelism, report);
   if (!attributes.empty()) report.timings_ms.emplace_back("attributes", clock.lap_ms());
   if (progress && !progress(0.85, "report")) throw Cancelled();
 
-  const TriangleMesh input = doc.combined();
-  report.input = measure_quality(input, options.remesh.angles, options.parallelism);
+  if (!beside) measure_input(options.parallelism);
   double report_ms = clock.lap_ms();
 
   EncodedOutput encoded = options.encode(doc, outputs, options.write, attributes);
@@ -288,7 +311,7 @@ JobResult run_remesh_job(const std::function<MeshDocument()>& read, const JobOpt
 
   measure_storage(doc, outputs, attributes, options, encoded, report);
   if (options.measure_distance) {
-    report.error = surface_distance(encoded.decoded, input, distance_options(options));
+    report.error = surface_distance(encoded.decoded, input, input_tree, distance_options(options));
   }
   for (const std::string& w : encoded.warnings) report.warnings.push_back(w);
   report_ms += clock.lap_ms();

@@ -34,10 +34,11 @@ constexpr size_t kMaxSamplesPerFaceOfSmallMeshes = 1000;
 
 // Past DistanceOptions::max_automatic_samples per side the density is capped (see there): the
 // distance of a 2.2M-face remesh took 12 s on two cores at six samples per face, as long as
-// remeshing it; capped and refined, 3 s, its numbers against a 20M-sample reference: the
-// output's one-sided Hausdorff +2.5 % (uncapped -19 %: the refinement finds peaks inside faces
-// that six samples miss), RMS -0.6 % / +0.9 % (uncapped -2.7 % / +5.5 %: there the edge
-// midpoints, where a chord is farthest from the surface, carry 3/7 of the area), mean +0.1 %.
+// remeshing it; capped (1.8M a side with the refinement) 2.3 s. Its numbers against a 20M-sample
+// reference: the output's one-sided Hausdorff +2.5 % (uncapped -19 %: the refinement finds
+// peaks inside faces that six samples miss), RMS -0.4 % / +0.7 % (uncapped -2.7 % / +5.5 %:
+// there the edge midpoints, where a chord is farthest from the surface, carry 3/7 of the area),
+// mean +0.3 % (+1.0 %).
 constexpr double kRefineShare = 0.25;
 constexpr uint32_t kRefineSamplesPerFace = 8;
 // At most this share of the faces, and this many, seed the refinement (the ones with the

@@ -20,7 +20,7 @@ struct DistanceOptions {
   // more than this); the remainder is spread over the faces in proportion to area.
   size_t samples_per_side = 0;
   // The automatic count is capped at this per side (or at the side's vertices plus a quarter
-  // of its faces, if more): meshes of more than ~333k faces, whose six samples per face cost
+  // of its faces, if more): meshes of more than 250k faces, whose six samples per face cost
   // more than remeshing them. Capped, every vertex is still measured, the other samples are
   // spread over the area and alone carry the RMS and mean (stratified Monte Carlo: unbiased, to
   // a sampling error that is small where the distance is spread and a few percent where it sits
@@ -28,7 +28,7 @@ struct DistanceOptions {
   // quarter of the side's largest distance (1 % of the faces and 4096 at most, the largest
   // first) and their neighbours get edge midpoints and 8 points each, and the 32 largest of
   // those 64 more. Below the cap the automatic count is as above.
-  size_t max_automatic_samples = 2000000;
+  size_t max_automatic_samples = 1500000;
   uint64_t seed = 1;  // seed of the in-face sample positions; same seed, same result
   // Threads for the sampling; the result is the same for any count (parallel/parallel_for.h).
   Parallelism parallelism = {};
@@ -61,7 +61,7 @@ struct SurfaceDistance {
 // alone and the maxima are refined where they are largest.
 // Cost: O((F_a + F_b) log F) time, O(F + V) memory, spread over options.parallelism; about 0.75 s
 // on one thread for two meshes of ~100k faces (bench/bench_surface_distance, Release), most of
-// it in the ~6 exact queries per face; two 2.2M-face meshes, capped, 3 s on two threads.
+// it in the ~6 exact queries per face; two 2.2M-face meshes, capped, 2.3 s on two threads.
 // Empty meshes: all zeros if both are empty; throws std::invalid_argument if
 // exactly one is. \pre every triangle index < positions.size() (asserted).
 SurfaceDistance surface_distance(const TriangleMesh& a, const TriangleMesh& b,
