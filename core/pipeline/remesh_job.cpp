@@ -150,8 +150,14 @@ PositionStorage output_storage(MeshFormat format, const MeshUnit& unit) {
   return float32 ? PositionStorage::float32(unit.to_world) : PositionStorage::exact();
 }
 
+// Where each stage starts on the progress scale, in proportion to its share of a big job's time
+// (a 2.2M-face upload: read 3 %, repair 5 %, remesh 66 %, attributes 10 %, storage measures 4 %,
+// distance 11 %, write 1 %), so that no stage holds the bar still for long.
+constexpr double kRepairFrom = 0.03, kRemeshFrom = 0.05, kRemeshTo = 0.72, kReportFrom = 0.82,
+                 kDistanceFrom = 0.86, kWriteFrom = 0.97;
+
 // Each unit on its own, with its share of a face target and of the progress
-// scale [0.05, 0.85] (both by input faces).
+// scale [kRemeshFrom, kRemeshTo] (both by input faces).
 std::vector<TriangleMesh> remesh_units(const MeshDocument& doc,
                                        const std::vector<TriangleMesh>& repaired,
                                        const JobOptions& options, const ProgressFn& progress,
@@ -173,7 +179,9 @@ std::vector<TriangleMesh> remesh_units(const MeshDocument& doc,
     ProgressFn unit_progress;
     if (progress) {
       unit_progress = [&, share](double f, std::string_view stage) {
-        return progress(0.05 + 0.8 * (faces_done / faces_total + f * share), stage);
+        return progress(
+            kRemeshFrom + (kRemeshTo - kRemeshFrom) * (faces_done / faces_total + f * share),
+            stage);
       };
     }
     // By position, so repair's renumbering does not matter (a seam end it split is lost). On the
@@ -271,6 +279,7 @@ JobResult run_remesh_job(const std::function<MeshDocument()>& read, const JobOpt
   report.warnings = doc.warnings;
   place_in_view_space(doc, report);
 
+  if (progress && !progress(kRepairFrom, "repair")) throw Cancelled();
   const std::vector<TriangleMesh> repaired = repair_units(doc, options, report);
   report.timings_ms.emplace_back("repair", clock.lap_ms());
 
@@ -298,10 +307,11 @@ JobResult run_remesh_job(const std::function<MeshDocument()>& read, const JobOpt
     outputs = remesh_units(doc, repaired, options, progress, report);
   }
   report.timings_ms.emplace_back("remesh", clock.lap_ms());
+  if (progress && !progress(kRemeshTo, "attributes")) throw Cancelled();
   const std::vector<VertexAttributes> attributes =
       transfer_units(doc, outputs, options.parallelism, report);
   if (!attributes.empty()) report.timings_ms.emplace_back("attributes", clock.lap_ms());
-  if (progress && !progress(0.85, "report")) throw Cancelled();
+  if (progress && !progress(kReportFrom, "report")) throw Cancelled();
 
   if (!beside) measure_input(options.parallelism);
   double report_ms = clock.lap_ms();
@@ -310,12 +320,14 @@ JobResult run_remesh_job(const std::function<MeshDocument()>& read, const JobOpt
   double write_ms = clock.lap_ms();
 
   measure_storage(doc, outputs, attributes, options, encoded, report);
+  if (progress && !progress(kDistanceFrom, "report")) throw Cancelled();
   if (options.measure_distance) {
     report.error = surface_distance(encoded.decoded, input, input_tree, distance_options(options));
   }
   for (const std::string& w : encoded.warnings) report.warnings.push_back(w);
   report_ms += clock.lap_ms();
 
+  if (progress && !progress(kWriteFrom, "write")) throw Cancelled();
   std::string report_json;
   if (options.embed_report) {
     // The embedded copy cannot contain its own write time: it carries the time of the
