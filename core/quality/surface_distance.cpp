@@ -148,6 +148,125 @@ class SampleMeasurer {
   bool has_prev_ = false;
 };
 
+// The sums of one face's area samples.
+struct FaceSums {
+  double largest = 0, d = 0, d2 = 0;
+};
+
+// k samples of face f, each of `weight`: stratified in the distance from its first corner and
+// uniform along it (with the sqrt warp each stratum holds the same area).
+FaceSums sample_face(SampleMeasurer& measurer, const TriangleMesh& mesh, uint32_t f, uint32_t k,
+                     double weight, uint64_t& rng) {
+  FaceSums sums;
+  if (k == 0) return sums;
+  const Triangle& t = mesh.triangles[f];
+  const Vec3& a = mesh.positions[t[0]];
+  const Vec3 ab = mesh.positions[t[1]] - a, ac = mesh.positions[t[2]] - a;
+  const double offset = uniform01(rng);
+  for (uint32_t s = 0; s < k; ++s) {
+    const double r1 = (s + uniform01(rng)) / k;
+    double r2 = offset + 0.6180339887498949 * s;
+    r2 -= std::floor(r2);
+    const double sr1 = std::sqrt(r1);
+    const double d = measurer.add(a + sr1 * ((1 - r2) * ab + r2 * ac), weight);
+    sums.largest = std::max(sums.largest, d);
+    sums.d += d;
+    sums.d2 += d * d;
+  }
+  return sums;
+}
+
+// What the capped density saw on a side.
+struct CappedSide {
+  const std::vector<std::pair<uint64_t, uint32_t>>& keyed;  // (curve key, face), in curve order
+  const VertexFaces& around;                                // faces around each vertex
+  const std::vector<FaceSums>& face_sums;                   // per face
+  const std::vector<float>& vertex_largest;                 // per vertex: its distance
+};
+
+// The capped density's maxima refined where they are (see kRefineShare): `stats` gains the
+// refined samples' maximum and count.
+void refine_maxima(const TriangleMesh& from, const CappedSide& side, const TriangleMesh& to,
+                   const AabbTree& to_tree, double sqr_slack, uint64_t seed,
+                   Parallelism parallelism, SideStats& stats) {
+  const auto& pos = from.positions;
+  const auto& tris = from.triangles;
+  const size_t nf = tris.size();
+  const auto& keyed = side.keyed;
+  const auto& face_sums = side.face_sums;
+  const auto& vertex_largest = side.vertex_largest;
+  const std::vector<uint32_t>& first = side.around.first;
+  const std::vector<uint32_t>& incident = side.around.faces;
+  // A face's score is the largest distance at its corners and area samples. The faces at or
+  // above the threshold (kMaxRefinedSeedShare of the faces at most, the largest first) and those
+  // sharing a corner with them are sampled again: a face without area samples of its own is
+  // found through its corners or its neighbours.
+  std::vector<std::pair<double, uint32_t>> seeds;  // (score, curve position)
+  const double threshold = kRefineShare * stats.max;
+  for (size_t i = 0; i < nf; ++i) {
+    const Triangle& t = tris[keyed[i].second];
+    const double score = std::max({face_sums[keyed[i].second].largest, double{vertex_largest[t[0]]},
+                                   double{vertex_largest[t[1]]}, double{vertex_largest[t[2]]}});
+    if (score >= threshold && score > 0) seeds.emplace_back(score, static_cast<uint32_t>(i));
+  }
+  const size_t most = std::clamp<size_t>(
+      static_cast<size_t>(kMaxRefinedSeedShare * static_cast<double>(nf)), 1, kMaxRefinedSeeds);
+  if (seeds.size() > most) {
+    std::nth_element(seeds.begin(), seeds.begin() + static_cast<ptrdiff_t>(most), seeds.end(),
+                     [](const auto& x, const auto& y) {
+                       return x.first > y.first || (x.first == y.first && x.second < y.second);
+                     });
+    seeds.resize(most);
+  }
+  std::vector<uint8_t> refine(nf, 0);
+  for (const auto& seed_face : seeds) {
+    for (uint32_t v : tris[keyed[seed_face.second].second]) {
+      for (uint32_t k = first[v]; k < first[v + 1]; ++k) refine[incident[k]] = 1;
+    }
+  }
+  std::vector<uint32_t> refined;  // in curve order
+  for (size_t i = 0; i < nf; ++i)
+    if (refine[keyed[i].second]) refined.push_back(keyed[i].second);
+  std::vector<SideStats> refined_stats(chunk_count(refined.size(), kFacesPerChunk));
+  std::vector<double> refined_largest(refined.size());
+  parallel_chunks(
+      refined.size(), kFacesPerChunk, parallelism, [&](size_t chunk, size_t begin, size_t end) {
+        SampleMeasurer measurer(to, to_tree, sqr_slack);
+        uint64_t rng = ~seed + chunk * 0x9e3779b97f4a7c15ull;
+        for (size_t i = begin; i < end; ++i) {
+          const Triangle& t = tris[refined[i]];
+          for (int j = 0; j < 3; ++j) measurer.add(0.5 * (pos[t[j]] + pos[t[(j + 1) % 3]]), 0.0);
+          refined_largest[i] =
+              sample_face(measurer, from, refined[i], kRefineSamplesPerFace, 0.0, rng).largest;
+        }
+        refined_stats[chunk] = measurer.stats();
+      });
+  for (const SideStats& c : refined_stats) {
+    stats.max = std::max(stats.max, c.max);
+    stats.samples += c.samples;
+  }
+  // And the few faces holding the largest of those, densely: a peak inside a face (a chord
+  // under a crest) is then found to a small part of the face.
+  std::vector<std::pair<double, uint32_t>> peaks;  // (largest, index into refined)
+  for (size_t i = 0; i < refined.size(); ++i) peaks.emplace_back(refined_largest[i], i);
+  const size_t top = std::min(kPeakFaces, peaks.size());
+  std::partial_sort(peaks.begin(), peaks.begin() + static_cast<ptrdiff_t>(top), peaks.end(),
+                    [](const auto& x, const auto& y) {
+                      return x.first > y.first || (x.first == y.first && x.second < y.second);
+                    });
+  {
+    SampleMeasurer measurer(to, to_tree, sqr_slack);
+    uint64_t rng = seed ^ 0x2545f4914f6cdd1dull;
+    for (size_t i = 0; i < top; ++i)
+      sample_face(measurer, from, refined[peaks[i].second], kPeakSamplesPerFace, 0.0, rng);
+    stats.max = std::max(stats.max, measurer.stats().max);
+    stats.samples += measurer.stats().samples;
+  }
+  // The RMS and mean stay the capped samples' alone: refined faces are chosen by those
+  // samples' values, and weighing them apart (stratified) biases the rest low (-6.8 % on the
+  // RMS of a 2.2M-face remesh against a 20M-sample reference).
+}
+
 // Samples `from` and measures every sample against `to` (a tree of the other surface).
 SideStats measure_side(const TriangleMesh& from, const TriangleMesh& to, const AabbTree& to_tree,
                        const DistanceOptions& options, uint64_t seed) {
@@ -287,32 +406,6 @@ SideStats measure_side(const TriangleMesh& from, const TriangleMesh& to, const A
 
   const double coordinate_scale = std::max({lo.max_abs(), hi.max_abs(), max_extent});
   const double sqr_slack = std::pow(kBoundAbsoluteSlack * coordinate_scale, 2);
-  // Stratified in the distance from corner a, uniform along it: with the
-  // sqrt warp below each stratum holds the same area.
-  struct FaceSums {
-    double largest = 0, d = 0, d2 = 0;
-  };
-  auto sample_face = [&](SampleMeasurer& measurer, uint32_t f, uint32_t k, double weight,
-                         uint64_t& rng) {
-    FaceSums sums;
-    if (k == 0) return sums;
-    const Triangle& t = tris[f];
-    const Vec3& a = pos[t[0]];
-    const Vec3 ab = pos[t[1]] - a, ac = pos[t[2]] - a;
-    const double offset = uniform01(rng);
-    for (uint32_t s = 0; s < k; ++s) {
-      const double r1 = (s + uniform01(rng)) / k;
-      double r2 = offset + 0.6180339887498949 * s;
-      r2 -= std::floor(r2);
-      const double sr1 = std::sqrt(r1);
-      const double d = measurer.add(a + sr1 * ((1 - r2) * ab + r2 * ac), weight);
-      sums.largest = std::max(sums.largest, d);
-      sums.d += d;
-      sums.d2 += d * d;
-    }
-    return sums;
-  };
-  // Capped: the largest distance seen on each face (its area samples) and at each vertex.
   // Capped: each face's area samples (largest, sum, sum of squares) and each vertex's distance.
   std::vector<FaceSums> face_sums(capped ? nf : 0);
   std::vector<float> vertex_largest(capped ? nv : 0);
@@ -347,7 +440,7 @@ SideStats measure_side(const TriangleMesh& from, const TriangleMesh& to, const A
         }
         measurer.add(midpoint, weight);
       }
-      const FaceSums sums = sample_face(measurer, f, face_samples[f], share(f), rng);
+      const FaceSums sums = sample_face(measurer, from, f, face_samples[f], share(f), rng);
       if (capped) face_sums[f] = sums;
     }
     chunk_stats[chunk] = measurer.stats();
@@ -355,75 +448,8 @@ SideStats measure_side(const TriangleMesh& from, const TriangleMesh& to, const A
   SideStats stats;
   for (const SideStats& c : chunk_stats) stats.merge(c);
   if (capped) {
-    // A face's score is the largest distance at its corners and area samples. The faces at or
-    // above the threshold (kMaxRefinedSeedShare of the faces at most, the largest first) and those
-    // sharing a corner with them are sampled again: a face without area samples of its own is
-    // found through its corners or its neighbours.
-    std::vector<std::pair<double, uint32_t>> seeds;  // (score, curve position)
-    const double threshold = kRefineShare * stats.max;
-    for (size_t i = 0; i < nf; ++i) {
-      const Triangle& t = tris[keyed[i].second];
-      const double score =
-          std::max({face_sums[keyed[i].second].largest, double{vertex_largest[t[0]]},
-                    double{vertex_largest[t[1]]}, double{vertex_largest[t[2]]}});
-      if (score >= threshold && score > 0) seeds.emplace_back(score, static_cast<uint32_t>(i));
-    }
-    const size_t most = std::clamp<size_t>(
-        static_cast<size_t>(kMaxRefinedSeedShare * static_cast<double>(nf)), 1, kMaxRefinedSeeds);
-    if (seeds.size() > most) {
-      std::nth_element(seeds.begin(), seeds.begin() + static_cast<ptrdiff_t>(most), seeds.end(),
-                       [](const auto& x, const auto& y) {
-                         return x.first > y.first || (x.first == y.first && x.second < y.second);
-                       });
-      seeds.resize(most);
-    }
-    std::vector<uint8_t> refine(nf, 0);
-    for (const auto& seed_face : seeds) {
-      for (uint32_t v : tris[keyed[seed_face.second].second]) {
-        for (uint32_t k = first[v]; k < first[v + 1]; ++k) refine[incident[k]] = 1;
-      }
-    }
-    std::vector<uint32_t> refined;  // in curve order
-    for (size_t i = 0; i < nf; ++i)
-      if (refine[keyed[i].second]) refined.push_back(keyed[i].second);
-    std::vector<SideStats> refined_stats(chunk_count(refined.size(), kFacesPerChunk));
-    std::vector<double> refined_largest(refined.size());
-    parallel_chunks(
-        refined.size(), kFacesPerChunk, parallelism, [&](size_t chunk, size_t begin, size_t end) {
-          SampleMeasurer measurer(to, to_tree, sqr_slack);
-          uint64_t rng = ~seed + chunk * 0x9e3779b97f4a7c15ull;
-          for (size_t i = begin; i < end; ++i) {
-            const Triangle& t = tris[refined[i]];
-            for (int j = 0; j < 3; ++j) measurer.add(0.5 * (pos[t[j]] + pos[t[(j + 1) % 3]]), 0.0);
-            refined_largest[i] =
-                sample_face(measurer, refined[i], kRefineSamplesPerFace, 0.0, rng).largest;
-          }
-          refined_stats[chunk] = measurer.stats();
-        });
-    for (const SideStats& c : refined_stats) {
-      stats.max = std::max(stats.max, c.max);
-      stats.samples += c.samples;
-    }
-    // And the few faces holding the largest of those, densely: a peak inside a face (a chord
-    // under a crest) is then found to a small part of the face.
-    std::vector<std::pair<double, uint32_t>> peaks;  // (largest, index into refined)
-    for (size_t i = 0; i < refined.size(); ++i) peaks.emplace_back(refined_largest[i], i);
-    const size_t top = std::min(kPeakFaces, peaks.size());
-    std::partial_sort(peaks.begin(), peaks.begin() + static_cast<ptrdiff_t>(top), peaks.end(),
-                      [](const auto& x, const auto& y) {
-                        return x.first > y.first || (x.first == y.first && x.second < y.second);
-                      });
-    {
-      SampleMeasurer measurer(to, to_tree, sqr_slack);
-      uint64_t rng = seed ^ 0x2545f4914f6cdd1dull;
-      for (size_t i = 0; i < top; ++i)
-        sample_face(measurer, refined[peaks[i].second], kPeakSamplesPerFace, 0.0, rng);
-      stats.max = std::max(stats.max, measurer.stats().max);
-      stats.samples += measurer.stats().samples;
-    }
-    // The RMS and mean stay the capped samples' alone: refined faces are chosen by those
-    // samples' values, and weighing them apart (stratified) biases the rest low (-6.8 % on the
-    // RMS of a 2.2M-face remesh against a 20M-sample reference).
+    refine_maxima(from, {keyed, around, face_sums, vertex_largest}, to, to_tree, sqr_slack, seed,
+                  parallelism, stats);
   }
   stats.bbox_diagonal = referenced_count ? (hi - lo).norm() : 0.0;
   stats.area = total_area;
