@@ -45,7 +45,7 @@ constexpr uint32_t kRefineSamplesPerFace = 8;
 // largest distances; with their neighbours about ten times as many faces are sampled again), so
 // that a side whose distance is about the same everywhere (a shifted copy) costs little more.
 constexpr double kMaxRefinedSeedShare = 0.01;
-constexpr size_t kMaxRefinedSeeds = 4096;
+constexpr size_t kMaxRefinedSeeds = 1024;
 // Then the refined faces with the largest distances get this many more samples each.
 constexpr size_t kPeakFaces = 32;
 constexpr uint32_t kPeakSamplesPerFace = 64;

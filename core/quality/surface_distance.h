@@ -25,7 +25,7 @@ struct DistanceOptions {
   // spread over the area and alone carry the RMS and mean (stratified Monte Carlo: unbiased, to
   // a sampling error that is small where the distance is spread and a few percent where it sits
   // on a few dozen faces), and the maxima are refined where they are: the faces at or above a
-  // quarter of the side's largest distance (1 % of the faces and 4096 at most, the largest
+  // quarter of the side's largest distance (1 % of the faces and 1024 at most, the largest
   // first) and their neighbours get edge midpoints and 8 points each, and the 32 largest of
   // those 64 more. Below the cap the automatic count is as above.
   size_t max_automatic_samples = 1500000;
