@@ -172,6 +172,35 @@ TEST_F(TwoPrimitives, ProgressRisesToOneAndTimingsCoverEveryStage) {
   EXPECT_FALSE(result.bytes.empty());
 }
 
+// On two threads the input's quality and its tree are made while the units are remeshed; the
+// file and every number of the report are those of one thread.
+TEST_F(TwoPrimitives, TheInputMeasuredBesideTheRemeshingGivesTheSameReport) {
+  auto run = [&](unsigned threads) {
+    JobOptions options;
+    options.remesh = {.method = RemeshMethod::kLocal};
+    options.parallelism.threads = threads;
+    return run_remesh_job([&] { return read_mesh_bytes(glb_, "two.glb", MeshFormat::kGlb); },
+                          options);
+  };
+  const JobResult one = run(1), two = run(2);
+  EXPECT_EQ(one.bytes.size(), two.bytes.size());
+  EXPECT_TRUE(one.bytes == two.bytes);
+  const MeshQuality &a = one.report.input, &b = two.report.input;
+  EXPECT_EQ(a.faces, small_.triangles.size() + large_.triangles.size());
+  EXPECT_EQ(a.faces, b.faces);
+  EXPECT_EQ(a.components, b.components);
+  EXPECT_EQ(a.area, b.area);
+  EXPECT_EQ(a.min_angle_deg, b.min_angle_deg);
+  EXPECT_EQ(a.mean_min_angle_deg, b.mean_min_angle_deg);
+  EXPECT_EQ(a.angle_histogram, b.angle_histogram);
+  ASSERT_TRUE(one.report.error && two.report.error);
+  EXPECT_GT(one.report.error->hausdorff, 0);
+  EXPECT_EQ(one.report.error->hausdorff, two.report.error->hausdorff);
+  EXPECT_EQ(one.report.error->rms, two.report.error->rms);
+  EXPECT_EQ(one.report.error->mean, two.report.error->mean);
+  EXPECT_EQ(one.report.output.faces, two.report.output.faces);
+}
+
 TEST_F(TwoPrimitives, CancellingInTheSecondUnitThrows) {
   int calls = 0;
   EXPECT_THROW(run_on(glb_, {.method = RemeshMethod::kIsotropic},
