@@ -3,7 +3,7 @@
 # browser test leaves a screenshot in test-artifacts/ of the build dir.
 set(WEB_TEST_ENV
   "NONOBTUSE_SERVER_BIN=$<TARGET_FILE:nonobtuse-server>;NONOBTUSE_SHARED_MESHES=${NONOBTUSE_SHARED_MESHES};NONOBTUSE_TEST_ARTIFACTS=${CMAKE_BINARY_DIR}/test-artifacts")
-foreach(suite serving page material)
+foreach(suite serving page material big)
   add_test(NAME web_${suite}
            COMMAND ${NODE_EXECUTABLE} --test ${CMAKE_CURRENT_SOURCE_DIR}/${suite}.test.mjs)
   set_tests_properties(web_${suite} PROPERTIES TIMEOUT 300 ENVIRONMENT "${WEB_TEST_ENV}")
