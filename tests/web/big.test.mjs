@@ -4,9 +4,15 @@
 // encode: a few seconds), must preview, come back and show without freezing
 // the tab: every main-thread task (PerformanceObserver 'longtask') from the
 // moment the file is picked until its preview is shown, and from the moment
-// the result has arrived until it is shown, lasts at most FREEZE_BOUND_MS; and
-// the counts the page shows are exact.
+// the result has arrived until it is shown, and while the whole picture is
+// drawn again, lasts at most FREEZE_BOUND_MS; and the counts the page shows
+// are exact. Before the viewer drew big meshes a slice per frame, SwiftShader
+// drew the result beside its input in one frame that held the main thread for
+// 2.4-3.1 s (1.6 s for the preview, 2.0 s for a redraw).
 import assert from 'node:assert/strict';
+import { mkdtempSync, rmSync, writeFileSync } from 'node:fs';
+import os from 'node:os';
+import path from 'node:path';
 import { test } from 'node:test';
 import { openPage, withServerAndBrowser } from './browser.mjs';
 
@@ -93,7 +99,9 @@ function watchLongTasks() {
 }
 
 // The longest main-thread task that ended after `since` (performance.now() of the page).
-function longestSince(page, since) {
+// Two frames and a moment later, so that the observer has had the last task.
+async function longestSince(page, since) {
+  await page.evaluate(() => new Promise((resolve) => requestAnimationFrame(() => requestAnimationFrame(() => setTimeout(resolve, 200)))));
   return page.evaluate((since) => {
     const tasks = window.__longTasks.filter((t) => t.start + t.duration > since);
     return { longest: Math.max(0, ...tasks.map((t) => t.duration)), tasks: tasks.length };
@@ -102,19 +110,27 @@ function longestSince(page, since) {
 
 const fixture = withServerAndBrowser();
 
-test('a 1M-face mesh: preview, result and counts without a main-thread task over 2 s', async () => {
-  const n = 1000;
-  const m = 500;
+test('a 1M-face mesh: preview, result and counts without a main-thread task over 2 s', async (t) => {
+  // NONOBTUSE_WEB_BIG_FACES: another size, by hand (about that many faces).
+  const m = Math.round(Math.sqrt(Number(process.env.NONOBTUSE_WEB_BIG_FACES ?? 1_000_000) / 4));
+  const n = 2 * m;
   const faces = 2 * n * m;
   const glb = glbOf(torus(n, m));
+  // From a file: a buffer would be sent to the page through the protocol and
+  // rebuilt there, seconds of the page's main thread that are the test's own.
+  const dir = mkdtempSync(path.join(os.tmpdir(), 'nonobtuse-big-'));
+  t.after(() => rmSync(dir, { recursive: true, force: true }));
+  const file = path.join(dir, 'torus.glb');
+  writeFileSync(file, glb);
   await fixture.context.addInitScript(watchLongTasks);
   const { page, problems } = await openPage(fixture);
   await page.waitForFunction(() => [...document.getElementById('method').options].some((o) => o.value === 'none'), null, { timeout: 30_000 });
 
   // The input preview, decoded in the browser.
   const picked = await page.evaluate(() => performance.now());
-  await page.setInputFiles('#file', { name: 'torus.glb', mimeType: 'model/gltf-binary', buffer: glb });
+  await page.setInputFiles('#file', file);
   await page.waitForFunction(() => document.getElementById('label-input').dataset.faces > 0, null, { timeout: 60_000 });
+  await page.waitForFunction(() => document.getElementById('canvas').dataset.complete === 'true', null, { timeout: 60_000 });
   const preview = await longestSince(page, picked);
   assert.equal(await page.evaluate(() => document.getElementById('label-input').dataset.faces), String(faces));
 
@@ -123,13 +139,18 @@ test('a 1M-face mesh: preview, result and counts without a main-thread task over
   await page.click('#start');
   await page.waitForFunction(() => document.body.dataset.job, null, { timeout: JOB_TIMEOUT_MS });
   assert.equal(await page.evaluate(() => document.body.dataset.job), 'succeeded', await page.locator('#error').textContent());
-  await page.waitForFunction(() => Number(document.getElementById('canvas').dataset.frames) > 0);
+  // Drawn in full: the viewer draws a big mesh a slice per frame.
+  await page.waitForFunction(() => document.getElementById('canvas').dataset.complete === 'true', null, { timeout: 60_000 });
   const arrived = await page.evaluate(() => performance.getEntriesByType('resource').find((e) => /\/v1\/jobs\/[^/]+\/result$/.test(e.name))?.responseEnd);
   assert.ok(arrived > picked, 'the result was downloaded');
-  // Two frames more: anything the last one queued has run.
-  await page.evaluate(() => new Promise((resolve) => requestAnimationFrame(() => requestAnimationFrame(resolve))));
   const result = await longestSince(page, arrived);
-  console.log(`${faces} faces: longest main-thread task ${preview.longest.toFixed(0)} ms in the preview (${preview.tasks} long tasks), ${result.longest.toFixed(0)} ms from the result's arrival until shown (${result.tasks} long tasks)`);
+
+  // A redraw of the whole picture (as at each move of the camera): the wireframe switched off.
+  const [redrawn, frames] = await page.evaluate(() => [performance.now(), Number(document.getElementById('canvas').dataset.frames)]);
+  await page.click('#wireframe');
+  await page.waitForFunction((n) => document.getElementById('canvas').dataset.complete === 'true' && Number(document.getElementById('canvas').dataset.frames) > n, frames, { timeout: 60_000 });
+  const redraw = await longestSince(page, redrawn);
+  console.log(`${faces} faces: longest main-thread task ${preview.longest.toFixed(0)} ms in the preview (${preview.tasks} long tasks), ${result.longest.toFixed(0)} ms from the result's arrival until shown (${result.tasks}), ${redraw.longest.toFixed(0)} ms redrawing both (${redraw.tasks})`);
 
   const label = await page.evaluate(() => ({ ...document.getElementById('label-output').dataset }));
   assert.equal(label.faces, String(faces));
@@ -140,6 +161,7 @@ test('a 1M-face mesh: preview, result and counts without a main-thread task over
   assert.equal(Number(label.belowMin), await cell('below_min'));
   assert.ok(preview.longest <= FREEZE_BOUND_MS, `the preview froze the page for ${preview.longest} ms > ${FREEZE_BOUND_MS} ms`);
   assert.ok(result.longest <= FREEZE_BOUND_MS, `showing the result froze the page for ${result.longest} ms > ${FREEZE_BOUND_MS} ms`);
+  assert.ok(redraw.longest <= FREEZE_BOUND_MS, `redrawing froze the page for ${redraw.longest} ms > ${FREEZE_BOUND_MS} ms`);
   assert.deepEqual(problems, []);
   await page.close();
 });

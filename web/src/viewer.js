@@ -4,12 +4,61 @@
 // shadings: 'angles' draws each side's triangle soup coloured by angle class,
 // 'material' draws each side's loaded scene with its own base colour, texture
 // and vertex colours (web/src/appearance.js); both under the same camera.
+//
+// A big mesh is drawn over several frames, a slice of its triangles in each:
+// a software rasteriser (SwiftShader, as in the page's browser test, or a
+// machine without a GPU) takes about a second per million triangles, and the
+// page's main thread waits for each frame, so a 2M-face result beside its
+// input drawn at once would freeze the tab for seconds at each move of the
+// camera. The drawing buffer is preserved (colour and depth), so each frame
+// adds its slice to the picture; the slice grows or shrinks so that a frame
+// takes about FRAME_TARGET_MS (a GPU draws millions of triangles in one).
 import { BufferGeometry, Color, Float32BufferAttribute, Mesh, PerspectiveCamera, Scene, Uint8BufferAttribute, Vector3, WebGLRenderer } from 'three';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
 import { aimHeadlight, disposeScene, materialScene } from './appearance.js';
 import { meshMaterial } from './shading.js';
 
 export const BACKGROUND = [244, 244, 240];
+
+const FRAME_TARGET_MS = 150;
+const MIN_SLICE = 50_000;
+const FIRST_SLICE = 250_000;
+
+// The meshes of `scene` and the triangles each draws, in the order they are met.
+function trianglesOf(scene) {
+  const meshes = [];
+  let total = 0;
+  scene.traverse((o) => {
+    if (!o.isMesh || !o.geometry) return;
+    const g = o.geometry;
+    const count = Math.floor((g.index ? g.index.count : (g.getAttribute('position')?.count ?? 0)) / 3);
+    meshes.push({ mesh: o, first: total, count });
+    total += count;
+  });
+  return { meshes, total };
+}
+
+// Restricts each mesh of `scene` to its part of the triangles [from, to) of
+// the whole scene: the range is set just before the mesh is drawn, so meshes
+// that share a geometry each keep their own.
+function sliceScene(scene, from, to) {
+  const { meshes, total } = trianglesOf(scene);
+  for (const { mesh, first, count } of meshes) {
+    const start = Math.min(Math.max(from - first, 0), count);
+    const end = Math.min(Math.max(to - first, 0), count);
+    mesh.userData.slice = { start: 3 * start, count: 3 * (end - start) };
+    if (!mesh.userData.sliced) {
+      mesh.userData.sliced = true;
+      const own = mesh.onBeforeRender;
+      mesh.onBeforeRender = function (renderer, s, camera, geometry, ...rest) {
+        const slice = this.userData.slice;
+        if (slice) geometry.setDrawRange(slice.start, slice.count);
+        own.call(this, renderer, s, camera, geometry, ...rest);
+      };
+    }
+  }
+  return total;
+}
 
 export class Viewer {
   constructor(canvas) {
@@ -19,6 +68,10 @@ export class Viewer {
     this.renderer.setPixelRatio(Math.min(window.devicePixelRatio, 2));
     this.renderer.setClearColor(new Color(`rgb(${BACKGROUND.join(',')})`), 1);
     this.renderer.setScissorTest(true);
+    // Cleared once per picture, not per slice (render()).
+    this.renderer.autoClear = false;
+    this.slice = FIRST_SLICE;
+    this.drawn = 0;
     this.camera = new PerspectiveCamera(35, 1, 0.01, 100);
     this.camera.position.set(0, 0, 4);
     this.controls = new OrbitControls(this.camera, canvas);
@@ -113,26 +166,59 @@ export class Viewer {
     return [['input', 0, half], ['output', w - half, half]];
   }
 
+  // Draws the picture again from its first slice (on the next frame).
   render() {
+    this.drawn = 0;
+    this.canvas.dataset.complete = 'false';
+    this.schedule();
+  }
+
+  schedule() {
     if (this.pending) return;
     this.pending = true;
-    requestAnimationFrame(() => {
-      this.pending = false;
-      const h = this.canvas.clientHeight;
+    requestAnimationFrame((now) => this.frameAt(now));
+  }
+
+  // One frame: the next slice of the picture, or the whole of it when small.
+  frameAt(now) {
+    this.pending = false;
+    // The last frame drew a slice: size this one after how long that took.
+    if (this.drawn > 0 && this.lastFrame !== undefined) {
+      const took = Math.max(now - this.lastFrame, 1);
+      this.slice = Math.max(MIN_SLICE, Math.round(Math.min(this.slice * (FRAME_TARGET_MS / took), this.slice * 4)));
+    }
+    this.lastFrame = now;
+    const views = this.viewports();
+    // Each side draws the same range of its own triangles; the slice is shared.
+    const from = this.drawn;
+    const to = from + Math.ceil(this.slice / views.length);
+    const h = this.canvas.clientHeight;
+    if (from === 0) {
       this.renderer.setScissor(0, 0, this.canvas.clientWidth, h);
       this.renderer.clear();
-      for (const [side, x, w] of this.viewports()) {
-        if (w <= 0 || h <= 0) continue;
-        this.camera.aspect = w / h;
-        this.camera.updateProjectionMatrix();
-        this.renderer.setViewport(x, 0, w, h);
-        this.renderer.setScissor(x, 0, w, h);
-        const scene = this.shading === 'material' ? this.materialScenes[side] : this.scenes[side];
-        if (!scene) continue;
-        if (scene.userData.headlight) aimHeadlight(scene, this.camera, this.controls.target);
-        this.renderer.render(scene, this.camera);
-      }
-      this.canvas.dataset.frames = String(Number(this.canvas.dataset.frames ?? 0) + 1);
-    });
+    }
+    let largest = 0;
+    for (const [side, x, w] of views) {
+      if (w <= 0 || h <= 0) continue;
+      const scene = this.shading === 'material' ? this.materialScenes[side] : this.scenes[side];
+      if (!scene) continue;
+      const total = sliceScene(scene, from, to);
+      largest = Math.max(largest, total);
+      if (from >= total) continue;
+      this.camera.aspect = w / h;
+      this.camera.updateProjectionMatrix();
+      this.renderer.setViewport(x, 0, w, h);
+      this.renderer.setScissor(x, 0, w, h);
+      if (scene.userData.headlight) aimHeadlight(scene, this.camera, this.controls.target);
+      this.renderer.render(scene, this.camera);
+    }
+    this.canvas.dataset.frames = String(Number(this.canvas.dataset.frames ?? 0) + 1);
+    if (to < largest) {
+      this.drawn = to;
+      this.schedule();
+    } else {
+      this.drawn = 0;
+      this.canvas.dataset.complete = 'true';
+    }
   }
 }
