@@ -6,6 +6,7 @@
 import { Matrix4, Mesh, MeshStandardMaterial, Vector3 } from 'three';
 import { DRACOLoader } from 'three/addons/loaders/DRACOLoader.js';
 import { GLTFLoader } from 'three/addons/loaders/GLTFLoader.js';
+import { inSlices } from './slices.js';
 
 let draco = null;
 function dracoLoader() {
@@ -17,21 +18,38 @@ function dracoLoader() {
   return draco;
 }
 
-function soupOf(geometry, matrix, out, offset) {
+// Appends the world-space triangles of `geometry` to `out` at `offset`; resolves to the new offset.
+async function soupOf(geometry, matrix, out, offset) {
   const position = geometry.getAttribute('position');
   const index = geometry.getIndex();
   const count = index ? index.count : position.count;
+  const ids = index?.array;
   const v = new Vector3();
-  for (let k = 0; k + 2 < count; k += 3) {
-    for (let j = 0; j < 3; ++j) {
-      const i = index ? index.getX(k + j) : k + j;
-      v.fromBufferAttribute(position, i).applyMatrix4(matrix);
-      out[offset++] = v.x;
-      out[offset++] = v.y;
-      out[offset++] = v.z;
+  const e = matrix.elements;
+  // Plain float positions read straight from their array; anything else
+  // (interleaved, quantized) through three's accessors.
+  const plain = position.isBufferAttribute && !position.isInterleavedBufferAttribute && !position.normalized && position.itemSize === 3 && position.array instanceof Float32Array;
+  const p = position.array;
+  await inSlices(Math.floor(count / 3), (from, to) => {
+    let o = offset + from * 9;
+    for (let k = from * 3; k < to * 3; ++k) {
+      const i = ids ? ids[k] : k;
+      let x, y, z;
+      if (plain) {
+        x = p[3 * i];
+        y = p[3 * i + 1];
+        z = p[3 * i + 2];
+      } else {
+        v.fromBufferAttribute(position, i);
+        (x = v.x), (y = v.y), (z = v.z);
+      }
+      const w = 1 / (e[3] * x + e[7] * y + e[11] * z + e[15]);
+      out[o++] = (e[0] * x + e[4] * y + e[8] * z + e[12]) * w;
+      out[o++] = (e[1] * x + e[5] * y + e[9] * z + e[13]) * w;
+      out[o++] = (e[2] * x + e[6] * y + e[10] * z + e[14]) * w;
     }
-  }
-  return offset;
+  });
+  return offset + Math.floor(count / 3) * 9;
 }
 
 function triangleCount(geometry) {
@@ -39,7 +57,7 @@ function triangleCount(geometry) {
   return Math.floor((index ? index.count : geometry.getAttribute('position').count) / 3);
 }
 
-function soupOfScene(scene) {
+async function soupOfScene(scene) {
   scene.updateMatrixWorld(true);
   const parts = [];
   scene.traverse((o) => {
@@ -49,7 +67,7 @@ function soupOfScene(scene) {
   const total = parts.reduce((n, m) => n + triangleCount(m.geometry), 0);
   const out = new Float32Array(total * 9);
   let offset = 0;
-  for (const m of parts) offset = soupOf(m.geometry, m.matrixWorld, out, offset);
+  for (const m of parts) offset = await soupOf(m.geometry, m.matrixWorld, out, offset);
   return out;
 }
 
@@ -71,7 +89,7 @@ export async function loadModel(buffer, format) {
     if (format === 'drc') {
       const geometry = await parseDraco(buffer);
       const out = new Float32Array(triangleCount(geometry) * 9);
-      soupOf(geometry, new Matrix4(), out, 0);
+      await soupOf(geometry, new Matrix4(), out, 0);
       const material = new MeshStandardMaterial({
         vertexColors: Boolean(geometry.getAttribute('color')),
         // As GLTFLoader does for a primitive without NORMAL.
@@ -80,7 +98,7 @@ export async function loadModel(buffer, format) {
       return { soup: out, scene: new Mesh(geometry, material) };
     }
     const scene = await parseGltf(buffer);
-    return { soup: soupOfScene(scene), scene };
+    return { soup: await soupOfScene(scene), scene };
   } catch (err) {
     throw new Error(`the browser could not read this ${format} file: ${err?.message ?? err}`);
   }

@@ -4,7 +4,7 @@ import { angleChart, valenceChart } from './charts.js';
 import { angleBounds, jobOptions, setMethods, wireSizeField } from './form.js';
 import { dropUvs } from './appearance.js';
 import { loadModel } from './geometry.js';
-import { classColours, classifyTriangles } from './quality.js';
+import { classColours, classifyTriangles, classifyTrianglesInSlices } from './quality.js';
 import { clearReportTable, fillReportTable } from './report_table.js';
 import { Viewer } from './viewer.js';
 
@@ -46,11 +46,14 @@ function labelOf(side, q) {
 }
 
 // Classifies and draws one side; bounds are the form's for the input, the job's for the output.
-function draw(side, { soup, scene }, bounds) {
-  const q = classifyTriangles(soup, bounds.min, bounds.max);
+// Resolves to false, drawing nothing, when current() says the page has moved on meanwhile.
+async function draw(side, { soup, scene }, bounds, current) {
+  const q = await classifyTrianglesInSlices(soup, bounds.min, bounds.max);
+  if (!current()) return false;
   state[side] = { soup, bounds, q };
   viewer.show(side, soup, classColours(q.classes), scene);
   labelOf(side, q);
+  return true;
 }
 
 // The input again under the form's bounds as they are edited: colours only, same geometry.
@@ -111,7 +114,7 @@ async function pick(file) {
   try {
     const model = await loadModel(await file.arrayBuffer(), format);
     if (generation !== state.generation) return;
-    draw('input', model, angleBounds());
+    if (!(await draw('input', model, angleBounds(), () => generation === state.generation))) return;
     viewer.frame('input');
   } catch (err) {
     if (generation !== state.generation) return;
@@ -149,7 +152,7 @@ async function run() {
     const [lo, hi] = report.output.angle_bound_deg;
     const model = await loadModel(glb, 'glb');
     if (!current()) return;
-    draw('output', model, { min: lo, max: hi });
+    if (!(await draw('output', model, { min: lo, max: hi }, current))) return;
     if (!state.input) viewer.frame('output');
     setStatus(1, `Done: ${report.output.faces.toLocaleString('en-US')} faces, bound ${report.bound_met ? 'met' : 'not met'}.`);
     document.body.dataset.job = 'succeeded';

@@ -2,6 +2,7 @@
 // the definitions of core/quality/mesh_quality.cpp so the counts under each
 // view agree with the report: corner angles by atan2(|cross|, dot), a tolerance
 // of 1e-6° on the bound, degenerate triangles counted as obtuse.
+import { inSlices } from './slices.js';
 
 export const OK = 0;
 export const BELOW_MIN = 1;
@@ -18,15 +19,11 @@ function crossNorm(ux, uy, uz, vx, vy, vz) {
   return Math.sqrt(cx * cx + cy * cy + cz * cz);
 }
 
-// Returns {classes: Uint8Array per triangle, faces, obtuse, belowMin, minDeg, maxDeg}.
-export function classifyTriangles(pos, minAngleDeg, maxAngleDeg) {
-  const faces = Math.floor(pos.length / 9);
-  const classes = new Uint8Array(faces);
-  let obtuse = 0;
-  let belowMin = 0;
-  let minDeg = 180;
-  let maxDeg = 0;
-  for (let f = 0, i = 0; f < faces; ++f, i += 9) {
+// Classifies the triangles [from, to) into q (see classifyTriangles).
+function classifyRange(pos, from, to, minAngleDeg, maxAngleDeg, q) {
+  const { classes } = q;
+  let { obtuse, belowMin, minDeg, maxDeg } = q;
+  for (let f = from, i = 9 * from; f < to; ++f, i += 9) {
     const ax = pos[i], ay = pos[i + 1], az = pos[i + 2];
     const bx = pos[i + 3], by = pos[i + 4], bz = pos[i + 5];
     const cx = pos[i + 6], cy = pos[i + 7], cz = pos[i + 8];
@@ -64,7 +61,31 @@ export function classifyTriangles(pos, minAngleDeg, maxAngleDeg) {
     belowMin += isBelow;
     classes[f] = isObtuse ? OBTUSE : isBelow ? BELOW_MIN : OK;
   }
-  return { classes, faces, obtuse, belowMin, minDeg: faces ? minDeg : NaN, maxDeg: faces ? maxDeg : NaN };
+  Object.assign(q, { obtuse, belowMin, minDeg, maxDeg });
+}
+
+function emptyClasses(faces) {
+  return { classes: new Uint8Array(faces), faces, obtuse: 0, belowMin: 0, minDeg: 180, maxDeg: 0 };
+}
+
+function finished(q) {
+  if (!q.faces) Object.assign(q, { minDeg: NaN, maxDeg: NaN });
+  return q;
+}
+
+// Returns {classes: Uint8Array per triangle, faces, obtuse, belowMin, minDeg, maxDeg}.
+export function classifyTriangles(pos, minAngleDeg, maxAngleDeg) {
+  const q = emptyClasses(Math.floor(pos.length / 9));
+  classifyRange(pos, 0, q.faces, minAngleDeg, maxAngleDeg, q);
+  return finished(q);
+}
+
+// The same a slice at a time (web/src/slices.js), for big meshes: resolves to
+// what classifyTriangles returns.
+export async function classifyTrianglesInSlices(pos, minAngleDeg, maxAngleDeg) {
+  const q = emptyClasses(Math.floor(pos.length / 9));
+  await inSlices(q.faces, (from, to) => classifyRange(pos, from, to, minAngleDeg, maxAngleDeg, q));
+  return finished(q);
 }
 
 // sRGB bytes of each class; the legend's swatches in style.css use the same.
@@ -76,13 +97,11 @@ export const CLASS_COLOURS = {
 
 // Per-vertex colours (3 bytes per vertex, 3 vertices per triangle) of the classes.
 export function classColours(classes, out = new Uint8Array(classes.length * 9)) {
+  // Each class's 9 bytes, a triangle's three vertices.
+  const rgb = [OK, BELOW_MIN, OBTUSE].map((c) => Uint8Array.from({ length: 9 }, (_, k) => CLASS_COLOURS[c][k % 3]));
   for (let f = 0, i = 0; f < classes.length; ++f) {
-    const [r, g, b] = CLASS_COLOURS[classes[f]];
-    for (let k = 0; k < 3; ++k, i += 3) {
-      out[i] = r;
-      out[i + 1] = g;
-      out[i + 2] = b;
-    }
+    const c = rgb[classes[f]];
+    for (let k = 0; k < 9; ++k) out[i++] = c[k];
   }
   return out;
 }

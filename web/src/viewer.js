@@ -13,7 +13,7 @@
 // camera. The drawing buffer is preserved (colour and depth), so each frame
 // adds its slice to the picture; the slice grows or shrinks so that a frame
 // takes about FRAME_TARGET_MS (a GPU draws millions of triangles in one).
-import { BufferGeometry, Color, Float32BufferAttribute, Mesh, PerspectiveCamera, Scene, Uint8BufferAttribute, Vector3, WebGLRenderer } from 'three';
+import { Box3, BufferAttribute, BufferGeometry, Color, Mesh, PerspectiveCamera, Scene, Sphere, Vector3, WebGLRenderer } from 'three';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
 import { aimHeadlight, disposeScene, materialScene } from './appearance.js';
 import { meshMaterial } from './shading.js';
@@ -23,6 +23,29 @@ export const BACKGROUND = [244, 244, 240];
 const FRAME_TARGET_MS = 150;
 const MIN_SLICE = 50_000;
 const FIRST_SLICE = 250_000;
+const PIECE = 131_072;
+
+// The bounding sphere of a triangle soup as three computes one (the centre of
+// the box, the farthest point from it), straight from the array.
+function boundingSphereOf(soup) {
+  let [x0, y0, z0, x1, y1, z1] = [Infinity, Infinity, Infinity, -Infinity, -Infinity, -Infinity];
+  for (let i = 0; i < soup.length; i += 3) {
+    const x = soup[i], y = soup[i + 1], z = soup[i + 2];
+    if (x < x0) x0 = x;
+    if (x > x1) x1 = x;
+    if (y < y0) y0 = y;
+    if (y > y1) y1 = y;
+    if (z < z0) z0 = z;
+    if (z > z1) z1 = z;
+  }
+  const center = new Box3(new Vector3(x0, y0, z0), new Vector3(x1, y1, z1)).getCenter(new Vector3());
+  let r2 = 0;
+  for (let i = 0; i < soup.length; i += 3) {
+    const dx = soup[i] - center.x, dy = soup[i + 1] - center.y, dz = soup[i + 2] - center.z;
+    r2 = Math.max(r2, dx * dx + dy * dy + dz * dz);
+  }
+  return new Sphere(center, Math.sqrt(r2));
+}
 
 // The meshes of `scene` and the triangles each draws, in the order they are met.
 function trianglesOf(scene) {
@@ -47,6 +70,8 @@ function sliceScene(scene, from, to) {
     const start = Math.min(Math.max(from - first, 0), count);
     const end = Math.min(Math.max(to - first, 0), count);
     mesh.userData.slice = { start: 3 * start, count: 3 * (end - start) };
+    // A piece of the angle view's soup goes to the GPU when a slice first reaches it.
+    if (mesh.userData.piece) mesh.visible = end > start;
     if (!mesh.userData.sliced) {
       mesh.userData.sliced = true;
       const own = mesh.onBeforeRender;
@@ -87,6 +112,9 @@ export class Viewer {
 
   // soup: Float32Array of 9 floats per triangle; colours: Uint8Array of 3 per
   // vertex; object: the file's scene as loaded (for the material view), if any.
+  // The soup is drawn as meshes of PIECE triangles each, views of its arrays
+  // (no copy), so that a big one's pieces go to the GPU one frame at a time,
+  // as the slices of the picture first reach them (sliceScene()).
   show(side, soup, colours, object = null) {
     if (this.materialScenes[side]) disposeScene(this.materialScenes[side]);
     this.materialScenes[side] = object ? materialScene(object) : null;
@@ -95,28 +123,41 @@ export class Viewer {
       old.geometry.dispose();
       scene.remove(old);
     }
+    scene.userData.sphere = null;
     if (soup) {
-      const geometry = new BufferGeometry();
-      geometry.setAttribute('position', new Float32BufferAttribute(soup, 3));
-      geometry.setAttribute('color', new Uint8BufferAttribute(colours, 3, true));
-      geometry.computeBoundingSphere();
-      scene.add(new Mesh(geometry, this.material));
+      const sphere = boundingSphereOf(soup);
+      for (let f = 0, faces = soup.length / 9; f < faces; f += PIECE) {
+        const to = Math.min(f + PIECE, faces);
+        const geometry = new BufferGeometry();
+        geometry.setAttribute('position', new BufferAttribute(soup.subarray(9 * f, 9 * to), 3));
+        geometry.setAttribute('color', new BufferAttribute(colours.subarray(9 * f, 9 * to), 3, true));
+        // The whole soup's sphere holds each piece: enough for culling, and no pass over it.
+        geometry.boundingSphere = sphere;
+        const mesh = new Mesh(geometry, this.material);
+        mesh.userData.piece = true;
+        scene.add(mesh);
+      }
+      scene.userData.sphere = sphere;
     }
     this.render();
   }
 
   recolour(side, colours) {
-    const mesh = this.scenes[side].children[0];
-    if (!mesh) return;
-    const attr = mesh.geometry.getAttribute('color');
-    attr.array.set(colours);
-    attr.needsUpdate = true;
+    const pieces = this.scenes[side].children;
+    if (!pieces.length) return;
+    let offset = 0;
+    for (const mesh of pieces) {
+      const attr = mesh.geometry.getAttribute('color');
+      attr.array.set(colours.subarray(offset, offset + attr.array.length));
+      offset += attr.array.length;
+      attr.needsUpdate = true;
+    }
     this.render();
   }
 
   // Points the camera at the mesh of `side` (the input: the output lies on it).
   frame(side) {
-    const sphere = this.scenes[side].children[0]?.geometry.boundingSphere;
+    const sphere = this.scenes[side].userData.sphere;
     if (!sphere || !(sphere.radius > 0)) return;
     const distance = sphere.radius / Math.sin((this.camera.fov * Math.PI) / 360);
     this.controls.target.copy(sphere.center);
