@@ -108,6 +108,14 @@ async function longestSince(page, since) {
   }, since);
 }
 
+// The longest main-thread task from `action` until the viewer has drawn the whole picture again.
+async function timed(page, action) {
+  const [since, frames] = await page.evaluate(() => [performance.now(), Number(document.getElementById('canvas').dataset.frames)]);
+  await action();
+  await page.waitForFunction((n) => document.getElementById('canvas').dataset.complete === 'true' && Number(document.getElementById('canvas').dataset.frames) > n, frames, { timeout: 60_000 });
+  return longestSince(page, since);
+}
+
 const fixture = withServerAndBrowser();
 
 test('a 1M-face mesh: preview, result and counts without a main-thread task over 2 s', async (t) => {
@@ -145,12 +153,11 @@ test('a 1M-face mesh: preview, result and counts without a main-thread task over
   assert.ok(arrived > picked, 'the result was downloaded');
   const result = await longestSince(page, arrived);
 
-  // A redraw of the whole picture (as at each move of the camera): the wireframe switched off.
-  const [redrawn, frames] = await page.evaluate(() => [performance.now(), Number(document.getElementById('canvas').dataset.frames)]);
-  await page.click('#wireframe');
-  await page.waitForFunction((n) => document.getElementById('canvas').dataset.complete === 'true' && Number(document.getElementById('canvas').dataset.frames) > n, frames, { timeout: 60_000 });
-  const redraw = await longestSince(page, redrawn);
-  console.log(`${faces} faces: longest main-thread task ${preview.longest.toFixed(0)} ms in the preview (${preview.tasks} long tasks), ${result.longest.toFixed(0)} ms from the result's arrival until shown (${result.tasks}), ${redraw.longest.toFixed(0)} ms redrawing both (${redraw.tasks})`);
+  // A redraw of the whole picture (as at each move of the camera): the wireframe
+  // switched off; then the material view, the files' scenes as three loaded them.
+  const redraw = await timed(page, () => page.click('#wireframe'));
+  const material = await timed(page, () => page.selectOption('#shading', 'material'));
+  console.log(`${faces} faces: longest main-thread task ${preview.longest.toFixed(0)} ms in the preview (${preview.tasks} long tasks), ${result.longest.toFixed(0)} ms from the result's arrival until shown (${result.tasks}), ${redraw.longest.toFixed(0)} ms redrawing both (${redraw.tasks}), ${material.longest.toFixed(0)} ms drawing both in the material view (${material.tasks})`);
 
   const label = await page.evaluate(() => ({ ...document.getElementById('label-output').dataset }));
   assert.equal(label.faces, String(faces));
@@ -162,6 +169,7 @@ test('a 1M-face mesh: preview, result and counts without a main-thread task over
   assert.ok(preview.longest <= FREEZE_BOUND_MS, `the preview froze the page for ${preview.longest} ms > ${FREEZE_BOUND_MS} ms`);
   assert.ok(result.longest <= FREEZE_BOUND_MS, `showing the result froze the page for ${result.longest} ms > ${FREEZE_BOUND_MS} ms`);
   assert.ok(redraw.longest <= FREEZE_BOUND_MS, `redrawing froze the page for ${redraw.longest} ms > ${FREEZE_BOUND_MS} ms`);
+  assert.ok(material.longest <= FREEZE_BOUND_MS, `the material view froze the page for ${material.longest} ms > ${FREEZE_BOUND_MS} ms`);
   assert.deepEqual(problems, []);
   await page.close();
 });
