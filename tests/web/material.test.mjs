@@ -42,11 +42,15 @@ const BOUND = 2.5;
 
 const fixture = withServerAndBrowser();
 
-// Runs `action` and waits for the viewer to draw a frame after it.
+// Runs `action` and waits for the viewer to draw the whole picture after it
+// (a big one takes several frames, web/src/viewer.js).
 async function drawnAfter(page, action) {
   const frames = await page.evaluate(() => Number(document.getElementById('canvas').dataset.frames ?? 0));
   await action();
-  await page.waitForFunction((n) => Number(document.getElementById('canvas').dataset.frames ?? 0) > n, frames, { timeout: 10_000 });
+  await page.waitForFunction((n) => {
+    const canvas = document.getElementById('canvas');
+    return Number(canvas.dataset.frames ?? 0) > n && canvas.dataset.complete === 'true';
+  }, frames, { timeout: 10_000 });
 }
 
 // Keeps the canvas's pixels in the page under `name` (several pictures are compared).

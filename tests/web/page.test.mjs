@@ -73,7 +73,7 @@ test('upload spot, remesh, 0 obtuse in the report and in the output view; the ca
   assert.equal(await page.locator('#download-report').isEnabled(), true);
 
   // Both meshes were drawn; pink (obtuse) shows on the input side only.
-  await page.waitForFunction(() => Number(document.getElementById('canvas').dataset.frames) > 0);
+  await page.waitForFunction(() => document.getElementById('canvas').dataset.complete === 'true');
   await page.evaluate(() => new Promise((resolve) => requestAnimationFrame(() => requestAnimationFrame(resolve))));
   const px = await canvasPixels(page);
   for (const side of ['input', 'output']) {

@@ -88,7 +88,8 @@ function sliceScene(scene, from, to) {
 export class Viewer {
   constructor(canvas) {
     this.canvas = canvas;
-    // preserveDrawingBuffer: the picture stays readable (saving it, the page test).
+    // preserveDrawingBuffer: the picture stays readable (saving it, the page test),
+    // and a big one is drawn over several frames, each adding to the last.
     this.renderer = new WebGLRenderer({ canvas, antialias: true, preserveDrawingBuffer: true });
     this.renderer.setPixelRatio(Math.min(window.devicePixelRatio, 2));
     this.renderer.setClearColor(new Color(`rgb(${BACKGROUND.join(',')})`), 1);
