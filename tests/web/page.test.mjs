@@ -3,7 +3,7 @@
 // check the report table and the pixels the viewer drew, save a screenshot;
 // and a garbage upload shows the API's error message.
 import assert from 'node:assert/strict';
-import { mkdirSync } from 'node:fs';
+import { mkdirSync, readFileSync } from 'node:fs';
 import path from 'node:path';
 import { test } from 'node:test';
 import { openPage, withServerAndBrowser } from './browser.mjs';
@@ -71,6 +71,12 @@ test('upload spot, remesh, 0 obtuse in the report and in the output view; the ca
   assert.ok(await page.locator('#valence-chart svg rect.bar.input').count() >= 3, 'valence histogram drawn');
   assert.equal(await page.locator('#download-mesh').isEnabled(), true);
   assert.equal(await page.locator('#download-report').isEnabled(), true);
+  // The download is the GLB the page showed, whole.
+  const [download] = await Promise.all([page.waitForEvent('download'), page.click('#download-mesh')]);
+  assert.equal(download.suggestedFilename(), 'spot.draco.remeshed.glb');
+  const saved = readFileSync(await download.path());
+  assert.equal(saved.subarray(0, 4).toString('latin1'), 'glTF');
+  assert.equal(saved.readUInt32LE(8), saved.length);
 
   // Both meshes were drawn; pink (obtuse) shows on the input side only.
   await page.waitForFunction(() => document.getElementById('canvas').dataset.complete === 'true');

@@ -68,17 +68,19 @@ function reclassifyInput() {
   labelOf('input', input.q);
 }
 
-function setDownload(id, blob, name) {
+// bytes: the file's contents (an ArrayBuffer or a string), made a Blob only
+// when downloaded: copying a big result into one up front holds the page.
+function setDownload(id, bytes, type, name) {
   const button = $(id);
-  state.downloads[id] = blob && { blob, name };
-  button.disabled = !blob;
+  state.downloads[id] = bytes && { bytes, type, name };
+  button.disabled = !bytes;
 }
 
 function download(id) {
   const d = state.downloads[id];
   if (!d) return;
   const a = document.createElement('a');
-  a.href = URL.createObjectURL(d.blob);
+  a.href = URL.createObjectURL(new Blob([d.bytes], { type: d.type }));
   a.download = d.name;
   a.click();
   setTimeout(() => URL.revokeObjectURL(a.href), 10_000);
@@ -144,8 +146,8 @@ async function run() {
     const [glb, reportText] = await Promise.all([getResult(job), getReportText(job)]);
     if (!current()) return;
     const report = JSON.parse(reportText);
-    setDownload('download-mesh', new Blob([glb], { type: 'model/gltf-binary' }), `${name}.remeshed.glb`);
-    setDownload('download-report', new Blob([reportText], { type: 'application/json' }), `${name}.report.json`);
+    setDownload('download-mesh', glb, 'model/gltf-binary', `${name}.remeshed.glb`);
+    setDownload('download-report', reportText, 'application/json', `${name}.report.json`);
     fillReportTable($('report'), report);
     angleChart($('angle-chart'), report);
     valenceChart($('valence-chart'), report);
