@@ -6,9 +6,12 @@
 // moment the file is picked until its preview is shown, and from the moment
 // the result has arrived until it is shown, and while the whole picture is
 // drawn again, lasts at most FREEZE_BOUND_MS; and the counts the page shows
-// are exact. Before the viewer drew big meshes a slice per frame, SwiftShader
-// drew the result beside its input in one frame that held the main thread for
-// 2.4-3.1 s (1.6 s for the preview, 2.0 s for a redraw).
+// are exact. Measured with SwiftShader on a 2-core machine shared with other
+// work, before the page read big meshes in slices and drew them over several
+// frames: 2.3-2.9 s from the result's arrival (one frame drawing the result
+// beside its input), 1.2-2.1 s for the preview, 2.0-2.2 s for a redraw, 2.3 s
+// for the material view (2M faces: 3.1, 5.5, 5.0, 5.3 s); after: 0.3-0.8 s
+// each (2M faces: 0.3-0.7 s).
 import assert from 'node:assert/strict';
 import { mkdtempSync, rmSync, writeFileSync } from 'node:fs';
 import os from 'node:os';
