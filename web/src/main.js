@@ -4,7 +4,7 @@ import { angleChart, valenceChart } from './charts.js';
 import { angleBounds, jobOptions, setMethods, wireSizeField } from './form.js';
 import { dropUvs } from './appearance.js';
 import { loadModel } from './geometry.js';
-import { classColours, classifyTriangles } from './quality.js';
+import { classColours, classifyTriangles, classifyTrianglesInSlices } from './quality.js';
 import { clearReportTable, fillReportTable } from './report_table.js';
 import { Viewer } from './viewer.js';
 
@@ -46,11 +46,14 @@ function labelOf(side, q) {
 }
 
 // Classifies and draws one side; bounds are the form's for the input, the job's for the output.
-function draw(side, { soup, scene }, bounds) {
-  const q = classifyTriangles(soup, bounds.min, bounds.max);
+// Resolves to false, drawing nothing, when current() says the page has moved on meanwhile.
+async function draw(side, { soup, scene }, bounds, current) {
+  const q = await classifyTrianglesInSlices(soup, bounds.min, bounds.max);
+  if (!current()) return false;
   state[side] = { soup, bounds, q };
   viewer.show(side, soup, classColours(q.classes), scene);
   labelOf(side, q);
+  return true;
 }
 
 // The input again under the form's bounds as they are edited: colours only, same geometry.
@@ -65,17 +68,19 @@ function reclassifyInput() {
   labelOf('input', input.q);
 }
 
-function setDownload(id, blob, name) {
+// bytes: the file's contents (an ArrayBuffer or a string), made a Blob only
+// when downloaded: copying a big result into one up front holds the page.
+function setDownload(id, bytes, type, name) {
   const button = $(id);
-  state.downloads[id] = blob && { blob, name };
-  button.disabled = !blob;
+  state.downloads[id] = bytes && { bytes, type, name };
+  button.disabled = !bytes;
 }
 
 function download(id) {
   const d = state.downloads[id];
   if (!d) return;
   const a = document.createElement('a');
-  a.href = URL.createObjectURL(d.blob);
+  a.href = URL.createObjectURL(new Blob([d.bytes], { type: d.type }));
   a.download = d.name;
   a.click();
   setTimeout(() => URL.revokeObjectURL(a.href), 10_000);
@@ -111,7 +116,7 @@ async function pick(file) {
   try {
     const model = await loadModel(await file.arrayBuffer(), format);
     if (generation !== state.generation) return;
-    draw('input', model, angleBounds());
+    if (!(await draw('input', model, angleBounds(), () => generation === state.generation))) return;
     viewer.frame('input');
   } catch (err) {
     if (generation !== state.generation) return;
@@ -141,15 +146,15 @@ async function run() {
     const [glb, reportText] = await Promise.all([getResult(job), getReportText(job)]);
     if (!current()) return;
     const report = JSON.parse(reportText);
-    setDownload('download-mesh', new Blob([glb], { type: 'model/gltf-binary' }), `${name}.remeshed.glb`);
-    setDownload('download-report', new Blob([reportText], { type: 'application/json' }), `${name}.report.json`);
+    setDownload('download-mesh', glb, 'model/gltf-binary', `${name}.remeshed.glb`);
+    setDownload('download-report', reportText, 'application/json', `${name}.report.json`);
     fillReportTable($('report'), report);
     angleChart($('angle-chart'), report);
     valenceChart($('valence-chart'), report);
     const [lo, hi] = report.output.angle_bound_deg;
     const model = await loadModel(glb, 'glb');
     if (!current()) return;
-    draw('output', model, { min: lo, max: hi });
+    if (!(await draw('output', model, { min: lo, max: hi }, current))) return;
     if (!state.input) viewer.frame('output');
     setStatus(1, `Done: ${report.output.faces.toLocaleString('en-US')} faces, bound ${report.bound_met ? 'met' : 'not met'}.`);
     document.body.dataset.job = 'succeeded';
