@@ -605,6 +605,11 @@ bool in_bound_as_is(const TriangleMesh& input, const LocalOptions& o) {
          q.edge_length.mean <= kAsIsLengths[1] * length;
 }
 
+// Where one run stands on the method's progress scale after its preparation (conversion,
+// features, the input's tree: a fifth of a 2.2M-face run, where the bar stood at 0 for
+// seconds), after the isotropic start (half of it) and after the repair rounds.
+constexpr double kPreparedAt = 0.2, kIsotropicTo = 0.7, kRoundsTo = 0.95;
+
 // The most the fallback's passes may evaluate together, in first-pass
 // budgets: about what beetle's default run, the costliest shared input,
 // spent without a limit (2.0M evaluations; 1.75M with it).
@@ -658,7 +663,8 @@ void run_pass(const PassContext& c, const LocalOptions& o, LocalReport& r, bool 
       o.max_rounds,
       [&](int round, size_t) {
         // Bad faces fall roughly geometrically; report rounds on a saturating scale.
-        c.stop.checkpoint(0.5 + 0.5 * (1.0 - 1.0 / (1.0 + 0.1 * round)), "local");
+        c.stop.checkpoint(
+            kIsotropicTo + (kRoundsTo - kIsotropicTo) * (1.0 - 1.0 / (1.0 + 0.1 * round)), "local");
         return !over_budget();
       },
       over_budget);
@@ -1030,13 +1036,17 @@ TriangleMesh remesh_once(const TriangleMesh& input, const LocalOptions& options,
     throw std::invalid_argument(m.str());
   }
 
+  stop.checkpoint(0.05, "local");
   const FeatureSet features = detect_features(mesh, {.feature_angle_deg = options.feature_angle_deg,
                                                      .min_curve_length = length,
                                                      .seams = options.seams});
   const CurveProjector curves(mesh, features);
+  stop.checkpoint(0.1, "local");
   const AabbTree surface(input);
+  stop.checkpoint(0.15, "local");
   const auto curve = start_remeshing(mesh, features, length,
                                      !options.keep_size && options.isotropic_iterations > 0);
+  stop.checkpoint(kPreparedAt, "local");
 
   if (!options.keep_size && options.isotropic_iterations > 0) {
     const IsotropicOptions iso{.target_edge_length = length,
@@ -1047,10 +1057,11 @@ TriangleMesh remesh_once(const TriangleMesh& input, const LocalOptions& options,
     r.isotropic.boundary_edges = features.boundary_edges;
     r.isotropic.seam_edges = features.seam_edges;
     r.isotropic.corners = features.corners;
-    remesh_isotropic_in_place(mesh, curve, surface, curves, iso, stop.part(0, 0.5), r.isotropic);
+    remesh_isotropic_in_place(mesh, curve, surface, curves, iso,
+                              stop.part(kPreparedAt, kIsotropicTo), r.isotropic);
   }
 
-  stop.checkpoint(0.5, "local");
+  stop.checkpoint(kIsotropicTo, "local");
   const double attempt_budget =
       std::max(50000.0, options.max_attempts_per_face * static_cast<double>(mesh.n_faces()));
   InputOrientation orientation(input, surface, kOrientationRadius * length);
@@ -1063,6 +1074,7 @@ TriangleMesh remesh_once(const TriangleMesh& input, const LocalOptions& options,
   run_pass(pass, options, r, true);
   run_fallback(pass, options, r);
   run_releasing(pass, options, r);
+  stop.checkpoint(kRoundsTo, "local");
   count_left(mesh, options, r);
   add_warnings(options, r);
   return from_openmesh(mesh);
