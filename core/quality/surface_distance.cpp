@@ -34,11 +34,11 @@ constexpr size_t kMaxSamplesPerFaceOfSmallMeshes = 1000;
 
 // Past DistanceOptions::max_automatic_samples per side the density is capped (see there): the
 // distance of a 2.2M-face remesh took 12 s on two cores at six samples per face, as long as
-// remeshing it; capped (1.8M a side with the refinement) 2.3 s. Its numbers against a 20M-sample
+// remeshing it; capped (1.6M a side with the refinement) 2.2 s. Its numbers against a 20M-sample
 // reference: the output's one-sided Hausdorff +2.5 % (uncapped -19 %: the refinement finds
-// peaks inside faces that six samples miss), RMS -0.4 % / +0.7 % (uncapped -2.7 % / +5.5 %:
+// peaks inside faces that six samples miss), RMS +0.15 % / -0.24 % (uncapped -2.7 % / +5.5 %:
 // there the edge midpoints, where a chord is farthest from the surface, carry 3/7 of the area),
-// mean +0.3 % (+1.0 %).
+// mean -0.1 % (+1.0 %).
 constexpr double kRefineShare = 0.25;
 constexpr uint32_t kRefineSamplesPerFace = 8;
 // At most this share of the faces, and this many, seed the refinement (the ones with the
@@ -333,8 +333,8 @@ SideStats measure_side(const TriangleMesh& from, const TriangleMesh& to, const A
   };
   const size_t automatic =
       std::max(kSamplesPerFace * nf, std::min(kMinSamples, kMaxSamplesPerFaceOfSmallMeshes * nf));
-  // Capped, a quarter of a sample per face on top of the vertices at the least.
-  const size_t cap = std::max(max_automatic, referenced_count + nf / 4);
+  // Capped, an eighth of a sample per face on top of the vertices at the least.
+  const size_t cap = std::max(max_automatic, referenced_count + nf / 8);
   const bool capped = samples_per_side == 0 && automatic > cap;
   const size_t target = samples_per_side ? samples_per_side : capped ? cap : automatic;
   // An edge's midpoint is taken once, by the first face along the curve that has it.

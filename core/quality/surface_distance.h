@@ -19,7 +19,7 @@ struct DistanceOptions {
   // referenced vertex and every edge midpoint is always sampled (so a side can get
   // more than this); the remainder is spread over the faces in proportion to area.
   size_t samples_per_side = 0;
-  // The automatic count is capped at this per side (or at the side's vertices plus a quarter
+  // The automatic count is capped at this per side (or at the side's vertices plus an eighth
   // of its faces, if more): meshes of more than 250k faces, whose six samples per face cost
   // more than remeshing them. Capped, every vertex is still measured, the other samples are
   // spread over the area and alone carry the RMS and mean (stratified Monte Carlo: unbiased, to
@@ -61,7 +61,7 @@ struct SurfaceDistance {
 // alone and the maxima are refined where they are largest.
 // Cost: O((F_a + F_b) log F) time, O(F + V) memory, spread over options.parallelism; about 0.75 s
 // on one thread for two meshes of ~100k faces (bench/bench_surface_distance, Release), most of
-// it in the ~6 exact queries per face; two 2.2M-face meshes, capped, 2.3 s on two threads.
+// it in the ~6 exact queries per face; two 2.2M-face meshes, capped, 2.2 s on two threads.
 // Empty meshes: all zeros if both are empty; throws std::invalid_argument if
 // exactly one is. \pre every triangle index < positions.size() (asserted).
 SurfaceDistance surface_distance(const TriangleMesh& a, const TriangleMesh& b,
