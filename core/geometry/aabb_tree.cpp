@@ -5,6 +5,8 @@
 // (same book, chapter 6) in a flat array; a query needs no allocation.
 #include "geometry/aabb_tree.h"
 
+#include "parallel/parallel_for.h"
+
 #include <algorithm>
 #include <cassert>
 #include <cmath>
@@ -15,6 +17,10 @@
 
 namespace nonobtuse {
 namespace {
+
+// Trees of fewer triangles are built on one thread: below this, starting a second costs more
+// than half the build.
+constexpr size_t kParallelBuildFrom = 65536;
 
 // Leaves of up to four triangles: fewer makes the tree deeper for no gain in
 // pruning, more makes each leaf visit pay for triangles the box test would have
@@ -225,8 +231,16 @@ struct AabbTree::Builder {
   };
   AabbTree& tree;
   const TriangleMesh& mesh;  // a leaf's triangles are made (make_frame) as it is emitted
-  std::vector<Item> items;
+  std::vector<Item>& items;
   const std::vector<uint32_t>* labels = nullptr;  // per input triangle, or none
+  // The index of the next inner node this builder makes: nodes are numbered in preorder, so
+  // two builders of sibling subtrees can fill tree.nodes_ at once (see inner_nodes).
+  uint32_t next_node = 0;
+
+  // Inner nodes of a subtree of m triangles: its size in tree.nodes_.
+  static uint32_t inner_nodes(uint32_t m) {
+    return m <= kLeafSize ? 0 : 1 + inner_nodes(m / 2) + inner_nodes(m - m / 2);
+  }
 
   static uint16_t node_label(uint32_t label) {
     return label < kMixedLabel ? static_cast<uint16_t>(label) : kMixedLabel;
@@ -248,21 +262,30 @@ struct AabbTree::Builder {
           lo.minimize(*v - tree.origin_);
           hi.maximize(*v - tree.origin_);
         }
-        assert(tree.triangles_.size() == i);  // leaves are made left to right
-        tree.triangles_.push_back(
-            {f.a, f.b, f.c, f.n, f.ab2, f.ac2, f.ab_ac, f.inv_n2, id, f.is_degenerate});
+        tree.triangles_[i] = {f.a,   f.b,     f.c,      f.n, f.ab2,
+                              f.ac2, f.ab_ac, f.inv_n2, id,  f.is_degenerate};
         if (labels) {
           const uint32_t l = (*labels)[items[i].tri];
-          tree.labels_.push_back(l);
+          tree.labels_[i] = l;
           if (node_label(l) != label) label = kMixedLabel;
         }
       }
       return {begin, end - begin};
     }
-    // Split at the median along the longest extent of the centroids: always
-    // balanced (so the depth bound holds even for coincident centroids) and
-    // cheap. A binned SAH build visits ~12% fewer nodes per query here but
-    // costs as much more to build, which is a wash for a tree used once per call.
+    const uint32_t mid = split(begin, end);
+    const uint32_t index = next_node++;
+    Vec3 box_lo[2], box_hi[2];
+    uint16_t labels_of[2];
+    const Range children[2] = {build(begin, mid, box_lo[0], box_hi[0], labels_of[0]),
+                               build(mid, end, box_lo[1], box_hi[1], labels_of[1])};
+    return join(index, children, box_lo, box_hi, labels_of, lo, hi, label);
+  }
+
+  // Splits [begin, end) at the median along the longest extent of the centroids: always
+  // balanced (so the depth bound holds even for coincident centroids) and cheap. A binned SAH
+  // build visits ~12% fewer nodes per query here but costs as much more to build, which is a
+  // wash for a tree used once per call. Returns the middle.
+  uint32_t split(uint32_t begin, uint32_t end) {
     float clo[3], chi[3];
     for (int k = 0; k < 3; ++k) clo[k] = chi[k] = items[begin].centroid[k];
     for (uint32_t i = begin + 1; i < end; ++i) {
@@ -277,12 +300,13 @@ struct AabbTree::Builder {
     std::nth_element(
         items.begin() + begin, items.begin() + mid, items.begin() + end,
         [axis](const Item& x, const Item& y) { return x.centroid[axis] < y.centroid[axis]; });
-    const uint32_t index = static_cast<uint32_t>(tree.nodes_.size());
-    tree.nodes_.push_back({});
-    Vec3 box_lo[2], box_hi[2];
-    uint16_t labels_of[2];
-    const Range children[2] = {build(begin, mid, box_lo[0], box_hi[0], labels_of[0]),
-                               build(mid, end, box_lo[1], box_hi[1], labels_of[1])};
+    return mid;
+  }
+
+  // Fills inner node `index` from its two children; its box and label through lo, hi, label.
+  Range join(uint32_t index, const Range (&children)[2], const Vec3 (&box_lo)[2],
+             const Vec3 (&box_hi)[2], const uint16_t (&labels_of)[2], Vec3& lo, Vec3& hi,
+             uint16_t& label) {
     Node& node = tree.nodes_[index];
     for (int c = 0; c < 2; ++c) {
       node.child[c] = children[c].index;
@@ -300,15 +324,18 @@ struct AabbTree::Builder {
   }
 };
 
-AabbTree::AabbTree(const TriangleMesh& mesh) : AabbTree(mesh, {}) {}
+AabbTree::AabbTree(const TriangleMesh& mesh, Parallelism parallelism)
+    : AabbTree(mesh, {}, parallelism) {}
 
-AabbTree::AabbTree(const TriangleMesh& mesh, const std::vector<uint32_t>& labels) {
+AabbTree::AabbTree(const TriangleMesh& mesh, const std::vector<uint32_t>& labels,
+                   Parallelism parallelism) {
   const size_t n = mesh.triangles.size();
   assert(n < (size_t{1} << 32));
   assert(labels.empty() || labels.size() == n);
   static_assert(sizeof(Node) == 64, "a node is one cache line");
   if (n == 0) return;
-  Builder builder{*this, mesh, std::vector<Builder::Item>(n), labels.empty() ? nullptr : &labels};
+  std::vector<Builder::Item> items(n);
+  Builder builder{*this, mesh, items, labels.empty() ? nullptr : &labels};
   Vec3 lo(HUGE_VAL), hi(-HUGE_VAL);
   for (size_t i = 0; i < n; ++i) {
     const Triangle& t = mesh.triangles[i];
@@ -316,9 +343,9 @@ AabbTree::AabbTree(const TriangleMesh& mesh, const std::vector<uint32_t>& labels
            t[2] < mesh.positions.size());
     const Vec3 &a = mesh.positions[t[0]], &b = mesh.positions[t[1]], &c = mesh.positions[t[2]];
     const Vec3 centroid = (a + b + c) / 3.0;
-    builder.items[i] = {{static_cast<float>(centroid[0]), static_cast<float>(centroid[1]),
-                         static_cast<float>(centroid[2])},
-                        static_cast<uint32_t>(i)};
+    items[i] = {{static_cast<float>(centroid[0]), static_cast<float>(centroid[1]),
+                 static_cast<float>(centroid[2])},
+                static_cast<uint32_t>(i)};
     for (const Vec3* v : {&a, &b, &c}) {
       lo.minimize(*v);
       hi.maximize(*v);
@@ -327,12 +354,28 @@ AabbTree::AabbTree(const TriangleMesh& mesh, const std::vector<uint32_t>& labels
   // Boxes are stored as floats relative to the centre of the whole mesh, so
   // their rounding scales with its size rather than with its distance from 0.
   origin_ = 0.5 * (lo + hi);
-  triangles_.reserve(n);
-  // Every leaf holds at least two triangles once n > kLeafSize, so n/2 inner nodes suffice.
-  nodes_.reserve(n / 2 + 1);
-  if (!labels.empty()) labels_.reserve(n);
+  triangles_.resize(n);
+  nodes_.resize(Builder::inner_nodes(static_cast<uint32_t>(n)));
+  if (!labels.empty()) labels_.resize(n);
   uint16_t root_label;
-  root_ = builder.build(0, static_cast<uint32_t>(n), root_lo_, root_hi_, root_label);
+  const uint32_t count = static_cast<uint32_t>(n);
+  if (parallelism.resolved() < 2 || n < kParallelBuildFrom) {
+    root_ = builder.build(0, count, root_lo_, root_hi_, root_label);
+    return;
+  }
+  // The root's two subtrees at once, each filling its own preorder range of nodes_ and its own
+  // leaves' range of triangles_: the tree of the serial build, bit for bit.
+  const uint32_t mid = builder.split(0, count);
+  Builder right{*this, mesh, items, builder.labels, 1 + Builder::inner_nodes(mid)};
+  builder.next_node = 1;
+  Range children[2];
+  Vec3 box_lo[2], box_hi[2];
+  uint16_t labels_of[2];
+  parallel_chunks(2, 1, {.threads = 2}, [&](size_t c, size_t, size_t) {
+    children[c] = c == 0 ? builder.build(0, mid, box_lo[0], box_hi[0], labels_of[0])
+                         : right.build(mid, count, box_lo[1], box_hi[1], labels_of[1]);
+  });
+  root_ = builder.join(0, children, box_lo, box_hi, labels_of, root_lo_, root_hi_, root_label);
 }
 
 ClosestPoint AabbTree::closest_point(const Vec3& query) const {

@@ -4,6 +4,7 @@
 #pragma once
 
 #include "mesh/triangle_mesh.h"
+#include "parallel/parallel_for.h"
 
 #include <cstdint>
 #include <limits>
@@ -32,12 +33,15 @@ class AabbTree {
   AabbTree() = default;
   // Copies the triangles' corner positions; `mesh` may be destroyed afterwards.
   // Degenerate triangles are kept (their closest point is still exact).
-  explicit AabbTree(const TriangleMesh& mesh);
+  // With two threads or more (`parallelism`) the root's two subtrees are built at once, giving the
+  // same tree as one thread does.
+  explicit AabbTree(const TriangleMesh& mesh, Parallelism parallelism = {});
   // Same tree, with a label per triangle (labels[i] for mesh triangle i, e.g. its attribute
   // chart) that closest_point_labelled() can restrict a query to: one tree then answers for
   // every label as separate trees of each label's triangles would (up to which of several
   // equally close triangles is returned). Unlabelled queries are those of the tree without.
-  AabbTree(const TriangleMesh& mesh, const std::vector<uint32_t>& labels);
+  AabbTree(const TriangleMesh& mesh, const std::vector<uint32_t>& labels,
+           Parallelism parallelism = {});
 
   bool empty() const { return triangles_.empty(); }
   size_t size() const { return triangles_.size(); }

@@ -406,7 +406,7 @@ VertexAttributes transfer_attributes(const TriangleMesh& input, const VertexAttr
   std::vector<Chart> charts(chart_count);
   const std::unordered_set<uint64_t> self_seams = find_self_seams(attributes, chart_of, charts);
   // One tree for the whole input and every chart (a query on chart c: closest_point_labelled).
-  const AabbTree whole(input, chart_of);
+  const AabbTree whole(input, chart_of, parallelism);
   const std::vector<SkinSet> skins = skin_sets(attributes);
   std::vector<char> in_skin(attributes.channels.size(), 0);
   for (const SkinSet& set : skins) in_skin[set.joints_out] = in_skin[set.weights_out] = 1;

@@ -513,7 +513,7 @@ SurfaceDistance surface_distance(const TriangleMesh& a, const TriangleMesh& b,
   if (a.empty() || b.empty())
     throw std::invalid_argument("surface_distance: exactly one of the two meshes is empty");
   assert(tree_b.size() == b.triangles.size());
-  return distance_with_trees(a, b, AabbTree(a), tree_b, options);
+  return distance_with_trees(a, b, AabbTree(a, options.parallelism), tree_b, options);
 }
 
 std::ostream& operator<<(std::ostream& os, const SurfaceDistance& d) {

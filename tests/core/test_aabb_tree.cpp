@@ -116,6 +116,30 @@ TEST(AabbTreeTriangle, ThinTriangleStaysExact) {
   EXPECT_NEAR(q[2], 0.0, 1e-15);
 }
 
+// Past 65536 triangles two threads build the root's subtrees at once: the same tree, so every
+// query answers with the same triangle at the same distance, labelled or not.
+TEST(AabbTree, TwoThreadsBuildTheTreeOfOne) {
+  const TriangleMesh sphere = test::icosphere(6);  // 81,920 faces
+  ASSERT_GT(sphere.triangles.size(), 65536u);
+  std::vector<uint32_t> labels(sphere.triangles.size());
+  for (size_t i = 0; i < labels.size(); ++i) labels[i] = static_cast<uint32_t>(i % 7);
+  const AabbTree one(sphere), two(sphere, Parallelism{.threads = 2});
+  const AabbTree one_labelled(sphere, labels), two_labelled(sphere, labels, {.threads = 2});
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(-1.5, 1.5);
+  for (int i = 0; i < 20000; ++i) {
+    const Vec3 q(u(rng), u(rng), u(rng));
+    const ClosestPoint a = one.closest_point(q), b = two.closest_point(q);
+    ASSERT_EQ(a.triangle, b.triangle) << i;
+    ASSERT_EQ(a.sqr_distance, b.sqr_distance) << i;
+    const uint32_t label = static_cast<uint32_t>(i % 7);
+    const ClosestPoint c = one_labelled.closest_point_labelled(q, label),
+                       d = two_labelled.closest_point_labelled(q, label);
+    ASSERT_EQ(c.triangle, d.triangle) << i;
+    ASSERT_EQ(c.sqr_distance, d.sqr_distance) << i;
+  }
+}
+
 TEST(AabbTree, EmptyTree) {
   const AabbTree empty;
   EXPECT_TRUE(empty.empty());
