@@ -1,5 +1,6 @@
 #include "fixtures.h"
 
+#include "geometry/aabb_tree.h"
 #include "io/mesh_document.h"
 #include "remesh/isotropic_remeshing.h"
 #include "test_paths.h"
@@ -182,6 +183,13 @@ TriangleMesh fan(int n, double height) {
 TriangleMesh translated(TriangleMesh m, const Vec3& t) {
   for (Vec3& p : m.positions) p += t;
   return m;
+}
+
+double farthest_vertex(const TriangleMesh& m, const TriangleMesh& surface) {
+  const AabbTree tree(surface);
+  double worst = 0;
+  for (const Vec3& p : m.positions) worst = std::max(worst, tree.closest_point(p).sqr_distance);
+  return std::sqrt(worst);
 }
 
 std::string slurp(const std::string& path) {

@@ -54,6 +54,9 @@ TriangleMesh fan(int n, double height = 0);
 // `m` with every position moved by `t`.
 TriangleMesh translated(TriangleMesh m, const Vec3& t);
 
+// The largest distance of a vertex of `m` (unreferenced ones included) from `surface`.
+double farthest_vertex(const TriangleMesh& m, const TriangleMesh& surface);
+
 // The PEERS protocol length for `input`'s area A and face count F (F = 50,000
 // above 100k faces): sqrt(4A / (sqrt(3) F)), times `scale`.
 double peer_length(const MeshQuality& input, double scale = 1);

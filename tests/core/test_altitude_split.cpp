@@ -76,14 +76,6 @@ std::array<size_t, 2> below_and_unmet(const TriangleMesh& m, double min_deg = 30
   return n;
 }
 
-// The largest distance of a vertex of `m` from `surface`.
-double largest_distance(const TriangleMesh& m, const TriangleMesh& surface) {
-  const AabbTree tree(surface);
-  double worst = 0;
-  for (const Vec3& p : m.positions) worst = std::max(worst, tree.closest_point(p).sqr_distance);
-  return std::sqrt(worst);
-}
-
 // A sliver of 300 x 2.5 (x 1e-3) with corners 1.68°, 0.65° and 177.67°, like the single
 // triangles repairing the dirty beetle cut off at its non-manifold edges.
 TriangleMesh sliver(const Vec3& at) {
@@ -105,8 +97,8 @@ TEST(LocalAltitudeSplit, AnObtuseFaceBecomesTwoAcuteOnesOnTheInput) {
   EXPECT_EQ(below_and_unmet(out), (std::array<size_t, 2>{2, 0}));
   // The input's vertices stay; the foot is off the long edge by less than 2e-4 of it.
   EXPECT_TRUE(std::equal(in.positions.begin(), in.positions.end(), out.positions.begin()));
-  EXPECT_LT(largest_distance(out, in), 2e-4 * 0.3);
-  EXPECT_GT(largest_distance(out, in), 0.0);  // 90° itself is over the working bound
+  EXPECT_LT(test::farthest_vertex(out, in), 2e-4 * 0.3);
+  EXPECT_GT(test::farthest_vertex(out, in), 0.0);  // 90° itself is over the working bound
 }
 
 // An obtuse triangle, small and away from the origin (float32 turns its angles by hundredths of
@@ -147,7 +139,7 @@ TEST(LocalAltitudeSplit, EveryObtuseTriangleBecomesTwoInsideTheBoundAsStored) {
       EXPECT_EQ(below_and_unmet(stored)[1], unmet);
       // Further than the 2e-4 of the edge the margin needs where storing turns the angles at
       // the foot (up to 6e-4 here, for corners of 0.05°).
-      EXPECT_LT(largest_distance(out, in), 1e-3 * length);
+      EXPECT_LT(test::farthest_vertex(out, in), 1e-3 * length);
       ++cases;
     }
   }
@@ -165,7 +157,7 @@ TEST(LocalAltitudeSplit, TwoObtuseFacesFoldedAcrossTheirLongEdgeAreSplitAtOnePoi
   EXPECT_EQ(r.splits, 1u);
   EXPECT_EQ(out.triangles.size(), 4u);
   EXPECT_LE(largest_deg(out), kMaxDeg);
-  EXPECT_LT(largest_distance(out, in), 1e-3);
+  EXPECT_LT(test::farthest_vertex(out, in), 1e-3);
 }
 
 // Flat, the same two faces cannot be helped by a split on their shared edge (a vertex inside
@@ -194,7 +186,7 @@ TEST(LocalAltitudeSplit, AFoldedNeighbourIsSplitInTurnUpToTheBoundary) {
   EXPECT_EQ(r.splits, 2u);
   EXPECT_EQ(out.triangles.size(), 5u);
   EXPECT_LE(largest_deg(out), kMaxDeg);
-  EXPECT_LT(largest_distance(out, in), 1e-3);
+  EXPECT_LT(test::farthest_vertex(out, in), 1e-3);
   const MeshQuality q = measure_quality(out);
   EXPECT_EQ(q.non_manifold_edges, 0u);
   EXPECT_EQ(q.inconsistently_oriented_edges, 0u);

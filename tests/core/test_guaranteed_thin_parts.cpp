@@ -29,14 +29,6 @@ TriangleMesh box(const Vec3& at, const Vec3& size) {
   return m;
 }
 
-// Farthest input vertex from the surface.
-double farthest(const TriangleMesh& input, const TriangleMesh& surface) {
-  const AabbTree tree(surface);
-  double worst = 0;
-  for (const Vec3& p : input.positions) worst = std::max(worst, tree.closest_point(p).sqr_distance);
-  return std::sqrt(worst);
-}
-
 struct Recovered {
   TriangleMesh before, after;
   ThinPartReport report;
@@ -60,7 +52,8 @@ TEST(GuaranteedThinParts, AFinThinnerThanACellComesBack) {
   TriangleMesh input = box({0, 0, 0}, {1, 1, 0.5});
   append(input, box({0.2, 0.47, 0.45}, {0.6, 0.02, 0.45}));
   const Recovered r = recover(input, 0.1);
-  const double missed = farthest(input, r.before), reached = farthest(input, r.after);
+  const double missed = test::farthest_vertex(input, r.before),
+               reached = test::farthest_vertex(input, r.after);
   std::printf(
       "  fin 0.2 h thick: farthest input vertex %.2f h -> %.2f h, %zu of %zu points missed, "
       "%zu samples flipped\n",
