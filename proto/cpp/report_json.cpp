@@ -153,6 +153,9 @@ json to_json(const OpenSurfaceReport& r) {
       {"boundary_vertices", r.boundary_vertices},
       {"boundary_moves", r.boundary_moves},
       {"trimmed_faces", r.trimmed_faces},
+      {"boundary_collapses", r.boundary_collapses},
+      {"boundary_faces_added", r.boundary_faces_added},
+      {"boundary_corners", r.boundary_corners},
       {"boundary_max_distance", finite(r.boundary_max_distance)},
       {"boundary_mean_distance", finite(r.boundary_mean_distance)},
   };

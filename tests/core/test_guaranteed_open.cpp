@@ -16,6 +16,7 @@
 #include <cmath>
 #include <cstdio>
 #include <functional>
+#include <limits>
 #include <set>
 #include <string>
 
@@ -144,7 +145,8 @@ TEST(GuaranteedOpen, AFlatSheetStaysOneSheetWithOneBoundaryLoop) {
 
 TEST(GuaranteedOpen, AHemisphereStaysABowl) {
   const Outcome o = remesh_open(hemisphere(), 0.1, "hemisphere");
-  expect_open_in_bound(o, 3.0, "hemisphere");
+  // 1.34 % before the boundary grew towards the rim (extend_boundary), 1.04 % with it.
+  expect_open_in_bound(o, 1.2, "hemisphere");
 }
 
 TEST(GuaranteedOpen, HolesInASphereStayHoles) {
@@ -155,7 +157,32 @@ TEST(GuaranteedOpen, HolesInASphereStayHoles) {
 
 TEST(GuaranteedOpen, AReliefStaysAHeightField) {
   const Outcome o = remesh_open(relief(), 0.035, "relief");
+  // 1.62 % with the closest-point boundary fit alone, 0.96 % with the
+  // corners, merges and growth of boundary_fit.h.
+  expect_open_in_bound(o, 1.2, "relief");
+}
+
+// A sheet's corners are points of its boundary a viewer sees: each of the
+// relief's four gets an output vertex near it (the closest-point fit alone
+// cuts two of them off by more than half a cell), and the boundary stays in
+// bound with them.
+TEST(GuaranteedOpen, AReliefKeepsItsCorners) {
+  const TriangleMesh in = relief();
+  const Outcome o = remesh_open(in, 0.035, "relief");
   expect_open_in_bound(o, 2.0, "relief");
+  EXPECT_EQ(o.report.open.boundary_corners, 4u);
+  for (const Vec3& corner : {Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, 1, 0), Vec3(1, 1, 0)}) {
+    // The input vertex over the corner of the unit square (its height is the relief's).
+    Vec3 c = in.positions[0];
+    for (const Vec3& p : in.positions) {
+      const auto flat = [&](const Vec3& q) { return Vec3(q[0], q[1], 0); };
+      if ((flat(p) - corner).sqrnorm() < (flat(c) - corner).sqrnorm()) c = p;
+    }
+    double nearest = std::numeric_limits<double>::infinity();
+    for (const Vec3& p : o.out.positions) nearest = std::min(nearest, (p - c).norm());
+    // 0.56 cells off at two corners without the corner targets; 0.27 at most with them.
+    EXPECT_LT(nearest, 0.3 * o.report.grid.h) << "corner " << c;
+  }
 }
 
 TEST(GuaranteedOpen, TheOutputFacesTheInputsWay) {

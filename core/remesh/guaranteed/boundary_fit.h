@@ -2,7 +2,9 @@
 // leaves it along midpoint-surface edges up to about a cell inside the
 // input's boundary; here each boundary vertex moves towards the input's
 // boundary curves inside the feasible region of its open fan, as every
-// other move of the method, so the bound holds after each move.
+// other move of the method, so the bound holds after each move. Where moves
+// cannot get there (the cut took a row too many, an ear or a notch jams a
+// fan), boundary vertices merge and triangles grow, each checked the same way.
 #pragma once
 
 #include "mesh/openmesh_convert.h"
@@ -10,17 +12,56 @@
 #include "remesh/guaranteed/ring_check.h"
 
 #include <cstdint>
+#include <unordered_map>
 #include <vector>
 
 namespace nonobtuse {
 
+// Corners of the input's boundary curves: vertices where the curve turns by
+// more than min_turn_deg, measured between the points `scale` back and ahead
+// along it (so that a scan's jagged boundary has none at the grid's scale),
+// the sharpest within that reach; and vertices where boundary curves meet.
+std::vector<Vec3> boundary_corners(const TriangleMesh& input, const BoundaryCurves& curves,
+                                   double scale, double min_turn_deg);
+
+// Output boundary vertex -> the input corner it goes to: each corner to the
+// nearest boundary vertex within `radius`, a vertex to its nearest corner.
+using CornerTargets = std::unordered_map<uint32_t, Vec3>;
+CornerTargets match_corners(const TriMesh& mesh, const std::vector<Vec3>& corners, double radius);
+
 // One pass over the boundary vertices: each moves to the point of its
-// feasible region closest to its closest point on `curves` (backing off along
-// the step when the float32 check refuses it). Returns the moves made;
-// `touched` (if given) receives the moved vertices and their neighbours,
-// whose interior fit the move changed.
+// feasible region closest to its target, its corner in `corners` or else its
+// closest point on `curves` (backing off along the step when the float32
+// check refuses it). Returns the moves made; `touched` (if given) receives
+// the moved vertices and their neighbours, whose interior fit the move
+// changed.
 size_t fit_boundary(TriMesh& mesh, const BoundaryCurves& curves, const RingCheckOptions& bound,
-                    std::vector<uint32_t>* touched = nullptr);
+                    std::vector<uint32_t>* touched = nullptr,
+                    const CornerTargets* corners = nullptr);
+
+// Boundary vertices the fit leaves farther than `min_distance` from `curves`
+// (an ear's apex, a notch whose fan cannot straighten inside the bound)
+// merge with a boundary neighbour, placed where the merged fan stays in
+// bound, when that brings the boundary closer to the curves: the farthest of
+// the boundary vertices and edge midpoints involved, and of the curve points
+// they stood for, from the other side, gets smaller. Returns the collapses;
+// `touched` as for fit_boundary. Deleted elements stay marked.
+size_t collapse_boundary(TriMesh& mesh, const BoundaryCurves& curves, const RingCheckOptions& bound,
+                         double min_distance, std::vector<uint32_t>* touched = nullptr);
+
+// Where the boundary lies inside the input's boundary curves by more than
+// `min_distance` (the cut took a row too many, the fit cannot stretch the
+// fan that far), it grows: a notch vertex whose boundary neighbours can
+// close over it gets the triangle between them, and a boundary edge gets an
+// ear whose apex lies towards the curve. Each new triangle is in bound,
+// turns by at most 60° from its neighbour, leaves every fan angle sum below
+// a full turn, and brings the boundary closer to the curves. Returns the
+// triangles added; `touched` as for fit_boundary.
+// An ear may also have its apex on one of `corners` (the input corners no
+// output vertex reached) within two cells of its edge.
+size_t extend_boundary(TriMesh& mesh, const BoundaryCurves& curves, const RingCheckOptions& bound,
+                       double min_distance, std::vector<uint32_t>* touched = nullptr,
+                       const std::vector<Vec3>& corners = {});
 
 // Boundary vertices that stick out beyond the input (farther than
 // `min_distance` from its surface: over a hole, past a sheet's edge), where

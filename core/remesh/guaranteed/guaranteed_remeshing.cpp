@@ -430,6 +430,22 @@ void raise_pinned_cones(TriMesh& mesh, const SurfaceFit& fit, const DeformOption
 // a cell is about what the fit itself leaves.
 constexpr double kProtrudingDistance = 0.25;
 
+// Open output's boundary vertices farther than this many cells from the
+// input's boundary curves after the fit merge with a neighbour where that
+// brings the boundary closer (collapse_boundary).
+constexpr double kBoundaryCollapseDistance = 0.1;
+// Boundary edge midpoints and vertices farther than this many cells inside
+// the input's boundary curves grow triangles towards them (extend_boundary).
+constexpr double kBoundaryGrowDistance = 0.25;
+// The input's boundary turns by more than this at a corner, measured over
+// this many cells each way (boundary_corners): the output keeps a vertex
+// there. At one cell a scan's or a tessellated circle's jagged boundary
+// shows false corners (a sphere's cut-off caps: Hausdorff +19 %).
+constexpr double kBoundaryCornerTurnDeg = 50;
+constexpr double kBoundaryCornerScale = 2;
+// Fit rounds, each followed by the merges or else a trim, that the boundary gets.
+constexpr int kBoundaryPasses = 6;
+
 // Low-valence vertices farther than this many cells from the input are
 // collapsed (see collapse_cones).
 constexpr double kConeDistance = 0.05;
@@ -570,15 +586,45 @@ void fit_open_boundary(TriMesh& mesh, const OpenInput* open, const SurfaceFit& f
                        const DeformOptions& deform, GuaranteedReport& r) {
   if (!open) return;
   std::vector<uint32_t> touched;
-  for (int trim = 0; trim < 3; ++trim) {
+  const std::vector<Vec3> corners = boundary_corners(
+      open->input, open->curves, kBoundaryCornerScale * r.grid.h, kBoundaryCornerTurnDeg);
+  r.open.boundary_corners = corners.size();
+  int trims = 0;
+  for (int pass = 0; pass < kBoundaryPasses && !r.fit.stopped; ++pass) {
+    const CornerTargets targets = match_corners(mesh, corners, r.grid.h);
     for (int round = 0; round < 6 && !r.fit.stopped; ++round) {
       touched.clear();
-      const size_t moves = fit_boundary(mesh, open->curves, deform.bound, &touched);
+      const size_t moves = fit_boundary(mesh, open->curves, deform.bound, &touched, &targets);
       r.open.boundary_moves += moves;
       if (moves == 0) break;
       deform_to_fit(mesh, fit, deform, &r.fit, &touched);
     }
-    if (trim == 2 || r.fit.stopped) break;
+    if (pass + 1 == kBoundaryPasses) break;
+    touched.clear();
+    // Merged vertices stay marked deleted until the refit is done, so that
+    // `touched` keeps its meaning.
+    const size_t merged = collapse_boundary(mesh, open->curves, deform.bound,
+                                            kBoundaryCollapseDistance * r.grid.h, &touched);
+    std::vector<Vec3> missed;
+    for (const Vec3& c : corners) {
+      bool reached = false;
+      for (const auto& [v, target] : targets)
+        reached =
+            reached || (target == c && (mesh.point(TriMesh::VertexHandle(int(v))) - c).norm() <
+                                           kBoundaryGrowDistance * r.grid.h);
+      if (!reached) missed.push_back(c);
+    }
+    const size_t grown = extend_boundary(mesh, open->curves, deform.bound,
+                                         kBoundaryGrowDistance * r.grid.h, &touched, missed);
+    r.open.boundary_collapses += merged;
+    r.open.boundary_faces_added += grown;
+    if (merged + grown > 0) {
+      deform_to_fit(mesh, fit, deform, &r.fit, &touched);
+      mesh.garbage_collection();
+      continue;
+    }
+    if (trims == 2) break;
+    ++trims;
     TriangleMesh trimmed = from_openmesh(mesh);
     const size_t removed = trim_protruding(trimmed, open->tree, kProtrudingDistance * r.grid.h);
     if (removed == 0) break;

@@ -33,7 +33,8 @@
 // winding number's jump centre and cuts the closed surface back to the
 // input; stage 2's grid repairs are skipped (they assume a closed volume);
 // after the first fit, stage 3 moves the boundary onto the input's boundary
-// curves.
+// curves, their corners included, merging boundary vertices and growing
+// triangles where moves alone cannot reach them (boundary_fit.h).
 //
 // What each stage did is in GuaranteedReport (stage_reports.h).
 #pragma once

@@ -35,6 +35,8 @@ class BoundaryCurves {
   explicit BoundaryCurves(const TriangleMesh& input);
 
   size_t edges() const { return edges_.size(); }
+  // Sorted undirected edge keys, min * 2^32 + max.
+  const std::vector<uint64_t>& edge_keys() const { return edges_; }
   size_t loops() const { return loops_; }
   bool is_boundary_vertex(uint32_t v) const { return v < vertex_.size() && vertex_[v]; }
   bool is_boundary_edge(uint32_t a, uint32_t b) const;

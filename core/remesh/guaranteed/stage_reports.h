@@ -72,6 +72,9 @@ struct OpenSurfaceReport {
   size_t boundary_vertices = 0;      // of the output
   size_t boundary_moves = 0;         // boundary vertex moves towards the input's curves
   size_t trimmed_faces = 0;          // fans of boundary vertices left sticking out, removed
+  size_t boundary_collapses = 0;     // boundary vertices merged with a neighbour to near the curves
+  size_t boundary_faces_added = 0;   // notches closed and ears grown towards the curves
+  size_t boundary_corners = 0;       // of the input's curves, each fitted by its nearest vertex
   double boundary_max_distance = 0;  // output boundary vertex to the curves, mesh units
   double boundary_mean_distance = 0;
 };
