@@ -128,7 +128,8 @@ TEST(GuaranteedOpen, AFlatSheetStaysOneSheetWithOneBoundaryLoop) {
   const TriangleMesh sheet = jittered(test::alternating_grid(20, 1.0), 0.015);
   ASSERT_FALSE(measure_quality(sheet).bound_met());
   const Outcome o = remesh_open(sheet, 0.05, "flat sheet");
-  expect_open_in_bound(o, 2.0, "flat sheet");
+  // 1.29 % before the jammed cones of any valence were collapsed, 0.92 % after.
+  expect_open_in_bound(o, 1.1, "flat sheet");
   EXPECT_TRUE(o.report.open.open);
   // Its boundary lies on the square's: every output vertex within the
   // square, up to what the fit leaves (1e-4, 0.2% of an edge). Off the plane

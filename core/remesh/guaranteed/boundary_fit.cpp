@@ -86,7 +86,7 @@ class BoundaryCollapse {
       const double before = std::max({distance(pv), distance(pu), distance(0.5 * (a + pv)),
                                       distance(0.5 * (pv + pu)), distance(0.5 * (pu + b))});
       const Vec3 cv = curves_.closest_point(pv), cu = curves_.closest_point(pu);
-      if (!faces_after(v, o.u)) continue;
+      if (faces_after(v, o.u) != 1) continue;
       const Vec3 mid = 0.5 * (pv + pu);
       for (const Vec3& c : {pu, cu, curves_.closest_point(mid), cv, mid}) {
         const Vec3 x = round_to_float(c);
@@ -104,14 +104,13 @@ class BoundaryCollapse {
     return chosen;
   }
 
- private:
   // A merge must take the boundary's error down by a tenth at least: no
   // churn of moves that trade one vertex's error for its neighbour's.
   static constexpr double kGain = 0.9;
 
-  // The faces of v and u but the one they share, as corner positions with
-  // v and u marked, into old_/slot_; false if they share other than one.
-  bool faces_after(TriMesh::VertexHandle v, TriMesh::VertexHandle u) {
+  // The faces of v and u but those they share, as corner positions with v
+  // and u marked, into old_/slot_; returns how many they share.
+  int faces_after(TriMesh::VertexHandle v, TriMesh::VertexHandle u) {
     old_.clear();
     slot_.clear();
     int shared = 0;
@@ -136,10 +135,10 @@ class BoundaryCollapse {
         slot_.push_back(merged);
       }
     }
-    return shared == 1;
+    return shared;
   }
 
-  bool merged_in_bound(const Vec3& w) const {
+  bool merged_in_bound(const Vec3& w) const {  // after faces_after
     for (size_t i = 0; i < old_.size(); ++i) {
       std::array<Vec3, 3> now = old_[i];
       for (int k = 0; k < 3; ++k)
@@ -150,6 +149,7 @@ class BoundaryCollapse {
     return true;
   }
 
+ private:
   TriMesh& mesh_;
   const BoundaryCurves& curves_;
   const RingCheckOptions& bound_;

@@ -449,6 +449,10 @@ constexpr int kBoundaryPasses = 6;
 // Low-valence vertices farther than this many cells from the input are
 // collapsed (see collapse_cones).
 constexpr double kConeDistance = 0.05;
+// Open output's vertices of any valence farther than this many cells from
+// the input are collapsed where that halves their distance.
+constexpr double kJammedDistance = 0.15;
+constexpr size_t kAnyValence = std::numeric_limits<size_t>::max();
 
 // See pull_towards_missed: input vertices farther than this many cells from
 // the output pull, in this many rounds. A quarter of a cell and two rounds
@@ -671,11 +675,21 @@ void smooth_and_refit(TriMesh& mesh, const SurfaceFit& fit, const DeformOptions&
 // Before the pulls, which hold vertices by index: collapse_cones collects no
 // garbage, so indices keep their meaning.
 void collapse_far_cones(TriMesh& mesh, const SurfaceFit& fit, const DecimationOptions& decimation,
-                        const DeformOptions& deform, GuaranteedReport& r) {
+                        const DeformOptions& deform, const OpenInput* open, GuaranteedReport& r) {
   if (r.fit.stopped) return;
   const std::vector<uint32_t> kept =
       collapse_cones(mesh, fit, decimation, kConeDistance * r.grid.h, &r.cones);
   if (!kept.empty()) deform_to_fit(mesh, fit, deform, &r.fit, &kept);
+  if (!open || r.fit.stopped) return;
+  // Next to an open output's boundary the fitted boundary row jams vertices
+  // of any valence off the input.
+  DecimationReport jammed;
+  const std::vector<uint32_t> freed =
+      collapse_cones(mesh, fit, decimation, kJammedDistance * r.grid.h, &jammed, kAnyValence);
+  r.cones.collapses += jammed.collapses;
+  r.cones.evaluations += jammed.evaluations;
+  r.cones.infeasible += jammed.infeasible;
+  if (!freed.empty()) deform_to_fit(mesh, fit, deform, &r.fit, &freed);
 }
 
 // Input points the one-sided fit leaves far off (tips no output vertex is
@@ -801,7 +815,7 @@ TriangleMesh remesh_guaranteed(const TriangleMesh& input, const GuaranteedOption
   // Stage 5: finishing fits.
   t = Clock::now();
   smooth_and_refit(mesh, fit, deform, o.fit_rounds, stop, r);
-  collapse_far_cones(mesh, fit, decimation, deform, r);
+  collapse_far_cones(mesh, fit, decimation, deform, open_input, r);
   HeldVertices held;
   pull_onto_misses(mesh, input, fit, deform, held, r);
   insert_apexes_at_misses(mesh, input, tree, fit, deform, held, r);

@@ -129,15 +129,23 @@ class Decimator {
 
   // Collapses each vertex along its cheapest in-bound edge; returns the
   // vertices kept. Without garbage collection: indices stay valid.
-  std::vector<uint32_t> remove(const std::vector<VertexHandle>& vertices) {
+  // With `closer`, only placements at most half v's distance from the input
+  // count.
+  std::vector<uint32_t> remove(const std::vector<VertexHandle>& vertices, size_t max_valence,
+                               bool closer) {
     std::vector<uint32_t> kept;
     for (VertexHandle v : vertices) {
-      if (mesh_.status(v).deleted() || mesh_.is_boundary(v) || mesh_.valence(v) > 4) continue;
+      if (mesh_.status(v).deleted() || mesh_.is_boundary(v) || mesh_.valence(v) > max_valence)
+        continue;
+      const double limit2 =
+          closer ? 0.25 * fit_.tree().closest_point(mesh_.point(v)).sqr_distance : kInfinite;
       Placement best;
       HalfedgeHandle best_h;
       for (auto h : mesh_.voh_range(v)) {
         const Placement p = place(h);
-        if (p.cost < best.cost) best = p, best_h = h;
+        if (!(p.cost < best.cost)) continue;
+        if (closer && !fit_.tree().any_within(p.position, limit2)) continue;
+        best = p, best_h = h;
       }
       if (!best_h.is_valid()) continue;
       const VertexHandle w = mesh_.to_vertex_handle(best_h);
@@ -252,7 +260,7 @@ void decimate_nonobtuse(TriMesh& mesh, const SurfaceFit& fit, const DecimationOp
 
 std::vector<uint32_t> collapse_cones(TriMesh& mesh, const SurfaceFit& fit,
                                      const DecimationOptions& o, double min_distance,
-                                     DecimationReport* report) {
+                                     DecimationReport* report, size_t max_valence) {
   DecimationReport local;
   DecimationReport& r = report ? *report : local;
   r = {};
@@ -263,10 +271,11 @@ std::vector<uint32_t> collapse_cones(TriMesh& mesh, const SurfaceFit& fit,
   mesh.request_halfedge_status();
   std::vector<VertexHandle> cones;
   for (auto v : mesh.vertices()) {
-    if (mesh.is_boundary(v) || mesh.valence(v) > 4) continue;
+    if (mesh.is_boundary(v) || mesh.valence(v) > max_valence) continue;
     if (!fit.tree().any_within(mesh.point(v), min_distance * min_distance)) cones.push_back(v);
   }
-  const std::vector<uint32_t> kept = Decimator(mesh, fit, o, r).remove(cones);
+  const std::vector<uint32_t> kept =
+      Decimator(mesh, fit, o, r).remove(cones, max_valence, max_valence > 4);
   r.faces_after = r.faces_before - 2 * r.collapses;
   return kept;
 }

@@ -44,10 +44,13 @@ void decimate_nonobtuse(TriMesh& mesh, const SurfaceFit& fit, const DecimationOp
 // than min_distance from the input is collapsed into the neighbour (placed
 // as decimation places it) where that keeps the bound at least cost.
 // Returns the kept neighbours, to refit. Deleted elements stay marked (no
-// garbage collection): vertex indices keep their meaning.
+// garbage collection): vertex indices keep their meaning. With max_valence
+// above 4, vertices of higher valence jammed off the input by their
+// neighbours' angles go too, but only into a placement at most half their
+// distance from the input.
 // \pre every triangle within the bound.
 std::vector<uint32_t> collapse_cones(TriMesh& mesh, const SurfaceFit& fit,
                                      const DecimationOptions& options, double min_distance,
-                                     DecimationReport* report = nullptr);
+                                     DecimationReport* report = nullptr, size_t max_valence = 4);
 
 }  // namespace nonobtuse
