@@ -361,7 +361,7 @@ size_t collapse_boundary(TriMesh& mesh, const BoundaryCurves& curves, const Ring
 
 size_t extend_boundary(TriMesh& mesh, const BoundaryCurves& curves, const RingCheckOptions& bound,
                        double min_distance, std::vector<uint32_t>* touched,
-                       const std::vector<Vec3>& corners) {
+                       const std::vector<Vec3>& corners, const CornerTargets* pinned) {
   const auto distance = [&](const Vec3& p) {
     double d2 = 0;
     curves.closest_point(p, &d2);
@@ -373,7 +373,7 @@ size_t extend_boundary(TriMesh& mesh, const BoundaryCurves& curves, const RingCh
     for (auto w : mesh.vv_range(v)) touched->push_back(uint32_t(w.idx()));
   };
   size_t added = 0;
-  std::vector<Vec3> ring;
+  std::vector<Vec3> ring, end_ring;
   // Notches: boundary vertex b between p and n, closed by (p, b, n).
   for (auto b : mesh.vertices()) {
     if (!mesh.is_boundary(b)) continue;
@@ -415,17 +415,51 @@ size_t extend_boundary(TriMesh& mesh, const BoundaryCurves& curves, const RingCh
     std::stable_sort(tries.begin() + 1, tries.end(), [&](const Vec3& x, const Vec3& y) {
       return (x - pb).sqrnorm() < (y - pb).sqrnorm();
     });
-    bool placed = false;
+    const auto place_b = [&](const std::vector<Vec3>& around, Vec3& to) {
+      for (const Vec3& y : tries) {
+        to = round_to_float(y);
+        if (fan_in_bound(to, around, true, bound) && fan_faces_agree(to, around, normal))
+          return true;
+      }
+      return false;
+    };
     Vec3 to = pb;
-    for (const Vec3& y : tries) {
-      to = round_to_float(y);
-      if (fan_in_bound(to, ring, true, bound) && fan_faces_agree(to, ring, normal)) {
+    bool placed = place_b(ring, to);
+    // Else the gap's ends slide along the curve (an ear's apex right over b
+    // leaves a right angle there), each if its own fan allows.
+    std::array<Vec3, 2> slid_to = {pp, pn};
+    const std::array<TriMesh::VertexHandle, 2> ends = {p, n};
+    const std::array<size_t, 2> at = {ring.front() == pp ? size_t(0) : ring.size() - 1,
+                                      ring.front() == pn ? size_t(0) : ring.size() - 1};
+    std::array<std::vector<Vec3>, 2> candidates;
+    for (int e = 0; e < 2 && !placed; ++e) {
+      const Vec3 from = mesh.point(ends[size_t(e)]);
+      candidates[size_t(e)] = {from};
+      if (ring[at[size_t(e)]] != from ||
+          (pinned && pinned->count(uint32_t(ends[size_t(e)].idx()))) ||
+          !open_fan(mesh, ends[size_t(e)], end_ring))
+        continue;
+      for (double shift : {0.1, -0.1, 0.2, -0.2, 0.3, -0.3}) {
+        const Vec3 q = round_to_float(curves.closest_point(from + shift * span * e1));
+        if (q != from && fan_move_ok(from, q, end_ring, false, bound))
+          candidates[size_t(e)].push_back(q);
+      }
+    }
+    for (size_t i = 0; i < candidates[0].size() && !placed; ++i) {
+      for (size_t j = 0; j < candidates[1].size() && !placed; ++j) {
+        if (i == 0 && j == 0) continue;
+        std::vector<Vec3> around = ring;
+        around[at[0]] = candidates[0][i];
+        around[at[1]] = candidates[1][j];
+        if (!place_b(around, to)) continue;
         placed = true;
-        break;
+        slid_to = {candidates[0][i], candidates[1][j]};
       }
     }
     if (!placed || !mesh.add_face(p, b, n).is_valid()) continue;
     mesh.set_point(b, to);
+    mesh.set_point(p, slid_to[0]);
+    mesh.set_point(n, slid_to[1]);
     ++added;
     touch(b);
   }
@@ -453,8 +487,10 @@ size_t extend_boundary(TriMesh& mesh, const BoundaryCurves& curves, const RingCh
     const auto inner = mesh.face_handle(mesh.opposite_halfedge_handle(h));
     const double room_a = 360 - kEarRoomDeg - fan_angle_sum(mesh, a);
     const double room_b = 360 - kEarRoomDeg - fan_angle_sum(mesh, b);
-    for (double t : {1.0, 0.75, 0.5}) {
-      if (to_corner && t < 1) break;
+    // Towards a corner, the apex stops a little short of it: on the corner
+    // with its neighbours on the two sides, it would have a right angle.
+    for (double t :
+         to_corner ? std::array<double, 3>{1.0, 0.9, 0.8} : std::array<double, 3>{1.0, 0.75, 0.5}) {
       const Vec3 m = round_to_float(mid + t * (c - mid));
       const double after = std::min(segment_distance(c, pa, m), segment_distance(c, m, pb));
       if (!(after < 0.9 * before) || !fan_in_bound(m, {pa, pb}, false, bound)) continue;

@@ -58,10 +58,13 @@ size_t collapse_boundary(TriMesh& mesh, const BoundaryCurves& curves, const Ring
 // a full turn, and brings the boundary closer to the curves. Returns the
 // triangles added; `touched` as for fit_boundary.
 // An ear may also have its apex on one of `corners` (the input corners no
-// output vertex reached) within two cells of its edge.
+// output vertex reached) within two cells of its edge. A notch's ends may
+// slide along the curve to close it, but not the vertices `pinned` to a
+// corner.
 size_t extend_boundary(TriMesh& mesh, const BoundaryCurves& curves, const RingCheckOptions& bound,
                        double min_distance, std::vector<uint32_t>* touched = nullptr,
-                       const std::vector<Vec3>& corners = {});
+                       const std::vector<Vec3>& corners = {},
+                       const CornerTargets* pinned = nullptr);
 
 // Boundary vertices that stick out beyond the input (farther than
 // `min_distance` from its surface: over a hole, past a sheet's edge), where

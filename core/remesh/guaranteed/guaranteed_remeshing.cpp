@@ -619,7 +619,7 @@ void fit_open_boundary(TriMesh& mesh, const OpenInput* open, const SurfaceFit& f
       if (!reached) missed.push_back(c);
     }
     const size_t grown = extend_boundary(mesh, open->curves, deform.bound,
-                                         kBoundaryGrowDistance * r.grid.h, &touched, missed);
+                                         kBoundaryGrowDistance * r.grid.h, &touched, missed, &targets);
     r.open.boundary_collapses += merged;
     r.open.boundary_faces_added += grown;
     if (merged + grown > 0) {
