@@ -32,7 +32,7 @@ if(NONOBTUSE_BUILD_CGAL_BENCH)
   set(CGAL_DO_NOT_WARN_ABOUT_CMAKE_BUILD_TYPE TRUE)
   find_package(CGAL QUIET)
   if(CGAL_FOUND)
-    add_executable(bench_remesh bench_remesh.cpp)
+    add_executable(bench_remesh bench_remesh.cpp open_inputs.cpp)
     target_link_libraries(bench_remesh PRIVATE remesh_core CGAL::CGAL)
     target_compile_definitions(bench_remesh PRIVATE
       NONOBTUSE_SHARED_MESHES="${NONOBTUSE_BENCH_MESHES}")

@@ -24,6 +24,8 @@
 #include "remesh/local_remeshing.h"
 #include "remesh/remesh.h"
 
+#include "open_inputs.h"
+
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Polygon_mesh_processing/remesh.h>
 #include <CGAL/Surface_mesh.h>
@@ -404,6 +406,8 @@ struct Options {
   std::vector<uint64_t> scaling_faces{10'000, 20'000, 50'000, 100'000, 200'000, 500'000, 1'000'000};
   bool big = false;
   fs::path big_dir = fs::temp_directory_path() / "nonobtuse-big-inputs";  // --big's inputs
+  bool open = false;
+  fs::path open_dir = fs::temp_directory_path() / "nonobtuse-open-inputs";  // --open's inputs
 };
 
 std::vector<std::string> methods_to_run(const Options& o) {
@@ -867,7 +871,9 @@ void usage(std::ostream& os) {
         "  --scaling       time per output face from ~10k to ~1M faces, each run in a child\n"
         "                  process with its peak RSS (default mesh spot)\n"
         "  --big           the whole job on a 2.2M-face spot and a scan-like copy, beside CGAL\n"
-        "                  (made once into --big-dir, default $TMPDIR/nonobtuse-big-inputs)\n";
+        "                  (made once into --big-dir, default $TMPDIR/nonobtuse-big-inputs)\n"
+        "  --open          open inputs (relief, bump, cloth, bowl, tube) instead of DIR, made\n"
+        "                  into --open-dir (default $TMPDIR/nonobtuse-open-inputs)\n";
 }
 
 }  // namespace
@@ -916,6 +922,10 @@ int main(int argc, char** argv) {
         o.big = true;
       } else if (a == "--big-dir") {
         o.big_dir = value();
+      } else if (a == "--open") {
+        o.open = true;
+      } else if (a == "--open-dir") {
+        o.open_dir = value();
       } else if (a == "--scaling-mesh") {
         o.scaling_mesh = value();
       } else if (a == "--scaling-faces") {
@@ -938,6 +948,16 @@ int main(int argc, char** argv) {
   }
   if (o.scaling) return run_scaling(o, methods);
   if (o.big) return run_big(o);
+  if (o.open) {
+    try {
+      nonobtuse::bench::write_open_inputs(o.open_dir);
+    } catch (const std::exception& e) {
+      std::cerr << "bench_remesh: " << e.what() << '\n';
+      return 2;
+    }
+    o.dir = o.open_dir;
+    if (o.peers.empty()) o.peers = o.open_dir / "no-peers";  // none: CGAL runs beside
+  }
 
   std::vector<fs::path> files;
   std::error_code ec;
