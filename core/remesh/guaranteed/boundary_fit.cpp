@@ -238,10 +238,9 @@ std::vector<Vec3> boundary_corners(const TriangleMesh& input, const BoundaryCurv
   };
   std::unordered_map<uint32_t, double> turn;
   for (const auto& [v, n] : next) {
-    if (n.size() != 2) {
-      turn[v] = 180;
-      continue;
-    }
+    // Where curves meet (a repaired input's cut edges and split vertices)
+    // the output rarely has a boundary at all: no corner.
+    if (n.size() != 2) continue;
     const Vec3 x = input.positions[v];
     const Vec3 a = input.positions[walk(v, n[0], nullptr)] - x;
     const Vec3 b = input.positions[walk(v, n[1], nullptr)] - x;
@@ -253,14 +252,13 @@ std::vector<Vec3> boundary_corners(const TriangleMesh& input, const BoundaryCurv
     if (!(t > min_turn_deg)) continue;
     bool sharpest = true;
     const auto& n = next[v];
-    if (n.size() == 2) {
-      reach.clear();
-      walk(v, n[0], &reach);
-      walk(v, n[1], &reach);
-      for (uint32_t u : reach) {
-        const double tu = turn[u];
-        sharpest = sharpest && (tu < t || (tu == t && v < u));
-      }
+    reach.clear();
+    walk(v, n[0], &reach);
+    walk(v, n[1], &reach);
+    for (uint32_t u : reach) {
+      const auto it = turn.find(u);
+      if (it == turn.end()) continue;
+      sharpest = sharpest && (it->second < t || (it->second == t && v < u));
     }
     if (sharpest) corners.push_back(input.positions[v]);
   }

@@ -20,7 +20,8 @@ namespace nonobtuse {
 // Corners of the input's boundary curves: vertices where the curve turns by
 // more than min_turn_deg, measured between the points `scale` back and ahead
 // along it (so that a scan's jagged boundary has none at the grid's scale),
-// the sharpest within that reach; and vertices where boundary curves meet.
+// the sharpest within that reach. Vertices where boundary curves meet are
+// not corners: a repaired input has them where its parts were cut apart.
 std::vector<Vec3> boundary_corners(const TriangleMesh& input, const BoundaryCurves& curves,
                                    double scale, double min_turn_deg);
 
