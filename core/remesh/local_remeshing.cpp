@@ -914,13 +914,15 @@ double own_length(const TriangleMesh& part, double length) {
 
 // The report's warnings on what the counts say (count_left).
 void add_warnings(const LocalOptions& options, LocalReport& r) {
+  const double boundary_min =
+      std::min(options.boundary_min_angle_deg, options.angles.min_angle_deg);
   if (!r.bound_met) {
     std::ostringstream w;
     w << "angle bound not met: " << r.obtuse_left << " faces over "
       << options.angles.max_angle_deg - options.angle_margin_deg << "°, " << r.below_min_left
       << " below " << options.angles.min_angle_deg + options.angle_margin_deg << "° ("
       << r.boundary_below_min << " touching the boundary, " << r.below_boundary_min
-      << " of them below " << options.boundary_min_angle_deg << "°) after " << r.rounds << " rounds"
+      << " of them below " << boundary_min << "°) after " << r.rounds << " rounds"
       << (r.out_of_budget ? " (budget ran out)"
           : r.stalled     ? " (stalled)"
                           : "");
@@ -933,7 +935,7 @@ void add_warnings(const LocalOptions& options, LocalReport& r) {
   } else if (r.boundary_below_min > r.forced_below_min) {
     std::ostringstream w;
     w << r.boundary_below_min << " faces touching the boundary have an angle below "
-      << options.angles.min_angle_deg << "° (all >= " << options.boundary_min_angle_deg << "°)";
+      << options.angles.min_angle_deg << "° (all >= " << boundary_min << "°)";
     r.warnings.push_back(w.str());
   }
   if (r.forced_below_min > 0) {

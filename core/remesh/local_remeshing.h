@@ -39,10 +39,13 @@ struct LocalOptions {
   // coordinates, where no fixed margin covers float32) is scored, and
   // counted, on its positions as stored, so the bound met is the file's.
   PositionStorage storage = PositionStorage::float32();
-  // Degrees, [0, θmin], default 20: the smallest angle accepted, once the
-  // repairs stall, in a face with a vertex on the boundary (a boundary that
-  // turns sharply cannot always be met at θmin without leaving it).
-  double boundary_min_angle_deg = 20;
+  // Degrees, [0, 60]: the smallest angle accepted, once the repairs stall,
+  // in a face with a vertex on the boundary, where it is below θmin. Default
+  // 60, i.e. θmin itself (issue 15: only a corner the input forces may stay
+  // below θmin). At 20, the repairs were free to trade boundary faces down
+  // to 20° for others, and the fallback then found too many left to refine:
+  // the dirty beetle ended with 135 faces below 30° at its boundary.
+  double boundary_min_angle_deg = 60;
   std::span<const Segment> seams = {};  // kept as curves, see FeatureOptions::seams
 };
 
