@@ -34,6 +34,7 @@
 #include "remesh/constrained_mesh.h"
 #include "remesh/feature_detection.h"
 #include "remesh/local/altitude_split.h"
+#include "remesh/local/corner_sector.h"
 #include "remesh/local/input_orientation.h"
 #include "remesh/local/refinement.h"
 #include "remesh/local/repairs.h"
@@ -487,23 +488,12 @@ double angle_deg(const Vec3& p, const Vec3& q, const Vec3& r) {
   return std::atan2((a % b).norm(), a | b) / kDegToRad;
 }
 
-// A boundary vertex's own angle (degrees): the sum of its faces' corners.
-double boundary_angle(const TriMesh& mesh, VertexHandle v) {
-  double sum = 0;
-  for (HalfedgeHandle g : Outgoing(mesh, v)) {
-    if (mesh.is_boundary(g)) continue;
-    const Vec3& p = mesh.point(v);
-    sum += angle_deg(p, mesh.point(mesh.to_vertex_handle(g)),
-                     mesh.point(mesh.to_vertex_handle(mesh.next_halfedge_handle(g))));
-  }
-  return sum;
-}
-
 // How one face stands against the working bound [θmin + m, θmax - m] of o.
-// It is forced below θmin + m when each of its corners below that is at a
-// boundary vertex whose own angle is below it: whatever fills that corner
-// has a smaller angle. It is unmet when it is below θmin + m, not forced,
-// and not allowed there by the boundary's own bound.
+// It is forced below θmin + m when each of its corners below that lies in a
+// sector below it between boundary edges or creases (local/corner_sector.h):
+// whatever fills that corner has a smaller angle while the boundary and the
+// features stay. It is unmet when it is below θmin + m, not forced, and not
+// allowed there by the boundary's own bound.
 struct FaceState {
   double min_deg, max_deg;
   bool over, below, boundary, below_boundary_min, forced, unmet;
@@ -534,8 +524,11 @@ FaceState face_state(const TriMesh& mesh, FaceHandle f, const LocalOptions& o) {
   s.below = s.min_deg < lo;
   if (!s.below) return s;
   s.forced = true;
+  // The corner at v[i] is h's, next(h)'s, prev(h)'s from-vertex's.
+  const std::array<HalfedgeHandle, 3> out = {h, mesh.next_halfedge_handle(h),
+                                             mesh.prev_halfedge_handle(h)};
   for (int i = 0; i < 3 && s.forced; ++i) {
-    s.forced = !(angle[i] < lo) || (mesh.is_boundary(v[i]) && boundary_angle(mesh, v[i]) < lo);
+    s.forced = !(angle[i] < lo) || local::sector_angle_deg(mesh, out[i], o.feature_angle_deg) < lo;
   }
   s.boundary = mesh.is_boundary(v[0]) || mesh.is_boundary(v[1]) || mesh.is_boundary(v[2]);
   s.below_boundary_min = s.boundary && s.min_deg < lo_b;
@@ -941,7 +934,7 @@ void add_warnings(const LocalOptions& options, LocalReport& r) {
   if (r.forced_below_min > 0) {
     std::ostringstream w;
     w << r.forced_below_min << " faces are below " << options.angles.min_angle_deg
-      << "° at boundary corners of the input sharper than that (forced)";
+      << "° at boundary or feature corners of the input sharper than that (forced)";
     r.warnings.push_back(w.str());
   }
   if (r.fallback_passes > 0) {
