@@ -540,7 +540,9 @@ TEST_P(LocalOutOfReach, NoAngleOverThetaMax) {
   EXPECT_EQ(q.obtuse_triangles, 0u) << r;
   EXPECT_EQ(r.obtuse_left, 0u) << r;
   EXPECT_EQ(q.degenerate_faces, 0u);
-  if (r.below_min_left > r.boundary_below_min) {
+  // More faces below θmin than the boundary and the input's sharp corners
+  // (forced) can account for: some are unmet.
+  if (r.below_min_left > r.boundary_below_min + r.forced_below_min) {
     EXPECT_TRUE(r.min_angle_out_of_reach) << r;
     EXPECT_FALSE(r.bound_met) << r;
   }
