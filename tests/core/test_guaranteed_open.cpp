@@ -186,6 +186,35 @@ TEST(GuaranteedOpen, AReliefKeepsItsCorners) {
   }
 }
 
+// Flat border rows are where the closest-point fit alone leaves a zigzag of
+// ears on the border and notches over half a cell inside it; the notches
+// close (extend_boundary), so the output's border follows the input's.
+TEST(GuaranteedOpen, AFlatBorderedSheetKeepsItsBorder) {
+  const TriangleMesh in =
+      jittered(test::grid(
+                   60,
+                   [](int i, int j) {
+                     const double x = i / 60.0 - 0.5, y = j / 60.0 - 0.5;
+                     return Vec3(i / 60.0, j / 60.0, 0.15 * std::exp(-(x * x + y * y) / 0.02));
+                   },
+                   [](int i, int j) { return (i + j) % 2 == 0; }),
+               0.005);
+  const Outcome o = remesh_open(in, 0.0182, "bump");
+  expect_open_in_bound(o, 2.0, "bump");
+  const BoundaryCurves curves(in);
+  const std::set<uint32_t> boundary = test::boundary_vertices(o.out);
+  size_t inside = 0;
+  for (uint32_t v : boundary) {
+    double d2 = 0;
+    curves.closest_point(o.out.positions[v], &d2);
+    inside += std::sqrt(d2) > 0.25 * o.report.grid.h;
+  }
+  printf("  bump: %zu of %zu boundary vertices over a quarter cell off the border\n", inside,
+         boundary.size());
+  // 23 of 243 (9.5 %) without the notches closed, 1 of 221 with them.
+  EXPECT_LE(50 * inside, boundary.size());
+}
+
 TEST(GuaranteedOpen, TheOutputFacesTheInputsWay) {
   const TriangleMesh up = jittered(test::alternating_grid(10, 1.0), 0.03);
   TriangleMesh down = up;
