@@ -3,8 +3,7 @@
 // input's boundary; here each boundary vertex moves towards the input's
 // boundary curves inside the feasible region of its open fan, as every
 // other move of the method, so the bound holds after each move. Where moves
-// cannot get there (the cut took a row too many, an ear or a notch jams a
-// fan), boundary vertices merge and triangles grow, each checked the same way.
+// cannot get there, boundary_growth.h merges and grows.
 #pragma once
 
 #include "mesh/openmesh_convert.h"
@@ -16,6 +15,11 @@
 #include <vector>
 
 namespace nonobtuse {
+
+// The neighbours of boundary vertex v from one boundary neighbour to the
+// other, consecutive ones sharing a face: the open fan fan_move_ok checks.
+// False where v's fan is not one open run (v interior, or pinched).
+bool open_fan(const TriMesh& mesh, TriMesh::VertexHandle v, std::vector<Vec3>& ring);
 
 // Corners of the input's boundary curves: vertices where the curve turns by
 // more than min_turn_deg, measured between the points `scale` back and ahead
@@ -39,33 +43,6 @@ CornerTargets match_corners(const TriMesh& mesh, const std::vector<Vec3>& corner
 size_t fit_boundary(TriMesh& mesh, const BoundaryCurves& curves, const RingCheckOptions& bound,
                     std::vector<uint32_t>* touched = nullptr,
                     const CornerTargets* corners = nullptr);
-
-// Boundary vertices the fit leaves farther than `min_distance` from `curves`
-// (an ear's apex, a notch whose fan cannot straighten inside the bound)
-// merge with a boundary neighbour, placed where the merged fan stays in
-// bound, when that brings the boundary closer to the curves: the farthest of
-// the boundary vertices and edge midpoints involved, and of the curve points
-// they stood for, from the other side, gets smaller. Returns the collapses;
-// `touched` as for fit_boundary. Deleted elements stay marked.
-size_t collapse_boundary(TriMesh& mesh, const BoundaryCurves& curves, const RingCheckOptions& bound,
-                         double min_distance, std::vector<uint32_t>* touched = nullptr);
-
-// Where the boundary lies inside the input's boundary curves by more than
-// `min_distance` (the cut took a row too many, the fit cannot stretch the
-// fan that far), it grows: a notch vertex whose boundary neighbours can
-// close over it gets the triangle between them, and a boundary edge gets an
-// ear whose apex lies towards the curve. Each new triangle is in bound,
-// turns by at most 60° from its neighbour, leaves every fan angle sum below
-// a full turn, and brings the boundary closer to the curves. Returns the
-// triangles added; `touched` as for fit_boundary.
-// An ear may also have its apex on one of `corners` (the input corners no
-// output vertex reached) within two cells of its edge. A notch's ends may
-// slide along the curve to close it, but not the vertices `pinned` to a
-// corner.
-size_t extend_boundary(TriMesh& mesh, const BoundaryCurves& curves, const RingCheckOptions& bound,
-                       double min_distance, std::vector<uint32_t>* touched = nullptr,
-                       const std::vector<Vec3>& corners = {},
-                       const CornerTargets* pinned = nullptr);
 
 // Boundary vertices that stick out beyond the input (farther than
 // `min_distance` from its surface: over a hole, past a sheet's edge), where

@@ -13,6 +13,7 @@
 #include "quality/mesh_quality.h"
 #include "remesh/guaranteed/apex_insertion.h"
 #include "remesh/guaranteed/boundary_fit.h"
+#include "remesh/guaranteed/boundary_growth.h"
 #include "remesh/guaranteed/deform_to_fit.h"
 #include "remesh/guaranteed/feature_snapping.h"
 #include "remesh/guaranteed/grid_components.h"
@@ -618,8 +619,9 @@ void fit_open_boundary(TriMesh& mesh, const OpenInput* open, const SurfaceFit& f
                                            kBoundaryGrowDistance * r.grid.h);
       if (!reached) missed.push_back(c);
     }
-    const size_t grown = extend_boundary(mesh, open->curves, deform.bound,
-                                         kBoundaryGrowDistance * r.grid.h, &touched, missed, &targets);
+    const size_t grown =
+        extend_boundary(mesh, open->curves, deform.bound, kBoundaryGrowDistance * r.grid.h,
+                        &touched, missed, &targets);
     r.open.boundary_collapses += merged;
     r.open.boundary_faces_added += grown;
     if (merged + grown > 0) {
