@@ -204,11 +204,8 @@ TEST(GuaranteedOpen, AFlatBorderedSheetKeepsItsBorder) {
   const BoundaryCurves curves(in);
   const std::set<uint32_t> boundary = test::boundary_vertices(o.out);
   size_t inside = 0;
-  for (uint32_t v : boundary) {
-    double d2 = 0;
-    curves.closest_point(o.out.positions[v], &d2);
-    inside += std::sqrt(d2) > 0.25 * o.report.grid.h;
-  }
+  for (uint32_t v : boundary)
+    inside += curves.distance(o.out.positions[v]) > 0.25 * o.report.grid.h;
   printf("  bump: %zu of %zu boundary vertices over a quarter cell off the border\n", inside,
          boundary.size());
   // 23 of 243 (9.5 %) without the notches closed, 1 of 221 with them.

@@ -203,9 +203,7 @@ void measure_boundary(const TriMesh& mesh, const BoundaryCurves& curves, OpenSur
   r.boundary_max_distance = r.boundary_mean_distance = 0;
   for (auto v : mesh.vertices()) {
     if (!mesh.is_boundary(v)) continue;
-    double d2 = 0;
-    curves.closest_point(mesh.point(v), &d2);
-    const double d = std::sqrt(d2);
+    const double d = curves.distance(mesh.point(v));
     ++r.boundary_vertices;
     r.boundary_max_distance = std::max(r.boundary_max_distance, d);
     r.boundary_mean_distance += d;

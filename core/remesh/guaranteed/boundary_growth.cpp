@@ -34,11 +34,7 @@ class BoundaryCollapse {
   BoundaryCollapse(TriMesh& mesh, const BoundaryCurves& curves, const RingCheckOptions& bound)
       : mesh_(mesh), curves_(curves), bound_(bound) {}
 
-  double distance(const Vec3& p) const {
-    double d2 = 0;
-    curves_.closest_point(p, &d2);
-    return std::sqrt(d2);
-  }
+  double distance(const Vec3& p) const { return curves_.distance(p); }
 
   // The best in-bound merge of boundary vertex v into a boundary neighbour,
   // or an invalid handle; `w` receives the merged position.
@@ -224,11 +220,6 @@ size_t collapse_boundary(TriMesh& mesh, const BoundaryCurves& curves, const Ring
 size_t extend_boundary(TriMesh& mesh, const BoundaryCurves& curves, const RingCheckOptions& bound,
                        double min_distance, std::vector<uint32_t>* touched,
                        const std::vector<Vec3>& corners, const CornerTargets* pinned) {
-  const auto distance = [&](const Vec3& p) {
-    double d2 = 0;
-    curves.closest_point(p, &d2);
-    return std::sqrt(d2);
-  };
   const auto touch = [&](TriMesh::VertexHandle v) {
     if (!touched) return;
     touched->push_back(uint32_t(v.idx()));
@@ -249,7 +240,7 @@ size_t extend_boundary(TriMesh& mesh, const BoundaryCurves& curves, const RingCh
     const Vec3 cb = curves.closest_point(pb);
     const double before = (cb - pb).norm();
     if (!(before > min_distance) || mesh.find_halfedge(n, p).is_valid()) continue;
-    const double after = std::max(segment_distance(cb, pp, pn), distance(0.5 * (pp + pn)));
+    const double after = std::max(segment_distance(cb, pp, pn), curves.distance(0.5 * (pp + pn)));
     if (!(after < 0.9 * before)) continue;
     if (fan_angle_sum(mesh, b) + angle_deg(pb, pp, pn) > 360 + kNotchOvershootDeg ||
         fan_angle_sum(mesh, p) + angle_deg(pp, pb, pn) > 360 - kEarRoomDeg ||

@@ -252,6 +252,12 @@ Vec3 BoundaryCurves::closest_point(const Vec3& q, double* sqr_distance) const {
   return cp.point;
 }
 
+double BoundaryCurves::distance(const Vec3& q) const {
+  double d2 = 0;
+  closest_point(q, &d2);
+  return std::sqrt(d2);
+}
+
 TriangleMesh cut_to_input(const TriangleMesh& closed, const AabbTree& input_tree,
                           const TriangleMesh& input, const BoundaryCurves& curves,
                           const OpenCutOptions& o, OpenSurfaceReport* report) {

@@ -43,6 +43,8 @@ class BoundaryCurves {
   // Closest point of the boundary curves to q (q itself when there are none);
   // `sqr_distance` (if given) its squared distance.
   Vec3 closest_point(const Vec3& q, double* sqr_distance = nullptr) const;
+  // Distance from q to the curves (0 when there are none).
+  double distance(const Vec3& q) const;
 
  private:
   std::vector<uint64_t> edges_;  // sorted keys min * 2^32 + max
