@@ -10,6 +10,7 @@
 
 #include <cstddef>
 #include <functional>
+#include <vector>
 
 namespace nonobtuse {
 
@@ -27,5 +28,14 @@ size_t chunk_count(size_t n, size_t grain);
 // rethrown here, after every started chunk has finished (later chunks are skipped).
 void parallel_chunks(size_t n, size_t grain, Parallelism parallelism,
                      const std::function<void(size_t chunk, size_t begin, size_t end)>& body);
+
+// A loop in levels: the items [level_begin[l], level_begin[l + 1]) of each level are cut into
+// chunks of `grain` and run in any order on any thread, and level l + 1 starts only once level l
+// is done (the threads are made once for the call). For a sequential sweep whose step for an
+// item reads what earlier items wrote: put each item one level above every earlier item it
+// reads, and the sweep's result does not depend on the thread count. Errors as parallel_chunks
+// (no later level starts). \pre level_begin is non-decreasing; grain > 0.
+void parallel_levels(const std::vector<size_t>& level_begin, size_t grain, Parallelism parallelism,
+                     const std::function<void(size_t begin, size_t end)>& body);
 
 }  // namespace nonobtuse

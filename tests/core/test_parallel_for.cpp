@@ -62,6 +62,36 @@ TEST(ParallelFor, TheFirstErrorReachesTheCallerAfterTheOthersStop) {
   EXPECT_LE(peak.load(), 4);
 }
 
+// A sweep in levels: every item once, and no item of a level starts before the level below is
+// done, on any thread count; an error stops the later levels.
+TEST(ParallelFor, LevelsRunInOrderAndEachItemOnce) {
+  const std::vector<size_t> level_begin{0, 5, 5, 105, 106, 400};  // level 1 is empty
+  for (unsigned threads : {1u, 2u, 3u}) {
+    std::vector<std::atomic<int>> runs(400);
+    std::atomic<size_t> finished{0};
+    std::atomic<bool> early{false};
+    parallel_levels(level_begin, 7, {threads}, [&](size_t begin, size_t end) {
+      size_t level = 0;
+      while (begin >= level_begin[level + 1]) ++level;
+      EXPECT_LE(end, level_begin[level + 1]) << "a chunk crosses a level";
+      if (finished.load() < level_begin[level]) early = true;
+      for (size_t i = begin; i < end; ++i) ++runs[i];
+      finished += end - begin;
+    });
+    for (size_t i = 0; i < runs.size(); ++i) EXPECT_EQ(runs[i].load(), 1) << i;
+    EXPECT_FALSE(early.load()) << threads << " threads";
+  }
+  std::atomic<bool> later{false};
+  EXPECT_THROW(parallel_levels(level_begin, 7, {2},
+                               [&](size_t begin, size_t) {
+                                 if (begin >= 105) later = true;
+                                 if (begin == 5) throw std::runtime_error("level 2");
+                               }),
+               std::runtime_error);
+  EXPECT_FALSE(later.load());
+  parallel_levels({}, 4, {2}, [](size_t, size_t) { FAIL() << "no levels, no calls"; });
+}
+
 // Field by field, as bytes: "the same numbers" means the same doubles, not close ones.
 void expect_same_bytes(const SurfaceDistance& a, const SurfaceDistance& b) {
   for (auto field :
