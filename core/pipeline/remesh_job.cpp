@@ -192,6 +192,7 @@ std::vector<TriangleMesh> remesh_units(const MeshDocument& doc,
             ? std::vector<Segment>()
             : seam_segments(unit.vertex_attributes, weld_by_position(unit.mesh));
     unit_options.seams = seams;
+    unit_options.parallelism = options.parallelism;
     UnitRun& run = report.units[i];
     run.seam_segments = seams.size();
     outputs.push_back(remesh(mesh, unit_options, unit_progress, &run.method,

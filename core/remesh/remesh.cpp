@@ -154,7 +154,8 @@ TriangleMesh run_guaranteed(const TriangleMesh& input, const RemeshOptions& opti
   GuaranteedOptions g{.target_edge_length = options.target_edge_length,
                       .min_angle_deg = options.angles.min_angle_deg,
                       .feature_angle_deg = options.feature_angle_deg,
-                      .seams = options.seams};
+                      .seams = options.seams,
+                      .parallelism = options.parallelism};
   if (g.target_edge_length == 0) {
     g.target_faces = options.target_faces > 0 ? options.target_faces : input.triangles.size();
     g.target_edge_length = edge_length_for_faces(area_of(input), g.target_faces);

@@ -43,6 +43,9 @@ struct RemeshOptions {
   // feature curves by isotropic and local so that no output face straddles a seam. Not an API
   // option: the job fills it per unit; the caller keeps the segments alive during remesh().
   std::span<const Segment> seams = {};
+  // Threads for the method's data-parallel parts; the output is the same for any count. Not an
+  // API option: the job passes its own.
+  Parallelism parallelism = {};
 };
 
 // An option out of range, before any work: field() names it as the API does

@@ -119,7 +119,26 @@ Vec3 input_along_normal(const AabbTree& tree, const Vec3& centroid, const Vec3& 
   return fallback;
 }
 
+constexpr size_t kSearchGrain = 1024;
+
 }  // namespace
+
+std::vector<ClosestPoint> missed_input_points(const AabbTree& tree, const TriangleMesh& input,
+                                              double min_distance, Parallelism parallelism) {
+  std::vector<ClosestPoint> missed(input.positions.size());
+  const std::vector<uint8_t> used = referenced_vertices(input);
+  const double min2 = min_distance * min_distance;
+  parallel_chunks(input.positions.size(), kSearchGrain, parallelism,
+                  [&](size_t, size_t begin, size_t end) {
+                    for (size_t i = begin; i < end; ++i) {
+                      // Nearly all points are near: the bounded test is far cheaper.
+                      if (!used[i] || tree.any_within(input.positions[i], min2)) continue;
+                      const ClosestPoint cp = tree.closest_point(input.positions[i]);
+                      if (cp.sqr_distance > min2) missed[i] = cp;
+                    }
+                  });
+  return missed;
+}
 
 std::vector<uint32_t> insert_apexes(TriMesh& mesh, const TriangleMesh& input,
                                     const AabbTree& input_tree, const ApexOptions& o,
@@ -134,34 +153,40 @@ std::vector<uint32_t> insert_apexes(TriMesh& mesh, const TriangleMesh& input,
   // The mesh as triangles, with the face each came from.
   std::vector<FaceHandle> faces;
   const TriangleMesh out = from_openmesh_keeping_indices(mesh, &faces);
-  const AabbTree tree(out);
+  const AabbTree tree(out, o.parallelism);
   const double min2 = o.min_distance * o.min_distance;
   std::vector<Miss> miss(faces.size());
   // Tips of the input the mesh cuts off.
-  const std::vector<uint8_t> used = referenced_vertices(input);
+  const std::vector<ClosestPoint> missed =
+      missed_input_points(tree, input, o.min_distance, o.parallelism);
   for (size_t i = 0; i < input.positions.size(); ++i) {
-    // Nearly all points are near: the bounded test is far cheaper.
-    if (!used[i] || tree.any_within(input.positions[i], min2)) continue;
-    const ClosestPoint cp = tree.closest_point(input.positions[i]);
+    const ClosestPoint& cp = missed[i];
+    if (!std::isfinite(cp.sqr_distance)) continue;
     if (o.skip_boundary_misses && on_mesh_boundary(mesh, out, cp)) continue;
-    if (cp.sqr_distance > min2 && cp.sqr_distance > miss[cp.triangle].sqr_distance)
+    if (cp.sqr_distance > miss[cp.triangle].sqr_distance)
       miss[cp.triangle] = {cp.sqr_distance, input.positions[i]};
   }
   // Faces across air.
-  for (size_t f = 0; f < out.triangles.size(); ++f) {
-    const Triangle& t = out.triangles[f];
-    const Vec3 centroid = (out.positions[t[0]] + out.positions[t[1]] + out.positions[t[2]]) / 3.0;
-    if (input_tree.any_within(centroid, min2)) continue;
-    const ClosestPoint cp = input_tree.closest_point(centroid);
-    Vec3 target = cp.point;
-    const Vec3 normal =
-        ((out.positions[t[1]] - out.positions[t[0]]) % (out.positions[t[2]] - out.positions[t[0]]))
-            .normalized();
-    if (std::abs((cp.point - centroid) | normal) < kSideways * std::sqrt(cp.sqr_distance))
-      target = input_along_normal(input_tree, centroid, normal, cp.sqr_distance, target);
-    if (cp.sqr_distance > min2 && cp.sqr_distance > miss[f].sqr_distance)
-      miss[f] = {cp.sqr_distance, target};
-  }
+  std::vector<Miss> across(out.triangles.size());
+  parallel_chunks(
+      out.triangles.size(), kSearchGrain, o.parallelism, [&](size_t, size_t begin, size_t end) {
+        for (size_t f = begin; f < end; ++f) {
+          const Triangle& t = out.triangles[f];
+          const Vec3 centroid =
+              (out.positions[t[0]] + out.positions[t[1]] + out.positions[t[2]]) / 3.0;
+          if (input_tree.any_within(centroid, min2)) continue;
+          const ClosestPoint cp = input_tree.closest_point(centroid);
+          Vec3 target = cp.point;
+          const Vec3 normal = ((out.positions[t[1]] - out.positions[t[0]]) %
+                               (out.positions[t[2]] - out.positions[t[0]]))
+                                  .normalized();
+          if (std::abs((cp.point - centroid) | normal) < kSideways * std::sqrt(cp.sqr_distance))
+            target = input_along_normal(input_tree, centroid, normal, cp.sqr_distance, target);
+          if (cp.sqr_distance > min2) across[f] = {cp.sqr_distance, target};
+        }
+      });
+  for (size_t f = 0; f < out.triangles.size(); ++f)
+    if (across[f].sqr_distance > miss[f].sqr_distance) miss[f] = across[f];
   std::vector<uint32_t> order;
   for (uint32_t f = 0; f < miss.size(); ++f) {
     if (miss[f].sqr_distance > 0) order.push_back(f);

@@ -12,6 +12,7 @@
 #include "geometry/aabb_tree.h"
 #include "mesh/openmesh_convert.h"
 #include "mesh/triangle_mesh.h"
+#include "parallel/parallel_for.h"
 #include "remesh/guaranteed/ring_check.h"
 #include "remesh/guaranteed/stage_reports.h"  // ApexReport
 
@@ -36,7 +37,15 @@ struct ApexOptions {
   // Open output: input points whose closest output point is on its boundary
   // are left to the boundary fit (a cone there cannot reach past the edge).
   bool skip_boundary_misses = false;
+  Parallelism parallelism = {};  // for the searches; the result is the same for any count
 };
+
+// For every input vertex a face uses and farther than `min_distance` from
+// the surface `tree` is built over, its closest point there; an infinite
+// sqr_distance for the others. What pull_towards_missed and insert_apexes
+// start from.
+std::vector<ClosestPoint> missed_input_points(const AabbTree& tree, const TriangleMesh& input,
+                                              double min_distance, Parallelism parallelism = {});
 
 // One round over the misses of `mesh` against `input`, both ways: input
 // vertices far from the mesh (tips it cuts off) and face centroids far from

@@ -5,10 +5,12 @@
 // instead of one per neighbour of every move.
 #include "remesh/guaranteed/deform_to_fit.h"
 
+#include "parallel/parallel_for.h"
 #include "remesh/guaranteed/eigen_convert.h"
 #include "remesh/guaranteed/feasible_region.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <limits>
 #include <numeric>
@@ -46,31 +48,31 @@ bool gather_ring(const TriMesh& mesh, TriMesh::VertexHandle v, Ring& ring) {
   return true;
 }
 
+// A vertex's move: to `to` with `gain` > 0, or none (rejected when every
+// step back along the minimiser still broke the bound).
+struct Move {
+  double gain = 0;
+  Vec3 to{0, 0, 0};
+  bool rejected = false;
+};
+
 // Minimises 0.5 d^T H d + g^T d over the feasible region of `from`'s ring
 // (d = x - from), then rounds and checks the move exactly, backing off
-// along the step when rounding or the linearisation's limits bite. Returns
-// the gain of the applied move (0 if none).
-double constrained_move(TriMesh& mesh, TriMesh::VertexHandle v, const Ring& ring,
-                        const Eigen::Matrix3d& H, const Eigen::Vector3d& g, double min_gain,
-                        const DeformOptions& o, DeformReport& r) {
-  const Vec3 from = mesh.point(v);
-  ++r.evaluations;
+// along the step when rounding or the linearisation's limits bite. Reads
+// nothing but its arguments: the same ring gives the same move on any thread.
+Move plan_move(const Vec3& from, const Ring& ring, const Eigen::Matrix3d& H,
+               const Eigen::Vector3d& g, double min_gain, const DeformOptions& o) {
   const Eigen::Vector3d d =
       feasible_step(from, ring.points, H, g, {.min_angle_deg = o.bound.min_angle_deg});
   for (double t : {1.0, 0.5, 0.25}) {
     const Eigen::Vector3d dt = t * d;
     const double gain = -(0.5 * dt.dot(H * dt) + g.dot(dt));
-    if (!(gain > min_gain)) return 0;
+    if (!(gain > min_gain)) return {};
     const Vec3 to = round_to_float(from + to_vec3(dt));
-    if (to == from) return 0;
-    if (fan_move_ok(from, to, ring.points, true, o.bound)) {
-      mesh.set_point(v, to);
-      ++r.moves;
-      return gain;
-    }
+    if (to == from) return {};
+    if (fan_move_ok(from, to, ring.points, true, o.bound)) return {.gain = gain, .to = to};
   }
-  ++r.rejected;
-  return 0;
+  return {.rejected = true};
 }
 
 }  // namespace
@@ -83,6 +85,106 @@ DeformReport& DeformReport::operator+=(const DeformReport& o) {
   stopped = stopped || o.stopped;
   return *this;
 }
+
+namespace {
+
+// What a vertex is fitted to, found before its pass: its own position is
+// all it depends on, and only the vertex itself moves it.
+struct FitTerm {
+  Quadric q;
+  uint32_t triangle = SurfaceFit::kNoHint;  // the closest input triangle; kNoHint if targeted
+};
+
+FitTerm fit_term(const TriMesh& mesh, TriMesh::VertexHandle v, const SurfaceFit& fit,
+                 const DeformOptions& o, uint32_t hint) {
+  FitTerm term;
+  Vec3 target;
+  if (o.feature_target && o.feature_target(v.idx(), mesh.point(v), &target)) {
+    term.q.A = Eigen::Matrix3d::Identity();
+    term.q.b = to_eigen(target);
+    term.q.c = term.q.b.squaredNorm();
+  } else {
+    ClosestPoint cp;
+    term.q = fit.quadric_near(mesh.point(v), &cp, hint);
+    term.triangle = cp.triangle;
+  }
+  return term;
+}
+
+// The fit move of x with ring `ring` towards `q`. Smoothness acts
+// tangentially only (seed 002's |x - C|^2 also pulls towards the centroid
+// along the normal, which shrinks curved parts and fights the fit); a small
+// isotropic part keeps H definite.
+Move plan_fit_move(const Vec3& position, const Ring& ring, const Quadric& q,
+                   const DeformOptions& o) {
+  const double alpha = o.alpha;
+  const Eigen::Vector3d x = to_eigen(position);
+  const Eigen::Vector3d n = to_eigen(ring.normal);
+  const Eigen::Matrix3d P =
+      Eigen::Matrix3d::Identity() - n * n.transpose() + 1e-3 * Eigen::Matrix3d::Identity();
+  const Eigen::Matrix3d H = 2 * (alpha * q.A + (1 - alpha) * P);
+  const Eigen::Vector3d g =
+      2 * (alpha * (q.A * x - q.b) + (1 - alpha) * P * (x - to_eigen(ring.centroid)));
+  return plan_move(position, ring, H, g, o.min_gain * ring.mean_edge * ring.mean_edge, o);
+}
+
+constexpr size_t kFitGrain = 256;
+constexpr size_t kSweepGrain = 16;  // vertices per chunk of a level: each is one QP
+
+// A sweep over `order` (vertex indices) in which each vertex's move reads
+// its ring, as levels for parallel_levels: each vertex one level above every
+// ring vertex before it in the order, so a level's vertices share no edge
+// and each sees its ring exactly as the sequential sweep would. `items`
+// receives positions in `order`, level by level. On one thread, one level
+// in order: the sequential sweep itself, without the levels' cost.
+void sweep_levels(const TriMesh& mesh, const std::vector<uint32_t>& order, Parallelism parallelism,
+                  std::vector<uint32_t>& items, std::vector<size_t>& level_begin) {
+  if (parallelism.resolved() <= 1) {
+    items.resize(order.size());
+    std::iota(items.begin(), items.end(), 0u);
+    level_begin = {0, order.size()};
+    return;
+  }
+  constexpr uint32_t kNone = UINT32_MAX;
+  std::vector<uint32_t> rank(mesh.n_vertices(), kNone), level(order.size(), 0);
+  uint32_t levels = 0;
+  for (uint32_t i = 0; i < order.size(); ++i) {
+    rank[order[i]] = i;
+    uint32_t l = 0;
+    for (auto w : mesh.vv_range(TriMesh::VertexHandle(int(order[i])))) {
+      const uint32_t j = rank[w.idx()];
+      if (j != kNone && j < i) l = std::max(l, level[j] + 1);
+    }
+    level[i] = l;
+    levels = std::max(levels, l + 1);
+  }
+  level_begin.assign(size_t(levels) + 1, 0);
+  for (uint32_t l : level) ++level_begin[l + 1];
+  for (size_t l = 0; l < levels; ++l) level_begin[l + 1] += level_begin[l];
+  items.resize(order.size());
+  std::vector<size_t> fill(level_begin.begin(), level_begin.end() - 1);
+  for (uint32_t i = 0; i < order.size(); ++i) items[fill[level[i]]++] = i;
+}
+
+// What one vertex's turn in a sweep did, for the counts and the next pass.
+struct Turn {
+  bool evaluated = false;  // it had an interior ring
+  Move move;
+};
+
+// Adds the turns to the report; applied moves were set already.
+void count_turns(const std::vector<Turn>& turns, DeformReport& r) {
+  for (const Turn& t : turns) {
+    if (!t.evaluated) continue;
+    ++r.evaluations;
+    if (t.move.gain > 0)
+      ++r.moves;
+    else if (t.move.rejected)
+      ++r.rejected;
+  }
+}
+
+}  // namespace
 
 void deform_to_fit(TriMesh& mesh, const SurfaceFit& fit, const DeformOptions& o,
                    DeformReport* report, const std::vector<uint32_t>* seeds) {
@@ -97,11 +199,13 @@ void deform_to_fit(TriMesh& mesh, const SurfaceFit& fit, const DeformOptions& o,
       for (auto w : mesh.vv_range(v)) active[w.idx()] = 1;
     }
   }
-  std::vector<uint32_t> order;
-  Ring ring;
-  const double alpha = o.alpha;
+  std::vector<uint32_t> order, items;
+  std::vector<size_t> level_begin;
+  std::vector<Turn> turns;
   // The input triangle closest to each vertex when it was last fitted, or
   // to a neighbour: moves are small, so it bounds the next search tightly.
+  // Any hint gives the same term. A vertex writes its own only, and reads
+  // its ring's, which no vertex of its level writes.
   std::vector<uint32_t> near(n, SurfaceFit::kNoHint);
   auto hint_for = [&](TriMesh::VertexHandle v) {
     if (near[v.idx()] != SurfaceFit::kNoHint) return near[v.idx()];
@@ -109,53 +213,51 @@ void deform_to_fit(TriMesh& mesh, const SurfaceFit& fit, const DeformOptions& o,
       if (near[w.idx()] != SurfaceFit::kNoHint) return near[w.idx()];
     return SurfaceFit::kNoHint;
   };
+  std::atomic<bool> stopped{false};
   for (int pass = 0; pass < o.max_passes; ++pass) {
     order.clear();
     for (uint32_t i = 0; i < n; ++i)
-      if (active[i]) order.push_back(i);
+      if (active[i] && !mesh.is_boundary(TriMesh::VertexHandle(int(i)))) order.push_back(i);
     if (order.empty()) break;
     std::stable_sort(order.begin(), order.end(),
                      [&](uint32_t a, uint32_t b) { return priority[a] > priority[b]; });
     std::fill(next.begin(), next.end(), 0);
     ++r.passes;
+    // The greedy sweep over `order`, run in levels (sweep_levels): the same
+    // moves as one after the other. A vertex's position at its turn is its
+    // position at the pass's start (only its own turn moves it), and so is
+    // its fit term.
+    sweep_levels(mesh, order, o.parallelism, items, level_begin);
+    turns.assign(order.size(), Turn{});
+    parallel_levels(level_begin, kSweepGrain, o.parallelism, [&](size_t begin, size_t end) {
+      if (o.stop && o.stop->expired()) stopped = true;
+      if (stopped.load(std::memory_order_relaxed)) return;
+      Ring ring;
+      for (size_t k = begin; k < end; ++k) {
+        const uint32_t i = items[k];
+        const TriMesh::VertexHandle v{int(order[i])};
+        const FitTerm term = fit_term(mesh, v, fit, o, hint_for(v));
+        if (term.triangle != SurfaceFit::kNoHint) near[v.idx()] = term.triangle;
+        if (!gather_ring(mesh, v, ring)) continue;
+        Turn& turn = turns[i];
+        turn.evaluated = true;
+        turn.move = plan_fit_move(mesh.point(v), ring, term.q, o);
+        if (turn.move.gain > 0) mesh.set_point(v, turn.move.to);
+      }
+    });
+    count_turns(turns, r);
     for (size_t i = 0; i < order.size(); ++i) {
-      if (o.stop && (i & 1023) == 0 && o.stop->expired()) {
-        r.stopped = true;
-        break;
-      }
-      const TriMesh::VertexHandle v(order[i]);
-      priority[v.idx()] = 0;
-      if (!gather_ring(mesh, v, ring)) continue;
-      const Eigen::Vector3d x = to_eigen(mesh.point(v));
-      Quadric q;
-      Vec3 target;
-      if (o.feature_target && o.feature_target(v.idx(), mesh.point(v), &target)) {
-        q.A = Eigen::Matrix3d::Identity();
-        q.b = to_eigen(target);
-        q.c = q.b.squaredNorm();
-      } else {
-        ClosestPoint cp;
-        q = fit.quadric_near(mesh.point(v), &cp, hint_for(v));
-        near[v.idx()] = cp.triangle;
-      }
-      // Smoothness acts tangentially only (seed 002's |x - C|^2 also pulls
-      // towards the centroid along the normal, which shrinks curved parts and
-      // fights the fit); a small isotropic part keeps H definite.
-      const Eigen::Vector3d n = to_eigen(ring.normal);
-      const Eigen::Matrix3d P =
-          Eigen::Matrix3d::Identity() - n * n.transpose() + 1e-3 * Eigen::Matrix3d::Identity();
-      const Eigen::Matrix3d H = 2 * (alpha * q.A + (1 - alpha) * P);
-      const Eigen::Vector3d g =
-          2 * (alpha * (q.A * x - q.b) + (1 - alpha) * P * (x - to_eigen(ring.centroid)));
-      const double gain =
-          constrained_move(mesh, v, ring, H, g, o.min_gain * ring.mean_edge * ring.mean_edge, o, r);
-      if (gain > 0) {
-        priority[v.idx()] = gain;
+      const TriMesh::VertexHandle v{int(order[i])};
+      priority[v.idx()] = turns[i].move.gain;
+      if (turns[i].move.gain > 0) {
         next[v.idx()] = 1;
         for (auto w : mesh.vv_range(v)) next[w.idx()] = 1;
       }
     }
-    if (r.stopped) break;
+    if (stopped) {
+      r.stopped = true;
+      break;
+    }
     active.swap(next);
   }
   if (report) *report += r;
@@ -191,25 +293,61 @@ size_t fit_flips(TriMesh& mesh, const SurfaceFit& fit, const DeformOptions& o, i
                  std::vector<uint32_t>* touched) {
   size_t flips = 0;
   const AabbTree& tree = fit.tree();
-  auto sqr_distance = [&](const Vec3& p) { return tree.closest_point(p).sqr_distance; };
+  // Each pass's distances are found before it, for every edge at once: an
+  // edge keeps its ends until its own turn (a flip changes only the edge
+  // flipped), and its opposite corners too unless a flip next to it came
+  // first, when the other diagonal's is found again.
+  struct Distances {
+    double now = 0;       // squared, of the edge's midpoint
+    int c = -1, d = -1;   // the opposite corners when it was found
+    bool closer = false;  // the other diagonal's midpoint gains
+  };
+  std::vector<Distances> found;
+  auto corners = [&](TriMesh::EdgeHandle e, int& c, int& d) {
+    c = mesh.to_vertex_handle(mesh.next_halfedge_handle(mesh.halfedge_handle(e, 0))).idx();
+    d = mesh.to_vertex_handle(mesh.next_halfedge_handle(mesh.halfedge_handle(e, 1))).idx();
+  };
+  // A clear gain only (a factor 2 in squared distance), so that flips never
+  // cycle within a pass and noise-level differences do nothing. Bounded by
+  // what would count as a gain: the search stops early.
+  auto closer = [&](int c, int d, double now) {
+    const Vec3 m =
+        0.5 * (mesh.point(TriMesh::VertexHandle(c)) + mesh.point(TriMesh::VertexHandle(d)));
+    return tree.closest_point(m, 0.5 * now).sqr_distance < 0.5 * now;
+  };
   for (int pass = 0; pass < passes; ++pass) {
+    found.assign(mesh.n_edges(), Distances{});
+    parallel_chunks(mesh.n_edges(), kFitGrain, o.parallelism,
+                    [&](size_t, size_t begin, size_t end) {
+                      for (size_t i = begin; i < end; ++i) {
+                        const TriMesh::EdgeHandle e{int(i)};
+                        if (mesh.is_boundary(e)) continue;
+                        Distances& f = found[i];
+                        const auto h0 = mesh.halfedge_handle(e, 0), h1 = mesh.halfedge_handle(e, 1);
+                        f.now = tree.closest_point(0.5 * (mesh.point(mesh.to_vertex_handle(h0)) +
+                                                          mesh.point(mesh.to_vertex_handle(h1))))
+                                    .sqr_distance;
+                        if (f.now == 0) continue;
+                        corners(e, f.c, f.d);
+                        f.closer = closer(f.c, f.d, f.now);
+                      }
+                    });
     size_t flipped = 0;
     for (auto e : mesh.edges()) {
       if (o.stop && (e.idx() & 1023) == 0 && o.stop->expired()) return flips + flipped;
       if (mesh.is_boundary(e) || !mesh.is_flip_ok(e)) continue;
+      const Distances& f = found[size_t(e.idx())];
+      if (f.now == 0) continue;
+      int c = -1, d = -1;
+      corners(e, c, d);
+      if (!(c == f.c && d == f.d ? f.closer : closer(c, d, f.now))) continue;
       const auto h0 = mesh.halfedge_handle(e, 0), h1 = mesh.halfedge_handle(e, 1);
       // Faces (b, a, c) and (a, b, d), counter-clockwise.
       const Vec3 a = mesh.point(mesh.to_vertex_handle(h0)),
                  b = mesh.point(mesh.to_vertex_handle(h1));
-      const Vec3 c = mesh.point(mesh.to_vertex_handle(mesh.next_halfedge_handle(h0)));
-      const Vec3 d = mesh.point(mesh.to_vertex_handle(mesh.next_halfedge_handle(h1)));
-      const double now = sqr_distance(0.5 * (a + b));
-      if (now == 0) continue;
-      // A clear gain only (a factor 2 in squared distance), so that flips
-      // never cycle within a pass and noise-level differences do nothing.
-      // Bounded by what would count as a gain: the search stops early.
-      if (!(tree.closest_point(0.5 * (c + d), 0.5 * now).sqr_distance < 0.5 * now)) continue;
-      if (!flip_keeps_bound(a, b, c, d, o.bound)) continue;
+      if (!flip_keeps_bound(a, b, mesh.point(TriMesh::VertexHandle(c)),
+                            mesh.point(TriMesh::VertexHandle(d)), o.bound))
+        continue;
       add_quad(mesh, e, touched);
       mesh.flip(e);
       ++flipped;
@@ -226,6 +364,18 @@ size_t valence_flips(TriMesh& mesh, const SurfaceFit& fit, const DeformOptions& 
   size_t flips = 0;
   std::vector<TriMesh::VertexHandle> ring;
   std::vector<Vec3> points, new_points;
+  // Only a vertex's own turn moves it: where each is now is where it is at
+  // its turn, so the closest points are found for all of them at once
+  // (those earlier flips bring down to valence 5 find theirs at their turn).
+  std::vector<ClosestPoint> closest(mesh.n_vertices());
+  parallel_chunks(mesh.n_vertices(), kFitGrain, o.parallelism,
+                  [&](size_t, size_t begin, size_t end) {
+                    for (size_t i = begin; i < end; ++i) {
+                      const TriMesh::VertexHandle v{int(i)};
+                      if (!mesh.is_boundary(v) && mesh.valence(v) <= 5)
+                        closest[i] = tree.closest_point(mesh.point(v));
+                    }
+                  });
   for (auto v : mesh.vertices()) {
     if (o.stop && (v.idx() & 1023) == 0 && o.stop->expired()) break;
     if (mesh.is_boundary(v) || mesh.valence(v) > 5) continue;
@@ -234,7 +384,8 @@ size_t valence_flips(TriMesh& mesh, const SurfaceFit& fit, const DeformOptions& 
     // measured against it, not against the surface.
     Vec3 target;
     const bool targeted = o.feature_target && o.feature_target(v.idx(), x, &target);
-    const ClosestPoint cp = tree.closest_point(x);
+    const ClosestPoint& found = closest[size_t(v.idx())];
+    const ClosestPoint cp = std::isfinite(found.sqr_distance) ? found : tree.closest_point(x);
     const double start2 = targeted ? (x - target).sqrnorm() : cp.sqr_distance;
     if (!(start2 > min_distance * min_distance)) continue;
     auto distance2 = [&](const Vec3& y) {
@@ -308,25 +459,38 @@ size_t valence_flips(TriMesh& mesh, const SurfaceFit& fit, const DeformOptions& 
 
 void constrained_smoothing(TriMesh& mesh, const DeformOptions& o, DeformReport* report) {
   DeformReport r;
-  Ring ring;
   ++r.passes;
-  for (auto v : mesh.vertices()) {
-    if (o.stop && (v.idx() & 1023) == 0 && o.stop->expired()) {
-      r.stopped = true;
-      break;
+  // Index order, run in levels as deform_to_fit's sweep.
+  std::vector<uint32_t> order(mesh.n_vertices()), items;
+  std::iota(order.begin(), order.end(), 0u);
+  std::vector<size_t> level_begin;
+  sweep_levels(mesh, order, o.parallelism, items, level_begin);
+  std::vector<Turn> turns(order.size());
+  std::atomic<bool> stopped{false};
+  parallel_levels(level_begin, kSweepGrain, o.parallelism, [&](size_t begin, size_t end) {
+    if (o.stop && o.stop->expired()) stopped = true;
+    if (stopped.load(std::memory_order_relaxed)) return;
+    Ring ring;
+    for (size_t k = begin; k < end; ++k) {
+      const TriMesh::VertexHandle v{int(order[items[k]])};
+      Vec3 target;
+      if (o.feature_target && o.feature_target(v.idx(), mesh.point(v), &target)) continue;
+      if (!gather_ring(mesh, v, ring)) continue;
+      const Vec3 x = mesh.point(v);
+      Vec3 t = ring.centroid - x;
+      t -= (t | ring.normal) * ring.normal;
+      const Eigen::Vector3d n = to_eigen(ring.normal);
+      const Eigen::Matrix3d H =
+          2 * (Eigen::Matrix3d::Identity() + o.smooth_normal_stiffness * n * n.transpose());
+      const Eigen::Vector3d g = -2 * to_eigen(t);
+      Turn& turn = turns[items[k]];
+      turn.evaluated = true;
+      turn.move = plan_move(x, ring, H, g, o.min_gain * ring.mean_edge * ring.mean_edge, o);
+      if (turn.move.gain > 0) mesh.set_point(v, turn.move.to);
     }
-    Vec3 target;
-    if (o.feature_target && o.feature_target(v.idx(), mesh.point(v), &target)) continue;
-    if (!gather_ring(mesh, v, ring)) continue;
-    const Vec3& x = mesh.point(v);
-    Vec3 t = ring.centroid - x;
-    t -= (t | ring.normal) * ring.normal;
-    const Eigen::Vector3d n = to_eigen(ring.normal);
-    const Eigen::Matrix3d H =
-        2 * (Eigen::Matrix3d::Identity() + o.smooth_normal_stiffness * n * n.transpose());
-    const Eigen::Vector3d g = -2 * to_eigen(t);
-    constrained_move(mesh, v, ring, H, g, o.min_gain * ring.mean_edge * ring.mean_edge, o, r);
-  }
+  });
+  count_turns(turns, r);
+  r.stopped = stopped;
   if (report) *report += r;
 }
 

@@ -6,6 +6,7 @@
 #pragma once
 
 #include "mesh/openmesh_convert.h"
+#include "parallel/parallel_for.h"
 #include "remesh/guaranteed/ring_check.h"
 #include "remesh/guaranteed/stage_reports.h"  // DeformReport
 #include "remesh/guaranteed/surface_fit.h"
@@ -32,6 +33,9 @@ struct DeformOptions {
   // is spent, the call stops early (the mesh is valid at every point: each
   // move keeps the bound). Not owned; nullptr = never stops.
   const StopToken* stop = nullptr;
+  // Threads for the fit terms of each pass; the moves stay in their greedy
+  // order, so the result is the same for any count.
+  Parallelism parallelism = {};
 };
 
 // Greedy constrained fit: each pass visits the vertices whose neighbourhood

@@ -120,6 +120,7 @@ struct Grid {
   const OpenInput* open = nullptr;
   TriangleMesh cut;
   size_t faces = 0;
+  Parallelism parallelism = {};
 };
 
 // The surface the later stages get: closed input's midpoint surface, or an
@@ -164,6 +165,7 @@ Grid first_grid(const TriangleMesh& input, const GuaranteedOptions& o, double gr
                .max_samples = 40'000'000};
   g.cubes = {.max_faces = size_t(4 * grid_faces) + 10000};
   g.open = open;
+  g.parallelism = o.parallelism;
   if (open) {
     g.options.threshold = open->threshold;
     g.options.padding = 4;
@@ -231,7 +233,9 @@ bool recover_missed_parts(const TriangleMesh& input, Grid& g, GuaranteedReport& 
   for (int round = 0; round < 3 && !r.cubes.truncated && !g.surface.empty(); ++round) {
     ThinPartReport step;
     std::vector<size_t> flipped;
-    if (recover_thin_parts(input, g.surface, g.samples, {}, &step, &flipped) == 0) break;
+    if (recover_thin_parts(input, g.surface, g.samples, {.parallelism = g.parallelism}, &step,
+                           &flipped) == 0)
+      break;
     MidpointCubesReport cubes;
     TriangleMesh recovered = extract_midpoint_surface(g.samples, g.cubes, &cubes);
     if (cubes.truncated || double(cubes.faces) > face_limit) {
@@ -314,6 +318,7 @@ void refine_for_shape(const TriangleMesh& input, const AabbTree& tree, const Mes
     finer.options = g.options;
     finer.cubes = g.cubes;
     finer.open = g.open;
+    finer.parallelism = g.parallelism;
     finer.options.cell_size = cell;
     finer.cubes.max_faces = std::max(finer.cubes.max_faces, size_t(4 * measure_limit));
     GuaranteedReport trial = r;
@@ -501,17 +506,15 @@ size_t pull_towards_missed(TriMesh& mesh, const TriangleMesh& input, const Surfa
                            const DeformOptions& deform, double min_distance, HeldVertices& held,
                            DeformReport& report) {
   const TriangleMesh out = from_openmesh_keeping_indices(mesh);
-  const AabbTree tree(out);
-  const std::vector<uint8_t> used = referenced_vertices(input);
-  const double min2 = min_distance * min_distance;
+  const AabbTree tree(out, deform.parallelism);
+  const std::vector<ClosestPoint> missed =
+      missed_input_points(tree, input, min_distance, deform.parallelism);
   std::vector<uint8_t> pulled(mesh.n_vertices(), 0);
   std::vector<uint32_t> seeds;
   for (size_t i = 0; i < input.positions.size(); ++i) {
     const Vec3& p = input.positions[i];
-    // Nearly all points are near: the bounded test is far cheaper.
-    if (!used[i] || tree.any_within(p, min2)) continue;
-    const ClosestPoint cp = tree.closest_point(p);
-    if (!(cp.sqr_distance > min2)) continue;
+    const ClosestPoint& cp = missed[i];
+    if (!std::isfinite(cp.sqr_distance)) continue;
     // Missed past an open output's boundary: fit_open_boundary's to reach.
     if (on_mesh_boundary(mesh, out, cp)) continue;
     uint32_t best = 0;
@@ -712,7 +715,8 @@ void insert_apexes_at_misses(TriMesh& mesh, const TriangleMesh& input, const Aab
   for (int round = 0; round < kMissedRounds && !r.fit.stopped; ++round) {
     const ApexOptions apex{.min_distance = kMissedDistance * r.grid.h,
                            .bound = deform.bound,
-                           .skip_boundary_misses = r.open.open};
+                           .skip_boundary_misses = r.open.open,
+                           .parallelism = deform.parallelism};
     ApexReport step;
     std::vector<Vec3> targets;
     const std::vector<uint32_t> added = insert_apexes(mesh, input, tree, apex, &step, &targets);
@@ -773,7 +777,7 @@ TriangleMesh remesh_guaranteed(const TriangleMesh& input, const GuaranteedOption
   }
 
   // Stages 1-2: grid, midpoint cubes, grid repair; open input cut back to it.
-  const AabbTree tree(input);
+  const AabbTree tree(input, o.parallelism);
   std::optional<OpenInput> open;
   if (in_q.boundary_edges > 0) {
     open.emplace(OpenInput{.input = input, .tree = tree, .curves = BoundaryCurves(input)});
@@ -796,6 +800,7 @@ TriangleMesh remesh_guaranteed(const TriangleMesh& input, const GuaranteedOption
   DeformOptions deform{.alpha = o.alpha, .max_passes = o.fit_passes};
   deform.bound.min_angle_deg = o.min_angle_deg;
   deform.stop = &stop;
+  deform.parallelism = o.parallelism;
   fit_midpoint_surface(mesh, fit, deform, r);
   fit_open_boundary(mesh, open_input, fit, deform, r);
   stop.checkpoint(0.4, "guaranteed: deform-to-fit");

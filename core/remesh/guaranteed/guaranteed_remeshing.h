@@ -40,6 +40,7 @@
 #pragma once
 
 #include "mesh/triangle_mesh.h"
+#include "parallel/parallel_for.h"
 #include "remesh/guaranteed/stage_reports.h"
 #include "remesh/stage.h"
 
@@ -70,6 +71,9 @@ struct GuaranteedOptions {
   int fit_rounds = 1;  // fit rounds after decimation, each after a smoothing pass; default 1
   // Input edges where its attributes jump, snapped to like creases (FeatureOptions::seams).
   std::span<const Segment> seams = {};
+  // Threads for the data-parallel parts (the input's tree, the fit terms);
+  // the output is the same for any count.
+  Parallelism parallelism = {};
 };
 
 struct GuaranteedReport {

@@ -1,6 +1,7 @@
 #include "remesh/guaranteed/thin_parts.h"
 
 #include "geometry/aabb_tree.h"
+#include "parallel/parallel_for.h"
 
 #include <algorithm>
 #include <array>
@@ -66,17 +67,12 @@ size_t recover_thin_parts(const TriangleMesh& input, const TriangleMesh& surface
   ThinPartReport r;
   size_t flipped = 0;
   if (!input.empty() && !surface.empty() && !grid.inside.empty()) {
-    const AabbTree tree(surface);
+    const AabbTree tree(surface, o.parallelism);
     const double limit = o.max_distance_cells * grid.h;
     const double limit2 = limit * limit;
     std::vector<uint8_t> done(grid.inside.size(), 0);
-    std::vector<Vec3> missed;
-    auto measure = [&](const Vec3& p) {
-      ++r.input_points;
-      // The search only needs to know whether the surface is that close.
-      if (tree.any_within(p, limit2)) return;
-      missed.push_back(p);
-    };
+    // The points first, then their searches at once, in the points' order.
+    std::vector<Vec3> points;
     // Slivers far longer than a cell would take n^2 points each: the points
     // across triangles stop at a few million.
     const size_t budget = 2 * input.positions.size() + 4'000'000;
@@ -85,23 +81,32 @@ size_t recover_thin_parts(const TriangleMesh& input, const TriangleMesh& surface
       for (uint32_t v : t) {
         if (!seen[v]) {
           seen[v] = 1;
-          measure(input.positions[v]);
+          points.push_back(input.positions[v]);
         }
       }
       // A triangle larger than a cell (CAD faces) is measured across its
       // area too, at about one point per cell, at most 64 per side.
       const Vec3 &a = input.positions[t[0]], &b = input.positions[t[1]], &c = input.positions[t[2]];
       const double longest = std::max({(b - a).norm(), (c - b).norm(), (a - c).norm()});
-      if (!(longest > grid.h) || r.input_points > budget) continue;
+      if (!(longest > grid.h) || points.size() > budget) continue;
       const int n = int(std::min(64.0, std::ceil(longest / grid.h)));
       for (int i = 0; i <= n; ++i) {
         for (int j = 0; i + j <= n; ++j) {
           if ((i == 0 && j == 0) || (i == n && j == 0) || (i == 0 && j == n)) continue;
           const double u = double(i) / n, w = double(j) / n;
-          measure((1 - u - w) * a + u * b + w * c);
+          points.push_back((1 - u - w) * a + u * b + w * c);
         }
       }
     }
+    r.input_points = points.size();
+    // The search only needs to know whether the surface is that close.
+    std::vector<char> near(points.size(), 0);
+    parallel_chunks(points.size(), 1024, o.parallelism, [&](size_t, size_t begin, size_t end) {
+      for (size_t i = begin; i < end; ++i) near[i] = tree.any_within(points[i], limit2) ? 1 : 0;
+    });
+    std::vector<Vec3> missed;
+    for (size_t i = 0; i < points.size(); ++i)
+      if (!near[i]) missed.push_back(points[i]);
     // Passes until nothing changes: a fin longer than a cell grows from
     // the part it hangs on, one layer of samples per pass.
     r.missed_points = missed.size();

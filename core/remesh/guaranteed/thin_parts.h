@@ -7,6 +7,7 @@
 #pragma once
 
 #include "mesh/triangle_mesh.h"
+#include "parallel/parallel_for.h"
 #include "remesh/guaranteed/stage_reports.h"  // ThinPartReport
 #include "remesh/guaranteed/voxel_grid.h"
 
@@ -23,6 +24,7 @@ struct ThinPartOptions {
   // Growth passes (each grows a part by at least one layer of samples
   // where points are still missed); default 4.
   int max_passes = 4;
+  Parallelism parallelism = {};  // for the searches; the result is the same for any count
 };
 
 // Measures the input's points against `surface` (extracted from `grid`) and
