@@ -290,12 +290,19 @@ struct Run {
 struct MethodSpec {
   std::string method;
   nonobtuse::AngleBounds angles = {};
+  unsigned threads = 1;
 };
 
+// NAME[/THREADS][@MIN[-MAX]], e.g. guaranteed/2 or local@40.
 MethodSpec parse_spec(const std::string& name) {
   MethodSpec spec;
   const size_t at = name.find('@');
   spec.method = name.substr(0, at);
+  const size_t slash = spec.method.find('/');
+  if (slash != std::string::npos) {
+    spec.threads = static_cast<unsigned>(std::stoul(spec.method.substr(slash + 1)));
+    spec.method.resize(slash);
+  }
   if (at == std::string::npos) return spec;
   const std::string bound = name.substr(at + 1);
   const size_t dash = bound.find('-');
@@ -340,6 +347,7 @@ Run run_once(const std::string& method, const TriangleMesh& input, double L) {
   options.method = *m;
   options.target_edge_length = L;
   options.angles = spec.angles;
+  options.parallelism.threads = spec.threads;
   nonobtuse::MethodReport report;
   const Stopwatch watch;
   run.output = nonobtuse::remesh(input, options, {}, &report);
@@ -865,6 +873,7 @@ void usage(std::ostream& os) {
         "  --mesh NAME     only this mesh (file stem; repeatable or comma-separated)\n"
         "  --method NAME   only this method: CGAL or one of ours (repeatable or comma-separated);\n"
         "                  NAME@MIN or NAME@MIN-MAX sets its angle bound, e.g. local@40\n"
+        "                  NAME/N runs it on N threads (default 1), e.g. guaranteed/2\n"
         "  --min-angles A,B,...  CGAL, local, and local at each θmin (issue 21: 30,35,40,45)\n"
         "  --scale S       target edge length S × the protocol's L (e.g. 0.5 or 2; list allowed)\n"
         "  --repeat N      time the median of N runs (default 1)\n"
