@@ -129,22 +129,28 @@ Move plan_fit_move(const Vec3& position, const Ring& ring, const Quadric& q,
 }
 
 constexpr size_t kFitGrain = 256;
-constexpr size_t kSweepGrain = 16;  // vertices per chunk of a level: each is one QP
+constexpr size_t kSweepGrain = 8;  // vertices per chunk of a level: each is one QP
+// Levels smaller than this on average run as one sequential sweep.
+constexpr size_t kMinLevelSize = 4 * kSweepGrain;
 
 // A sweep over `order` (vertex indices) in which each vertex's move reads
 // its ring, as levels for parallel_levels: each vertex one level above every
 // ring vertex before it in the order, so a level's vertices share no edge
 // and each sees its ring exactly as the sequential sweep would. `items`
-// receives positions in `order`, level by level. On one thread, one level
-// in order: the sequential sweep itself, without the levels' cost.
-void sweep_levels(const TriMesh& mesh, const std::vector<uint32_t>& order, Parallelism parallelism,
-                  std::vector<uint32_t>& items, std::vector<size_t>& level_begin) {
-  if (parallelism.resolved() <= 1) {
+// receives positions in `order`, level by level. On one thread, or when
+// the levels are too small to share (each costs the threads a wait), one
+// level in order: the sequential sweep itself, on one thread. Returns the
+// threads the levels may use.
+Parallelism sweep_levels(const TriMesh& mesh, const std::vector<uint32_t>& order,
+                         Parallelism parallelism, std::vector<uint32_t>& items,
+                         std::vector<size_t>& level_begin) {
+  auto in_order = [&] {
     items.resize(order.size());
     std::iota(items.begin(), items.end(), 0u);
     level_begin = {0, order.size()};
-    return;
-  }
+    return Parallelism{.threads = 1};
+  };
+  if (parallelism.resolved() <= 1) return in_order();
   constexpr uint32_t kNone = UINT32_MAX;
   std::vector<uint32_t> rank(mesh.n_vertices(), kNone), level(order.size(), 0);
   uint32_t levels = 0;
@@ -158,12 +164,14 @@ void sweep_levels(const TriMesh& mesh, const std::vector<uint32_t>& order, Paral
     level[i] = l;
     levels = std::max(levels, l + 1);
   }
+  if (order.size() < kMinLevelSize * levels) return in_order();
   level_begin.assign(size_t(levels) + 1, 0);
   for (uint32_t l : level) ++level_begin[l + 1];
   for (size_t l = 0; l < levels; ++l) level_begin[l + 1] += level_begin[l];
   items.resize(order.size());
   std::vector<size_t> fill(level_begin.begin(), level_begin.end() - 1);
   for (uint32_t i = 0; i < order.size(); ++i) items[fill[level[i]]++] = i;
+  return parallelism;
 }
 
 // What one vertex's turn in a sweep did, for the counts and the next pass.
@@ -227,9 +235,9 @@ void deform_to_fit(TriMesh& mesh, const SurfaceFit& fit, const DeformOptions& o,
     // moves as one after the other. A vertex's position at its turn is its
     // position at the pass's start (only its own turn moves it), and so is
     // its fit term.
-    sweep_levels(mesh, order, o.parallelism, items, level_begin);
+    const Parallelism threads = sweep_levels(mesh, order, o.parallelism, items, level_begin);
     turns.assign(order.size(), Turn{});
-    parallel_levels(level_begin, kSweepGrain, o.parallelism, [&](size_t begin, size_t end) {
+    parallel_levels(level_begin, kSweepGrain, threads, [&](size_t begin, size_t end) {
       if (o.stop && o.stop->expired()) stopped = true;
       if (stopped.load(std::memory_order_relaxed)) return;
       Ring ring;
@@ -464,10 +472,10 @@ void constrained_smoothing(TriMesh& mesh, const DeformOptions& o, DeformReport* 
   std::vector<uint32_t> order(mesh.n_vertices()), items;
   std::iota(order.begin(), order.end(), 0u);
   std::vector<size_t> level_begin;
-  sweep_levels(mesh, order, o.parallelism, items, level_begin);
+  const Parallelism threads = sweep_levels(mesh, order, o.parallelism, items, level_begin);
   std::vector<Turn> turns(order.size());
   std::atomic<bool> stopped{false};
-  parallel_levels(level_begin, kSweepGrain, o.parallelism, [&](size_t begin, size_t end) {
+  parallel_levels(level_begin, kSweepGrain, threads, [&](size_t begin, size_t end) {
     if (o.stop && o.stop->expired()) stopped = true;
     if (stopped.load(std::memory_order_relaxed)) return;
     Ring ring;
