@@ -34,6 +34,7 @@
 #include "mesh/garbage_collection.h"
 #include "mesh/input_error.h"
 #include "mesh/openmesh_convert.h"
+#include "mesh/ring_sweep.h"
 #include "mesh/spatial_order.h"
 #include "mesh/uniform_subdivision.h"
 #include "remesh/constrained_mesh.h"
@@ -43,6 +44,7 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <numeric>
 #include <ostream>
 #include <sstream>
 #include <stdexcept>
@@ -80,6 +82,10 @@ constexpr double kMaxCollapseError = 0.25;
 constexpr double kMaxMoveError = 0.1;
 // See Remesher::large.
 constexpr size_t kReorderFaces = 80'000;
+// The relaxation's sweep: vertices per chunk of a level (each is a projection
+// onto the input), and the smallest mean level worth the threads' waits.
+constexpr size_t kRelaxGrain = 16;
+constexpr size_t kMinRelaxLevel = 4 * kRelaxGrain;
 
 struct FaceShape {
   Vec3 normal;   // unnormalised, |normal| = 2 * area
@@ -125,6 +131,7 @@ class Remesher {
         surface_(surface),
         curves_(curves),
         project_(options.project),
+        parallelism_(options.parallelism),
         length_(options.target_edge_length),
         lo2_(sqr(4.0 / 5.0 * options.target_edge_length)),
         hi2_(sqr(4.0 / 3.0 * options.target_edge_length)),
@@ -563,27 +570,47 @@ class Remesher {
   // halves the obtuse faces left after 5 passes on the shared meshes, and it
   // has no alternating mode: Jacobi's 1D Laplacian along a curve swaps short
   // and long edges forever unless damped.
+  //
+  // The sweep runs in levels (ring_sweep.h): each step reads v's one-ring
+  // only (its centroid, its star and the faces beyond the star's edges) and
+  // writes v, so the result is the sequential sweep's on any thread count.
   void tangential_relaxation() {
-    for (auto v : mesh_.vertices()) {
-      Vec3 t;
-      if (!relaxed_position(v, t)) continue;
-      if (move_error(v, t) <= kMaxMoveError * length_ && move_ok(v, t)) {
-        mesh_.set_point(v, t);
-        continue;
+    std::vector<uint32_t> order(mesh_.n_vertices()), items;
+    std::iota(order.begin(), order.end(), 0u);
+    std::vector<size_t> level_begin;
+    const Parallelism threads =
+        ring_sweep_levels(mesh_, order, parallelism_, kMinRelaxLevel, items, level_begin);
+    std::vector<uint8_t> rejected(order.size(), 0);
+    parallel_levels(level_begin, kRelaxGrain, threads, [&](size_t begin, size_t end) {
+      for (size_t k = begin; k < end; ++k) {
+        const VertexHandle v(static_cast<int>(items[k]));
+        if (!mesh_.status(v).deleted()) rejected[items[k]] = relax(v) ? 0 : 1;
       }
-      ++report_.rejected_moves;
-      // At least put the vertex back on the surface if that alone is safe.
-      if (project_ && classify(v).kind == VertexKind::kFree) {
-        const Vec3 q = project_to_surface(point(v), point(v));
-        if (move_ok(v, q)) mesh_.set_point(v, q);
-      }
+    });
+    report_.rejected_moves += static_cast<size_t>(std::count(rejected.begin(), rejected.end(), 1));
+  }
+
+  // One vertex's step; false when its move was refused.
+  bool relax(VertexHandle v) {
+    Vec3 t;
+    if (!relaxed_position(v, t)) return true;
+    if (move_error(v, t) <= kMaxMoveError * length_ && move_ok(v, t)) {
+      mesh_.set_point(v, t);
+      return true;
     }
+    // At least put the vertex back on the surface if that alone is safe.
+    if (project_ && classify(v).kind == VertexKind::kFree) {
+      const Vec3 q = project_to_surface(point(v), point(v));
+      if (move_ok(v, q)) mesh_.set_point(v, q);
+    }
+    return false;
   }
 
   TriMesh& mesh_;
   const AabbTree& surface_;
   const CurveProjector& curves_;
   const bool project_;
+  const Parallelism parallelism_;
   const double length_, lo2_, hi2_;
   double max_faces_ = 1.25 * kMaxPredictedFaces;  // split_long_edges refuses beyond this
   double predicted_faces_ = 0;                    // by the area, at the target length
@@ -642,7 +669,7 @@ TriangleMesh remesh_isotropic(const TriangleMesh& input, const IsotropicOptions&
   r.seam_edges = features.seam_edges;
   r.corners = features.corners;
   const CurveProjector curves(mesh, features);
-  const AabbTree surface(input);
+  const AabbTree surface(input, options.parallelism);
 
   const double area = surface_area(mesh);
   const double predicted =

@@ -5,6 +5,7 @@
 #include "geometry/aabb_tree.h"
 #include "mesh/openmesh_convert.h"
 #include "mesh/triangle_mesh.h"
+#include "parallel/parallel_for.h"
 #include "remesh/feature_detection.h"
 #include "remesh/stage.h"
 
@@ -26,6 +27,9 @@ struct IsotropicOptions {
   // boundary curves stay on the input's curves either way.
   bool project = true;
   std::span<const Segment> seams = {};  // kept as curves, see FeatureOptions::seams
+  // Threads for the relaxation's sweep (in levels, ring_sweep.h) and the input's tree; the
+  // output is the same for any count.
+  Parallelism parallelism = {};
 };
 
 struct IsotropicReport {

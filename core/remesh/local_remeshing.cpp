@@ -1037,7 +1037,7 @@ TriangleMesh remesh_once(const TriangleMesh& input, const LocalOptions& options,
                                                      .seams = options.seams});
   const CurveProjector curves(mesh, features);
   stop.checkpoint(0.1, "local");
-  const AabbTree surface(input);
+  const AabbTree surface(input, options.parallelism);
   stop.checkpoint(0.15, "local");
   const auto curve = start_remeshing(mesh, features, length,
                                      !options.keep_size && options.isotropic_iterations > 0);
@@ -1046,7 +1046,8 @@ TriangleMesh remesh_once(const TriangleMesh& input, const LocalOptions& options,
   if (!options.keep_size && options.isotropic_iterations > 0) {
     const IsotropicOptions iso{.target_edge_length = length,
                                .iterations = options.isotropic_iterations,
-                               .feature_angle_deg = options.feature_angle_deg};
+                               .feature_angle_deg = options.feature_angle_deg,
+                               .parallelism = options.parallelism};
     r.isotropic.feature_edges = features.feature_edges;
     r.isotropic.pruned_feature_edges = features.pruned_edges;
     r.isotropic.boundary_edges = features.boundary_edges;

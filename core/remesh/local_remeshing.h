@@ -5,6 +5,7 @@
 
 #include "mesh/position_storage.h"
 #include "mesh/triangle_mesh.h"
+#include "parallel/parallel_for.h"
 #include "remesh/isotropic_remeshing.h"
 #include "remesh/stage.h"
 
@@ -47,6 +48,9 @@ struct LocalOptions {
   // the dirty beetle ended with 135 faces below 30° at its boundary.
   double boundary_min_angle_deg = 60;
   std::span<const Segment> seams = {};  // kept as curves, see FeatureOptions::seams
+  // Threads for the initialisation's relaxation and the input's tree; the output is the same
+  // for any count.
+  Parallelism parallelism = {};
 };
 
 struct LocalReport {

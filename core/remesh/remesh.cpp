@@ -111,7 +111,8 @@ TriangleMesh run_isotropic(const TriangleMesh& input, const RemeshOptions& optio
   if (input.empty()) return {};
   IsotropicOptions iso{.target_edge_length = options.target_edge_length,
                        .feature_angle_deg = options.feature_angle_deg,
-                       .seams = options.seams};
+                       .seams = options.seams,
+                       .parallelism = options.parallelism};
   if (iso.target_edge_length == 0) {
     const uint64_t faces = options.target_faces > 0 ? options.target_faces : input.triangles.size();
     iso.target_edge_length = edge_length_for_faces(area_of(input), faces);
@@ -134,6 +135,7 @@ TriangleMesh run_local(const TriangleMesh& input, const RemeshOptions& options,
                      .keep_size = options.keep_size,
                      .seams = options.seams};
   local.storage = storage;
+  local.parallelism = options.parallelism;
   if (local.target_edge_length == 0 && !(options.keep_size && options.target_faces == 0)) {
     const uint64_t faces = options.target_faces > 0 ? options.target_faces : input.triangles.size();
     local.target_edge_length =

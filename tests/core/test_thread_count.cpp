@@ -1,7 +1,8 @@
 // Issue 19: a method's output does not depend on how many threads it runs on. The guaranteed
 // method's fit, flips, thin-part and miss searches run in parallel; each must give the bytes
 // one thread gives, on closed shared meshes (spot, fandisk: creases and corners snapped) and on
-// open input (the boundary's fit, merges and growth).
+// open input (the boundary's fit, merges and growth). isotropic's relaxation (also local's
+// initialisation) runs its sweep in levels: the same bytes too.
 #include "fixtures.h"
 #include "quality/mesh_quality.h"
 #include "remesh/remesh.h"
@@ -71,6 +72,21 @@ TEST(ThreadCount, GuaranteedGivesTheSameBytesOnOneAndTwoThreadsOnAnOpenSheet) {
       },
       [](int i, int j) { return (i + j) % 2 == 0; });
   expect_same_on_one_and_two_threads(relief, 0.04, "relief");
+}
+
+TEST(ThreadCount, IsotropicAndLocalGiveTheSameBytesOnOneAndTwoThreads) {
+  for (const char* name : {"cheburashka", "spot"}) {
+    const TriangleMesh in = test::read_shared_obj(name);
+    const double L = test::peer_length(measure_quality(in));
+    for (RemeshMethod method : {RemeshMethod::kIsotropic, RemeshMethod::kLocal}) {
+      RemeshOptions options{.method = method, .target_edge_length = L};
+      const TriangleMesh one = remesh(in, options);
+      options.parallelism.threads = 2;
+      const TriangleMesh two = remesh(in, options);
+      ASSERT_GT(one.triangles.size(), 0u) << name;
+      EXPECT_TRUE(same_bytes(one, two)) << name << " " << to_string(method);
+    }
+  }
 }
 
 }  // namespace

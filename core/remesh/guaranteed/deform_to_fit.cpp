@@ -5,6 +5,7 @@
 // instead of one per neighbour of every move.
 #include "remesh/guaranteed/deform_to_fit.h"
 
+#include "mesh/ring_sweep.h"
 #include "parallel/parallel_for.h"
 #include "remesh/guaranteed/eigen_convert.h"
 #include "remesh/guaranteed/feasible_region.h"
@@ -133,47 +134,6 @@ constexpr size_t kSweepGrain = 8;  // vertices per chunk of a level: each is one
 // Levels smaller than this on average run as one sequential sweep.
 constexpr size_t kMinLevelSize = 4 * kSweepGrain;
 
-// A sweep over `order` (vertex indices) in which each vertex's move reads
-// its ring, as levels for parallel_levels: each vertex one level above every
-// ring vertex before it in the order, so a level's vertices share no edge
-// and each sees its ring exactly as the sequential sweep would. `items`
-// receives positions in `order`, level by level. On one thread, or when
-// the levels are too small to share (each costs the threads a wait), one
-// level in order: the sequential sweep itself, on one thread. Returns the
-// threads the levels may use.
-Parallelism sweep_levels(const TriMesh& mesh, const std::vector<uint32_t>& order,
-                         Parallelism parallelism, std::vector<uint32_t>& items,
-                         std::vector<size_t>& level_begin) {
-  auto in_order = [&] {
-    items.resize(order.size());
-    std::iota(items.begin(), items.end(), 0u);
-    level_begin = {0, order.size()};
-    return Parallelism{.threads = 1};
-  };
-  if (parallelism.resolved() <= 1) return in_order();
-  constexpr uint32_t kNone = UINT32_MAX;
-  std::vector<uint32_t> rank(mesh.n_vertices(), kNone), level(order.size(), 0);
-  uint32_t levels = 0;
-  for (uint32_t i = 0; i < order.size(); ++i) {
-    rank[order[i]] = i;
-    uint32_t l = 0;
-    for (auto w : mesh.vv_range(TriMesh::VertexHandle(int(order[i])))) {
-      const uint32_t j = rank[w.idx()];
-      if (j != kNone && j < i) l = std::max(l, level[j] + 1);
-    }
-    level[i] = l;
-    levels = std::max(levels, l + 1);
-  }
-  if (order.size() < kMinLevelSize * levels) return in_order();
-  level_begin.assign(size_t(levels) + 1, 0);
-  for (uint32_t l : level) ++level_begin[l + 1];
-  for (size_t l = 0; l < levels; ++l) level_begin[l + 1] += level_begin[l];
-  items.resize(order.size());
-  std::vector<size_t> fill(level_begin.begin(), level_begin.end() - 1);
-  for (uint32_t i = 0; i < order.size(); ++i) items[fill[level[i]]++] = i;
-  return parallelism;
-}
-
 // What one vertex's turn in a sweep did, for the counts and the next pass.
 struct Turn {
   bool evaluated = false;  // it had an interior ring
@@ -231,11 +191,12 @@ void deform_to_fit(TriMesh& mesh, const SurfaceFit& fit, const DeformOptions& o,
                      [&](uint32_t a, uint32_t b) { return priority[a] > priority[b]; });
     std::fill(next.begin(), next.end(), 0);
     ++r.passes;
-    // The greedy sweep over `order`, run in levels (sweep_levels): the same
+    // The greedy sweep over `order`, run in levels (ring_sweep.h): the same
     // moves as one after the other. A vertex's position at its turn is its
     // position at the pass's start (only its own turn moves it), and so is
     // its fit term.
-    const Parallelism threads = sweep_levels(mesh, order, o.parallelism, items, level_begin);
+    const Parallelism threads =
+        ring_sweep_levels(mesh, order, o.parallelism, kMinLevelSize, items, level_begin);
     turns.assign(order.size(), Turn{});
     parallel_levels(level_begin, kSweepGrain, threads, [&](size_t begin, size_t end) {
       if (o.stop && o.stop->expired()) stopped = true;
@@ -472,7 +433,8 @@ void constrained_smoothing(TriMesh& mesh, const DeformOptions& o, DeformReport* 
   std::vector<uint32_t> order(mesh.n_vertices()), items;
   std::iota(order.begin(), order.end(), 0u);
   std::vector<size_t> level_begin;
-  const Parallelism threads = sweep_levels(mesh, order, o.parallelism, items, level_begin);
+  const Parallelism threads =
+      ring_sweep_levels(mesh, order, o.parallelism, kMinLevelSize, items, level_begin);
   std::vector<Turn> turns(order.size());
   std::atomic<bool> stopped{false};
   parallel_levels(level_begin, kSweepGrain, threads, [&](size_t begin, size_t end) {
