@@ -89,6 +89,7 @@ namespace {
 
 DistanceOptions distance_options(const JobOptions& options) {
   DistanceOptions d;
+  d.max_automatic_samples = kReportSamplesPerSide;
   d.parallelism = options.parallelism;
   return d;
 }

@@ -88,12 +88,22 @@ WriteResult write_mesh_keeping_bound(const MeshDocument& doc,
                                      QuantisationRefinement* refinement = nullptr,
                                      const std::vector<VertexAttributes>& attributes = {});
 
+// The report's distance samples each side at every vertex and about this many points in all,
+// spread over the area, then again where the distance is largest (DistanceOptions' capped
+// density), instead of ~6 points per face (at least 100k) and every edge midpoint: against 3M
+// samples a side on local's output of the six shared meshes the Hausdorff distance is the same
+// (an input vertex holds it there), the output's one-sided maximum as close or closer (refined),
+// the RMS within 2 % (the dense default: 0.4-4.8 % high), at a third of the cost (issue 19: the
+// report was 30-45 % of a local job).
+constexpr size_t kReportSamplesPerSide = 15000;
+
 struct JobOptions {
   RemeshOptions remesh;
   WriteOptions write;
   bool measure_distance = true;
-  // Threads for the job's data-parallel stages (the report's distance); the output and the
-  // report's numbers are the same for any count.
+  // Threads for the job's data-parallel stages (the methods' parallel sweeps and searches, the
+  // attribute transfer, the report's distance); the output and the report's numbers are the
+  // same for any count.
   Parallelism parallelism = {};
   // Make each unit an oriented 2-manifold before remeshing (repair_mesh):
   // default on. Off, input the methods cannot take is refused (InputError).

@@ -5,7 +5,9 @@
 #include "io/mesh_document.h"
 #include "pipeline/remesh_job.h"
 #include "quality/mesh_quality.h"
+#include "quality/surface_distance.h"
 #include "remesh/isotropic_remeshing.h"
+#include "remesh/remesh.h"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -210,6 +212,23 @@ TEST_F(TwoPrimitives, CancellingInTheSecondUnitThrows) {
                       }),
                Cancelled);
   EXPECT_GT(calls, 1);
+}
+
+// The report's density (kReportSamplesPerSide, capped and refined) against 2M samples a side on
+// a shared mesh's local output: the Hausdorff distance and the RMS as a dense measure gives
+// them, at far fewer samples than the dense default's.
+TEST(RemeshJob, TheReportsDistanceMatchesADenseMeasure) {
+  const TriangleMesh in = test::read_shared_obj("rocker-arm");
+  const TriangleMesh out = remesh(in, {.method = RemeshMethod::kLocal});
+  const SurfaceDistance report =
+      surface_distance(out, in, DistanceOptions{.max_automatic_samples = kReportSamplesPerSide});
+  const SurfaceDistance dense =
+      surface_distance(out, in, DistanceOptions{.samples_per_side = 2000000});
+  const SurfaceDistance standard = surface_distance(out, in, DistanceOptions{});
+  EXPECT_NEAR(report.hausdorff, dense.hausdorff, 0.01 * dense.hausdorff) << report << dense;
+  EXPECT_NEAR(report.hausdorff_a_to_b, dense.hausdorff_a_to_b, 0.03 * dense.hausdorff_a_to_b);
+  EXPECT_NEAR(report.rms, dense.rms, 0.02 * dense.rms) << report << dense;
+  EXPECT_LT(report.samples_a + report.samples_b, (standard.samples_a + standard.samples_b) / 2);
 }
 
 TEST(RemeshJob, BadOptionsAreRefusedBeforeReading) {
