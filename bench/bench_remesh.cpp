@@ -413,6 +413,7 @@ struct Options {
   std::string scaling_mesh = "spot";
   std::vector<uint64_t> scaling_faces{10'000, 20'000, 50'000, 100'000, 200'000, 500'000, 1'000'000};
   bool big = false;
+  bool jobs = false;  // --jobs: the whole job per mesh, method and thread count, beside CGAL
   fs::path big_dir = fs::temp_directory_path() / "nonobtuse-big-inputs";  // --big's inputs
   bool open = false;
   fs::path open_dir = fs::temp_directory_path() / "nonobtuse-open-inputs";  // --open's inputs
@@ -713,6 +714,65 @@ int run_big(const Options& o) {
   return 0;
 }
 
+// --- jobs (issue 19): the whole job on each shared mesh, per method and thread count, in
+// alternating pairs with CGAL's remeshing at the same edge length.
+
+int run_jobs(const Options& o, const std::vector<fs::path>& files,
+             const std::vector<std::string>& methods) {
+  const int pairs = std::max(o.repeat, 1);
+  std::cout << "# Whole jobs (read, repair, remesh, attributes, report, write) beside CGAL "
+            << CGAL_VERSION_STR << " isotropic_remeshing (" << kCgalIterations
+            << " it.) at the protocol's edge length; medians of " << pairs
+            << " alternating pairs (job, CGAL); `remesh` includes the input's measure beside it "
+               "on two threads\n\n";
+  Table table({"mesh", "method", "threads", "read s", "repair s", "remesh s", "attributes s",
+               "report s", "write s", "job s", "report share", "CGAL s", "remesh / CGAL",
+               "job / CGAL", "largest stage"},
+              "llrrrrrrrrrrrrl");
+  for (const fs::path& path : files) {
+    const TriangleMesh input = nonobtuse::read_mesh_file(path.string()).combined();
+    const MeshQuality q = nonobtuse::measure_quality(input);
+    const double L = edge_length_for(q.area, protocol_faces(input.triangles.size()));
+    std::cerr << "bench_remesh --jobs: " << path.stem().string() << ", L = " << fmt_g(L) << '\n';
+    for (const std::string& m : methods) {
+      if (m == kCgal || m == kRepair) continue;
+      const MethodSpec spec = parse_spec(m);
+      const auto method = nonobtuse::parse_method(spec.method);
+      if (!method) continue;
+      nonobtuse::JobOptions job;
+      job.remesh.method = *method;
+      job.remesh.angles = spec.angles;
+      job.remesh.target_edge_length = L;
+      job.parallelism.threads = spec.threads;
+      std::map<std::string, std::vector<double>> ms;
+      std::vector<double> cgal;
+      for (int r = 0; r < pairs; ++r) {
+        const nonobtuse::JobResult result = nonobtuse::run_remesh_job(
+            [&] { return nonobtuse::read_mesh_file(path.string()); }, job);
+        for (const auto& [stage, t] : result.report.timings_ms) ms[stage].push_back(t / 1000);
+        cgal.push_back(run_once(kCgal, input, L).seconds);
+      }
+      std::map<std::string, double> med;
+      for (const auto& [stage, v] : ms) med[stage] = median(v);
+      const double cgal_s = median(cgal), total = med["total"];
+      std::string largest;
+      double most = -1;
+      for (const auto& [stage, t] : med) {
+        if (stage != "total" && t > most) most = t, largest = stage;
+      }
+      auto stage = [&](const char* name) {
+        return med.count(name) ? fmt(med[name], 3) : std::string("—");
+      };
+      table.add({path.stem().string(), spec.method, std::to_string(spec.threads), stage("read"),
+                 stage("repair"), stage("remesh"), stage("attributes"), stage("report"),
+                 stage("write"), fmt(total, 3), fmt(100 * med["report"] / total, 1) + " %",
+                 fmt(cgal_s, 3), fmt(med["remesh"] / cgal_s, 2), fmt(total / cgal_s, 2), largest});
+    }
+  }
+  table.print(std::cout);
+  return 0;
+}
+
 // --- scaling: each run in a fresh child process (exec of this program), so
 // that its VmHWM is the peak of that run alone (plus reading the input file).
 
@@ -879,6 +939,9 @@ void usage(std::ostream& os) {
         "  --repeat N      time the median of N runs (default 1)\n"
         "  --scaling       time per output face from ~10k to ~1M faces, each run in a child\n"
         "                  process with its peak RSS (default mesh spot)\n"
+        "  --jobs          the whole job per mesh and method (NAME/N: on N threads), beside\n"
+        "                  CGAL in alternating pairs (--repeat N pairs); default methods\n"
+        "                  local, local/2, guaranteed, guaranteed/2\n"
         "  --big           the whole job on a 2.2M-face spot and a scan-like copy, beside CGAL\n"
         "                  (made once into --big-dir, default $TMPDIR/nonobtuse-big-inputs)\n"
         "  --open          open inputs (relief, bump, cloth, bowl, tube) instead of DIR, made\n"
@@ -929,6 +992,8 @@ int main(int argc, char** argv) {
         o.scaling = true;
       } else if (a == "--big") {
         o.big = true;
+      } else if (a == "--jobs") {
+        o.jobs = true;
       } else if (a == "--big-dir") {
         o.big_dir = value();
       } else if (a == "--open") {
@@ -982,6 +1047,13 @@ int main(int argc, char** argv) {
     std::cerr << "bench_remesh: no matching .obj mesh in " << o.dir
               << (ec ? ": " + ec.message() : "") << '\n';
     return 2;
+  }
+  if (o.jobs) {
+    const std::vector<std::string> job_methods =
+        o.methods.empty()
+            ? std::vector<std::string>{"local", "local/2", "guaranteed", "guaranteed/2"}
+            : methods;
+    return run_jobs(o, files, job_methods);
   }
   const auto peers = read_peers(o.peers.empty() ? o.dir / ".." / "PEERS.md" : o.peers);
 
