@@ -491,7 +491,9 @@ bool WindingNumber::jump(const Vec3& p, int axis, double length, double toleranc
   return true;
 }
 
-double WindingNumber::smooth_change_bound(const Vec3& p, int axis, double length) const {
+template <class Rejects>
+double WindingNumber::smooth_change_bound_unless(const Vec3& p, int axis, double length,
+                                                 const Rejects& rejects) const {
   if (open_.empty()) return 0;
   Vec3 mid = p;
   mid[axis] += 0.5 * length;
@@ -501,19 +503,25 @@ double WindingNumber::smooth_change_bound(const Vec3& p, int axis, double length
     const double dc = (mid - c.centre).norm() - c.radius - 0.5 * length;
     if (dc > c.radius) {
       sum += c.weight / (dc * dc);
-      continue;
+    } else {
+      for (uint32_t i = c.first; i < c.first + c.count; ++i) {
+        const OpenEdge& e = open_[i];
+        const Vec3 ab = e.b - e.a;
+        const double t =
+            std::clamp(OpenMesh::dot(mid - e.a, ab) / std::max(ab.sqrnorm(), 1e-300), 0.0, 1.0);
+        const double d = (mid - (e.a + t * ab)).norm() - 0.5 * length;
+        if (d <= 0) return std::numeric_limits<double>::infinity();
+        sum += e.weight / (d * d);
+      }
     }
-    for (uint32_t i = c.first; i < c.first + c.count; ++i) {
-      const OpenEdge& e = open_[i];
-      const Vec3 ab = e.b - e.a;
-      const double t =
-          std::clamp(OpenMesh::dot(mid - e.a, ab) / std::max(ab.sqrnorm(), 1e-300), 0.0, 1.0);
-      const double d = (mid - (e.a + t * ab)).norm() - 0.5 * length;
-      if (d <= 0) return std::numeric_limits<double>::infinity();
-      sum += e.weight / (d * d);
-    }
+    // The terms are positive, so the rounded partial sums only grow.
+    if (rejects(sum * length / kFourPi)) return std::numeric_limits<double>::infinity();
   }
   return sum * length / kFourPi;
+}
+
+double WindingNumber::smooth_change_bound(const Vec3& p, int axis, double length) const {
+  return smooth_change_bound_unless(p, axis, length, [](double) { return false; });
 }
 
 double winding_number_brute_force(const TriangleMesh& mesh, const Vec3& q) {
@@ -657,10 +665,14 @@ void classify_samples(VoxelGrid& grid, const WindingNumber& winding, double thre
             grid.point(dir < 0 ? nb[0] : i, dir < 0 ? nb[1] : j, dir < 0 ? nb[2] : k);
         int jump = 0;
         if (!winding.jump(lower, axis, h, tolerance, &jump)) continue;
-        const double bound = error[from] + winding.smooth_change_bound(lower, axis, h);
         const double value = w[from] + (dir < 0 ? jump : -jump);
-        if (!(bound < kMaxPropagatedError) || std::abs(value - t) <= bound + kPropagationMargin)
-          continue;
+        const double base = error[from], room = std::abs(value - t);
+        auto rejects = [&](double change) {
+          const double bound = base + change;
+          return !(bound < kMaxPropagatedError) || room <= bound + kPropagationMargin;
+        };
+        const double bound = base + winding.smooth_change_bound_unless(lower, axis, h, rejects);
+        if (!(bound < kMaxPropagatedError) || room <= bound + kPropagationMargin) continue;
         w[index] = float(value);
         error[index] = float(bound);
         ++rep.propagated_samples;

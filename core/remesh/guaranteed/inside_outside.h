@@ -115,6 +115,13 @@ class WindingNumber {
   // is the Biot-Savart field of the open edges, |grad w| <= sum |e| / (4 pi d_e^2).
   // 0 for closed input; infinity next to an open edge.
   double smooth_change_bound(const Vec3& p, int axis, double length) const;
+  // The same, or infinity as soon as `rejects(b)` holds for the bound b of the terms summed so
+  // far: for a test that can only turn true as the bound grows, the same verdict, without the
+  // rest of the sum where it rejects (nearly all derivations next to open edges). Defined in
+  // inside_outside.cpp, its only user.
+  template <class Rejects>
+  double smooth_change_bound_unless(const Vec3& p, int axis, double length,
+                                    const Rejects& rejects) const;
   size_t open_edges() const { return open_.size(); }
 
  private:
