@@ -5,6 +5,7 @@
 #include <OpenMesh/Core/Geometry/VectorT.hh>
 
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -40,6 +41,12 @@ inline bool is_degenerate(const Vec3& a, const Vec3& b, const Vec3& c) {
   if (l_ca > longest) longest = l_ca, u = bc, v = -ab;
   if (l_ab > longest) longest = l_ab, u = ca, v = -bc;
   return l_ab == 0 || l_bc == 0 || l_ca == 0 || !((u % v).norm() > kDegenerateCrossRel * longest);
+}
+
+// The angle between a and b in radians, [0, π]: atan2 of |a x b| and a . b, exact near 0 and π
+// where acos of the cosine loses digits.
+inline double angle_between(const Vec3& a, const Vec3& b) {
+  return std::atan2((a % b).norm(), a | b);
 }
 
 // Appends `from` to `to` as a separate part (its indices offset).

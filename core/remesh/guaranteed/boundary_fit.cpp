@@ -63,7 +63,7 @@ std::vector<Vec3> boundary_corners(const TriangleMesh& input, const BoundaryCurv
     const Vec3 x = input.positions[v];
     const Vec3 a = input.positions[walk(v, n[0], nullptr)] - x;
     const Vec3 b = input.positions[walk(v, n[1], nullptr)] - x;
-    turn[v] = 180 - std::atan2((a % b).norm(), a | b) * 180 / M_PI;
+    turn[v] = 180 - angle_between(a, b) * 180 / M_PI;
   }
   std::vector<Vec3> corners;
   std::vector<uint32_t> reach;

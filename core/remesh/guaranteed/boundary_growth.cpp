@@ -142,32 +142,33 @@ double fan_angle_sum(const TriMesh& mesh, TriMesh::VertexHandle v) {
     if (mesh.is_boundary(h)) continue;
     const Vec3 a = mesh.point(mesh.to_vertex_handle(h)) - x;
     const Vec3 b = mesh.point(mesh.to_vertex_handle(mesh.next_halfedge_handle(h))) - x;
-    sum += std::atan2((a % b).norm(), a | b);
+    sum += angle_between(a, b);
   }
   return sum * 180 / M_PI;
 }
 
 double angle_deg(const Vec3& at, const Vec3& p, const Vec3& q) {
-  const Vec3 a = p - at, b = q - at;
-  return std::atan2((a % b).norm(), a | b) * 180 / M_PI;
+  return angle_between(p - at, q - at) * 180 / M_PI;
+}
+
+// Whether normals n and m (any lengths) are less than 60° apart.
+bool within_60_deg(const Vec3& n, const Vec3& m) {
+  return (n | m) > std::cos(M_PI / 3) * n.norm() * m.norm();
 }
 
 bool normals_agree(const Vec3& a, const Vec3& b, const Vec3& c, const TriMesh& mesh,
                    TriMesh::FaceHandle f) {
-  const Vec3 n = (b - a) % (c - a);
   std::array<Vec3, 3> p;
   int k = 0;
   for (auto x : mesh.fv_range(f)) p[size_t(k++)] = mesh.point(x);
-  const Vec3 m = (p[1] - p[0]) % (p[2] - p[0]);
-  return (n | m) > std::cos(M_PI / 3) * n.norm() * m.norm();
+  return within_60_deg((b - a) % (c - a), (p[1] - p[0]) % (p[2] - p[0]));
 }
 
 // Every triangle of the closed fan around `centre` within 60° of `normal`.
 bool fan_faces_agree(const Vec3& centre, const std::vector<Vec3>& ring, const Vec3& normal) {
-  for (size_t i = 0; i < ring.size(); ++i) {
-    const Vec3 n = (ring[i] - centre) % (ring[(i + 1) % ring.size()] - centre);
-    if (!((n | normal) > std::cos(M_PI / 3) * n.norm() * normal.norm())) return false;
-  }
+  for (size_t i = 0; i < ring.size(); ++i)
+    if (!within_60_deg((ring[i] - centre) % (ring[(i + 1) % ring.size()] - centre), normal))
+      return false;
   return true;
 }
 

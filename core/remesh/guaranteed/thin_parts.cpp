@@ -59,6 +59,8 @@ bool pick_flip(const VoxelGrid& grid, std::vector<uint8_t>& done, const Vec3& p,
   return false;
 }
 
+constexpr size_t kPointBatch = size_t(1) << 16;
+
 }  // namespace
 
 size_t recover_thin_parts(const TriangleMesh& input, const TriangleMesh& surface, VoxelGrid& grid,
@@ -71,8 +73,25 @@ size_t recover_thin_parts(const TriangleMesh& input, const TriangleMesh& surface
     const double limit = o.max_distance_cells * grid.h;
     const double limit2 = limit * limit;
     std::vector<uint8_t> done(grid.inside.size(), 0);
-    // The points first, then their searches at once, in the points' order.
-    std::vector<Vec3> points;
+    // The points in batches, each batch's searches at once, in the points'
+    // order: a few million points would otherwise be held all together.
+    std::vector<Vec3> points, missed;
+    std::vector<char> near;
+    auto measure_batch = [&] {
+      // The search only needs to know whether the surface is that close.
+      near.assign(points.size(), 0);
+      parallel_chunks(points.size(), 1024, o.parallelism, [&](size_t, size_t begin, size_t end) {
+        for (size_t i = begin; i < end; ++i) near[i] = tree.any_within(points[i], limit2) ? 1 : 0;
+      });
+      for (size_t i = 0; i < points.size(); ++i)
+        if (!near[i]) missed.push_back(points[i]);
+      r.input_points += points.size();
+      points.clear();
+    };
+    auto measure = [&](const Vec3& p) {
+      points.push_back(p);
+      if (points.size() == kPointBatch) measure_batch();
+    };
     // Slivers far longer than a cell would take n^2 points each: the points
     // across triangles stop at a few million.
     const size_t budget = 2 * input.positions.size() + 4'000'000;
@@ -81,32 +100,24 @@ size_t recover_thin_parts(const TriangleMesh& input, const TriangleMesh& surface
       for (uint32_t v : t) {
         if (!seen[v]) {
           seen[v] = 1;
-          points.push_back(input.positions[v]);
+          measure(input.positions[v]);
         }
       }
       // A triangle larger than a cell (CAD faces) is measured across its
       // area too, at about one point per cell, at most 64 per side.
       const Vec3 &a = input.positions[t[0]], &b = input.positions[t[1]], &c = input.positions[t[2]];
       const double longest = std::max({(b - a).norm(), (c - b).norm(), (a - c).norm()});
-      if (!(longest > grid.h) || points.size() > budget) continue;
+      if (!(longest > grid.h) || r.input_points + points.size() > budget) continue;
       const int n = int(std::min(64.0, std::ceil(longest / grid.h)));
       for (int i = 0; i <= n; ++i) {
         for (int j = 0; i + j <= n; ++j) {
           if ((i == 0 && j == 0) || (i == n && j == 0) || (i == 0 && j == n)) continue;
           const double u = double(i) / n, w = double(j) / n;
-          points.push_back((1 - u - w) * a + u * b + w * c);
+          measure((1 - u - w) * a + u * b + w * c);
         }
       }
     }
-    r.input_points = points.size();
-    // The search only needs to know whether the surface is that close.
-    std::vector<char> near(points.size(), 0);
-    parallel_chunks(points.size(), 1024, o.parallelism, [&](size_t, size_t begin, size_t end) {
-      for (size_t i = begin; i < end; ++i) near[i] = tree.any_within(points[i], limit2) ? 1 : 0;
-    });
-    std::vector<Vec3> missed;
-    for (size_t i = 0; i < points.size(); ++i)
-      if (!near[i]) missed.push_back(points[i]);
+    measure_batch();
     // Passes until nothing changes: a fin longer than a cell grows from
     // the part it hangs on, one layer of samples per pass.
     r.missed_points = missed.size();

@@ -13,7 +13,7 @@ double corner_deg(const TriMesh& mesh, HalfedgeHandle g) {
   const Vec3& p = mesh.point(mesh.from_vertex_handle(g));
   const Vec3 a = mesh.point(mesh.to_vertex_handle(g)) - p;
   const Vec3 b = mesh.point(mesh.from_vertex_handle(mesh.prev_halfedge_handle(g))) - p;
-  return std::atan2((a % b).norm(), a | b) * 180 / std::numbers::pi;
+  return angle_between(a, b) * 180 / std::numbers::pi;
 }
 
 Vec3 normal(const TriMesh& mesh, HalfedgeHandle g) {
